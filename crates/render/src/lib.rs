@@ -5,13 +5,16 @@
 #![deny(missing_docs)]
 
 pub mod blur;
-pub mod board;
+/// The target board (in `uwllf-optics`, shared with the Monte Carlo engine).
+pub use uwllf_optics::board;
 pub mod error;
 pub mod experiment;
 /// Image files (the `uwllf-imageio` crate, shared with the image analysis).
 pub use uwllf_imageio as image_io;
-pub mod pinhole;
-pub mod pool;
+/// The pinhole camera (in `uwllf-optics`).
+pub use uwllf_optics::pinhole;
+/// The pool (in `uwllf-optics`).
+pub use uwllf_optics::pool;
 pub mod render;
 pub mod sensor;
 

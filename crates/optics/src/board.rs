@@ -1,7 +1,7 @@
 //! The target board: a Lambertian rectangle on the camera axis, facing the camera or tilted,
 //! plain or printed with the black-white strips of the paper's Figure 9 (SPEC §9).
 
-use uwllf_optics::{Ray, Vec3};
+use crate::{Ray, Vec3};
 
 /// What is printed on the board.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -83,6 +83,11 @@ impl Board {
         Some(BoardHit { distance_m: t, reflectance })
     }
 
+    /// The unit normal of the board's plane, pointing away from the camera at tilt 0.
+    pub fn normal(&self) -> Vec3 {
+        self.axes().2
+    }
+
     /// Whether the camera (the origin) is on the lit face's side and not inside the board's
     /// plane: the board must face the camera.
     pub fn faces_camera(&self) -> bool {
@@ -94,7 +99,7 @@ impl Board {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use uwllf_optics::UnitVec3;
+    use crate::UnitVec3;
 
     fn ray(x: f64, y: f64) -> Ray {
         Ray { origin: Vec3::ZERO, direction: UnitVec3::new("r", Vec3::new(x, y, 1.0)).unwrap() }

@@ -1,7 +1,7 @@
 //! The pool's walls and floor as Lambertian planes (the paper's pool is 8 m × 3.6 m × 2 m,
 //! SPEC §9). The water surface ends a line of sight without sending light back.
 
-use uwllf_optics::{Ray, Vec3};
+use crate::{Ray, Vec3};
 
 /// An axis-aligned pool around the camera: `x ∈ [x_min, x_max]` (walls), `y ∈ [y_min, y_max]`
 /// (floor at `y_min`, water surface at `y_max`), `z <= z_max` (the far wall).
@@ -88,7 +88,7 @@ impl Pool {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use uwllf_optics::UnitVec3;
+    use crate::UnitVec3;
 
     #[test]
     fn axis_meets_the_far_wall() {

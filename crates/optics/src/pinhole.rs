@@ -6,7 +6,7 @@
 //! `±tan(v/2)`, with `h`, `v` the horizontal and vertical field of view in water. Row 0 is the
 //! top of the image (+y up in the scene).
 
-use uwllf_optics::{Camera, UnitVec3, Vec3};
+use crate::{Camera, UnitVec3, Vec3};
 
 /// Ray directions of a camera's pixels.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -58,7 +58,7 @@ impl Pinhole {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use uwllf_optics::paper;
+    use crate::paper;
 
     #[test]
     fn corners_span_the_diagonal_field_of_view() {
