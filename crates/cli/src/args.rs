@@ -34,6 +34,13 @@ pub enum Command {
     /// Render what the camera sees: a 16-bit image, its label mask and the scene luminance
     /// (single-scattering renderer on the model, sensor model with noise).
     Render(RenderArgs),
+    /// Monte Carlo photon transport in the same scene, the independent check on the model:
+    /// the optical axis (`--axis`) or one pixel's line of sight (`--pixel`) with the
+    /// quantities of Eq. 7 split by scattering order, or the whole luminance image.
+    Montecarlo(MonteCarloArgs),
+    /// The analytic model beside Monte Carlo transport along the range, for both spread
+    /// options: where the approximations hold and where they fail; writes a report directory.
+    Validate(ValidateArgs),
     /// The pool experiment (paper Section III, Table 3).
     #[command(subcommand)]
     Experiment(ExperimentCommand),
@@ -270,6 +277,21 @@ pub struct ImagingArgs {
     /// point-spread function (Jaffe–McGlamery; e.g. 0.01). Off by default.
     #[arg(long, value_name = "RAD_PER_M")]
     pub forward_scatter: Option<f64>,
+    /// The board and the pool.
+    #[command(flatten)]
+    pub geometry: GeometryArgs,
+    /// Width of the mask's background ring around the target [px].
+    #[arg(long, value_name = "PX", default_value_t = 12)]
+    pub ring_px: u32,
+    /// No progress bar.
+    #[arg(short, long)]
+    pub quiet: bool,
+}
+
+/// The surfaces of the scene (the renderer's and the Monte Carlo engine's): the target board
+/// and the pool.
+#[derive(Debug, Args)]
+pub struct GeometryArgs {
     /// Print on the board: plain, or the black-white strips of the paper's Figure 9.
     #[arg(long, value_enum, default_value_t = PatternArg::Plain)]
     pub pattern: PatternArg,
@@ -294,9 +316,88 @@ pub struct ImagingArgs {
     /// Distance of the camera from the pool's near wall [m].
     #[arg(long, value_name = "M", default_value_t = 0.5)]
     pub camera_from_wall_m: f64,
-    /// Width of the mask's background ring around the target [px].
-    #[arg(long, value_name = "PX", default_value_t = 12)]
-    pub ring_px: u32,
+}
+
+/// Options of the Monte Carlo transport shared by `montecarlo` and `validate`.
+#[derive(Debug, Args)]
+pub struct TransportArgs {
+    /// Most scattering events on a path (water and surfaces); 1: exact single scattering.
+    #[arg(long, value_name = "N", default_value_t = 64)]
+    pub max_scatter: u32,
+    /// Seed of the random streams (keyed by seed, pixel and sample).
+    #[arg(long, value_name = "K", default_value_t = 1)]
+    pub seed: u64,
+    /// Switch off equiangular distance sampling towards the lamps.
+    #[arg(long)]
+    pub no_equiangular: bool,
+    /// Switch off free-flight distance sampling in the in-water estimate.
+    #[arg(long)]
+    pub no_free_flight: bool,
+    /// Switch off lamp-directed scattering directions.
+    #[arg(long)]
+    pub no_lamp_directed: bool,
+}
+
+/// `uwllf montecarlo`.
+#[derive(Debug, Args)]
+pub struct MonteCarloArgs {
+    /// Scenario file; the embedded default without one.
+    pub scenario: Option<PathBuf>,
+    /// The optical axis only: target, path and background luminance and the contrast.
+    #[arg(long, conflicts_with = "pixel")]
+    pub axis: bool,
+    /// One pixel's line of sight, `X,Y` (from the top-left of the `--resolution` image).
+    #[arg(long, value_name = "X,Y", value_parser = parse_pixel)]
+    pub pixel: Option<(u32, u32)>,
+    /// Target range on the axis [m]; default the scenario's.
+    #[arg(long, value_name = "M")]
+    pub range_m: Option<f64>,
+    /// Paths: on the line of sight in all (each of the two runs), or per pixel for the image;
+    /// default 1000000 on a line of sight, 64 per pixel.
+    #[arg(long, value_name = "S")]
+    pub samples: Option<u64>,
+    /// Image size, `WIDTHxHEIGHT` [px] (also the grid `--pixel` counts in).
+    #[arg(long, value_name = "WxH", value_parser = parse_size, default_value = "320x240")]
+    pub resolution: (usize, usize),
+    /// Transport options.
+    #[command(flatten)]
+    pub transport: TransportArgs,
+    /// The board and the pool.
+    #[command(flatten)]
+    pub geometry: GeometryArgs,
+    /// Output format of the line-of-sight result or the image's summary.
+    #[arg(long, value_enum, default_value_t = Format::Table)]
+    pub format: Format,
+    /// Line of sight: write the result to this file (atomically). Image: the output
+    /// directory (luminance.npy, stderr.npy, regions.png, luminance.png, summary.json,
+    /// scene.json), default `montecarlo-out`.
+    #[arg(short, long, value_name = "PATH")]
+    pub output: Option<PathBuf>,
+    /// No progress bar.
+    #[arg(short, long)]
+    pub quiet: bool,
+}
+
+/// `uwllf validate`.
+#[derive(Debug, Args)]
+pub struct ValidateArgs {
+    /// Scenario file; the embedded default without one.
+    pub scenario: Option<PathBuf>,
+    /// Ranges to check, `FROM,TO,N` [m]; default 0.5 m to 1.2 × the design (target) range, 8 points.
+    #[arg(long, value_name = "FROM,TO,N", value_parser = parse_planes, allow_hyphen_values = true)]
+    pub ranges_m: Option<Planes>,
+    /// Paths per range and run (target and background).
+    #[arg(long, value_name = "S", default_value_t = 400_000)]
+    pub samples: u64,
+    /// Transport options.
+    #[command(flatten)]
+    pub transport: TransportArgs,
+    /// The board and the pool.
+    #[command(flatten)]
+    pub geometry: GeometryArgs,
+    /// Output directory (validation.csv, validation.json, plots, report.html).
+    #[arg(short, long, value_name = "DIR", default_value = "validate-out")]
+    pub output: PathBuf,
     /// No progress bar.
     #[arg(short, long)]
     pub quiet: bool,
@@ -548,6 +649,12 @@ fn parse_pair(s: &str) -> Result<(f64, f64), String> {
 fn parse_size(s: &str) -> Result<(usize, usize), String> {
     let (a, b) = s.split_once(['x', 'X']).ok_or_else(|| format!("expected COLUMNSxROWS, got `{s}`"))?;
     let p = |t: &str| t.trim().parse::<usize>().map_err(|_| format!("`{t}` is not a whole number of points"));
+    Ok((p(a)?, p(b)?))
+}
+
+fn parse_pixel(s: &str) -> Result<(u32, u32), String> {
+    let (a, b) = s.split_once(',').ok_or_else(|| format!("expected X,Y, got `{s}`"))?;
+    let p = |t: &str| t.trim().parse::<u32>().map_err(|_| format!("`{t}` is not a pixel index"));
     Ok((p(a)?, p(b)?))
 }
 

@@ -39,3 +39,18 @@ impl uwllf_model::Progress for Bar {
         self.0.set_position(done as u64);
     }
 }
+
+impl Bar {
+    /// Moves the bar to `done` of `total` and shows `note` (e.g. the running error) beside it.
+    pub fn set(&self, done: u64, total: u64, note: &str) {
+        self.0.set_length(total);
+        self.0.set_position(done);
+        self.0.set_message(note.to_string());
+    }
+
+    /// Steps the bar by one of `total`.
+    pub fn tick(&self, total: u64) {
+        self.0.set_length(total);
+        self.0.inc(1);
+    }
+}

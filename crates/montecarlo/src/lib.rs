@@ -1,12 +1,29 @@
 //! Monte Carlo photon transport in the scene of `uwllf-optics` (issue: Monte Carlo), the
-//! independent check on the analytic model: it depends on the optics crate only.
+//! independent check on the analytic model: it depends on the optics crate only, never on
+//! `uwllf-model`.
 //!
-//! So far: [`sampling`], the phase functions' samplers; [`single_scatter`], the direct beam
-//! scattered once along a line of sight by equiangular sampling within each cone; and
-//! [`transport`], multiple scattering along a line of sight by backward path tracing with that
-//! estimate on every segment. Surfaces, images and the command line are to come.
+//! - [`sampling`]: the phase functions' samplers (SPEC §1);
+//! - [`scene`]: water, lamps and the renderer's surfaces (SPEC §3, §9);
+//! - [`tracer`]: backward path tracing with next-event estimation, equiangular and
+//!   free-flight distance sampling combined by MIS, lamp-directed scattering, roulette;
+//! - [`estimate`]: means, standard errors and the keyed random streams;
+//! - [`line_of_sight`]: the axis or one pixel, the quantities of Eq. 7;
+//! - [`image`]: the luminance image and its standard-error image;
+//! - [`single_scatter`]: the direct beam scattered once, by a plain equiangular estimator
+//!   kept apart from the tracer as a cross-check.
 #![deny(missing_docs)]
 
+pub mod error;
+pub mod estimate;
+pub mod image;
+pub mod line_of_sight;
 pub mod sampling;
+pub mod scene;
 pub mod single_scatter;
-pub mod transport;
+pub mod tracer;
+
+pub use error::McError;
+pub use estimate::Estimate;
+pub use line_of_sight::{LineOfSightEstimate, RayEstimate};
+pub use scene::McScene;
+pub use tracer::{Strategies, Tally, TraceSettings, Tracer};

@@ -380,7 +380,7 @@ impl PhaseSampler {
 
 /// Two unit vectors completing the unit `n` to a right-handed orthonormal basis
 /// (Duff et al. 2017, Listing 3).
-fn orthonormal_basis(n: Vec3) -> (Vec3, Vec3) {
+pub fn orthonormal_basis(n: Vec3) -> (Vec3, Vec3) {
     let sign = 1f64.copysign(n.z);
     let a = -1.0 / (sign + n.z);
     let b = n.x * n.y * a;

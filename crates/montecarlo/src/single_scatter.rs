@@ -15,22 +15,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use uwllf_optics::{LightSource, PhaseFunction, Ray, UnitVec3, Vec3, Water};
 
-/// SplitMix64: keys a random stream from (seed, index).
-pub fn mix(mut z: u64) -> u64 {
-    z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    z ^ (z >> 31)
-}
-
-/// An estimate and its standard error.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Estimate {
-    /// The mean.
-    pub mean: f64,
-    /// Its standard error.
-    pub stderr: f64,
-}
+pub use crate::estimate::Estimate;
 
 /// The stretches `[a, b]` of `ray` within `[0, s_max]` that lie inside `source`'s cone.
 pub fn beam_intervals(source: &LightSource, ray: &Ray, s_max: f64) -> Vec<(f64, f64)> {

@@ -37,6 +37,11 @@ impl Pinhole {
         UnitVec3::new("pixel ray", Vec3::new(x, y, 1.0)).expect("a pixel ray has a direction")
     }
 
+    /// `(tan(h/2), tan(v/2))` of the horizontal and vertical field of view in water.
+    pub fn tan_half_angles(&self) -> (f64, f64) {
+        (self.tan_half_h, self.tan_half_v)
+    }
+
     /// The ray through the centre of pixel `(x, y)`.
     pub fn centre_ray(&self, x: u32, y: u32) -> UnitVec3 {
         self.ray(f64::from(x) + 0.5, f64::from(y) + 0.5)

@@ -8,8 +8,11 @@ mod field;
 mod fov;
 mod imaging;
 mod model;
+mod montecarlo;
 mod render;
 mod scenario;
+mod transport;
+mod validate;
 
 use std::process::ExitCode;
 
@@ -27,6 +30,8 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Design(a) => design::run(&a),
         Command::Field(a) => field::run(&a),
         Command::Render(a) => render::run(&a),
+        Command::Montecarlo(a) => montecarlo::run(&a),
+        Command::Validate(a) => validate::run(&a),
         Command::Experiment(c) => experiment::run(&c),
         Command::Fov(a) => fov::run(&a),
         Command::Scenario(c) => scenario::run(&c),

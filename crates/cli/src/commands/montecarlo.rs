@@ -1,0 +1,315 @@
+//! `uwllf montecarlo`: photon transport in the scenario's scene (issue: Monte Carlo). On a
+//! line of sight (`--axis`, `--pixel`) it prints the quantities of Eq. 7 with standard errors,
+//! split by scattering order; otherwise it renders the luminance image and its error image.
+
+use std::process::ExitCode;
+use std::time::Instant;
+
+use anyhow::{Context, ensure};
+use serde_json::{Value, json};
+use uwllf_imageio::{Gray, encode_npy_f64, encode_png8};
+use uwllf_montecarlo::image::{Region, region_mean, regions, render};
+use uwllf_montecarlo::line_of_sight::AXIS_STREAM;
+use uwllf_montecarlo::{Estimate, LineOfSightEstimate, TraceSettings, Tracer};
+use uwllf_optics::{Pinhole, UnitVec3};
+
+use super::imaging::surfaces;
+use super::transport::{mc_scene, scene_json, settings};
+use crate::args::MonteCarloArgs;
+use crate::output::{self, Format, num};
+use crate::progress::Bar;
+use crate::staging::Staging;
+
+/// Paths on a line of sight by default (each of the two runs).
+const DEFAULT_LINE_SAMPLES: u64 = 1_000_000;
+/// Paths per pixel by default.
+const DEFAULT_PIXEL_SAMPLES: u64 = 64;
+/// Most pixels a side.
+const MAX_SIDE_PX: usize = 8192;
+
+pub fn run(a: &MonteCarloArgs) -> anyhow::Result<ExitCode> {
+    let mut loaded = crate::scenario::load(a.scenario.as_deref())?;
+    if let Some(r) = a.range_m {
+        ensure!(r.is_finite() && r > 0.0, "--range-m must be positive and finite, got {r} m");
+        let s = &mut loaded.resolved.scene;
+        s.target = s.target.at_range(r).context("--range-m")?;
+    }
+    let scene = loaded.resolved.scene.clone();
+    let (w, h) = a.resolution;
+    ensure!(
+        (1..=MAX_SIDE_PX).contains(&w) && (1..=MAX_SIDE_PX).contains(&h),
+        "--resolution {w}x{h} px is outside 1 … {MAX_SIDE_PX} px a side"
+    );
+    let pinhole = Pinhole::new(&scene.camera, w as u32, h as u32);
+    let trace = settings(&a.transport)?;
+    let (board, pool) = surfaces(&a.geometry, &scene)?;
+    let mc = mc_scene(&scene, Some(board), pool)?;
+    let line = a.axis || a.pixel.is_some();
+    let samples = a.samples.unwrap_or(if line { DEFAULT_LINE_SAMPLES } else { DEFAULT_PIXEL_SAMPLES });
+    ensure!(samples >= 2, "--samples must be at least 2 (a standard error needs two), got {samples}");
+    let head = json!({
+        "uwllf_version": env!("CARGO_PKG_VERSION"),
+        "scenario_name": loaded.resolved.name,
+        "scenario_origin": loaded.origin,
+        "range_m": scene.target.range_m(),
+        "range_al": scene.water.range_al(scene.target.range_m()),
+        "max_scatter": trace.max_scatter,
+        "seed": a.transport.seed,
+        "strategies": {
+            "equiangular": trace.strategies.equiangular,
+            "free_flight": trace.strategies.free_flight,
+            "lamp_directed": trace.strategies.lamp_directed,
+        },
+        "threads": rayon::current_num_threads(),
+    });
+    if line {
+        let direction = match a.pixel {
+            None => UnitVec3::Z,
+            Some((x, y)) => {
+                ensure!(
+                    (x as usize) < w && (y as usize) < h,
+                    "--pixel {x},{y} is outside the {w}x{h} px image"
+                );
+                pinhole.centre_ray(x, y)
+            }
+        };
+        let stream = a.pixel.map_or(AXIS_STREAM, |(x, y)| u64::from(y) * w as u64 + u64::from(x));
+        line_of_sight(a, head, &mc, trace, direction, stream, samples, scene.camera.luminance_to_illuminance())
+    } else {
+        image(a, head, &mc, trace, &pinhole, samples)
+    }
+}
+
+/// `"name": mean, "name_stderr": stderr` into `out`.
+pub fn put(out: &mut Value, name: &str, e: Estimate) {
+    out[name] = json!(e.mean);
+    out[format!("{name}_stderr")] = json!(e.stderr);
+}
+
+fn strategies_note(trace: &TraceSettings) -> String {
+    let s = trace.strategies;
+    let on: Vec<&str> = [
+        (s.equiangular, "equiangular"),
+        (s.free_flight, "free flight"),
+        (s.lamp_directed, "lamp-directed"),
+    ]
+    .into_iter()
+    .filter_map(|(b, n)| b.then_some(n))
+    .collect();
+    on.join(" + ")
+}
+
+#[allow(clippy::too_many_arguments)]
+fn line_of_sight(
+    a: &MonteCarloArgs,
+    mut out: Value,
+    mc: &uwllf_montecarlo::McScene,
+    trace: TraceSettings,
+    direction: UnitVec3,
+    stream: u64,
+    samples: u64,
+    luminance_to_illuminance: f64,
+) -> anyhow::Result<ExitCode> {
+    let open = mc.without_board();
+    let (with_target, background) = (Tracer::new(mc, trace), Tracer::new(&open, trace));
+    let bar = Bar::new("montecarlo", a.quiet);
+    let start = Instant::now();
+    let r = LineOfSightEstimate::run(
+        &with_target,
+        &background,
+        direction,
+        samples,
+        a.transport.seed,
+        stream,
+        |done, total, err| bar.set(done, total, &format!("C ±{:.1} %", 100.0 * err)),
+    );
+    let wall = start.elapsed().as_secs_f64();
+    bar.finish();
+    let d = direction.get();
+    out["mode"] = json!(if a.pixel.is_some() { "pixel" } else { "axis" });
+    out["pixel"] = json!(a.pixel.map(|(x, y)| [x, y]));
+    out["direction"] = json!([d.x, d.y, d.z]);
+    out["samples"] = json!(samples);
+    put(&mut out, "target_luminance_cd_m2", r.target_luminance());
+    put(&mut out, "path_luminance_cd_m2", r.path_luminance());
+    put(&mut out, "background_luminance_cd_m2", r.background_luminance());
+    put(&mut out, "apparent_target_luminance_cd_m2", r.apparent_luminance());
+    match r.contrast() {
+        Some(c) => put(&mut out, "contrast", c),
+        None => {
+            out["contrast"] = Value::Null;
+            out["contrast_stderr"] = Value::Null;
+        }
+    }
+    put(&mut out, "single_scatter_path_luminance_cd_m2", r.with_target.path_single);
+    put(&mut out, "multiple_scatter_path_luminance_cd_m2", r.with_target.path_multiple);
+    put(&mut out, "target_direct_luminance_cd_m2", r.with_target.target_direct);
+    put(&mut out, "target_scattered_luminance_cd_m2", r.with_target.target_scattered);
+    put(&mut out, "single_scatter_background_luminance_cd_m2", r.background.path_single);
+    put(&mut out, "multiple_scatter_background_luminance_cd_m2", r.background.path_multiple);
+    let e = r.target_luminance();
+    put(
+        &mut out,
+        "received_illuminance_lx",
+        Estimate { mean: e.mean * luminance_to_illuminance, stderr: e.stderr * luminance_to_illuminance },
+    );
+    let vertices = r.with_target.vertices + r.background.vertices;
+    out["vertices"] = json!(vertices);
+    out["wall_s"] = json!(wall);
+    out["vertices_per_s_per_core"] = json!(vertices as f64 / wall / rayon::current_num_threads() as f64);
+    let text = match a.format {
+        Format::Json => serde_json::to_string_pretty(&out)? + "\n",
+        Format::Csv => {
+            let obj = out.as_object().expect("an object");
+            let keys: Vec<&String> = obj.keys().filter(|k| !obj[*k].is_object()).collect();
+            let row: Vec<String> = keys
+                .iter()
+                .map(|k| match &obj[*k] {
+                    Value::String(s) => s.clone(),
+                    Value::Null => String::new(),
+                    v => v.to_string(),
+                })
+                .collect();
+            let mut w = csv::Writer::from_writer(vec![]);
+            w.write_record(&keys)?;
+            w.write_record(&row)?;
+            String::from_utf8(w.into_inner()?)?
+        }
+        Format::Table => {
+            let pm = |e: Estimate| format!("{} ± {}", num(e.mean), num(e.stderr));
+            output::key_value_table(&[
+                ("line of sight".into(), format!("({}, {}, {}) at {} m", num(d.x), num(d.y), num(d.z), num(out["range_m"].as_f64().unwrap_or(0.0)))),
+                ("paths".into(), format!("{samples} each with and without the target, up to {} events, {}", trace.max_scatter, strategies_note(&trace))),
+                ("target luminance L_T".into(), format!("{} cd/m²", pm(r.target_luminance()))),
+                ("  of it direct (Beer–Lambert)".into(), format!("{} cd/m²", pm(r.with_target.target_direct))),
+                ("path luminance L(0, r0)".into(), format!("{} cd/m²", pm(r.path_luminance()))),
+                ("  single scattering".into(), format!("{} cd/m²", pm(r.with_target.path_single))),
+                ("background L(0, r2)".into(), format!("{} cd/m²", pm(r.background_luminance()))),
+                ("  single scattering".into(), format!("{} cd/m²", pm(r.background.path_single))),
+                ("contrast C".into(), r.contrast().map_or("undefined (no background light)".into(), pm)),
+                ("wall time".into(), format!("{wall:.2} s, {} vertices/s/core", num(out["vertices_per_s_per_core"].as_f64().unwrap_or(0.0)))),
+            ])
+        }
+    };
+    output::emit(&text, a.output.as_deref())?;
+    Ok(ExitCode::SUCCESS)
+}
+
+fn image(
+    a: &MonteCarloArgs,
+    mut out: Value,
+    mc: &uwllf_montecarlo::McScene,
+    trace: TraceSettings,
+    pinhole: &Pinhole,
+    samples: u64,
+) -> anyhow::Result<ExitCode> {
+    let dir = a.output.clone().unwrap_or_else(|| "montecarlo-out".into());
+    let mut staging = Staging::begin(&dir)?;
+    let tracer = Tracer::new(mc, trace);
+    let bar = Bar::new("montecarlo", a.quiet);
+    let start = Instant::now();
+    let rows = u64::from(pinhole.height);
+    let img = render(&tracer, pinhole, samples, a.transport.seed, || bar.tick(rows));
+    let wall = start.elapsed().as_secs_f64();
+    bar.finish();
+    let (w, h) = (pinhole.width, pinhole.height);
+    let region = regions(pinhole, mc.board());
+    let gray = |v: &[f64]| Gray::from_vec(w, h, v.to_vec());
+    staging.write("luminance.npy", &encode_npy_f64(&gray(&img.luminance)?))?;
+    staging.write("stderr.npy", &encode_npy_f64(&gray(&img.stderr)?))?;
+    let labels: Vec<u8> = region
+        .iter()
+        .map(|r| match r {
+            Region::Target => uwllf_imageio::mask::TARGET,
+            Region::BackgroundRing => uwllf_imageio::mask::BACKGROUND,
+            Region::Other => uwllf_imageio::mask::IGNORED,
+        })
+        .collect();
+    staging.write("regions.png", &encode_png8(&Gray::from_vec(w, h, labels)?)?)?;
+    staging.write("luminance.png", &encode_png8(&preview(&img.luminance, w, h)?)?)?;
+    let mut regions_json = json!({});
+    for (name, r) in [("target", Region::Target), ("background_ring", Region::BackgroundRing)] {
+        let pixels = region.iter().filter(|&&x| x == r).count();
+        regions_json[name] = match region_mean(&img, &region, r) {
+            Some(e) => json!({ "mean": e.mean, "stderr": e.stderr, "pixels": pixels }),
+            None => Value::Null,
+        };
+    }
+    out["mode"] = json!("image");
+    out["resolution_px"] = json!([w, h]);
+    out["samples_per_pixel"] = json!(samples);
+    out["regions"] = regions_json;
+    out["unit"] = json!("cd/m²");
+    out["vertices"] = json!(img.vertices);
+    out["wall_s"] = json!(wall);
+    out["vertices_per_s_per_core"] = json!(img.vertices as f64 / wall / rayon::current_num_threads() as f64);
+    out["files"] = json!(["luminance.npy", "stderr.npy", "regions.png", "luminance.png", "summary.json", "scene.json"]);
+    staging.write("scene.json", (serde_json::to_string_pretty(&scene_json(mc, pinhole, &trace, samples, a.transport.seed))? + "\n").as_bytes())?;
+    let summary = serde_json::to_string_pretty(&out)? + "\n";
+    staging.write("summary.json", summary.as_bytes())?;
+    let written = staging.commit()?;
+    let text = match a.format {
+        Format::Json | Format::Csv => summary,
+        Format::Table => {
+            let reg = |name: &str| {
+                let r = &out["regions"][name];
+                if r.is_null() {
+                    "no pixels".to_string()
+                } else {
+                    format!(
+                        "{} ± {} cd/m² over {} px",
+                        num(r["mean"].as_f64().unwrap_or(0.0)),
+                        num(r["stderr"].as_f64().unwrap_or(0.0)),
+                        r["pixels"]
+                    )
+                }
+            };
+            output::key_value_table(&[
+                ("image".into(), format!("{w} × {h} px, {samples} paths a pixel, up to {} events", trace.max_scatter)),
+                ("target".into(), reg("target")),
+                ("background ring".into(), reg("background_ring")),
+                ("wall time".into(), format!("{wall:.2} s, {} vertices/s/core", num(out["vertices_per_s_per_core"].as_f64().unwrap_or(0.0)))),
+                ("written".into(), written.display().to_string()),
+            ])
+        }
+    };
+    output::emit(&text, None)?;
+    Ok(ExitCode::SUCCESS)
+}
+
+/// An 8-bit preview: the luminance on a log scale over three decades below the 99.5th
+/// percentile.
+fn preview(lum: &[f64], w: u32, h: u32) -> anyhow::Result<Gray<u8>> {
+    let mut sorted: Vec<f64> = lum.iter().copied().filter(|v| *v > 0.0).collect();
+    sorted.sort_by(f64::total_cmp);
+    let top = sorted.get(((sorted.len() as f64) * 0.995) as usize).copied().unwrap_or(1.0).max(f64::MIN_POSITIVE);
+    let data = lum
+        .iter()
+        .map(|&v| {
+            let x = if v > 0.0 { ((v / top).log10() / 3.0 + 1.0).clamp(0.0, 1.0) } else { 0.0 };
+            (x * 255.0).round() as u8
+        })
+        .collect();
+    Ok(Gray::from_vec(w, h, data)?)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_preview_spans_three_decades() {
+        let lum = [0.0, 1e-3, 1e-2, 1.0, 1.0];
+        let p = preview(&lum, 5, 1).unwrap();
+        assert_eq!(p.data[0], 0);
+        assert_eq!(p.data[3], 255);
+        assert_eq!(p.data[2], 85);
+    }
+
+    #[test]
+    fn put_names_the_error_twin() {
+        let mut v = json!({});
+        put(&mut v, "x", Estimate { mean: 1.0, stderr: 0.5 });
+        assert_eq!(v["x_stderr"], 0.5);
+    }
+}

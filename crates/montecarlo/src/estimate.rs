@@ -1,0 +1,160 @@
+//! Means and standard errors of many independent path samples, and the random streams they
+//! are drawn from (issue: Monte Carlo, "reproducible").
+//!
+//! A sample's stream is keyed by (seed, stream, sample): the stream names a pixel, the axis
+//! or the background run. Samples are summed in fixed batches and the batches in order, so a
+//! result is bit-identical on any number of threads.
+
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
+
+use crate::tracer::Tally;
+
+/// An estimate and its standard error.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Estimate {
+    /// The mean.
+    pub mean: f64,
+    /// Its standard error.
+    pub stderr: f64,
+}
+
+impl Estimate {
+    /// The relative standard error (∞ for a zero mean with an error, 0 for an exact zero).
+    pub fn relative_error(&self) -> f64 {
+        if self.stderr == 0.0 { 0.0 } else { self.stderr / self.mean.abs() }
+    }
+}
+
+/// SplitMix64's finaliser: a well-mixed 64-bit key from another.
+pub fn mix(mut z: u64) -> u64 {
+    z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+/// The random stream of sample `sample` of stream `stream` under `seed`.
+pub fn sample_rng(seed: u64, stream: u64, sample: u64) -> ChaCha8Rng {
+    ChaCha8Rng::seed_from_u64(mix(mix(mix(seed) ^ stream) ^ sample))
+}
+
+/// The quantities a run of path samples sums: the four parts of a [`Tally`], then the
+/// target, the path and the total.
+pub const QUANTITIES: usize = 7;
+
+/// Sums of path samples and of their squares.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Sums {
+    /// Samples summed.
+    pub n: u64,
+    /// Path vertices visited.
+    pub vertices: u64,
+    sum: [f64; QUANTITIES],
+    sum_sq: [f64; QUANTITIES],
+}
+
+impl Sums {
+    /// Adds one path's tally.
+    pub fn add(&mut self, t: &Tally) {
+        let [a, b, c, d] = t.parts();
+        let values = [a, b, c, d, a + b, c + d, a + b + c + d];
+        for k in 0..QUANTITIES {
+            self.sum[k] += values[k];
+            self.sum_sq[k] += values[k] * values[k];
+        }
+        self.n += 1;
+        self.vertices += t.vertices;
+    }
+
+    /// Adds another run's sums.
+    pub fn merge(&mut self, other: &Sums) {
+        for k in 0..QUANTITIES {
+            self.sum[k] += other.sum[k];
+            self.sum_sq[k] += other.sum_sq[k];
+        }
+        self.n += other.n;
+        self.vertices += other.vertices;
+    }
+
+    /// The estimate of quantity `k` (see [`QUANTITIES`]).
+    pub fn estimate(&self, k: usize) -> Estimate {
+        let n = self.n as f64;
+        if self.n == 0 {
+            return Estimate { mean: 0.0, stderr: 0.0 };
+        }
+        let mean = self.sum[k] / n;
+        let var = (self.sum_sq[k] / n - mean * mean).max(0.0) / (n - 1.0).max(1.0);
+        Estimate { mean, stderr: var.sqrt() }
+    }
+}
+
+/// Samples summed in one batch: the unit of parallel work and of the fixed summation order.
+pub const BATCH: u64 = 256;
+
+/// Sums `samples` samples of `path(rng, k)` for `k = 0 … samples − 1`, each with the stream
+/// `sample_rng(seed, stream, k)`, on all cores. After each round of batches `report` gets the
+/// sums so far (for a progress bar with the running error).
+pub fn run_samples(
+    samples: u64,
+    seed: u64,
+    stream: u64,
+    path: impl Fn(&mut ChaCha8Rng, u64) -> Tally + Sync,
+    mut report: impl FnMut(&Sums),
+) -> Sums {
+    let batches = samples.div_ceil(BATCH);
+    // Rounds of a few batches per thread keep the progress bar moving without costing order.
+    let round = (4 * rayon::current_num_threads() as u64).max(1);
+    let mut total = Sums::default();
+    let mut first = 0;
+    while first < batches {
+        let last = (first + round).min(batches);
+        let sums: Vec<Sums> = (first..last)
+            .into_par_iter()
+            .map(|b| {
+                let mut s = Sums::default();
+                for k in b * BATCH..((b + 1) * BATCH).min(samples) {
+                    let mut rng = sample_rng(seed, stream, k);
+                    s.add(&path(&mut rng, k));
+                }
+                s
+            })
+            .collect();
+        for s in &sums {
+            total.merge(s);
+        }
+        report(&total);
+        first = last;
+    }
+    total
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sums_give_the_mean_and_its_error() {
+        let mut s = Sums::default();
+        for x in [1.0, 2.0, 3.0, 4.0] {
+            s.add(&Tally { path_single: x, ..Tally::default() });
+        }
+        let e = s.estimate(2);
+        assert_eq!(e.mean, 2.5);
+        // Sample variance 5/3, over n = 4.
+        assert!((e.stderr - (5.0f64 / 3.0 / 4.0).sqrt()).abs() < 1e-12);
+        assert_eq!(s.estimate(6), e);
+        assert_eq!(s.estimate(0), Estimate { mean: 0.0, stderr: 0.0 });
+    }
+
+    #[test]
+    fn streams_differ_by_key() {
+        use rand::Rng;
+        let draw = |seed, stream, k| sample_rng(seed, stream, k).random::<u64>();
+        assert_eq!(draw(1, 2, 3), draw(1, 2, 3));
+        assert_ne!(draw(1, 2, 3), draw(1, 2, 4));
+        assert_ne!(draw(1, 2, 3), draw(1, 3, 3));
+        assert_ne!(draw(1, 2, 3), draw(2, 2, 3));
+    }
+}

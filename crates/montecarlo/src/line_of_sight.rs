@@ -1,0 +1,144 @@
+//! One line of sight by Monte Carlo (issue: Monte Carlo, line-of-sight mode): the quantities
+//! of the model's Eq. 7 (SPEC §6) along the optical axis or a pixel's ray.
+//!
+//! Two runs with independent streams: one with the target board in place, whose paths split
+//! into the target luminance `L_T` (light that met the board) and the path luminance in front
+//! of it `L(0, r0)`; one without the board, the background `L(0, r2)`. Then
+//!
+//! ```text
+//! C = (L_T + L(0, r0) − L_b) / L_b,   σ_C² = (σ_a² + (L_a / L_b)² σ_b²) / L_b²
+//! ```
+//!
+//! with `L_a = L_T + L(0, r0)` the apparent luminance of the target (first order in the
+//! errors, the runs being independent).
+
+use uwllf_optics::{UnitVec3, Vec3};
+
+use crate::estimate::{Estimate, Sums, run_samples};
+use crate::tracer::Tracer;
+
+/// Stream of the run with the target (the axis; a pixel uses its index).
+pub const AXIS_STREAM: u64 = u64::MAX;
+/// Added to a stream to key the background run apart from the target's.
+const BACKGROUND_STREAM: u64 = 0x6261_636B_6772_6F75;
+
+/// The estimates of one run along a ray, split by what the light did.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct RayEstimate {
+    /// The directly lit target through the water (Beer–Lambert).
+    pub target_direct: Estimate,
+    /// Light that met the target after or before scattering.
+    pub target_scattered: Estimate,
+    /// Single scattering in the water, no surface.
+    pub path_single: Estimate,
+    /// The rest of the path luminance.
+    pub path_multiple: Estimate,
+    /// All that met the target.
+    pub target: Estimate,
+    /// All path luminance.
+    pub path: Estimate,
+    /// Everything.
+    pub total: Estimate,
+    /// Path samples.
+    pub samples: u64,
+    /// Path vertices visited.
+    pub vertices: u64,
+}
+
+impl RayEstimate {
+    /// The estimates of `sums`.
+    pub fn from_sums(sums: &Sums) -> Self {
+        RayEstimate {
+            target_direct: sums.estimate(0),
+            target_scattered: sums.estimate(1),
+            path_single: sums.estimate(2),
+            path_multiple: sums.estimate(3),
+            target: sums.estimate(4),
+            path: sums.estimate(5),
+            total: sums.estimate(6),
+            samples: sums.n,
+            vertices: sums.vertices,
+        }
+    }
+}
+
+/// Estimates the radiance arriving at the camera from `direction` with `samples` paths in
+/// stream `stream` of `seed`; `report` sees the sums after each round.
+pub fn estimate_ray(
+    tracer: &Tracer,
+    direction: UnitVec3,
+    samples: u64,
+    seed: u64,
+    stream: u64,
+    report: impl FnMut(&Sums),
+) -> RayEstimate {
+    let sums = run_samples(samples, seed, stream, |rng, _| tracer.radiance(Vec3::ZERO, direction, rng), report);
+    RayEstimate::from_sums(&sums)
+}
+
+/// A line of sight with and without the target: the Monte Carlo side of Eq. 7.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct LineOfSightEstimate {
+    /// With the board.
+    pub with_target: RayEstimate,
+    /// Without it.
+    pub background: RayEstimate,
+}
+
+impl LineOfSightEstimate {
+    /// Runs both: `with_target` traces in `tracer`'s scene, `background` in the same scene
+    /// without the board; `report(done, total, running relative error of C)` after each round.
+    pub fn run(
+        tracer: &Tracer,
+        background: &Tracer,
+        direction: UnitVec3,
+        samples: u64,
+        seed: u64,
+        stream: u64,
+        mut report: impl FnMut(u64, u64, f64),
+    ) -> Self {
+        let total = 2 * samples;
+        let with_target = estimate_ray(tracer, direction, samples, seed, stream, |s| {
+            report(s.n, total, RayEstimate::from_sums(s).total.relative_error())
+        });
+        let back = estimate_ray(background, direction, samples, seed, stream ^ BACKGROUND_STREAM, |s| {
+            let b = RayEstimate::from_sums(s);
+            let partial = LineOfSightEstimate { with_target, background: b };
+            report(samples + s.n, total, partial.contrast().map_or(f64::INFINITY, |c| c.relative_error()))
+        });
+        LineOfSightEstimate { with_target, background: back }
+    }
+
+    /// `L_T` [cd/m²]: the light that met the target.
+    pub fn target_luminance(&self) -> Estimate {
+        self.with_target.target
+    }
+
+    /// `L(0, r0)` [cd/m²]: path luminance in front of the target.
+    pub fn path_luminance(&self) -> Estimate {
+        self.with_target.path
+    }
+
+    /// The apparent luminance of the target `L_T + L(0, r0)` [cd/m²].
+    pub fn apparent_luminance(&self) -> Estimate {
+        self.with_target.total
+    }
+
+    /// The background `L(0, r2)` [cd/m²] (with a backdrop's or wall's own light).
+    pub fn background_luminance(&self) -> Estimate {
+        self.background.total
+    }
+
+    /// The apparent contrast `C` with its first-order standard error; `None` without any
+    /// background light.
+    pub fn contrast(&self) -> Option<Estimate> {
+        let a = self.apparent_luminance();
+        let b = self.background_luminance();
+        if b.mean <= 0.0 {
+            return None;
+        }
+        let ratio = a.mean / b.mean;
+        let var = (a.stderr * a.stderr + ratio * ratio * b.stderr * b.stderr) / (b.mean * b.mean);
+        Some(Estimate { mean: ratio - 1.0, stderr: var.sqrt() })
+    }
+}

@@ -1,0 +1,373 @@
+//! Backward path tracing from the camera (issue: Monte Carlo): one sample of the radiance
+//! [cd/m²] arriving at a point along a direction, split by what the light did on the way.
+//!
+//! A path is a chain of straight stretches, each ending at a surface (target board, pool
+//! wall, backdrop) or running on through open water. On every stretch:
+//!
+//! - **light scattered in the water** (next-event estimation over the stretch): for each lamp,
+//!   the direct beam `I/l² e^{−c l}`, scattered once by `b p(θ)` towards the path and carried
+//!   back by `e^{−c t}`, integrated over the part of the stretch inside the lamp's cone. The
+//!   distance `t` comes from two strategies combined by the balance heuristic of multiple
+//!   importance sampling (Veach 1997): **equiangular** sampling towards the lamp (Kulla &
+//!   Fajardo 2012), clipped to the cone, which follows the `1/l²` of a lamp the stretch passes
+//!   close to, and **free flight**, `c e^{−c t}`, which follows the transmittance;
+//! - **light reflected by the surface** at its end (Lambertian `ρ/π`, next-event estimation to
+//!   each lamp whose cone holds the point and which the board does not hide), carried back by
+//!   the transmittance of the whole stretch;
+//! - **the next vertex**: the free-flight distance decides. Short of the surface the path
+//!   scatters in the water (weight `ω₀`); otherwise it reflects off the surface (weight `ρ`,
+//!   cosine-distributed) or ends (open water, the water's surface).
+//!
+//! A new direction in the water is drawn from the phase function, or — with the
+//! **lamp-directed** strategy — around the direction to a lamp whose beam holds the vertex,
+//! again by the phase function; the two are combined by the balance heuristic, so the path's
+//! weight `p/pdf` stays below 2. That removes the heavy tail of the forward peak: light that
+//! reaches a vertex scattered through a small angle comes from near the lamp's direction, and
+//! the scattering angle along the next stretch is never smaller than the angle between the new
+//! direction and the lamp's (the triangle's outer angle), so `p` there is bounded by the
+//! density the direction was drawn with.
+//!
+//! Surfaces and volume vertices both count as scattering events; `max_scatter = 1` gives exact
+//! single scattering (the direct beam scattered once in the water, and the directly lit target
+//! seen through the water). Russian roulette ends low-weight paths without bias.
+//!
+//! Everything is allocation-free: a path draws its numbers from the stream it is handed.
+
+use rand::Rng;
+use uwllf_optics::{PhaseFunction, Ray, UnitVec3, Vec3};
+
+use crate::error::McError;
+use crate::sampling::{PhaseSampler, orthonormal_basis};
+use crate::scene::{McScene, SurfaceKind, beam_interval};
+
+/// Which sampling strategies a run uses; all on by default. Turning one off measures what it
+/// buys (`cargo run --release -p uwllf-montecarlo --example strategies`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Strategies {
+    /// Equiangular distance sampling towards each lamp, clipped to its cone.
+    pub equiangular: bool,
+    /// Free-flight distance sampling for the in-water next-event estimate.
+    pub free_flight: bool,
+    /// New directions drawn around the lamps' directions as well as from the phase function.
+    pub lamp_directed: bool,
+}
+
+impl Default for Strategies {
+    fn default() -> Self {
+        Strategies { equiangular: true, free_flight: true, lamp_directed: true }
+    }
+}
+
+/// How paths are traced.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TraceSettings {
+    /// Most scattering events (water and surfaces) on a path; 1: single scattering.
+    pub max_scatter: u32,
+    /// The strategies.
+    pub strategies: Strategies,
+}
+
+impl TraceSettings {
+    /// Settings after checking them.
+    pub fn new(max_scatter: u32, strategies: Strategies) -> Result<Self, McError> {
+        if max_scatter == 0 {
+            return Err(McError::OutOfRange {
+                quantity: "max_scatter",
+                value: 0.0,
+                unit: "1",
+                range: "1 … 4294967295",
+            });
+        }
+        if !strategies.equiangular && !strategies.free_flight {
+            return Err(McError::NoDistanceStrategy);
+        }
+        Ok(TraceSettings { max_scatter, strategies })
+    }
+}
+
+/// Share of new directions drawn from the phase function when some lamp's beam holds the
+/// vertex (the rest are drawn around the lamps' directions); bounds the weight `p/pdf` by 2.
+const PHASE_SHARE: f64 = 0.5;
+
+/// Below this path weight Russian roulette plays; survivors carry this weight.
+const ROULETTE_WEIGHT: f64 = 0.02;
+
+/// Offset of a path leaving a surface, along its normal \[m\], so it does not meet the same
+/// surface again at distance 0.
+const SURFACE_OFFSET_M: f64 = 1e-9;
+
+/// The radiance of one path, split four ways [cd/m²]. "Target" is light that met the target
+/// board on the way; the rest is path luminance (water, walls, backdrop).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Tally {
+    /// The directly lit target seen straight through the water: its Beer–Lambert term.
+    pub target_direct: f64,
+    /// Every other path that met the target.
+    pub target_scattered: f64,
+    /// Light of a lamp's beam scattered once in the water, no surface on the way.
+    pub path_single: f64,
+    /// Everything else that never met the target (several events, walls, backdrop).
+    pub path_multiple: f64,
+    /// Vertices the path visited (surfaces and water), for the speed figure.
+    pub vertices: u64,
+}
+
+impl Tally {
+    /// The four parts in order: target direct, target scattered, path single, path multiple.
+    pub fn parts(&self) -> [f64; 4] {
+        [self.target_direct, self.target_scattered, self.path_single, self.path_multiple]
+    }
+
+    /// Light that met the target.
+    pub fn target(&self) -> f64 {
+        self.target_direct + self.target_scattered
+    }
+
+    /// Light that did not.
+    pub fn path(&self) -> f64 {
+        self.path_single + self.path_multiple
+    }
+
+    /// All of it.
+    pub fn total(&self) -> f64 {
+        self.target() + self.path()
+    }
+}
+
+/// What a path has done so far, which decides where its light is tallied.
+#[derive(Debug, Clone, Copy)]
+struct History {
+    events: u32,
+    volume_events: u32,
+    surface_events: u32,
+    met_target: bool,
+}
+
+impl History {
+    /// Adds `x`, which has one event more than the history: in the water or at a surface.
+    fn tally(&self, tally: &mut Tally, x: f64, in_water: bool, at_target: bool) {
+        let (volume, surface) =
+            (self.volume_events + u32::from(in_water), self.surface_events + u32::from(!in_water));
+        if self.met_target || at_target {
+            if volume == 0 && surface == 1 {
+                tally.target_direct += x;
+            } else {
+                tally.target_scattered += x;
+            }
+        } else if volume == 1 && surface == 0 {
+            tally.path_single += x;
+        } else {
+            tally.path_multiple += x;
+        }
+    }
+}
+
+/// The transport context of a scene: the scene and its phase sampler.
+#[derive(Debug, Clone)]
+pub struct Tracer<'a> {
+    scene: &'a McScene,
+    sampler: PhaseSampler,
+    settings: TraceSettings,
+}
+
+impl<'a> Tracer<'a> {
+    /// Prepares tracing in `scene` (builds the phase sampler once).
+    pub fn new(scene: &'a McScene, settings: TraceSettings) -> Self {
+        Tracer { scene, sampler: PhaseSampler::new(scene.water().phase()), settings }
+    }
+
+    /// The scene.
+    pub fn scene(&self) -> &McScene {
+        self.scene
+    }
+
+    /// One sample of the radiance arriving at `origin` from `direction` (the path runs along
+    /// `direction`, the light against it).
+    pub fn radiance(&self, origin: Vec3, direction: UnitVec3, rng: &mut impl Rng) -> Tally {
+        let scene = self.scene;
+        let water = scene.water();
+        let (c, albedo) = (water.c_per_m(), water.albedo());
+        let max = self.settings.max_scatter;
+        let mut tally = Tally::default();
+        let mut history = History { events: 0, volume_events: 0, surface_events: 0, met_target: false };
+        let mut ray = Ray { origin, direction };
+        let mut beta = 1.0;
+        loop {
+            tally.vertices += 1;
+            let boundary = scene.boundary(&ray);
+            let length = boundary.distance_m;
+            // One free-flight distance: the next vertex and the second in-water strategy.
+            let flight = -(1.0 - rng.random::<f64>()).ln() / c;
+            if albedo > 0.0 {
+                let x = self.in_water_estimate(&ray, length, flight, rng);
+                history.tally(&mut tally, beta * x, true, false);
+            }
+            if let Some(surface) = boundary.surface {
+                let point = ray.at(length);
+                let x = beta * (-c * length).exp() * self.surface_estimate(point, surface.normal);
+                history.tally(&mut tally, x * surface.reflectance, false, surface.kind == SurfaceKind::Target);
+            }
+            history.events += 1;
+            if history.events >= max {
+                break;
+            }
+            if flight < length {
+                if albedo == 0.0 {
+                    break;
+                }
+                beta *= albedo;
+                history.volume_events += 1;
+                let point = ray.at(flight);
+                let (next, weight) = self.scatter_direction(point, ray.direction.get(), rng);
+                beta *= weight;
+                ray = Ray { origin: point, direction: next };
+            } else if let Some(surface) = boundary.surface {
+                beta *= surface.reflectance;
+                history.surface_events += 1;
+                history.met_target |= surface.kind == SurfaceKind::Target;
+                let point = ray.at(length) + surface.normal * SURFACE_OFFSET_M;
+                ray = Ray { origin: point, direction: cosine_direction(surface.normal, rng) };
+            } else {
+                break;
+            }
+            if beta < ROULETTE_WEIGHT {
+                if rng.random::<f64>() * ROULETTE_WEIGHT >= beta {
+                    break;
+                }
+                beta = ROULETTE_WEIGHT;
+            }
+        }
+        tally
+    }
+
+    /// The lamps' direct beams scattered once towards the path on `ray`'s stretch
+    /// `[0, length]`, by the strategies in use (balance heuristic when both are on).
+    fn in_water_estimate(&self, ray: &Ray, length: f64, flight: f64, rng: &mut impl Rng) -> f64 {
+        let water = self.scene.water();
+        let c = water.c_per_m();
+        let strategies = self.settings.strategies;
+        let v = ray.direction.get();
+        let mut total = 0.0;
+        for lamp in self.scene.lamps() {
+            let Some((a, b)) = beam_interval(&lamp.cone, ray, length) else { continue };
+            // Equiangular parameters: the lamp's foot on the line and its distance off it.
+            let foot = (lamp.position_m - ray.origin).dot(v);
+            let off = (ray.at(foot) - lamp.position_m).length();
+            let equiangular = (off > 1e-12).then(|| {
+                let ta = ((a - foot) / off).atan();
+                let tb = if b.is_finite() { ((b - foot) / off).atan() } else { std::f64::consts::FRAC_PI_2 };
+                (ta, tb)
+            });
+            let pdf_equiangular = |t: f64| match equiangular {
+                Some((ta, tb)) if t >= a && t <= b && tb > ta => {
+                    off / ((tb - ta) * (off * off + (t - foot) * (t - foot)))
+                }
+                _ => 0.0,
+            };
+            let pdf_flight = |t: f64| c * (-c * t).exp();
+            let contribution = |t: f64| -> f64 {
+                let point = ray.at(t);
+                let d = point - lamp.position_m;
+                let l = d.length();
+                if l == 0.0 || !self.scene.lamp_visible(point, lamp) {
+                    return 0.0;
+                }
+                // The angle between the light's travel d̂ and the way back to the camera −v.
+                let theta = angle_between(d / l, -v);
+                lamp.intensity_cd / (l * l)
+                    * (-c * l).exp()
+                    * water.b_per_m()
+                    * water.phase().value_at_angle(theta)
+                    * (-c * t).exp()
+            };
+            if strategies.equiangular
+                && let Some((ta, tb)) = equiangular
+                && tb > ta
+            {
+                let t = foot + off * (ta + (tb - ta) * rng.random::<f64>()).tan();
+                let t = t.clamp(a, b);
+                let q = pdf_equiangular(t);
+                let mis = if strategies.free_flight { q + pdf_flight(t) } else { q };
+                if mis > 0.0 {
+                    total += contribution(t) / mis;
+                }
+            }
+            if strategies.free_flight && flight >= a && flight <= b && flight < length {
+                let q = pdf_flight(flight);
+                let mis = if strategies.equiangular { q + pdf_equiangular(flight) } else { q };
+                if mis > 0.0 {
+                    total += contribution(flight) / mis;
+                }
+            }
+        }
+        total
+    }
+
+    /// The illuminance [lx] of the lamps on a surface point with unit normal `normal` (on the
+    /// side the path came from): `Σ I cos/l² e^{−c l}` over lamps whose cone holds the point
+    /// and which the board does not hide.
+    fn surface_estimate(&self, point: Vec3, normal: Vec3) -> f64 {
+        let c = self.scene.water().c_per_m();
+        let mut e = 0.0;
+        for lamp in self.scene.lamps() {
+            let to = lamp.position_m - point;
+            let l = to.length();
+            let cos = to.dot(normal) / l;
+            if l > 0.0 && cos > 0.0 && lamp.cone.contains(point) && self.scene.lamp_visible(point, lamp) {
+                e += lamp.intensity_cd * cos / (l * l) * (-c * l).exp();
+            }
+        }
+        e / std::f64::consts::PI
+    }
+
+    /// A new direction at a vertex in the water reached along `incoming`, and its weight
+    /// `p / pdf`: from the phase function, or around the direction to a lamp whose beam holds
+    /// the vertex (the balance heuristic over both).
+    fn scatter_direction(&self, point: Vec3, incoming: Vec3, rng: &mut impl Rng) -> (UnitVec3, f64) {
+        let lamps = self.scene.lamps();
+        let lit = |i: usize| {
+            let lamp = &lamps[i];
+            lamp.cone.contains(point) && (lamp.position_m - point).length_squared() > 0.0
+        };
+        let candidates =
+            if self.settings.strategies.lamp_directed { (0..lamps.len()).filter(|&i| lit(i)).count() } else { 0 };
+        let phase_share = if candidates == 0 { 1.0 } else { PHASE_SHARE };
+        let choice = rng.random::<f64>();
+        let axis = if choice < phase_share {
+            incoming
+        } else {
+            let k = (((choice - phase_share) / (1.0 - phase_share) * candidates as f64) as usize).min(candidates - 1);
+            let i = (0..lamps.len()).filter(|&i| lit(i)).nth(k).expect("k < candidates");
+            (lamps[i].position_m - point).normalize()
+        };
+        let next = self.sampler.sample_direction(axis, rng.random(), rng.random());
+        let mut pdf = phase_share * self.sampler.pdf_at_angle(angle_between(next, incoming));
+        if candidates > 0 {
+            let each = (1.0 - phase_share) / candidates as f64;
+            for (i, lamp) in lamps.iter().enumerate() {
+                if lit(i) {
+                    let to_lamp = (lamp.position_m - point).normalize();
+                    pdf += each * self.sampler.pdf_at_angle(angle_between(next, to_lamp));
+                }
+            }
+        }
+        let p = self.scene.water().phase().value_at_angle(angle_between(next, incoming));
+        let direction = UnitVec3::new("scattered direction", next).expect("a sampled direction is a unit vector");
+        (direction, if pdf > 0.0 { p / pdf } else { 0.0 })
+    }
+}
+
+/// The angle between unit vectors, accurate near 0 and π: `2 atan2(|a − b|, |a + b|)`.
+pub fn angle_between(a: Vec3, b: Vec3) -> f64 {
+    2.0 * (a - b).length().atan2((a + b).length())
+}
+
+/// A cosine-distributed direction about `normal` (Lambertian reflection; weight `ρ`).
+fn cosine_direction(normal: Vec3, rng: &mut impl Rng) -> UnitVec3 {
+    let (u1, u2): (f64, f64) = (rng.random(), rng.random());
+    let r = u1.sqrt();
+    let (s, c) = (2.0 * std::f64::consts::PI * u2).sin_cos();
+    let (t1, t2) = orthonormal_basis(normal);
+    let d = normal * (1.0 - u1).max(0.0).sqrt() + t1 * (r * c) + t2 * (r * s);
+    UnitVec3::new("reflected direction", d.normalize()).expect("a cosine direction is a unit vector")
+}
