@@ -98,6 +98,15 @@ impl McScene {
         Ok(McScene { water, lamps, board, pool, backdrop })
     }
 
+    /// A scene of lamps given directly (cones of any half-angle up to a hemisphere: two
+    /// opposite hemispheres make an isotropic source), with no surfaces.
+    pub fn with_lamps(water: Water, lamps: Vec<Lamp>) -> Result<Self, McError> {
+        if lamps.is_empty() {
+            return Err(McError::NoSources);
+        }
+        Ok(McScene { water, lamps, board: None, pool: None, backdrop: None })
+    }
+
     /// The water.
     pub fn water(&self) -> &Water {
         &self.water
