@@ -41,11 +41,11 @@ pub fn render_figure(name: &str, caption: &str, plot: Plot) -> anyhow::Result<Fi
     })
 }
 
-fn line(label: &str, xs: Vec<f64>, ys: Vec<f64>, color: usize, kind: SeriesKind) -> Series {
+pub(crate) fn line(label: &str, xs: Vec<f64>, ys: Vec<f64>, color: usize, kind: SeriesKind) -> Series {
     Series { label: label.into(), xs, ys, errs: None, style: Style { color, kind } }
 }
 
-fn empty_line(title: &str, x: &str, y: &str) -> LinePlot {
+pub(crate) fn empty_line(title: &str, x: &str, y: &str) -> LinePlot {
     LinePlot {
         title: title.into(),
         x_label: x.into(),

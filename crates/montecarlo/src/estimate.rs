@@ -53,6 +53,7 @@ pub struct Sums {
     pub vertices: u64,
     sum: [f64; QUANTITIES],
     sum_sq: [f64; QUANTITIES],
+    largest: [f64; QUANTITIES],
 }
 
 impl Sums {
@@ -63,6 +64,7 @@ impl Sums {
         for k in 0..QUANTITIES {
             self.sum[k] += values[k];
             self.sum_sq[k] += values[k] * values[k];
+            self.largest[k] = self.largest[k].max(values[k].abs());
         }
         self.n += 1;
         self.vertices += t.vertices;
@@ -73,9 +75,16 @@ impl Sums {
         for k in 0..QUANTITIES {
             self.sum[k] += other.sum[k];
             self.sum_sq[k] += other.sum_sq[k];
+            self.largest[k] = self.largest[k].max(other.largest[k]);
         }
         self.n += other.n;
         self.vertices += other.vertices;
+    }
+
+    /// The largest single sample of quantity `k` as a share of the sum: a heavy tail shows
+    /// as a share that does not fall as `1/n` (then the standard error is itself uncertain).
+    pub fn largest_share(&self, k: usize) -> f64 {
+        if self.sum[k] == 0.0 { 0.0 } else { self.largest[k] / self.sum[k].abs() }
     }
 
     /// The estimate of quantity `k` (see [`QUANTITIES`]).

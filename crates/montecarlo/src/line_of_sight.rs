@@ -43,6 +43,8 @@ pub struct RayEstimate {
     pub samples: u64,
     /// Path vertices visited.
     pub vertices: u64,
+    /// The largest single path's share of the total (see [`Sums::largest_share`]).
+    pub largest_share: f64,
 }
 
 impl RayEstimate {
@@ -58,6 +60,7 @@ impl RayEstimate {
             total: sums.estimate(6),
             samples: sums.n,
             vertices: sums.vertices,
+            largest_share: sums.largest_share(6),
         }
     }
 }

@@ -153,6 +153,8 @@ fn line_of_sight(
         "received_illuminance_lx",
         Estimate { mean: e.mean * luminance_to_illuminance, stderr: e.stderr * luminance_to_illuminance },
     );
+    out["largest_path_share_with_target"] = json!(r.with_target.largest_share);
+    out["largest_path_share_background"] = json!(r.background.largest_share);
     let vertices = r.with_target.vertices + r.background.vertices;
     out["vertices"] = json!(vertices);
     out["wall_s"] = json!(wall);
@@ -187,6 +189,14 @@ fn line_of_sight(
                 ("background L(0, r2)".into(), format!("{} cd/m²", pm(r.background_luminance()))),
                 ("  single scattering".into(), format!("{} cd/m²", pm(r.background.path_single))),
                 ("contrast C".into(), r.contrast().map_or("undefined (no background light)".into(), pm)),
+                (
+                    "largest path's share".into(),
+                    format!(
+                        "{:.2} % with the target, {:.2} % of the background (a heavy tail when it stays large)",
+                        100.0 * r.with_target.largest_share,
+                        100.0 * r.background.largest_share
+                    ),
+                ),
                 ("wall time".into(), format!("{wall:.2} s, {} vertices/s/core", num(out["vertices_per_s_per_core"].as_f64().unwrap_or(0.0)))),
             ])
         }
