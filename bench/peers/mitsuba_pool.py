@@ -317,30 +317,52 @@ def to_gray(img) -> np.ndarray:
     return a
 
 
-def render_mitsuba(mi, dr, scene_dict: dict, spp_total: int, repeats: int, seed0: int = 0) -> dict:
+def crop_box(regions: np.ndarray):
+    """The bounding box (x0, y0, w, h) of the target and ring pixels."""
+    ys, xs = np.nonzero(regions > 0)
+    x0, y0 = int(xs.min()), int(ys.min())
+    return x0, y0, int(xs.max()) - x0 + 1, int(ys.max()) - y0 + 1
+
+
+def render_mitsuba(mi, dr, scene_dict: dict, spp_total: int, repeats: int, crop=None,
+                   lanes: int = 1 << 22) -> dict:
+    """``repeats`` independent renders of ``spp_total / repeats`` paths a pixel each, every one
+    in passes of at most ``lanes`` paths (Dr.Jit keeps a whole pass in memory); ``crop`` =
+    (x0, y0, w, h) renders only that window of the film (the rest is NaN)."""
+    W, H = scene_dict["sensor"]["film"]["width"], scene_dict["sensor"]["film"]["height"]
+    if crop:
+        x0, y0, cw, ch = crop
+        scene_dict = dict(scene_dict)
+        scene_dict["sensor"] = dict(scene_dict["sensor"])
+        scene_dict["sensor"]["film"] = dict(scene_dict["sensor"]["film"], crop_offset_x=x0, crop_offset_y=y0,
+                                            crop_width=cw, crop_height=ch)
+    else:
+        x0, y0, cw, ch = 0, 0, W, H
     scene = mi.load_dict(scene_dict)
     spp = max(1, spp_total // repeats)
+    passes = max(1, math.ceil(cw * ch * spp / lanes))
+    while spp % passes:
+        passes += 1
+    spp_pass = spp // passes
     t0 = time.perf_counter()
-    warm = mi.render(scene, spp=1, seed=10_000 + seed0)
-    dr.eval(warm)
-    dr.sync_thread()
+    to_gray(mi.render(scene, spp=spp_pass, seed=1 << 30))  # compiles the kernels
     warm_s = time.perf_counter() - t0
     imgs, times = [], []
     for k in range(repeats):
         t0 = time.perf_counter()
-        img = mi.render(scene, spp=spp, seed=seed0 + k)
-        a = to_gray(img)  # forces evaluation
+        acc = np.zeros((ch, cw))
+        for j in range(passes):
+            acc += to_gray(mi.render(scene, spp=spp_pass, seed=k * passes + j))  # forces evaluation
         times.append(time.perf_counter() - t0)
-        imgs.append(a)
+        full = np.full((H, W), np.nan)
+        full[y0:y0 + ch, x0:x0 + cw] = acc / passes
+        imgs.append(full)
     stack = np.stack(imgs)
     mean = stack.mean(axis=0)
-    if repeats > 1:
-        stderr = stack.std(axis=0, ddof=1) / math.sqrt(repeats)
-    else:
-        stderr = np.full_like(mean, np.nan)
+    stderr = stack.std(axis=0, ddof=1) / math.sqrt(repeats) if repeats > 1 else np.full_like(mean, np.nan)
     return {"luminance": mean, "stderr": stderr, "repeats": stack, "spp_per_repeat": spp,
-            "spp_total": spp * repeats, "render_s": float(sum(times)), "repeat_s": times,
-            "warmup_s": warm_s}
+            "spp_total": spp * repeats, "passes": passes, "render_s": float(sum(times)), "repeat_s": times,
+            "warmup_s": warm_s, "crop": [x0, y0, cw, ch], "rendered_px": cw * ch}
 
 
 # --------------------------------------------------------------------------------------
@@ -388,101 +410,144 @@ def segment_blocked(board, pts, s):
         (np.abs(q @ u) <= 0.5 * board["height_m"])
 
 
-def reference(scene: dict, regions: np.ndarray, sub: int = 4, nodes: int = 256) -> dict | None:
-    """Pixel means over the target and ring pixels of the exact single-scattering image
-    (``max_scatter = 1``, or any max_scatter at albedo 0) by quadrature: ``sub × sub``
-    stratified points a pixel, Gauss–Legendre in u = 1 − e^{−c t} on each stretch of the line
-    of sight inside a lamp's cone (cut at the board), visibility of the lamp at every node."""
+def single_radiance(scene: dict, dirs: np.ndarray, nodes: int) -> np.ndarray:
+    """Exact single-scattering radiance along unit directions ``dirs`` (N,3) from the camera:
+    the directly lit target through the water, plus the beams scattered once in the water,
+    by Gauss–Legendre in u = 1 − e^{−c t} on each stretch of the line of sight inside a lamp's
+    cone (cut at the board), with the lamp's visibility (the board's shadow) at every node."""
     water = scene["water"]
     b = float(water["b_per_m"])
-    ms = int(scene["run"]["max_scatter"])
-    if scene.get("pool") or scene.get("backdrop") or not (ms == 1 or b == 0.0):
-        return None
     c = float(water["c_per_m"])
-    img = scene["image"]
-    W, H = int(img["width_px"]), int(img["height_px"])
-    th, tv = float(img["tan_half_horizontal"]), float(img["tan_half_vertical"])
     board = scene.get("board")
     p_of = phase_eval(scene)
     xg, wg = np.polynomial.legendre.leggauss(nodes)
-    out = {}
-    for name, label in (("target", TARGET_LABEL), ("background_ring", RING_LABEL)):
-        vs, us = np.nonzero(regions == label)
-        if len(us) == 0:
-            continue
-        off = (np.arange(sub) + 0.5) / sub
-        du, dv = np.meshgrid(off, off)
-        U = (us[:, None] + du.ravel()[None, :]).ravel()
-        V = (vs[:, None] + dv.ravel()[None, :]).ravel()
-        dirs = np.stack([(2 * U / W - 1) * th, (1 - 2 * V / H) * tv, np.ones_like(U, dtype=float)], axis=1)
-        dirs /= np.linalg.norm(dirs, axis=1)[:, None]
-        total = np.zeros(len(dirs))
-        t_end = board_hit(board, dirs) if board else np.full(len(dirs), np.inf)
-        for lamp in scene["lamps"]:
-            s = np.asarray(lamp["position_m"], float)
-            ax = np.asarray(lamp["direction"], float)
-            cos_a = math.cos(float(lamp["half_angle_rad"]))
-            I = float(lamp["intensity_cd"])
+    total = np.zeros(len(dirs))
+    t_end = board_hit(board, dirs) if board else np.full(len(dirs), np.inf)
+    for lamp in scene["lamps"]:
+        s = np.asarray(lamp["position_m"], float)
+        ax = np.asarray(lamp["direction"], float)
+        cos_a = math.cos(float(lamp["half_angle_rad"]))
+        I = float(lamp["intensity_cd"])
+        if board:
             # Direct target: Lambertian ρ/π times the illuminance, through the water.
-            if board:
-                hit = np.isfinite(t_end)
+            hit = np.isfinite(t_end)
+            if hit.any():
                 ph = dirs[hit] * t_end[hit, None]
                 to = s - ph
                 lsq = (to * to).sum(axis=1)
                 l = np.sqrt(lsq)
                 n = np.asarray(board["normal"], float)
-                n_cam = -n if (dirs[hit] @ n).mean() > 0 else n  # the face the camera sees
-                cos_i = (to @ n_cam) / l
+                n_cam = np.where(((dirs[hit] @ n) > 0)[:, None], -n, n)  # the face the camera sees
+                cos_i = (to * n_cam).sum(axis=1) / l
                 incone = ((-to) @ ax) / l >= cos_a
                 e = np.where((cos_i > 0) & incone, I * cos_i / lsq * np.exp(-c * l), 0.0)
                 total[hit] += float(board["reflectance"]) / math.pi * e * np.exp(-c * t_end[hit])
-            if b == 0.0:
-                continue
-            # In-cone stretches of t·d: roots of ((w + t d)·D)² − cos²α |w + t d|² with w = −s.
-            w = -s
-            dD = dirs @ ax
-            wD = w @ ax
-            wd = dirs @ w
-            A = dD ** 2 - cos_a ** 2
-            B = 2 * (wD * dD - cos_a ** 2 * wd)
-            C = wD ** 2 - cos_a ** 2 * (w @ w)
-            disc = B * B - 4 * A * C
-            sq = np.sqrt(np.maximum(disc, 0.0))
-            with np.errstate(divide="ignore", invalid="ignore"):
-                r1 = np.where(disc > 0, (-B - sq) / (2 * A), 0.0)
-                r2 = np.where(disc > 0, (-B + sq) / (2 * A), 0.0)
-            r_lo, r_hi = np.minimum(r1, r2), np.maximum(r1, r2)
-            cuts = np.stack([np.zeros(len(dirs)), np.clip(r_lo, 0, None), np.clip(r_hi, 0, None), t_end], axis=1)
-            cuts = np.minimum(cuts, t_end[:, None])
-            cuts = np.sort(cuts, axis=1)
-            for k in range(3):
-                a0, a1 = cuts[:, k], cuts[:, k + 1]
-                mid = np.where(np.isfinite(a1), 0.5 * (a0 + a1), a0 + 1.0)
-                pm = dirs * mid[:, None] - s
-                inside = (a1 > a0) & ((pm @ ax) >= np.linalg.norm(pm, axis=1) * cos_a)
-                idx = np.nonzero(inside)[0]
-                for chunk in np.array_split(idx, max(1, len(idx) // 4096)):
-                    if len(chunk) == 0:
-                        continue
-                    lo, hi = a0[chunk], a1[chunk]
-                    # u = 1 − e^{−c (t − lo)} on [0, umax]
-                    umax = np.where(np.isfinite(hi), -np.expm1(-c * (hi - lo)), 1.0)
-                    uu = 0.5 * umax[:, None] * (xg[None, :] + 1)
-                    wu = 0.5 * umax[:, None] * wg[None, :]
-                    t = lo[:, None] - np.log1p(-uu) / c
-                    # dt = du / (c (1 − u)); e^{−c t} = e^{−c lo} (1 − u)
-                    jac_tr = np.exp(-c * lo)[:, None] / c
-                    pts = dirs[chunk, None, :] * t[..., None]
-                    to = s - pts
-                    lsq = (to * to).sum(axis=2)
-                    l = np.sqrt(lsq)
-                    cos_sc = ((pts - s) * (-dirs[chunk, None, :])).sum(axis=2) / l
-                    f = b * p_of(cos_sc) * I / lsq * np.exp(-c * l)
-                    if board:
-                        f = np.where(segment_blocked(board, pts, s), 0.0, f)
-                    total[chunk] += (f * wu * jac_tr).sum(axis=1)
-        pix = total.reshape(len(us), sub * sub).mean(axis=1)
-        out[name] = {"mean": float(pix.mean()), "pixels": int(len(us))}
+        if b == 0.0:
+            continue
+        # In-cone stretches of t·d: roots of ((w + t d)·D)² − cos²α |w + t d|² with w = −s.
+        w = -s
+        dD = dirs @ ax
+        wD = w @ ax
+        wd = dirs @ w
+        A = dD ** 2 - cos_a ** 2
+        B = 2 * (wD * dD - cos_a ** 2 * wd)
+        C = wD ** 2 - cos_a ** 2 * (w @ w)
+        disc = B * B - 4 * A * C
+        sq = np.sqrt(np.maximum(disc, 0.0))
+        with np.errstate(divide="ignore", invalid="ignore"):
+            r1 = np.where(disc > 0, (-B - sq) / (2 * A), 0.0)
+            r2 = np.where(disc > 0, (-B + sq) / (2 * A), 0.0)
+        r_lo, r_hi = np.minimum(r1, r2), np.maximum(r1, r2)
+        cuts = np.stack([np.zeros(len(dirs)), np.clip(r_lo, 0, None), np.clip(r_hi, 0, None), t_end], axis=1)
+        cuts = np.sort(np.minimum(cuts, t_end[:, None]), axis=1)
+        for k in range(3):
+            a0, a1 = cuts[:, k], cuts[:, k + 1]
+            mid = np.where(np.isfinite(a1), 0.5 * (a0 + a1), a0 + 1.0)
+            pm = dirs * mid[:, None] - s
+            inside = (a1 > a0) & ((pm @ ax) >= np.linalg.norm(pm, axis=1) * cos_a)
+            idx = np.nonzero(inside)[0]
+            for chunk in np.array_split(idx, max(1, len(idx) // 4096)):
+                if len(chunk) == 0:
+                    continue
+                lo, hi = a0[chunk], a1[chunk]
+                umax = np.where(np.isfinite(hi), -np.expm1(-c * (hi - lo)), 1.0)
+                uu = 0.5 * umax[:, None] * (xg[None, :] + 1)
+                wu = 0.5 * umax[:, None] * wg[None, :]
+                t = lo[:, None] - np.log1p(-uu) / c
+                # dt = du / (c (1 − u)) and e^{−c t} = e^{−c lo} (1 − u)
+                jac_tr = np.exp(-c * lo)[:, None] / c
+                pts = dirs[chunk, None, :] * t[..., None]
+                to = s - pts
+                lsq = (to * to).sum(axis=2)
+                l = np.sqrt(lsq)
+                cos_sc = ((pts - s) * (-dirs[chunk, None, :])).sum(axis=2) / l
+                f = b * p_of(cos_sc) * I / lsq * np.exp(-c * l)
+                if board:
+                    f = np.where(segment_blocked(board, pts, s), 0.0, f)
+                total[chunk] += (f * wu * jac_tr).sum(axis=1)
+    return total
+
+
+def pixel_dirs(scene: dict, us, vs, sub: int, shifted: bool = False) -> np.ndarray:
+    """Directions through a sub × sub grid of points in each pixel (us, vs); ``shifted``: the
+    grid moved by a random offset inside its cell, one per pixel (so that a board edge
+    parallel to the grid does not bias every pixel the same way)."""
+    img = scene["image"]
+    W, H = int(img["width_px"]), int(img["height_px"])
+    th, tv = float(img["tan_half_horizontal"]), float(img["tan_half_vertical"])
+    us, vs = np.asarray(us), np.asarray(vs)
+    if shifted:
+        rng = np.random.default_rng(12345 + int(us.sum()) * 7 + int(vs.sum()))
+        su, sv = rng.random(len(us))[:, None] / sub, rng.random(len(us))[:, None] / sub
+    else:
+        su = sv = 0.5 / sub
+    off = np.arange(sub) / sub
+    du, dv = np.meshgrid(off, off)
+    U = (us[:, None] + du.ravel()[None, :] + su).ravel()
+    V = (vs[:, None] + dv.ravel()[None, :] + sv).ravel()
+    d = np.stack([(2 * U / W - 1) * th, (1 - 2 * V / H) * tv, np.ones(len(U))], axis=1)
+    return d / np.linalg.norm(d, axis=1)[:, None]
+
+
+def reference(scene: dict, regions: np.ndarray, sub: int = 4, nodes: int = 128, sub_edge: int = 64) -> dict | None:
+    """Pixel means over the target and ring pixels of the exact single-scattering image
+    (``max_scatter = 1``, or any max_scatter at albedo 0; no pool, no backdrop): ``sub × sub``
+    stratified points a pixel, ``sub_edge × sub_edge`` (the grid shifted at random in each
+    pixel) in pixels that a board edge or a cone edge on the board crosses (probed on a 6 × 6
+    grid), where the pixel mean is discontinuous. What is left of the edges' discretisation is
+    a random error of about 1/sub_edge² of an edge pixel, not a bias."""
+    b = float(scene["water"]["b_per_m"])
+    ms = int(scene["run"]["max_scatter"])
+    if scene.get("pool") or scene.get("backdrop") or not (ms == 1 or b == 0.0):
+        return None
+    board = scene.get("board")
+    out = {}
+    for name, label in (("target", TARGET_LABEL), ("background_ring", RING_LABEL)):
+        vs, us = np.nonzero(regions == label)
+        if len(us) == 0:
+            continue
+        edgy = np.zeros(len(us), bool)
+        if board:
+            probe = pixel_dirs(scene, us, vs, 6)
+            t = board_hit(board, probe)
+            cls = np.isfinite(t).astype(int)
+            for lamp in scene["lamps"]:
+                s = np.asarray(lamp["position_m"], float)
+                ax = np.asarray(lamp["direction"], float)
+                p = probe * np.where(np.isfinite(t), t, 0.0)[:, None] - s
+                lit = (p @ ax) >= np.linalg.norm(p, axis=1) * math.cos(float(lamp["half_angle_rad"]))
+                cls = cls * 2 + (lit & np.isfinite(t))
+            cls = cls.reshape(len(us), 36)
+            edgy = (cls != cls[:, :1]).any(axis=1)
+        pix = np.zeros(len(us))
+        for mask, k, shifted in ((~edgy, sub, False), (edgy, sub_edge, True)):
+            idx = np.nonzero(mask)[0]
+            for chunk in np.array_split(idx, max(1, len(idx) * k * k // 65536)):
+                if len(chunk):
+                    dirs = pixel_dirs(scene, us[chunk], vs[chunk], k, shifted)
+                    pix[chunk] = single_radiance(scene, dirs, nodes) \
+                        .reshape(len(chunk), k * k).mean(axis=1)
+        out[name] = {"mean": float(pix.mean()), "pixels": int(len(us)), "edge_pixels": int(edgy.sum())}
     return out
 
 
@@ -549,7 +614,8 @@ def print_case(label: str, case: dict) -> None:
         print(f"   note: {n}")
     print(f"   wall: uwllf {case['uwllf_wall_s']:.2f} s ({case['uwllf_threads']} threads), "
           f"Mitsuba {case['mitsuba_render_s']:.2f} s render ({case['mitsuba_repeats']} × "
-          f"{case['mitsuba_spp_per_repeat']} spp) + {case['mitsuba_warmup_s']:.2f} s warm-up/JIT")
+          f"{case['mitsuba_spp_per_repeat']} spp on {case['mitsuba_rendered_px']} px; uwllf "
+          f"{case['settings']['uwllf_spp']} spp on {case['uwllf_rendered_px']} px) + {case['mitsuba_warmup_s']:.2f} s warm-up/JIT")
     hdr = (f"   {'region':16} {'uwllf mean ± se':>22} {'Mitsuba mean ± se':>22} {'diff %':>8} {'z':>6}"
            f" {'ref':>10} {'u-ref %':>8} {'m-ref %':>8} {'t5 u [s]':>9} {'t5 m [s]':>9} {'m/u':>6}")
     print(hdr)
@@ -565,7 +631,8 @@ def print_case(label: str, case: dict) -> None:
 
 
 def run_case(mi, dr, args, label: str, scenario: str | None, max_scatter: int, range_m: float | None,
-             samples: int, uwllf_dir: str | None = None, pool: bool = False, force_table: bool = False) -> dict:
+             samples: int, uwllf_dir: str | None = None, pool: bool = False, force_table: bool = False,
+             mitsuba_spp: int | None = None, crop: bool | None = None) -> dict:
     tmp = None
     if uwllf_dir:
         d = Path(uwllf_dir)
@@ -576,10 +643,11 @@ def run_case(mi, dr, args, label: str, scenario: str | None, max_scatter: int, r
     u = read_uwllf(d, mi)
     sc = u["scene"]
     notes: list[str] = []
-    sd = build_scene(mi, sc, args.variant, args.tab_n, force_table, notes)
-    spp = args.mitsuba_spp or int(sc["run"]["samples_per_pixel"])
-    m = render_mitsuba(mi, dr, sd, spp, args.repeats)
-    ref = None if args.no_reference else reference(sc, u["regions"], args.ref_sub, args.ref_nodes)
+    sd = build_scene(mi, sc, args.variant, args.tab_n, force_table, notes, args.integrator)
+    spp = mitsuba_spp or args.mitsuba_spp or int(sc["run"]["samples_per_pixel"])
+    crop = crop_box(u["regions"]) if (args.crop if crop is None else crop) else None
+    m = render_mitsuba(mi, dr, sd, spp, args.repeats, crop)
+    ref = None if args.no_reference else reference(sc, u["regions"], args.ref_sub, args.ref_nodes, args.ref_sub_edge)
     if ref is None and not args.no_reference:
         notes.append("no quadrature reference (needs no pool/backdrop and max_scatter 1 or albedo 0)")
     case = {
@@ -589,7 +657,8 @@ def run_case(mi, dr, args, label: str, scenario: str | None, max_scatter: int, r
                      "mitsuba_spp_total": m["spp_total"], "range_m": (sc.get("board") or {}).get("centre_m", [0, 0, None])[2],
                      "phase": sc["water"]["phase"]["kind"] + (f" g={sc['water']['phase']['g']}" if "g" in sc["water"]["phase"] else ""),
                      "mitsuba_phase": sd["water"]["phase"]["type"],
-                     "albedo": sc["water"]["albedo"], "pool": bool(sc.get("pool")), "variant": args.variant},
+                     "albedo": sc["water"]["albedo"], "pool": bool(sc.get("pool")), "variant": args.variant,
+                     "integrator": args.integrator},
         "notes": notes,
         "uwllf_wall_s": float(u["summary"]["wall_s"]),
         "uwllf_threads": u["summary"].get("threads"),
@@ -597,6 +666,9 @@ def run_case(mi, dr, args, label: str, scenario: str | None, max_scatter: int, r
         "mitsuba_warmup_s": m["warmup_s"],
         "mitsuba_repeats": args.repeats,
         "mitsuba_spp_per_repeat": m["spp_per_repeat"],
+        "mitsuba_crop_px": m["crop"],
+        "mitsuba_rendered_px": m["rendered_px"],
+        "uwllf_rendered_px": int(sc["image"]["width_px"]) * int(sc["image"]["height_px"]),
         "regions": compare(u, m, ref),
     }
     if args.keep:
@@ -617,66 +689,88 @@ def run_case(mi, dr, args, label: str, scenario: str | None, max_scatter: int, r
 # --------------------------------------------------------------------------------------
 
 
-def selftest(mi, dr, variant: str) -> int:
-    """Albedo-0 scenes with an off-centre board: where it lands in the image, its luminance
-    against ρ/π·I·cos/l²·e^{−c(l+r)}, and what max_depth 1 and 2 show."""
+def selftest(mi, dr, variant: str, integrator: str) -> int:
+    """Albedo-0 scene with an off-centre board lit by an off-centre lamp: where the board lands
+    in the image, its mean luminance against the quadrature reference (ρ/π·I·cos/l²·e^{−c(l+r)}
+    averaged over the pixels), what max_depth 1 shows, and then single scattering (albedo 1,
+    max_scatter 1) in the ring round the board against the quadrature."""
     W, H = 64, 48
     th = 0.5
     c, I, rho = 0.5, 1000.0, 0.6
-    board = {"centre_m": [0.6, 0.2, 3.0], "width_m": 0.4, "height_m": 0.3, "across": [1, 0, 0], "up": [0, 1, 0],
+    centre = np.array([0.6, 0.2, 3.0])
+    board = {"centre_m": list(centre), "width_m": 0.4, "height_m": 0.3, "across": [1, 0, 0], "up": [0, 1, 0],
              "normal": [0, 0, 1], "reflectance": rho, "pattern": "plain"}
-    lamp = {"position_m": [0.0, 0.0, 0.0], "direction": list(np.array([0.6, 0.2, 3.0]) / np.linalg.norm([0.6, 0.2, 3.0])),
-            "half_angle_rad": 0.15, "intensity_cd": I}
+    s = np.array([0.3, -0.1, 0.0])
+    lamp = {"position_m": list(s), "direction": list((centre - s) / np.linalg.norm(centre - s)),
+            "half_angle_rad": 0.1, "intensity_cd": I}
     scene = {"image": {"width_px": W, "height_px": H, "tan_half_horizontal": th, "tan_half_vertical": th * H / W},
-             "water": {"c_per_m": c, "b_per_m": 0.0, "albedo": 0.0, "phase": {"kind": "henyey-greenstein", "g": 0.9}},
+             "water": {"c_per_m": c, "b_per_m": 0.0, "albedo": 0.0, "phase": {"kind": "henyey-greenstein", "g": 0.5}},
              "lamps": [lamp], "board": board, "pool": None, "backdrop": None,
              "run": {"samples_per_pixel": 16, "max_scatter": 1, "seed": 1}}
+    # uwllf's regions from the centre rays.
+    v, u = np.mgrid[0:H, 0:W]
+    dirs = np.stack([(2 * (u.ravel() + 0.5) / W - 1) * th, (1 - 2 * (v.ravel() + 0.5) / H) * th * H / W,
+                     np.ones(W * H)], axis=1)
+    dirs /= np.linalg.norm(dirs, axis=1)[:, None]
+    regions = np.where(np.isfinite(board_hit(board, dirs)), TARGET_LABEL, 0).reshape(H, W)
+    big = dict(board, width_m=0.8, height_m=0.6)
+    regions[(regions == 0) & np.isfinite(board_hit(big, dirs)).reshape(H, W)] = RING_LABEL
     ok = True
-    img = to_gray(mi.render(mi.load_dict(build_scene(mi, scene, variant)), spp=16))
-    # Where uwllf's projection puts the board centre: u = (x/z/th + 1) W/2, v = (1 − y/z/tv) H/2.
-    u_exp = (0.6 / 3.0 / th + 1) * W / 2
-    v_exp = (1 - 0.2 / 3.0 / (th * H / W)) * H / 2
-    ys, xs = np.nonzero(img > 0.5 * img.max())
+    spp = 4096
+    img = to_gray(mi.render(mi.load_dict(build_scene(mi, scene, variant, integrator=integrator)), spp=spp))
+    u_exp = (centre[0] / centre[2] / th + 1) * W / 2
+    v_exp = (1 - centre[1] / centre[2] / (th * H / W)) * H / 2
+    ys, xs = np.nonzero(img > 0.3 * img.max())
     u_got, v_got = xs.mean() + 0.5, ys.mean() + 0.5
-    good = abs(u_got - u_exp) < 1.5 and abs(v_got - v_exp) < 1.5
+    good = abs(u_got - u_exp) < 1.0 and abs(v_got - v_exp) < 1.0
     ok &= good
-    print(f"orientation: board centre expected at pixel ({u_exp:.1f}, {v_exp:.1f}), found ({u_got:.1f}, {v_got:.1f})"
-          f" {'OK' if good else 'WRONG'}")
-    # Units: the pixel at the board centre.
-    cx, cy = int(u_exp), int(v_exp)
-    d = np.array([(2 * (cx + 0.5) / W - 1) * th, (1 - 2 * (cy + 0.5) / H) * th * H / W, 1.0])
-    d /= np.linalg.norm(d)
-    t = 3.0 / d[2]
-    pnt = d * t
-    l = np.linalg.norm(pnt)
-    exp_l = rho / math.pi * I * (pnt[2] / l) / l ** 2 * math.exp(-c * (l + t))
-    got = img[cy, cx]
-    good = abs(got / exp_l - 1) < 0.01
+    print(f"orientation: board centre expected at pixel ({u_exp:.1f}, {v_exp:.1f}) (uwllf's projection), "
+          f"found ({u_got:.1f}, {v_got:.1f}): {'OK' if good else 'WRONG'}")
+    ref = reference(scene, regions)
+    m = img[regions == TARGET_LABEL]
+    got, se = m.mean(), m.std(ddof=1) / math.sqrt(m.size)  # the pixels differ: se is an upper bound
+    r = ref["target"]["mean"]
+    good = abs(got - r) < 3 * se + 0.002 * r
     ok &= good
-    print(f"units: board-centre pixel {got:.6g}, expected ρ/π·I·cos/l²·e^(−c(l+r)) = {exp_l:.6g} "
-          f"(ratio {got / exp_l:.5f}) {'OK' if good else 'WRONG'}")
-    # Depth: max_scatter 0 (max_depth 1) shows nothing (the lamp is a delta light).
+    print(f"units: target mean {got:.5g} (± < {se:.2g}) against the quadrature {r:.5g}: ratio {got / r:.4f} "
+          f"{'OK' if good else 'WRONG'}")
     sc0 = dict(scene, run=dict(scene["run"], max_scatter=0))
-    img0 = to_gray(mi.render(mi.load_dict(build_scene(mi, sc0, variant)), spp=4))
+    img0 = to_gray(mi.render(mi.load_dict(build_scene(mi, sc0, variant, integrator=integrator)), spp=16))
     good = float(img0.max()) == 0.0
     ok &= good
-    print(f"depth: max_depth 1 image max {img0.max():.3g} (expected 0), max_depth 2 board {got:.4g} "
-          f"{'OK' if good else 'WRONG'}")
+    print(f"depth: max_depth 1 (max_scatter 0) image max {img0.max():.3g}, expected 0: {'OK' if good else 'WRONG'}")
+    sc1 = dict(scene, water=dict(scene["water"], b_per_m=c, albedo=1.0))
+    ms = []
+    for k in range(4):
+        im = to_gray(mi.render(mi.load_dict(build_scene(mi, sc1, variant, integrator=integrator)), spp=spp // 4, seed=k))
+        ms.append(im[regions == RING_LABEL].mean())
+    ref1 = reference(sc1, regions)["background_ring"]["mean"]
+    got, se = float(np.mean(ms)), float(np.std(ms, ddof=1) / 2)
+    good = abs(got - ref1) < 3 * se + 0.002 * ref1
+    ok &= good
+    print(f"single scattering (albedo 1, HG g 0.5, max_depth 2): ring mean {got:.5g} ± {se:.2g} against the "
+          f"quadrature {ref1:.5g}: ratio {got / ref1:.4f} {'OK' if good else 'WRONG'}")
     return 0 if ok else 1
 
 
 # --------------------------------------------------------------------------------------
 
 
+# label, scenario, max_scatter, range [m], tabphase for HG, Mitsuba spp (None: uwllf's),
+# crop. The correctness cases render Mitsuba's crop with many more paths (its direct target
+# through 5–7 optical lengths of water is a rare event for a free-flight path tracer); the
+# "equal" cases render both full frames at equal paths a pixel, for the time to 5 %.
 SUITE = [
-    # label, scenario, max_scatter, range, force_table
-    ("albedo0 HG r5.1", "bench/peers/albedo0.toml", 64, 5.1, False),
-    ("single HG0.92 r5.1", "bench/peers/hg092.toml", 1, 5.1, False),
-    ("single HG0.92 r3.5", "bench/peers/hg092.toml", 1, 3.5, False),
-    ("single Petzold r5.1", None, 1, 5.1, False),
-    ("multiple HG0.92 r5.1", "bench/peers/hg092.toml", 64, 5.1, False),
-    ("multiple HG0.92 r3.5", "bench/peers/hg092.toml", 64, 3.5, False),
-    ("multiple Petzold r5.1", None, 64, 5.1, False),
+    ("albedo0 r5.1", "bench/peers/albedo0.toml", 64, 5.1, False, 65536, True),
+    ("single HG0.92 r5.1", "bench/peers/hg092.toml", 1, 5.1, False, 32768, True),
+    ("single HG0.92 r3.5", "bench/peers/hg092.toml", 1, 3.5, False, 8192, True),
+    ("single Petzold r5.1", None, 1, 5.1, False, 32768, True),
+    ("multiple HG0.92 r5.1", "bench/peers/hg092.toml", 64, 5.1, False, 16384, True),
+    ("multiple HG0.92 r3.5", "bench/peers/hg092.toml", 64, 3.5, False, 4096, True),
+    ("multiple Petzold r5.1", None, 64, 5.1, False, 16384, True),
+    ("equal multiple HG0.92 r5.1", "bench/peers/hg092.toml", 64, 5.1, False, None, False),
+    ("equal multiple HG0.92 r3.5", "bench/peers/hg092.toml", 64, 3.5, False, None, False),
+    ("equal multiple Petzold r5.1", None, 64, 5.1, False, None, False),
 ]
 
 
@@ -693,15 +787,22 @@ def main() -> int:
     ap.add_argument("--range-m", type=float)
     ap.add_argument("--pool", action="store_true", help="uwllf --pool (the paper's pool walls)")
     ap.add_argument("--variant", default="llvm_ad_mono", help="Mitsuba variant (mono or rgb)")
+    ap.add_argument("--integrator", default="prbvolpath", choices=["prbvolpath", "volpath"],
+                    help="Mitsuba integrator (see the docstring)")
     ap.add_argument("--mitsuba-spp", type=int, help="Mitsuba's paths per pixel in all (default uwllf's)")
     ap.add_argument("--repeats", type=int, default=4, help="independent Mitsuba renders (for its error)")
+    ap.add_argument("--crop", action="store_true",
+                    help="Mitsuba renders only the bounding box of the target and ring (times then "
+                         "cover fewer pixels than uwllf's: see mitsuba_rendered_px)")
     ap.add_argument("--tab-n", type=int, default=65536, help="tabphase nodes (regular in cos θ)")
     ap.add_argument("--force-table", action="store_true", help="tabphase even for Henyey–Greenstein")
     ap.add_argument("--no-reference", action="store_true", help="skip the quadrature reference")
     ap.add_argument("--ref-sub", type=int, default=4, help="reference: sub × sub points a pixel")
-    ap.add_argument("--ref-nodes", type=int, default=256, help="reference: Gauss–Legendre nodes a stretch")
+    ap.add_argument("--ref-nodes", type=int, default=128, help="reference: Gauss–Legendre nodes a stretch")
+    ap.add_argument("--ref-sub-edge", type=int, default=64, help="reference: sub × sub points in edge pixels")
     ap.add_argument("--suite", action="store_true", help="run the comparison set of RESULTS.md")
     ap.add_argument("--only", help="suite: only the cases whose label contains this")
+    ap.add_argument("--suite-scale", type=int, default=1, help="suite: multiply Mitsuba's paths of the crop cases")
     ap.add_argument("--keep", help="keep both images of each case under this directory")
     ap.add_argument("--json", help="write the results here")
     ap.add_argument("--selftest", action="store_true", help="check the Mitsuba mapping and stop")
@@ -712,14 +813,15 @@ def main() -> int:
     mi.set_variant(args.variant)
     print(f"Mitsuba {mi.__version__}, variant {args.variant}, {os.cpu_count()} cores", flush=True)
     if args.selftest:
-        return selftest(mi, dr, args.variant)
+        return selftest(mi, dr, args.variant, args.integrator)
     cases = []
     if args.suite:
         os.chdir(ROOT)
-        for label, sc, ms, r, ft in SUITE:
+        for label, sc, ms, r, ft, mspp, crop in SUITE:
             if args.only and args.only not in label:
                 continue
-            cases.append(run_case(mi, dr, args, label, sc, ms, r, args.samples, pool=args.pool, force_table=ft))
+            cases.append(run_case(mi, dr, args, label, sc, ms, r, args.samples, pool=args.pool, force_table=ft,
+                                  mitsuba_spp=None if mspp is None else mspp * args.suite_scale, crop=crop))
     else:
         cases.append(run_case(mi, dr, args, "case", args.scenario, args.max_scatter, args.range_m, args.samples,
                               uwllf_dir=args.uwllf_dir, pool=args.pool, force_table=args.force_table))

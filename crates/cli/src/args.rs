@@ -350,7 +350,7 @@ pub struct MonteCarloArgs {
     #[arg(long, value_name = "X,Y", value_parser = parse_pixel)]
     pub pixel: Option<(u32, u32)>,
     /// Target range on the axis [m]; default the scenario's.
-    #[arg(long, value_name = "M")]
+    #[arg(long, value_name = "M", allow_hyphen_values = true)]
     pub range_m: Option<f64>,
     /// Paths: on the line of sight in all (each of the two runs), or per pixel for the image;
     /// default 1000000 on a line of sight, 64 per pixel.

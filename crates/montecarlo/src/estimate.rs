@@ -61,10 +61,10 @@ impl Sums {
     pub fn add(&mut self, t: &Tally) {
         let [a, b, c, d] = t.parts();
         let values = [a, b, c, d, a + b, c + d, a + b + c + d];
-        for k in 0..QUANTITIES {
-            self.sum[k] += values[k];
-            self.sum_sq[k] += values[k] * values[k];
-            self.largest[k] = self.largest[k].max(values[k].abs());
+        for (k, v) in values.into_iter().enumerate() {
+            self.sum[k] += v;
+            self.sum_sq[k] += v * v;
+            self.largest[k] = self.largest[k].max(v.abs());
         }
         self.n += 1;
         self.vertices += t.vertices;

@@ -96,7 +96,8 @@ pub fn regions(pinhole: &Pinhole, board: Option<&Board>) -> Vec<Region> {
             let region = match board {
                 Some(b) if b.hit(&ray).is_some() => Region::Target,
                 Some(b) => {
-                    let ring = Board { width_m: b.width_m * RING_SCALE, height_m: b.height_m * RING_SCALE, ..*b };
+                    let ring =
+                        Board { width_m: b.width_m * RING_SCALE, height_m: b.height_m * RING_SCALE, ..*b };
                     if ring.hit(&ray).is_some() { Region::BackgroundRing } else { Region::Other }
                 }
                 None => Region::Other,

@@ -75,7 +75,8 @@ pub fn estimate_ray(
     stream: u64,
     report: impl FnMut(&Sums),
 ) -> RayEstimate {
-    let sums = run_samples(samples, seed, stream, |rng, _| tracer.radiance(Vec3::ZERO, direction, rng), report);
+    let sums =
+        run_samples(samples, seed, stream, |rng, _| tracer.radiance(Vec3::ZERO, direction, rng), report);
     RayEstimate::from_sums(&sums)
 }
 

@@ -89,9 +89,17 @@ impl McScene {
             if !pool.contains(Vec3::ZERO) {
                 return Err(McError::OutsidePool { what: "camera".into(), position_m: Vec3::ZERO });
             }
+            if let Some(b) = &board
+                && !pool.contains(b.centre_m)
+            {
+                return Err(McError::OutsidePool { what: "the target board".into(), position_m: b.centre_m });
+            }
             for (s, lamp) in sources.iter().zip(&lamps) {
                 if !pool.contains(lamp.position_m) {
-                    return Err(McError::OutsidePool { what: s.name().to_string(), position_m: lamp.position_m });
+                    return Err(McError::OutsidePool {
+                        what: s.name().to_string(),
+                        position_m: lamp.position_m,
+                    });
                 }
             }
         }

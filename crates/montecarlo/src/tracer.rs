@@ -205,7 +205,12 @@ impl<'a> Tracer<'a> {
             if let Some(surface) = boundary.surface {
                 let point = ray.at(length);
                 let x = beta * (-c * length).exp() * self.surface_estimate(point, surface.normal);
-                history.tally(&mut tally, x * surface.reflectance, false, surface.kind == SurfaceKind::Target);
+                history.tally(
+                    &mut tally,
+                    x * surface.reflectance,
+                    false,
+                    surface.kind == SurfaceKind::Target,
+                );
             }
             history.events += 1;
             if history.events >= max {
@@ -329,14 +334,18 @@ impl<'a> Tracer<'a> {
             let lamp = &lamps[i];
             lamp.cone.contains(point) && (lamp.position_m - point).length_squared() > 0.0
         };
-        let candidates =
-            if self.settings.strategies.lamp_directed { (0..lamps.len()).filter(|&i| lit(i)).count() } else { 0 };
+        let candidates = if self.settings.strategies.lamp_directed {
+            (0..lamps.len()).filter(|&i| lit(i)).count()
+        } else {
+            0
+        };
         let phase_share = if candidates == 0 { 1.0 } else { PHASE_SHARE };
         let choice = rng.random::<f64>();
         let axis = if choice < phase_share {
             incoming
         } else {
-            let k = (((choice - phase_share) / (1.0 - phase_share) * candidates as f64) as usize).min(candidates - 1);
+            let k = (((choice - phase_share) / (1.0 - phase_share) * candidates as f64) as usize)
+                .min(candidates - 1);
             let i = (0..lamps.len()).filter(|&i| lit(i)).nth(k).expect("k < candidates");
             (lamps[i].position_m - point).normalize()
         };
@@ -352,7 +361,8 @@ impl<'a> Tracer<'a> {
             }
         }
         let p = self.scene.water().phase().value_at_angle(angle_between(next, incoming));
-        let direction = UnitVec3::new("scattered direction", next).expect("a sampled direction is a unit vector");
+        let direction =
+            UnitVec3::new("scattered direction", next).expect("a sampled direction is a unit vector");
         (direction, if pdf > 0.0 { p / pdf } else { 0.0 })
     }
 }

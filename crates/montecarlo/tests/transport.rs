@@ -10,13 +10,20 @@ use uwllf_montecarlo::line_of_sight::{AXIS_STREAM, estimate_ray};
 use uwllf_montecarlo::scene::Lamp;
 use uwllf_montecarlo::{LineOfSightEstimate, McScene, Strategies, TraceSettings, Tracer};
 use uwllf_optics::{
-    Aim, Board, Cone, FournierForand, HenyeyGreenstein, Level, LightSource, Pattern, Phase, Pinhole, UnitVec3,
-    Vec3, Water, paper,
+    Aim, Board, Cone, FournierForand, HenyeyGreenstein, Level, LightSource, Pattern, Phase, Pinhole,
+    UnitVec3, Vec3, Water, paper,
 };
 
 fn narrow(x: f64, y: f64, aim_z: f64, phi: f64) -> LightSource {
-    LightSource::new("s", Level::Rdlf, Vec3::new(x, y, 0.0), Aim::Point(Vec3::new(0.0, 0.0, aim_z)), phi, 2.24e5)
-        .unwrap()
+    LightSource::new(
+        "s",
+        Level::Rdlf,
+        Vec3::new(x, y, 0.0),
+        Aim::Point(Vec3::new(0.0, 0.0, aim_z)),
+        phi,
+        2.24e5,
+    )
+    .unwrap()
 }
 
 /// A wide board across the line of sight at distance `s` along `direction`, so the path
@@ -65,13 +72,31 @@ fn check(water: Water, sources: Vec<LightSource>, direction: Vec3, s_max: f64, l
 #[test]
 fn one_event_is_the_models_single_scattering() {
     let petzold = paper::water(paper::ALBEDO);
-    let hg =
-        Water::with_default_k(paper::C_PER_M, 0.8, Phase::HenyeyGreenstein(HenyeyGreenstein::new(0.85).unwrap()))
+    let hg = Water::with_default_k(
+        paper::C_PER_M,
+        0.8,
+        Phase::HenyeyGreenstein(HenyeyGreenstein::new(0.85).unwrap()),
+    )
+    .unwrap();
+    let ff =
+        Water::with_default_k(0.6, 0.7, Phase::FournierForand(FournierForand::new(1.10, 3.5835).unwrap()))
             .unwrap();
-    let ff = Water::with_default_k(0.6, 0.7, Phase::FournierForand(FournierForand::new(1.10, 3.5835).unwrap()))
-        .unwrap();
-    check(petzold.clone(), vec![narrow(1.35, 0.0, 5.10, 0.12)], Vec3::Z, f64::INFINITY, "Petzold, axis, open", 11);
-    check(petzold.clone(), vec![narrow(1.35, 0.0, 5.10, 0.12)], Vec3::Z, 5.10, "Petzold, axis, to the target", 12);
+    check(
+        petzold.clone(),
+        vec![narrow(1.35, 0.0, 5.10, 0.12)],
+        Vec3::Z,
+        f64::INFINITY,
+        "Petzold, axis, open",
+        11,
+    );
+    check(
+        petzold.clone(),
+        vec![narrow(1.35, 0.0, 5.10, 0.12)],
+        Vec3::Z,
+        5.10,
+        "Petzold, axis, to the target",
+        12,
+    );
     check(
         petzold,
         vec![narrow(1.35, 0.0, 5.10, 0.13), narrow(-1.35, 0.2, 4.0, 0.1)],
@@ -108,7 +133,11 @@ fn without_scattering_only_beer_lambert_is_left() {
     let l = (1.35f64 * 1.35 + range * range).sqrt();
     let e = paper::I_A_CD * (range / l) / (l * l) * (-c * l).exp();
     let expected = 0.6 / std::f64::consts::PI * e * (-c * range).exp();
-    assert!((r.target_direct.mean - expected).abs() <= 1e-12 * expected, "{} vs {expected}", r.target_direct.mean);
+    assert!(
+        (r.target_direct.mean - expected).abs() <= 1e-12 * expected,
+        "{} vs {expected}",
+        r.target_direct.mean
+    );
     assert!(r.target_direct.stderr <= 1e-12 * expected, "no randomness left: {}", r.target_direct.stderr);
 }
 
@@ -163,7 +192,10 @@ fn an_isotropic_source_in_a_non_absorbing_medium_keeps_its_flux() {
     // The unscattered light crosses the sphere too: Φ e^{−c R}.
     let scattered_expected = source * (1.0 - (-c * radius).exp());
     let z = (flux.mean - scattered_expected) / flux.stderr;
-    eprintln!("scattered flux {:.5} ± {:.5} lm, expected {scattered_expected:.5} lm (z = {z:+.2})", flux.mean, flux.stderr);
+    eprintln!(
+        "scattered flux {:.5} ± {:.5} lm, expected {scattered_expected:.5} lm (z = {z:+.2})",
+        flux.mean, flux.stderr
+    );
     assert!(z.abs() < 3.0, "z = {z}");
     assert!(flux.stderr < 0.03 * scattered_expected, "too noisy to mean anything: {}", flux.stderr);
 }
@@ -228,7 +260,8 @@ fn more_events_add_light_and_the_parts_add_up() {
     assert!(b.path_multiple.mean > 0.0 && b.path.mean > a.path.mean, "{a:?} {b:?}");
     assert!(b.target.mean > a.target.mean, "scattered light reaches the board too");
     for r in [a, b] {
-        let parts = r.target_direct.mean + r.target_scattered.mean + r.path_single.mean + r.path_multiple.mean;
+        let parts =
+            r.target_direct.mean + r.target_scattered.mean + r.path_single.mean + r.path_multiple.mean;
         assert!((parts - r.total.mean).abs() <= 1e-12 * r.total.mean);
     }
 }

@@ -74,7 +74,16 @@ pub fn run(a: &MonteCarloArgs) -> anyhow::Result<ExitCode> {
             }
         };
         let stream = a.pixel.map_or(AXIS_STREAM, |(x, y)| u64::from(y) * w as u64 + u64::from(x));
-        line_of_sight(a, head, &mc, trace, direction, stream, samples, scene.camera.luminance_to_illuminance())
+        line_of_sight(
+            a,
+            head,
+            &mc,
+            trace,
+            direction,
+            stream,
+            samples,
+            scene.camera.luminance_to_illuminance(),
+        )
     } else {
         image(a, head, &mc, trace, &pinhole, samples)
     }
@@ -88,14 +97,11 @@ pub fn put(out: &mut Value, name: &str, e: Estimate) {
 
 fn strategies_note(trace: &TraceSettings) -> String {
     let s = trace.strategies;
-    let on: Vec<&str> = [
-        (s.equiangular, "equiangular"),
-        (s.free_flight, "free flight"),
-        (s.lamp_directed, "lamp-directed"),
-    ]
-    .into_iter()
-    .filter_map(|(b, n)| b.then_some(n))
-    .collect();
+    let on: Vec<&str> =
+        [(s.equiangular, "equiangular"), (s.free_flight, "free flight"), (s.lamp_directed, "lamp-directed")]
+            .into_iter()
+            .filter_map(|(b, n)| b.then_some(n))
+            .collect();
     on.join(" + ")
 }
 
@@ -180,10 +186,29 @@ fn line_of_sight(
         Format::Table => {
             let pm = |e: Estimate| format!("{} ± {}", num(e.mean), num(e.stderr));
             output::key_value_table(&[
-                ("line of sight".into(), format!("({}, {}, {}) at {} m", num(d.x), num(d.y), num(d.z), num(out["range_m"].as_f64().unwrap_or(0.0)))),
-                ("paths".into(), format!("{samples} each with and without the target, up to {} events, {}", trace.max_scatter, strategies_note(&trace))),
+                (
+                    "line of sight".into(),
+                    format!(
+                        "({}, {}, {}) at {} m",
+                        num(d.x),
+                        num(d.y),
+                        num(d.z),
+                        num(out["range_m"].as_f64().unwrap_or(0.0))
+                    ),
+                ),
+                (
+                    "paths".into(),
+                    format!(
+                        "{samples} each with and without the target, up to {} events, {}",
+                        trace.max_scatter,
+                        strategies_note(&trace)
+                    ),
+                ),
                 ("target luminance L_T".into(), format!("{} cd/m²", pm(r.target_luminance()))),
-                ("  of it direct (Beer–Lambert)".into(), format!("{} cd/m²", pm(r.with_target.target_direct))),
+                (
+                    "  of it direct (Beer–Lambert)".into(),
+                    format!("{} cd/m²", pm(r.with_target.target_direct)),
+                ),
                 ("path luminance L(0, r0)".into(), format!("{} cd/m²", pm(r.path_luminance()))),
                 ("  single scattering".into(), format!("{} cd/m²", pm(r.with_target.path_single))),
                 ("background L(0, r2)".into(), format!("{} cd/m²", pm(r.background_luminance()))),
@@ -197,7 +222,13 @@ fn line_of_sight(
                         100.0 * r.background.largest_share
                     ),
                 ),
-                ("wall time".into(), format!("{wall:.2} s, {} vertices/s/core", num(out["vertices_per_s_per_core"].as_f64().unwrap_or(0.0)))),
+                (
+                    "wall time".into(),
+                    format!(
+                        "{wall:.2} s, {} vertices/s/core",
+                        num(out["vertices_per_s_per_core"].as_f64().unwrap_or(0.0))
+                    ),
+                ),
             ])
         }
     };
@@ -253,8 +284,13 @@ fn image(
     out["vertices"] = json!(img.vertices);
     out["wall_s"] = json!(wall);
     out["vertices_per_s_per_core"] = json!(img.vertices as f64 / wall / rayon::current_num_threads() as f64);
-    out["files"] = json!(["luminance.npy", "stderr.npy", "regions.png", "luminance.png", "summary.json", "scene.json"]);
-    staging.write("scene.json", (serde_json::to_string_pretty(&scene_json(mc, pinhole, &trace, samples, a.transport.seed))? + "\n").as_bytes())?;
+    out["files"] =
+        json!(["luminance.npy", "stderr.npy", "regions.png", "luminance.png", "summary.json", "scene.json"]);
+    staging.write(
+        "scene.json",
+        (serde_json::to_string_pretty(&scene_json(mc, pinhole, &trace, samples, a.transport.seed))? + "\n")
+            .as_bytes(),
+    )?;
     let summary = serde_json::to_string_pretty(&out)? + "\n";
     staging.write("summary.json", summary.as_bytes())?;
     let written = staging.commit()?;
@@ -275,10 +311,19 @@ fn image(
                 }
             };
             output::key_value_table(&[
-                ("image".into(), format!("{w} × {h} px, {samples} paths a pixel, up to {} events", trace.max_scatter)),
+                (
+                    "image".into(),
+                    format!("{w} × {h} px, {samples} paths a pixel, up to {} events", trace.max_scatter),
+                ),
                 ("target".into(), reg("target")),
                 ("background ring".into(), reg("background_ring")),
-                ("wall time".into(), format!("{wall:.2} s, {} vertices/s/core", num(out["vertices_per_s_per_core"].as_f64().unwrap_or(0.0)))),
+                (
+                    "wall time".into(),
+                    format!(
+                        "{wall:.2} s, {} vertices/s/core",
+                        num(out["vertices_per_s_per_core"].as_f64().unwrap_or(0.0))
+                    ),
+                ),
                 ("written".into(), written.display().to_string()),
             ])
         }
@@ -292,7 +337,8 @@ fn image(
 fn preview(lum: &[f64], w: u32, h: u32) -> anyhow::Result<Gray<u8>> {
     let mut sorted: Vec<f64> = lum.iter().copied().filter(|v| *v > 0.0).collect();
     sorted.sort_by(f64::total_cmp);
-    let top = sorted.get(((sorted.len() as f64) * 0.995) as usize).copied().unwrap_or(1.0).max(f64::MIN_POSITIVE);
+    let top =
+        sorted.get(((sorted.len() as f64) * 0.995) as usize).copied().unwrap_or(1.0).max(f64::MIN_POSITIVE);
     let data = lum
         .iter()
         .map(|&v| {

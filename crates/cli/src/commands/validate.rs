@@ -169,9 +169,20 @@ pub fn run(a: &ValidateArgs) -> anyhow::Result<ExitCode> {
     // The background has no target: one run serves every range.
     let (_, pool) = surfaces(&a.geometry, &scene)?;
     let open = mc_scene(&scene, None, pool)?;
-    let background = estimate_ray(&Tracer::new(&open, trace), UnitVec3::Z, a.samples, a.transport.seed, AXIS_STREAM, |s| {
-        bar.set(s.n, total, &format!("background ±{:.1} %", 100.0 * RayEstimate::from_sums(s).total.relative_error()))
-    });
+    let background = estimate_ray(
+        &Tracer::new(&open, trace),
+        UnitVec3::Z,
+        a.samples,
+        a.transport.seed,
+        AXIS_STREAM,
+        |s| {
+            bar.set(
+                s.n,
+                total,
+                &format!("background ±{:.1} %", 100.0 * RayEstimate::from_sums(s).total.relative_error()),
+            )
+        },
+    );
     let l2e = scene.camera.luminance_to_illuminance();
     let mut rows = Vec::with_capacity(ranges.len());
     for (k, &r) in ranges.iter().enumerate() {
@@ -180,9 +191,18 @@ pub fn run(a: &ValidateArgs) -> anyhow::Result<ExitCode> {
         let (board, pool) = surfaces(&a.geometry, &at)?;
         let mc = mc_scene(&at, Some(board), pool)?;
         let done = (k as u64 + 1) * a.samples;
-        let with_target = estimate_ray(&Tracer::new(&mc, trace), UnitVec3::Z, a.samples, a.transport.seed, k as u64, |s| {
-            bar.set(done + s.n, total, &format!("{} m ±{:.1} %", num(r), 100.0 * RayEstimate::from_sums(s).total.relative_error()))
-        });
+        let with_target =
+            estimate_ray(&Tracer::new(&mc, trace), UnitVec3::Z, a.samples, a.transport.seed, k as u64, |s| {
+                bar.set(
+                    done + s.n,
+                    total,
+                    &format!(
+                        "{} m ±{:.1} %",
+                        num(r),
+                        100.0 * RayEstimate::from_sums(s).total.relative_error()
+                    ),
+                )
+            });
         let los = uwllf_montecarlo::LineOfSightEstimate { with_target, background };
         let lt = los.target_luminance();
         rows.push(Row {
@@ -273,10 +293,18 @@ fn quantities() -> [(&'static str, Pick); 5] {
     [
         ("E_Rsum", |r| (r.hemisphere.e_rsum_lx, r.cone.e_rsum_lx, Some(r.monte_carlo.e_rsum_lx))),
         ("L_T", |r| {
-            (r.hemisphere.target_luminance_cd_m2, r.cone.target_luminance_cd_m2, Some(r.monte_carlo.target_luminance_cd_m2))
+            (
+                r.hemisphere.target_luminance_cd_m2,
+                r.cone.target_luminance_cd_m2,
+                Some(r.monte_carlo.target_luminance_cd_m2),
+            )
         }),
         ("L(0, r0)", |r| {
-            (r.hemisphere.path_luminance_cd_m2, r.cone.path_luminance_cd_m2, Some(r.monte_carlo.path_luminance_cd_m2))
+            (
+                r.hemisphere.path_luminance_cd_m2,
+                r.cone.path_luminance_cd_m2,
+                Some(r.monte_carlo.path_luminance_cd_m2),
+            )
         }),
         ("background", |r| {
             (
@@ -286,7 +314,11 @@ fn quantities() -> [(&'static str, Pick); 5] {
             )
         }),
         ("C", |r| {
-            (r.hemisphere.contrast.unwrap_or(f64::NAN), r.cone.contrast.unwrap_or(f64::NAN), r.monte_carlo.contrast)
+            (
+                r.hemisphere.contrast.unwrap_or(f64::NAN),
+                r.cone.contrast.unwrap_or(f64::NAN),
+                r.monte_carlo.contrast,
+            )
         }),
     ]
 }
@@ -345,7 +377,13 @@ fn findings(rows: &[Row]) -> Vec<Finding> {
 fn csv(rows: &[Row]) -> anyhow::Result<String> {
     let mut w = csv::Writer::from_writer(vec![]);
     let mut header = vec!["range_m".to_string(), "range_al".to_string()];
-    let names = ["e_rsum_lx", "target_luminance_cd_m2", "path_luminance_cd_m2", "background_luminance_cd_m2", "contrast"];
+    let names = [
+        "e_rsum_lx",
+        "target_luminance_cd_m2",
+        "path_luminance_cd_m2",
+        "background_luminance_cd_m2",
+        "contrast",
+    ];
     for n in names {
         header.push(format!("mc_{n}"));
         header.push(format!("mc_{n}_stderr"));
@@ -408,36 +446,102 @@ fn figures(
     let mut out = Vec::new();
 
     let mut p = empty_line("Apparent contrast along the axis", "range [m]", "C");
-    p.series.push(line("model, hemisphere spread", fine.clone(), h.iter().map(|e| e.contrast.unwrap_or(f64::NAN)).collect(), 0, SeriesKind::Line));
-    p.series.push(line("model, cone spread", fine.clone(), c.iter().map(|e| e.contrast.unwrap_or(f64::NAN)).collect(), 1, SeriesKind::Dashed));
+    p.series.push(line(
+        "model, hemisphere spread",
+        fine.clone(),
+        h.iter().map(|e| e.contrast.unwrap_or(f64::NAN)).collect(),
+        0,
+        SeriesKind::Line,
+    ));
+    p.series.push(line(
+        "model, cone spread",
+        fine.clone(),
+        c.iter().map(|e| e.contrast.unwrap_or(f64::NAN)).collect(),
+        1,
+        SeriesKind::Dashed,
+    ));
     let pts: Vec<(f64, Estimate)> =
         rows.iter().filter_map(|r| r.monte_carlo.contrast.map(|e| (r.range_m, e))).collect();
     p.series.push(
-        line("Monte Carlo (±2σ)", pts.iter().map(|x| x.0).collect(), pts.iter().map(|x| x.1.mean).collect(), 2, SeriesKind::ErrorBars)
-            .with_errors(pts.iter().map(|x| SIGMAS * x.1.stderr).collect()),
+        line(
+            "Monte Carlo (±2σ)",
+            pts.iter().map(|x| x.0).collect(),
+            pts.iter().map(|x| x.1.mean).collect(),
+            2,
+            SeriesKind::ErrorBars,
+        )
+        .with_errors(pts.iter().map(|x| SIGMAS * x.1.stderr).collect()),
     );
     p.hlines.push(RefLine::new(c_th, "C_th"));
     p.hlines.push(RefLine::new(-c_th, "−C_th"));
-    out.push(render_figure("contrast", "C(r): the model's two spread options and Monte Carlo with 2σ bars", Plot::Line(p))?);
+    out.push(render_figure(
+        "contrast",
+        "C(r): the model's two spread options and Monte Carlo with 2σ bars",
+        Plot::Line(p),
+    )?);
 
     let mut p = empty_line("Luminances along the axis", "range [m]", "cd/m²");
     p.y_log = true;
-    p.series.push(line("L_T, hemisphere", fine.clone(), h.iter().map(|e| e.target_luminance.total()).collect(), 0, SeriesKind::Line));
-    p.series.push(line("L_T, cone", fine.clone(), c.iter().map(|e| e.target_luminance.total()).collect(), 1, SeriesKind::Dashed));
-    p.series.push(line("background, hemisphere", fine.clone(), h.iter().map(|e| e.background_luminance.total()).collect(), 3, SeriesKind::Line));
-    p.series.push(line("background, cone", fine.clone(), c.iter().map(|e| e.background_luminance.total()).collect(), 4, SeriesKind::Dashed));
-    p.series.push(mc_series("L_T, Monte Carlo", rows.iter().map(|r| r.monte_carlo.target_luminance_cd_m2).collect()));
-    let mut bg = mc_series("background, Monte Carlo", rows.iter().map(|r| r.monte_carlo.background_luminance_cd_m2).collect());
+    p.series.push(line(
+        "L_T, hemisphere",
+        fine.clone(),
+        h.iter().map(|e| e.target_luminance.total()).collect(),
+        0,
+        SeriesKind::Line,
+    ));
+    p.series.push(line(
+        "L_T, cone",
+        fine.clone(),
+        c.iter().map(|e| e.target_luminance.total()).collect(),
+        1,
+        SeriesKind::Dashed,
+    ));
+    p.series.push(line(
+        "background, hemisphere",
+        fine.clone(),
+        h.iter().map(|e| e.background_luminance.total()).collect(),
+        3,
+        SeriesKind::Line,
+    ));
+    p.series.push(line(
+        "background, cone",
+        fine.clone(),
+        c.iter().map(|e| e.background_luminance.total()).collect(),
+        4,
+        SeriesKind::Dashed,
+    ));
+    p.series.push(mc_series(
+        "L_T, Monte Carlo",
+        rows.iter().map(|r| r.monte_carlo.target_luminance_cd_m2).collect(),
+    ));
+    let mut bg = mc_series(
+        "background, Monte Carlo",
+        rows.iter().map(|r| r.monte_carlo.background_luminance_cd_m2).collect(),
+    );
     bg.style.color = 5;
     p.series.push(bg);
-    out.push(render_figure("luminance", "Target and background luminance: model curves, Monte Carlo with 2σ bars", Plot::Line(p))?);
+    out.push(render_figure(
+        "luminance",
+        "Target and background luminance: model curves, Monte Carlo with 2σ bars",
+        Plot::Line(p),
+    )?);
 
     let mut p = empty_line("Received illuminance E_Rsum", "range [m]", "lx");
     p.y_log = true;
-    p.series.push(line("hemisphere", fine.clone(), h.iter().map(Evaluation::e_rsum_lx).collect(), 0, SeriesKind::Line));
+    p.series.push(line(
+        "hemisphere",
+        fine.clone(),
+        h.iter().map(Evaluation::e_rsum_lx).collect(),
+        0,
+        SeriesKind::Line,
+    ));
     p.series.push(line("cone", fine, c.iter().map(Evaluation::e_rsum_lx).collect(), 1, SeriesKind::Dashed));
     p.series.push(mc_series("Monte Carlo", rows.iter().map(|r| r.monte_carlo.e_rsum_lx).collect()));
-    out.push(render_figure("illuminance", "E_Rsum (Eq. 5) against the Monte Carlo target luminance × π τ (D/f)² / 4", Plot::Line(p))?);
+    out.push(render_figure(
+        "illuminance",
+        "E_Rsum (Eq. 5) against the Monte Carlo target luminance × π τ (D/f)² / 4",
+        Plot::Line(p),
+    )?);
     Ok(out)
 }
 
@@ -486,7 +590,19 @@ fn report(
     }
     r.heading("Values");
     let pm = |e: Estimate| format!("{} ± {}", num(e.mean), num(e.stderr));
-    let header = ["r [m]", "r [AL]", "MC L_T", "hemi L_T", "cone L_T", "MC background", "hemi bg", "cone bg", "MC C", "hemi C", "cone C"];
+    let header = [
+        "r [m]",
+        "r [AL]",
+        "MC L_T",
+        "hemi L_T",
+        "cone L_T",
+        "MC background",
+        "hemi bg",
+        "cone bg",
+        "MC C",
+        "hemi C",
+        "cone C",
+    ];
     let body: Vec<Vec<String>> = rows
         .iter()
         .map(|x| {

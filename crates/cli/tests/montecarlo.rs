@@ -1,0 +1,161 @@
+//! `uwllf montecarlo` and `uwllf validate` end to end (issue: Monte Carlo).
+
+use std::fs;
+use std::path::Path;
+
+use assert_cmd::Command;
+use serde_json::Value;
+use tempfile::TempDir;
+
+fn uwllf(dir: &Path, args: &[&str], threads: Option<&str>) -> std::process::Output {
+    let mut c = Command::cargo_bin("uwllf").unwrap();
+    c.current_dir(dir).args(args);
+    if let Some(t) = threads {
+        c.env("RAYON_NUM_THREADS", t);
+    }
+    c.output().unwrap()
+}
+
+fn ok_json(out: &std::process::Output) -> Value {
+    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
+#[test]
+fn the_axis_prints_every_quantity_with_its_error() {
+    let dir = TempDir::new().unwrap();
+    let args = [
+        "montecarlo",
+        "--axis",
+        "--range-m",
+        "5.1",
+        "--max-scatter",
+        "1",
+        "--samples",
+        "4000",
+        "--seed",
+        "3",
+        "--format",
+        "json",
+    ];
+    let v = ok_json(&uwllf(dir.path(), &args, Some("1")));
+    for key in [
+        "target_luminance_cd_m2",
+        "path_luminance_cd_m2",
+        "background_luminance_cd_m2",
+        "contrast",
+        "single_scatter_path_luminance_cd_m2",
+    ] {
+        let x = v[key].as_f64().unwrap_or_else(|| panic!("{key}: {v}"));
+        let e = v[format!("{key}_stderr")].as_f64().unwrap();
+        assert!(x.is_finite() && e.is_finite() && e >= 0.0, "{key}: {x} ± {e}");
+    }
+    // One event: the path luminance is all single scattering, the target all direct.
+    assert_eq!(v["path_luminance_cd_m2"], v["single_scatter_path_luminance_cd_m2"]);
+    assert_eq!(v["target_luminance_cd_m2"], v["target_direct_luminance_cd_m2"]);
+    // Bit-identical on two threads.
+    let two = ok_json(&uwllf(dir.path(), &args, Some("2")));
+    for key in
+        ["target_luminance_cd_m2", "path_luminance_cd_m2", "background_luminance_cd_m2", "contrast_stderr"]
+    {
+        assert_eq!(v[key], two[key], "{key}");
+    }
+}
+
+#[test]
+fn the_image_mode_writes_luminance_error_regions_and_scene() {
+    let dir = TempDir::new().unwrap();
+    let out = uwllf(
+        dir.path(),
+        &[
+            "montecarlo",
+            "--resolution",
+            "16x12",
+            "--samples",
+            "4",
+            "--max-scatter",
+            "2",
+            "-o",
+            "mc",
+            "--format",
+            "json",
+        ],
+        None,
+    );
+    let v = ok_json(&out);
+    assert_eq!(v["resolution_px"], serde_json::json!([16, 12]));
+    for f in ["luminance.npy", "stderr.npy", "regions.png", "luminance.png", "summary.json", "scene.json"] {
+        assert!(dir.path().join("mc").join(f).is_file(), "{f}");
+    }
+    let scene: Value = serde_json::from_slice(&fs::read(dir.path().join("mc/scene.json")).unwrap()).unwrap();
+    assert_eq!(scene["lamps"][0]["intensity_cd"], 2.24e5);
+    assert!((scene["lamps"][0]["half_angle_rad"].as_f64().unwrap() - 0.07).abs() < 1e-12);
+    assert_eq!(scene["image"]["width_px"], 16);
+    let lum = fs::read(dir.path().join("mc/luminance.npy")).unwrap();
+    assert_eq!(&lum[..6], b"\x93NUMPY");
+}
+
+#[test]
+fn bad_montecarlo_input_exits_2_and_leaves_nothing() {
+    let dir = TempDir::new().unwrap();
+    for (args, needle) in [
+        (vec!["montecarlo", "--axis", "--max-scatter", "0"], "max_scatter must lie in 1"),
+        (vec!["montecarlo", "--axis", "--samples", "1"], "--samples must be at least 2"),
+        (vec!["montecarlo", "--axis", "--range-m", "-1"], "--range-m must be positive and finite, got -1 m"),
+        (
+            vec!["montecarlo", "--pixel", "99,1", "--resolution", "16x12"],
+            "--pixel 99,1 is outside the 16x12 px image",
+        ),
+        (
+            vec!["montecarlo", "--axis", "--no-equiangular", "--no-free-flight"],
+            "at least one of equiangular and free-flight",
+        ),
+        (
+            vec!["montecarlo", "--axis", "--pool", "--range-m", "7.9"],
+            "the target board at (0, 0, 7.9) m is outside the pool",
+        ),
+        (vec!["montecarlo", "--resolution", "0x5"], "--resolution 0x5 px is outside"),
+        (vec!["validate", "--ranges-m", "1,0,3", "-o", "v"], "--ranges-m"),
+        (vec!["validate", "--samples", "1", "-o", "v"], "--samples must be at least 2"),
+    ] {
+        let out = uwllf(dir.path(), &args, None);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {stderr}");
+        assert!(stderr.contains(needle), "{args:?}: {stderr}");
+        assert!(!stderr.contains("panicked"));
+    }
+    let left: Vec<_> = fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
+    assert!(left.is_empty(), "nothing half-written: {left:?}");
+}
+
+#[test]
+fn validate_writes_the_comparison() {
+    let dir = TempDir::new().unwrap();
+    let out = uwllf(
+        dir.path(),
+        &["validate", "--ranges-m", "2,5.1,2", "--samples", "2000", "--max-scatter", "8", "-o", "v", "-q"],
+        None,
+    );
+    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: Value = serde_json::from_slice(&fs::read(dir.path().join("v/validation.json")).unwrap()).unwrap();
+    let rows = v["rows"].as_array().unwrap();
+    assert_eq!(rows.len(), 2);
+    assert_eq!(rows[1]["range_m"], 5.1);
+    // The model side is the model's: C at 5.10 m with hemisphere spread (README, Issue 2).
+    assert!((rows[1]["hemisphere"]["contrast"].as_f64().unwrap() - 0.139579429).abs() < 1e-6);
+    assert!(v["findings"].as_array().unwrap().len() == 10);
+    let csv = fs::read_to_string(dir.path().join("v/validation.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 3);
+    assert!(csv.starts_with("range_m,range_al,mc_e_rsum_lx,mc_e_rsum_lx_stderr"));
+    for f in [
+        "report.html",
+        "plots/contrast.svg",
+        "plots/contrast.png",
+        "plots/luminance.svg",
+        "plots/illuminance.png",
+    ] {
+        assert!(dir.path().join("v").join(f).is_file(), "{f}");
+    }
+    let html = fs::read_to_string(dir.path().join("v/report.html")).unwrap();
+    uwllf_report::check_self_contained(&html).unwrap();
+}
