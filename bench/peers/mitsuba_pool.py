@@ -3,7 +3,7 @@
 
 A hand-run peer check (not CI) of ``uwllf montecarlo`` (image mode). The script runs uwllf
 (or reads an existing output directory of it), reads its ``scene.json``, builds the same
-scene in Mitsuba 3, renders it with ``volpath`` and compares the mean luminance over uwllf's
+scene in Mitsuba 3, renders it with ``prbvolpath`` (or ``volpath``) and compares the mean luminance over uwllf's
 regions (``regions.png``: target = 255, background ring = 128) with standard errors, the
 difference in units of the combined standard error (z) and the wall times. Where the scene
 allows it (no pool, no backdrop, and albedo 0 or ``max_scatter = 1``) a third, deterministic
@@ -64,6 +64,13 @@ Scene mapping (uwllf ``scene.json`` -> Mitsuba)
   x_max, floor y_min and the far wall z_max as twosided diffuse rectangles (open towards −z:
   the walls run to z = −40 m, e^(−40 c) is nothing), the water surface y_max a black
   rectangle (reflectance 0: a path ends there, as in uwllf). A backdrop is a 400 m square.
+- Integrator: ``prbvolpath`` by default: its shadow rays take the analytic transmittance of a
+  homogeneous medium, where ``volpath``'s are a 0/1 estimate (a collision kills the ray), which
+  survives 7 optical lengths with probability 1e-3. ``prbvolpath`` does not start camera rays
+  inside a medium, so the pinhole is wrapped in a 0.1 mm sphere with a ``null`` BSDF and the
+  water on both sides (0.014 % of attenuation missed at c = 1.37 /m). Both reach a surface from
+  the camera by free flight only (probability e^(−c r)): the directly lit target at 5.1 m needs
+  ~1e3 times the paths uwllf needs, hence ``--crop`` and ``--mitsuba-spp``.
 - Depth: uwllf's ``max_scatter`` counts scattering events (water and surfaces); Mitsuba's
   ``max_depth`` counts path segments including the emitter connection, so max_depth =
   max_scatter + 1 (1: only directly visible emitters; checked by ``--selftest``).
@@ -159,28 +166,48 @@ def rect_transform(mi, centre, half_a, half_b, normal):
     return mi.ScalarTransform4f(m.tolist())
 
 
-def resample_table(theta, p, n):
-    """uwllf's p(θ) table on n regular nodes in μ = cos θ (tabphase's grid), log-linear in θ."""
+def table_cdf(theta, p):
+    """Mass of p with scattering angle below each table angle (trapezoid in θ); what the table
+    lacks of 1 (the peak below its first angle) is put below the first angle."""
     theta = np.asarray(theta, float)
-    logp = np.log(np.maximum(np.asarray(p, float), 1e-300))
+    p = np.asarray(p, float)
+    f = 2 * math.pi * p * np.sin(theta)
+    mass = np.concatenate([[0.0], np.cumsum(0.5 * (f[1:] + f[:-1]) * np.diff(theta))])
+    norm = mass[-1]
+    return mass + (1.0 - norm), norm
+
+
+def resample_table(theta, p, n):
+    """uwllf's p(θ) table on n regular nodes in μ = cos θ (tabphase's grid, μ from −1 to 1),
+    each node the mean of p over its cell [μ − Δ/2, μ + Δ/2] (so the masses are kept; the
+    peak narrower than a cell is spread over it: that is the blunting)."""
+    theta = np.asarray(theta, float)
+    cdf, _ = table_cdf(theta, p)
     mu = np.linspace(-1.0, 1.0, n)
-    th = np.arccos(np.clip(mu, -1.0, 1.0))
-    vals = np.exp(np.interp(th, theta, logp))
-    return mu, vals
+    h = mu[1] - mu[0]
+    edges = np.clip(np.concatenate([[-1.0], 0.5 * (mu[1:] + mu[:-1]), [1.0]]), -1, 1)
+    th_e = np.arccos(edges)  # decreasing
+    mass_below = np.interp(th_e, theta, cdf, right=1.0)
+    # Below the table's first angle the mass grows to cdf[0] at theta[0]: linear in θ² there.
+    small = th_e < theta[0]
+    mass_below[small] = cdf[0] * (th_e[small] / theta[0]) ** 2
+    cell = mass_below[:-1] - mass_below[1:]
+    width = np.diff(edges)
+    vals = cell / (2 * math.pi * width)
+    return mu, np.maximum(vals, 0.0)
 
 
 def table_stats(theta, p):
-    """Normalisation 2π∫p sinθ dθ and mean cosine of a table (trapezoid in θ)."""
+    """Normalisation 2π∫p sinθ dθ of the table and the mean cosine, its missing peak included."""
     theta = np.asarray(theta, float)
-    p = np.asarray(p, float)
-    s = np.sin(theta)
-    norm = 2 * math.pi * np.trapezoid(p * s, theta)
-    g = 2 * math.pi * np.trapezoid(p * s * np.cos(theta), theta) / norm
+    cdf, norm = table_cdf(theta, p)
+    mid = np.cos(0.5 * (theta[1:] + theta[:-1]))
+    g = cdf[0] * 1.0 + float((np.diff(cdf) * mid).sum())
     return norm, g
 
 
 def tab_grid_stats(mu, vals):
-    """p(0), mean cosine of tabphase's piecewise-linear-in-μ function after its normalisation."""
+    """p(0) and the mean cosine of tabphase's function (piecewise linear in μ, normalised)."""
     norm = 2 * math.pi * np.trapezoid(vals, mu)
     g = 2 * math.pi * np.trapezoid(vals * mu, mu) / norm
     return vals[-1] / norm, g
@@ -199,7 +226,8 @@ def phase_dict(scene: dict, tab_n: int, force_table: bool, notes: list[str]) -> 
     notes.append(
         f"tabphase: {tab_n} nodes regular in cos θ (first node off forward at {first_deg:.3f}°): "
         f"this blunts the forward peak: p(0) {tab['p_per_sr'][0]:.4g} -> {p0_new:.4g} /sr, "
-        f"mean cosine g {g0:.5f} -> {g_new:.5f} (uwllf table normalisation {norm:.5f})")
+        f"mean cosine g {g0:.5f} -> {g_new:.5f} (uwllf's table holds {norm:.5f} of the mass; the rest, "
+        f"below {tab['theta_rad'][0]:.1e} rad, is put in the first cell)")
     return {"type": "tabphase", "values": ",".join(f"{v:.9g}" for v in vals)}
 
 
@@ -488,7 +516,7 @@ def single_radiance(scene: dict, dirs: np.ndarray, nodes: int) -> np.ndarray:
     return total
 
 
-def pixel_dirs(scene: dict, us, vs, sub: int, shifted: bool = False) -> np.ndarray:
+def pixel_dirs(scene: dict, us, vs, sub: int, shifted: bool = False, closed: bool = False) -> np.ndarray:
     """Directions through a sub × sub grid of points in each pixel (us, vs); ``shifted``: the
     grid moved by a random offset inside its cell, one per pixel (so that a board edge
     parallel to the grid does not bias every pixel the same way)."""
@@ -496,12 +524,16 @@ def pixel_dirs(scene: dict, us, vs, sub: int, shifted: bool = False) -> np.ndarr
     W, H = int(img["width_px"]), int(img["height_px"])
     th, tv = float(img["tan_half_horizontal"]), float(img["tan_half_vertical"])
     us, vs = np.asarray(us), np.asarray(vs)
-    if shifted:
+    if closed:  # sub points from edge to edge (a probe that sees slivers at the pixel's border)
+        su = sv = 0.0
+        off = np.linspace(0.0, 1.0, sub)
+    elif shifted:
         rng = np.random.default_rng(12345 + int(us.sum()) * 7 + int(vs.sum()))
         su, sv = rng.random(len(us))[:, None] / sub, rng.random(len(us))[:, None] / sub
     else:
         su = sv = 0.5 / sub
-    off = np.arange(sub) / sub
+    if not closed:
+        off = np.arange(sub) / sub
     du, dv = np.meshgrid(off, off)
     U = (us[:, None] + du.ravel()[None, :] + su).ravel()
     V = (vs[:, None] + dv.ravel()[None, :] + sv).ravel()
@@ -509,12 +541,13 @@ def pixel_dirs(scene: dict, us, vs, sub: int, shifted: bool = False) -> np.ndarr
     return d / np.linalg.norm(d, axis=1)[:, None]
 
 
-def reference(scene: dict, regions: np.ndarray, sub: int = 4, nodes: int = 128, sub_edge: int = 64) -> dict | None:
+def reference(scene: dict, regions: np.ndarray, sub: int = 4, nodes: int = 128, sub_edge: int = 64,
+              pixels: bool = False) -> dict | None:
     """Pixel means over the target and ring pixels of the exact single-scattering image
     (``max_scatter = 1``, or any max_scatter at albedo 0; no pool, no backdrop): ``sub × sub``
     stratified points a pixel, ``sub_edge × sub_edge`` (the grid shifted at random in each
-    pixel) in pixels that a board edge or a cone edge on the board crosses (probed on a 6 × 6
-    grid), where the pixel mean is discontinuous. What is left of the edges' discretisation is
+    pixel) in pixels that a board edge or a cone edge on the board crosses (probed on a 9 × 9
+    grid from border to border of the pixel), where the pixel mean is discontinuous. What is left of the edges' discretisation is
     a random error of about 1/sub_edge² of an edge pixel, not a bias."""
     b = float(scene["water"]["b_per_m"])
     ms = int(scene["run"]["max_scatter"])
@@ -528,7 +561,7 @@ def reference(scene: dict, regions: np.ndarray, sub: int = 4, nodes: int = 128, 
             continue
         edgy = np.zeros(len(us), bool)
         if board:
-            probe = pixel_dirs(scene, us, vs, 6)
+            probe = pixel_dirs(scene, us, vs, 9, closed=True)
             t = board_hit(board, probe)
             cls = np.isfinite(t).astype(int)
             for lamp in scene["lamps"]:
@@ -537,7 +570,7 @@ def reference(scene: dict, regions: np.ndarray, sub: int = 4, nodes: int = 128, 
                 p = probe * np.where(np.isfinite(t), t, 0.0)[:, None] - s
                 lit = (p @ ax) >= np.linalg.norm(p, axis=1) * math.cos(float(lamp["half_angle_rad"]))
                 cls = cls * 2 + (lit & np.isfinite(t))
-            cls = cls.reshape(len(us), 36)
+            cls = cls.reshape(len(us), 81)
             edgy = (cls != cls[:, :1]).any(axis=1)
         pix = np.zeros(len(us))
         for mask, k, shifted in ((~edgy, sub, False), (edgy, sub_edge, True)):
@@ -548,6 +581,8 @@ def reference(scene: dict, regions: np.ndarray, sub: int = 4, nodes: int = 128, 
                     pix[chunk] = single_radiance(scene, dirs, nodes) \
                         .reshape(len(chunk), k * k).mean(axis=1)
         out[name] = {"mean": float(pix.mean()), "pixels": int(len(us)), "edge_pixels": int(edgy.sum())}
+        if pixels:
+            out[name]["image"] = (us, vs, pix, edgy)
     return out
 
 

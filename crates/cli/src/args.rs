@@ -336,6 +336,23 @@ pub struct TransportArgs {
     /// Switch off lamp-directed scattering directions.
     #[arg(long)]
     pub no_lamp_directed: bool,
+    /// On a line of sight: backward tracing alone, or combined with light tracing for the
+    /// lamps' forward glow (the image is always traced backward).
+    #[arg(long, value_enum, default_value_t = EstimatorArg::Combined)]
+    pub estimator: EstimatorArg,
+    /// The combined estimator's split: light tracing takes the paths whose first scattering
+    /// after a lamp turns the light by less than this [rad].
+    #[arg(long, value_name = "RAD", default_value_t = 0.3)]
+    pub glow_angle_rad: f64,
+}
+
+/// `--estimator`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum EstimatorArg {
+    /// Backward path tracing from the camera.
+    Backward,
+    /// Light tracing for the forward glow of the lamps, backward tracing for the rest.
+    Combined,
 }
 
 /// `uwllf montecarlo`.

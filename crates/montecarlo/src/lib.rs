@@ -16,6 +16,7 @@
 pub mod error;
 pub mod estimate;
 pub mod image;
+pub mod light_tracing;
 pub mod line_of_sight;
 pub mod sampling;
 pub mod scene;

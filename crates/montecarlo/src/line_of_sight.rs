@@ -15,12 +15,60 @@
 use uwllf_optics::{UnitVec3, Vec3};
 
 use crate::estimate::{Estimate, Sums, run_samples};
-use crate::tracer::Tracer;
+use crate::light_tracing::combined;
+use crate::scene::McScene;
+use crate::tracer::{TraceSettings, Tracer};
 
-/// Stream of the run with the target (the axis; a pixel uses its index).
+/// How a line of sight is estimated.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Estimator {
+    /// Backward path tracing alone (as the image is made).
+    Backward,
+    /// Light tracing for the paths whose first scattering after a lamp turns the light by less
+    /// than `glow_angle_rad` (the lamp's forward glow), backward tracing for all others
+    /// ([`combined`]); as many photons as paths.
+    Combined {
+        /// The split angle [rad].
+        glow_angle_rad: f64,
+    },
+}
+
+impl Estimator {
+    /// The default: combined, split at 0.3 rad (17°), past Petzold's forward peak.
+    pub const DEFAULT: Estimator = Estimator::Combined { glow_angle_rad: 0.3 };
+
+    /// Estimates the radiance arriving at the camera from `direction` in `scene`, `samples`
+    /// paths (and photons) in stream `stream` of `seed`; `report(done, total, sums)` after
+    /// each round.
+    #[allow(clippy::too_many_arguments)]
+    pub fn estimate(
+        &self,
+        scene: &McScene,
+        settings: TraceSettings,
+        direction: UnitVec3,
+        samples: u64,
+        seed: u64,
+        stream: u64,
+        mut report: impl FnMut(u64, u64, &Sums),
+    ) -> RayEstimate {
+        match *self {
+            Estimator::Backward => {
+                let tracer = Tracer::new(scene, settings);
+                estimate_ray(&tracer, direction, samples, seed, stream, |s| report(s.n, samples, s))
+            }
+            Estimator::Combined { glow_angle_rad } => {
+                combined(scene, settings, direction, samples, samples, glow_angle_rad, seed, stream, report)
+            }
+        }
+    }
+}
+
+/// Stream of the run with the target (the axis; a pixel uses its index). The combined
+/// estimator also uses the next stream (`u64::MAX + 1` wraps to 0, pixel (0, 0)'s: axis and
+/// pixel runs are never mixed).
 pub const AXIS_STREAM: u64 = u64::MAX;
-/// Added to a stream to key the background run apart from the target's.
-const BACKGROUND_STREAM: u64 = 0x6261_636B_6772_6F75;
+/// XORed into a stream to key the background run apart from the target's.
+pub const BACKGROUND_STREAM: u64 = 0x6261_636B_6772_6F75;
 
 /// The estimates of one run along a ray, split by what the light did.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
@@ -90,26 +138,35 @@ pub struct LineOfSightEstimate {
 }
 
 impl LineOfSightEstimate {
-    /// Runs both: `with_target` traces in `tracer`'s scene, `background` in the same scene
-    /// without the board; `report(done, total, running relative error of C)` after each round.
+    /// Runs both: with the board in `scene` and without it (the same scene less the board);
+    /// `report(done, total, running relative error of the run's total)` after each round.
+    #[allow(clippy::too_many_arguments)]
     pub fn run(
-        tracer: &Tracer,
-        background: &Tracer,
+        scene: &McScene,
+        settings: TraceSettings,
+        estimator: Estimator,
         direction: UnitVec3,
         samples: u64,
         seed: u64,
         stream: u64,
         mut report: impl FnMut(u64, u64, f64),
     ) -> Self {
-        let total = 2 * samples;
-        let with_target = estimate_ray(tracer, direction, samples, seed, stream, |s| {
-            report(s.n, total, RayEstimate::from_sums(s).total.relative_error())
-        });
-        let back = estimate_ray(background, direction, samples, seed, stream ^ BACKGROUND_STREAM, |s| {
-            let b = RayEstimate::from_sums(s);
-            let partial = LineOfSightEstimate { with_target, background: b };
-            report(samples + s.n, total, partial.contrast().map_or(f64::INFINITY, |c| c.relative_error()))
-        });
+        let with_target =
+            estimator.estimate(scene, settings, direction, samples, seed, stream, |done, total, s| {
+                report(done, 2 * total, RayEstimate::from_sums(s).total.relative_error())
+            });
+        let open = scene.without_board();
+        let back = estimator.estimate(
+            &open,
+            settings,
+            direction,
+            samples,
+            seed,
+            stream ^ BACKGROUND_STREAM,
+            |done, total, s| {
+                report(total + done, 2 * total, RayEstimate::from_sums(s).total.relative_error())
+            },
+        );
         LineOfSightEstimate { with_target, background: back }
     }
 

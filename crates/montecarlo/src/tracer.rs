@@ -19,13 +19,17 @@
 //!   cosine-distributed) or ends (open water, the water's surface).
 //!
 //! A new direction in the water is drawn from the phase function, or — with the
-//! **lamp-directed** strategy — around the direction to a lamp whose beam holds the vertex,
-//! again by the phase function; the two are combined by the balance heuristic, so the path's
-//! weight `p/pdf` stays below 2. That removes the heavy tail of the forward peak: light that
-//! reaches a vertex scattered through a small angle comes from near the lamp's direction, and
-//! the scattering angle along the next stretch is never smaller than the angle between the new
-//! direction and the lamp's (the triangle's outer angle), so `p` there is bounded by the
-//! density the direction was drawn with.
+//! **lamp-directed** strategy — about the direction to a lamp, the angle uniform in
+//! `[0, 0.5 rad]`; the two are combined by the balance heuristic, so the path's weight
+//! `p/pdf` stays below 2. A stretch that passes a distance `D` from a point lamp gets an
+//! in-water estimate ∝ `1/D`; phase sampling alone leaves that with an infinite
+//! (logarithmically divergent) variance, the lamp-directed density, singular at the lamp's
+//! direction, makes it finite.
+//!
+//! The lamp's forward glow — light scattered through small angles just after leaving a lamp
+//! of 1e5 cd — is where backward paths fare worst: the few that come back into a beam looking
+//! at its lamp carry most of an estimate. [`Tracer::with_glow_angle`] leaves those paths to
+//! the light tracer (`crate::light_tracing`), which starts where that light is.
 //!
 //! Surfaces and volume vertices both count as scattering events; `max_scatter = 1` gives exact
 //! single scattering (the direct beam scattered once in the water, and the directly lit target
@@ -88,6 +92,12 @@ impl TraceSettings {
 /// Share of new directions drawn from the phase function when some lamp's beam holds the
 /// vertex (the rest are drawn around the lamps' directions); bounds the weight `p/pdf` by 2.
 const PHASE_SHARE: f64 = 0.5;
+
+/// Widest angle about a lamp's direction that lamp-directed scattering draws, uniformly in
+/// the angle \[rad\]: a density `1/(2π α_max sin α)` per steradian, singular at the lamp,
+/// so that a stretch passing a distance `D ∝ α` from the point lamp, whose in-water estimate
+/// goes as `1/D`, keeps a finite variance.
+const LAMP_CONE_RAD: f64 = 0.5;
 
 /// Below this path weight Russian roulette plays; survivors carry this weight.
 const ROULETTE_WEIGHT: f64 = 0.02;
@@ -168,12 +178,23 @@ pub struct Tracer<'a> {
     scene: &'a McScene,
     sampler: PhaseSampler,
     settings: TraceSettings,
+    glow_angle_rad: f64,
 }
 
 impl<'a> Tracer<'a> {
     /// Prepares tracing in `scene` (builds the phase sampler once).
     pub fn new(scene: &'a McScene, settings: TraceSettings) -> Self {
-        Tracer { scene, sampler: PhaseSampler::new(scene.water().phase()), settings }
+        Tracer { scene, sampler: PhaseSampler::new(scene.water().phase()), settings, glow_angle_rad: 0.0 }
+    }
+
+    /// Leaves out the light paths of two events or more whose first scattering after the lamp
+    /// (in the water) turns the light by less than `angle_rad`: the lamp's forward glow, which
+    /// the light tracer
+    /// ([`LightTracer::with_glow_angle`](crate::light_tracing::LightTracer::with_glow_angle))
+    /// estimates instead, so that the two add up to every path once.
+    pub fn with_glow_angle(mut self, angle_rad: f64) -> Self {
+        self.glow_angle_rad = angle_rad;
+        self
     }
 
     /// The scene.
@@ -199,7 +220,7 @@ impl<'a> Tracer<'a> {
             // One free-flight distance: the next vertex and the second in-water strategy.
             let flight = -(1.0 - rng.random::<f64>()).ln() / c;
             if albedo > 0.0 {
-                let x = self.in_water_estimate(&ray, length, flight, rng);
+                let x = self.in_water_estimate(&ray, length, flight, history.events > 0, rng);
                 history.tally(&mut tally, beta * x, true, false);
             }
             if let Some(surface) = boundary.surface {
@@ -247,7 +268,8 @@ impl<'a> Tracer<'a> {
 
     /// The lamps' direct beams scattered once towards the path on `ray`'s stretch
     /// `[0, length]`, by the strategies in use (balance heuristic when both are on).
-    fn in_water_estimate(&self, ray: &Ray, length: f64, flight: f64, rng: &mut impl Rng) -> f64 {
+    fn in_water_estimate(&self, ray: &Ray, length: f64, flight: f64, later: bool, rng: &mut impl Rng) -> f64 {
+        let glow = if later { self.glow_angle_rad } else { 0.0 };
         let water = self.scene.water();
         let c = water.c_per_m();
         let strategies = self.settings.strategies;
@@ -279,6 +301,9 @@ impl<'a> Tracer<'a> {
                 }
                 // The angle between the light's travel d̂ and the way back to the camera −v.
                 let theta = angle_between(d / l, -v);
+                if theta < glow {
+                    return 0.0;
+                }
                 lamp.intensity_cd / (l * l)
                     * (-c * l).exp()
                     * water.b_per_m()
@@ -326,37 +351,39 @@ impl<'a> Tracer<'a> {
     }
 
     /// A new direction at a vertex in the water reached along `incoming`, and its weight
-    /// `p / pdf`: from the phase function, or around the direction to a lamp whose beam holds
-    /// the vertex (the balance heuristic over both).
+    /// `p / pdf`: from the phase function, or about the direction to a lamp with the angle
+    /// `α` uniform in `[0, LAMP_CONE_RAD]` (the balance heuristic over both).
     fn scatter_direction(&self, point: Vec3, incoming: Vec3, rng: &mut impl Rng) -> (UnitVec3, f64) {
         let lamps = self.scene.lamps();
-        let lit = |i: usize| {
-            let lamp = &lamps[i];
-            lamp.cone.contains(point) && (lamp.position_m - point).length_squared() > 0.0
-        };
+        let aimable = |i: usize| (lamps[i].position_m - point).length_squared() > 0.0;
         let candidates = if self.settings.strategies.lamp_directed {
-            (0..lamps.len()).filter(|&i| lit(i)).count()
+            (0..lamps.len()).filter(|&i| aimable(i)).count()
         } else {
             0
         };
         let phase_share = if candidates == 0 { 1.0 } else { PHASE_SHARE };
         let choice = rng.random::<f64>();
-        let axis = if choice < phase_share {
-            incoming
+        let next = if choice < phase_share {
+            self.sampler.sample_direction(incoming, rng.random(), rng.random())
         } else {
             let k = (((choice - phase_share) / (1.0 - phase_share) * candidates as f64) as usize)
                 .min(candidates - 1);
-            let i = (0..lamps.len()).filter(|&i| lit(i)).nth(k).expect("k < candidates");
-            (lamps[i].position_m - point).normalize()
+            let i = (0..lamps.len()).filter(|&i| aimable(i)).nth(k).expect("k < candidates");
+            let axis = (lamps[i].position_m - point).normalize();
+            let alpha = LAMP_CONE_RAD * rng.random::<f64>();
+            let (s, c) = (2.0 * std::f64::consts::PI * rng.random::<f64>()).sin_cos();
+            let (t1, t2) = orthonormal_basis(axis);
+            (axis * alpha.cos() + (t1 * c + t2 * s) * alpha.sin()).normalize()
         };
-        let next = self.sampler.sample_direction(axis, rng.random(), rng.random());
         let mut pdf = phase_share * self.sampler.pdf_at_angle(angle_between(next, incoming));
         if candidates > 0 {
             let each = (1.0 - phase_share) / candidates as f64;
             for (i, lamp) in lamps.iter().enumerate() {
-                if lit(i) {
-                    let to_lamp = (lamp.position_m - point).normalize();
-                    pdf += each * self.sampler.pdf_at_angle(angle_between(next, to_lamp));
+                if aimable(i) {
+                    let alpha = angle_between(next, (lamp.position_m - point).normalize());
+                    if alpha <= LAMP_CONE_RAD && alpha > 0.0 {
+                        pdf += each / (2.0 * std::f64::consts::PI * LAMP_CONE_RAD * alpha.sin());
+                    }
                 }
             }
         }

@@ -6,7 +6,8 @@
 use uwllf_model::{Model, ModelOptions};
 use uwllf_montecarlo::estimate::run_samples;
 use uwllf_montecarlo::image::{Region, region_mean, regions, render};
-use uwllf_montecarlo::line_of_sight::{AXIS_STREAM, estimate_ray};
+use uwllf_montecarlo::light_tracing::combined;
+use uwllf_montecarlo::line_of_sight::{AXIS_STREAM, Estimator, estimate_ray};
 use uwllf_montecarlo::scene::Lamp;
 use uwllf_montecarlo::{LineOfSightEstimate, McScene, Strategies, TraceSettings, Tracer};
 use uwllf_optics::{
@@ -216,13 +217,21 @@ fn paper_scene(range: f64) -> McScene {
 #[test]
 fn the_same_seed_gives_the_same_result_on_any_number_of_threads() {
     let scene = paper_scene(3.5);
-    let open = scene.without_board();
     let settings = TraceSettings::new(16, Strategies::default()).unwrap();
-    let (t, b) = (Tracer::new(&scene, settings), Tracer::new(&open, settings));
+    let t = Tracer::new(&scene, settings);
     let pinhole = Pinhole::new(&paper::camera(), 12, 9);
     let run = |threads| {
         rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap().install(|| {
-            let los = LineOfSightEstimate::run(&t, &b, UnitVec3::Z, 3_000, 9, AXIS_STREAM, |_, _, _| {});
+            let los = LineOfSightEstimate::run(
+                &scene,
+                settings,
+                Estimator::DEFAULT,
+                UnitVec3::Z,
+                3_000,
+                9,
+                AXIS_STREAM,
+                |_, _, _| {},
+            );
             let image = render(&t, &pinhole, 4, 9, || {});
             (los, image)
         })
@@ -231,7 +240,16 @@ fn the_same_seed_gives_the_same_result_on_any_number_of_threads() {
     assert_eq!(one.0, three.0);
     assert_eq!(one.1, three.1);
     // A different seed differs.
-    let other = LineOfSightEstimate::run(&t, &b, UnitVec3::Z, 3_000, 10, AXIS_STREAM, |_, _, _| {});
+    let other = LineOfSightEstimate::run(
+        &scene,
+        settings,
+        Estimator::DEFAULT,
+        UnitVec3::Z,
+        3_000,
+        10,
+        AXIS_STREAM,
+        |_, _, _| {},
+    );
     assert_ne!(one.0.with_target.total, other.with_target.total);
 }
 
@@ -264,4 +282,66 @@ fn more_events_add_light_and_the_parts_add_up() {
             r.target_direct.mean + r.target_scattered.mean + r.path_single.mean + r.path_multiple.mean;
         assert!((parts - r.total.mean).abs() <= 1e-12 * r.total.mean);
     }
+}
+
+/// A scene where every estimator converges quickly: a wide 100 cd lamp, HG 0.6, a 1 m board.
+fn benign(board: bool) -> McScene {
+    let water = Water::with_default_k(0.8, 0.7, Phase::HenyeyGreenstein(HenyeyGreenstein::new(0.6).unwrap()))
+        .unwrap();
+    let lamp = LightSource::new(
+        "s",
+        Level::Rdlf,
+        Vec3::new(0.5, 0.0, 0.0),
+        Aim::Point(Vec3::new(0.0, 0.0, 2.0)),
+        1.0,
+        100.0,
+    )
+    .unwrap();
+    let board = board.then(|| Board {
+        centre_m: Vec3::new(0.0, 0.0, 2.0),
+        width_m: 1.0,
+        height_m: 1.0,
+        tilt_rad: 0.0,
+        reflectance: 0.6,
+        pattern: Pattern::Plain,
+    });
+    McScene::new(water, &[lamp], 0.04, board, None, None).unwrap()
+}
+
+#[test]
+fn light_tracing_and_backward_tracing_agree() {
+    let settings = TraceSettings::new(32, Strategies::default()).unwrap();
+    for with_board in [false, true] {
+        let scene = benign(with_board);
+        let backward = combined(&scene, settings, UnitVec3::Z, 40_000, 0, 0.0, 4, 0, |_, _, _| {});
+        // Everything but the exact one-event paths by light tracing, and a split at 0.3 rad.
+        for glow in [f64::INFINITY, 0.3] {
+            let other = combined(&scene, settings, UnitVec3::Z, 40_000, 100_000, glow, 5, 0, |_, _, _| {});
+            for (what, a, b) in
+                [("target", backward.target, other.target), ("path", backward.path, other.path)]
+            {
+                if a.mean == 0.0 && b.mean == 0.0 {
+                    continue;
+                }
+                let z = (a.mean - b.mean) / a.stderr.hypot(b.stderr);
+                eprintln!("board {with_board}, glow {glow}, {what}: {a:?} vs {b:?} (z = {z:+.2})");
+                assert!(z.abs() < 3.0, "board {with_board}, glow {glow}, {what}: z = {z}");
+                // Light tracing alone is the noisier of the two (tracks running along the line
+                // of sight near it); the split one must be precise enough to mean something.
+                if glow < 1.0 {
+                    assert!(b.stderr < 0.05 * b.mean, "{what}: too noisy to mean anything");
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn a_zero_glow_angle_leaves_everything_to_the_backward_tracer() {
+    let scene = benign(true);
+    let settings = TraceSettings::new(16, Strategies::default()).unwrap();
+    let tracer = Tracer::new(&scene, settings);
+    let backward = estimate_ray(&tracer, UnitVec3::Z, 5_000, 6, 0, |_| {});
+    let split = combined(&scene, settings, UnitVec3::Z, 5_000, 5_000, 0.0, 6, 0, |_, _, _| {});
+    assert_eq!(split.total.mean, backward.total.mean, "the photons add exactly nothing");
 }

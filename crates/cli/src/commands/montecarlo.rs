@@ -9,7 +9,7 @@ use anyhow::{Context, ensure};
 use serde_json::{Value, json};
 use uwllf_imageio::{Gray, encode_npy_f64, encode_png8};
 use uwllf_montecarlo::image::{Region, region_mean, regions, render};
-use uwllf_montecarlo::line_of_sight::AXIS_STREAM;
+use uwllf_montecarlo::line_of_sight::{AXIS_STREAM, Estimator};
 use uwllf_montecarlo::{Estimate, LineOfSightEstimate, TraceSettings, Tracer};
 use uwllf_optics::{Pinhole, UnitVec3};
 
@@ -85,7 +85,8 @@ pub fn run(a: &MonteCarloArgs) -> anyhow::Result<ExitCode> {
             scene.camera.luminance_to_illuminance(),
         )
     } else {
-        image(a, head, &mc, trace, &pinhole, samples)
+        let names: Vec<&str> = scene.sources.iter().map(|s| s.name()).collect();
+        image(a, &names, head, &mc, trace, &pinhole, samples)
     }
 }
 
@@ -116,18 +117,18 @@ fn line_of_sight(
     samples: u64,
     luminance_to_illuminance: f64,
 ) -> anyhow::Result<ExitCode> {
-    let open = mc.without_board();
-    let (with_target, background) = (Tracer::new(mc, trace), Tracer::new(&open, trace));
+    let estimator = super::transport::estimator(&a.transport)?;
     let bar = Bar::new("montecarlo", a.quiet);
     let start = Instant::now();
     let r = LineOfSightEstimate::run(
-        &with_target,
-        &background,
+        mc,
+        trace,
+        estimator,
         direction,
         samples,
         a.transport.seed,
         stream,
-        |done, total, err| bar.set(done, total, &format!("C ±{:.1} %", 100.0 * err)),
+        |done, total, err| bar.set(done, total, &format!("±{:.1} %", 100.0 * err)),
     );
     let wall = start.elapsed().as_secs_f64();
     bar.finish();
@@ -136,6 +137,12 @@ fn line_of_sight(
     out["pixel"] = json!(a.pixel.map(|(x, y)| [x, y]));
     out["direction"] = json!([d.x, d.y, d.z]);
     out["samples"] = json!(samples);
+    out["estimator"] = match estimator {
+        Estimator::Backward => json!("backward"),
+        Estimator::Combined { glow_angle_rad } => {
+            json!({ "combined": { "glow_angle_rad": glow_angle_rad, "photons": samples } })
+        }
+    };
     put(&mut out, "target_luminance_cd_m2", r.target_luminance());
     put(&mut out, "path_luminance_cd_m2", r.path_luminance());
     put(&mut out, "background_luminance_cd_m2", r.background_luminance());
@@ -238,6 +245,7 @@ fn line_of_sight(
 
 fn image(
     a: &MonteCarloArgs,
+    names: &[&str],
     mut out: Value,
     mc: &uwllf_montecarlo::McScene,
     trace: TraceSettings,
@@ -288,7 +296,8 @@ fn image(
         json!(["luminance.npy", "stderr.npy", "regions.png", "luminance.png", "summary.json", "scene.json"]);
     staging.write(
         "scene.json",
-        (serde_json::to_string_pretty(&scene_json(mc, pinhole, &trace, samples, a.transport.seed))? + "\n")
+        (serde_json::to_string_pretty(&scene_json(mc, names, pinhole, &trace, samples, a.transport.seed))?
+            + "\n")
             .as_bytes(),
     )?;
     let summary = serde_json::to_string_pretty(&out)? + "\n";

@@ -4,10 +4,11 @@
 
 use anyhow::Context;
 use serde_json::{Value, json};
+use uwllf_montecarlo::line_of_sight::Estimator;
 use uwllf_montecarlo::{McScene, Strategies, TraceSettings};
 use uwllf_optics::{Board, Pattern, Phase, PhaseFunction, Pinhole, Pool, Scene};
 
-use crate::args::TransportArgs;
+use crate::args::{EstimatorArg, TransportArgs};
 
 /// The trace settings of `t`.
 pub fn settings(t: &TransportArgs) -> anyhow::Result<TraceSettings> {
@@ -19,16 +20,32 @@ pub fn settings(t: &TransportArgs) -> anyhow::Result<TraceSettings> {
     TraceSettings::new(t.max_scatter, strategies).context("--max-scatter / strategies")
 }
 
+/// The line-of-sight estimator of `t`.
+pub fn estimator(t: &TransportArgs) -> anyhow::Result<Estimator> {
+    Ok(match t.estimator {
+        EstimatorArg::Backward => Estimator::Backward,
+        EstimatorArg::Combined => {
+            let g = t.glow_angle_rad;
+            anyhow::ensure!(
+                g.is_finite() && (0.0..=std::f64::consts::PI).contains(&g),
+                "--glow-angle-rad must lie in [0, π] rad, got {g} rad"
+            );
+            Estimator::Combined { glow_angle_rad: g }
+        }
+    })
+}
+
 /// The transport scene of `scene` with `board` (None: open water) and `pool`.
 pub fn mc_scene(scene: &Scene, board: Option<Board>, pool: Option<Pool>) -> anyhow::Result<McScene> {
     McScene::new(scene.water.clone(), &scene.sources, scene.camera.exposure_s(), board, pool, scene.backdrop)
         .context("the Monte Carlo scene")
 }
 
-/// `p(θ)` on a grid dense in the forward peak: 1e-4 to 0.1 rad logarithmically (300 nodes),
-/// then every 0.0025 rad to π.
+/// `p(θ)` on a grid dense in the forward peak: 0, then 1e-7 to 0.1 rad logarithmically
+/// (100 nodes a decade), then every 0.0025 rad to π; the table holds the whole mass.
 fn phase_table(phase: &Phase) -> Value {
-    let mut theta: Vec<f64> = (0..300).map(|i| 1e-4 * 1000f64.powf(f64::from(i) / 300.0)).collect();
+    let mut theta: Vec<f64> = vec![0.0];
+    theta.extend((0..600).map(|i| 1e-7 * 1e6f64.powf(f64::from(i) / 600.0)));
     let mut t = 0.1;
     while t < std::f64::consts::PI {
         theta.push(t);
@@ -42,6 +59,7 @@ fn phase_table(phase: &Phase) -> Value {
 /// The scene as peers read it (camera frame, SI units, photometric quantities).
 pub fn scene_json(
     scene: &McScene,
+    names: &[&str],
     pinhole: &Pinhole,
     run: &TraceSettings,
     samples_per_pixel: u64,
@@ -60,8 +78,10 @@ pub fn scene_json(
     let lamps: Vec<Value> = scene
         .lamps()
         .iter()
-        .map(|l| {
+        .zip(names.iter().chain(std::iter::repeat(&"")))
+        .map(|(l, name)| {
             json!({
+                "name": name,
                 "position_m": v(l.position_m),
                 "direction": v(l.cone.axis.get()),
                 "half_angle_rad": l.cone.cos_half_angle.acos(),

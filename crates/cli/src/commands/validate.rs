@@ -11,8 +11,8 @@ use std::time::Instant;
 use anyhow::{Context, ensure};
 use serde::Serialize;
 use uwllf_model::{Evaluation, Model, Spread};
-use uwllf_montecarlo::line_of_sight::{AXIS_STREAM, RayEstimate, estimate_ray};
-use uwllf_montecarlo::{Estimate, Tracer};
+use uwllf_montecarlo::Estimate;
+use uwllf_montecarlo::line_of_sight::{BACKGROUND_STREAM, RayEstimate};
 use uwllf_optics::{Scene, UnitVec3};
 use uwllf_report::{NoteKind, Plot, RefLine, Report, SeriesKind};
 
@@ -164,20 +164,25 @@ pub fn run(a: &ValidateArgs) -> anyhow::Result<ExitCode> {
     let mut staging = Staging::begin(&a.output)?;
     let bar = Bar::new("validate", a.quiet);
     let start = Instant::now();
-    let total = (ranges.len() as u64 + 1) * a.samples;
+    // Each run counts its paths (and, combined, as many photons) towards the bar.
+    let per_run =
+        if a.transport.estimator == crate::args::EstimatorArg::Combined { 2 * a.samples } else { a.samples };
+    let total = (ranges.len() as u64 + 1) * per_run;
 
     // The background has no target: one run serves every range.
     let (_, pool) = surfaces(&a.geometry, &scene)?;
     let open = mc_scene(&scene, None, pool)?;
-    let background = estimate_ray(
-        &Tracer::new(&open, trace),
+    let estimator = super::transport::estimator(&a.transport)?;
+    let background = estimator.estimate(
+        &open,
+        trace,
         UnitVec3::Z,
         a.samples,
         a.transport.seed,
-        AXIS_STREAM,
-        |s| {
+        BACKGROUND_STREAM,
+        |done, _, s| {
             bar.set(
-                s.n,
+                done,
                 total,
                 &format!("background ±{:.1} %", 100.0 * RayEstimate::from_sums(s).total.relative_error()),
             )
@@ -190,11 +195,17 @@ pub fn run(a: &ValidateArgs) -> anyhow::Result<ExitCode> {
         at.target = at.target.at_range(r).context("--ranges-m")?;
         let (board, pool) = surfaces(&a.geometry, &at)?;
         let mc = mc_scene(&at, Some(board), pool)?;
-        let done = (k as u64 + 1) * a.samples;
-        let with_target =
-            estimate_ray(&Tracer::new(&mc, trace), UnitVec3::Z, a.samples, a.transport.seed, k as u64, |s| {
+        let done = (k as u64 + 1) * per_run;
+        let with_target = estimator.estimate(
+            &mc,
+            trace,
+            UnitVec3::Z,
+            a.samples,
+            a.transport.seed,
+            2 * k as u64,
+            |d, _, s| {
                 bar.set(
-                    done + s.n,
+                    done + d,
                     total,
                     &format!(
                         "{} m ±{:.1} %",
@@ -202,7 +213,8 @@ pub fn run(a: &ValidateArgs) -> anyhow::Result<ExitCode> {
                         100.0 * RayEstimate::from_sums(s).total.relative_error()
                     ),
                 )
-            });
+            },
+        );
         let los = uwllf_montecarlo::LineOfSightEstimate { with_target, background };
         let lt = los.target_luminance();
         rows.push(Row {

@@ -1,0 +1,390 @@
+//! Light tracing to a line of sight (issue: Monte Carlo): photons leave the lamps, scatter in
+//! the water and reflect off surfaces, and every vertex sends its light to the camera's line
+//! of sight, where it scatters once more towards the camera.
+//!
+//! Backward tracing from the camera must find the lamps' beams; near a lamp of 1e5 cd the
+//! water glows with ~1e6 cd/m², and the few camera paths that come back there carry most of an
+//! estimate (a heavy tail, see BENCHMARKS.md). Photons start where that light is, with equal
+//! weights, so the forward estimate has no such tail. It covers every light path with at
+//! least one event before the last; the paths with only one (the direct beam scattered once on
+//! the line, and the directly lit surface at its end) are computed exactly by the backward
+//! tracer with `max_scatter = 1`, and [`combined`] adds the two.
+//!
+//! A photon vertex `x` with light travelling along `ω` connects to the line `P(s) = s v`,
+//! `s ∈ [0, L]`:
+//!
+//! ```text
+//! ΔL = w · ∫ f_x(ω → P(s) − x) e^{−c r}/r² · b p(θ₂) e^{−c s} ds,   r = |P(s) − x|
+//! ```
+//!
+//! with `f_x = p(θ₁)` in the water and `ρ cos/π` at a surface, `θ₂` the angle between the
+//! light's travel `P(s) − x` and `−v`; the distance `s` is drawn equiangularly about `x`
+//! (uniform in the angle `x` sees the line under), which follows the `1/r²`.
+//!
+//! Where the line ends on a surface (the target board, a wall), the camera sees that surface
+//! directly: photons landing within [`PATCH_RADIUS_M`] of the end point estimate its
+//! illuminance (flux over area), hence its luminance `ρ E/π`, carried back by `e^{−c R}`.
+
+use rand::Rng;
+use rand_chacha::ChaCha8Rng;
+use uwllf_optics::{PhaseFunction, Ray, UnitVec3, Vec3};
+
+use crate::estimate::{Estimate, Sums, run_samples};
+use crate::line_of_sight::RayEstimate;
+use crate::sampling::{PhaseSampler, orthonormal_basis};
+use crate::scene::{McScene, Surface, SurfaceKind};
+use crate::tracer::{Tally, TraceSettings, Tracer, angle_between};
+
+/// Radius of the disc about the line's end point whose photons give the end surface's
+/// luminance \[m\]: small against the paper's 0.54 m × 0.45 m board and its lit spot.
+pub const PATCH_RADIUS_M: f64 = 0.05;
+
+/// Photon weight, as a share of the lamps' flux, below which Russian roulette plays.
+const ROULETTE_SHARE: f64 = 0.02;
+
+/// Offset of a photon leaving a surface \[m\].
+const SURFACE_OFFSET_M: f64 = 1e-9;
+
+/// The camera's line of sight: from the origin along `direction` to the first surface.
+#[derive(Debug, Clone, Copy)]
+struct Line {
+    direction: Vec3,
+    length: f64,
+    end: Option<(Vec3, Surface)>,
+}
+
+/// Light tracing in one scene towards one line of sight.
+#[derive(Debug)]
+pub struct LightTracer<'a> {
+    scene: &'a McScene,
+    sampler: PhaseSampler,
+    settings: TraceSettings,
+    line: Line,
+    /// Cumulative flux share of each lamp (for choosing one) and the total flux [lm].
+    cumulative: Vec<f64>,
+    flux_lm: f64,
+    glow_angle_rad: f64,
+}
+
+impl<'a> LightTracer<'a> {
+    /// Prepares tracing from `scene`'s lamps to the line of sight along `direction`.
+    pub fn new(scene: &'a McScene, settings: TraceSettings, direction: UnitVec3) -> Self {
+        let boundary = scene.boundary(&Ray { origin: Vec3::ZERO, direction });
+        let line = Line {
+            direction: direction.get(),
+            length: boundary.distance_m,
+            end: boundary.surface.map(|s| (direction.get() * boundary.distance_m, s)),
+        };
+        let fluxes: Vec<f64> =
+            scene.lamps().iter().map(|l| l.intensity_cd * cone_solid_angle(l.cone.cos_half_angle)).collect();
+        let flux_lm: f64 = fluxes.iter().sum();
+        let mut acc = 0.0;
+        let cumulative = fluxes
+            .iter()
+            .map(|f| {
+                acc += f / flux_lm;
+                acc
+            })
+            .collect();
+        LightTracer {
+            scene,
+            sampler: PhaseSampler::new(scene.water().phase()),
+            settings,
+            line,
+            cumulative,
+            flux_lm,
+            glow_angle_rad: f64::INFINITY,
+        }
+    }
+
+    /// Keeps only the light paths whose first event after the lamp is a scattering in the
+    /// water through less than `angle_rad` (the backward tracer's [`Tracer::with_glow_angle`]
+    /// takes the rest).
+    pub fn with_glow_angle(mut self, angle_rad: f64) -> Self {
+        self.glow_angle_rad = angle_rad;
+        self
+    }
+
+    /// One photon: its light on the line of sight, split as the backward tracer splits it
+    /// (only the target-scattered and multiple parts: every path here has two events or more).
+    pub fn photon(&self, rng: &mut ChaCha8Rng) -> Tally {
+        let mut tally = Tally::default();
+        if self.flux_lm <= 0.0 {
+            return tally;
+        }
+        let scene = self.scene;
+        let water = scene.water();
+        let (c, albedo) = (water.c_per_m(), water.albedo());
+        let pick: f64 = rng.random();
+        let k = self.cumulative.iter().position(|&x| pick < x).unwrap_or(self.cumulative.len() - 1);
+        let lamp = &scene.lamps()[k];
+        let mut position = lamp.position_m;
+        let mut direction = cone_direction(lamp.cone.axis.get(), lamp.cone.cos_half_angle, rng);
+        let mut weight = self.flux_lm;
+        let mut events = 0u32;
+        let mut met_target = false;
+        loop {
+            tally.vertices += 1;
+            let ray = Ray {
+                origin: position,
+                direction: UnitVec3::new("photon", direction).expect("a unit direction"),
+            };
+            let boundary = scene.boundary(&ray);
+            let flight = -(1.0 - rng.random::<f64>()).ln() / c;
+            // The track to the next vertex scores the light scattered anywhere along it.
+            // On the first flight only scatterings through less than the glow angle count here.
+            let first = events == 0;
+            if albedo > 0.0 && events + 2 <= self.settings.max_scatter {
+                let track = flight.min(boundary.distance_m);
+                let limit = if first { self.glow_angle_rad } else { f64::INFINITY };
+                let x = weight * self.track(position, direction, track, limit, rng);
+                add(&mut tally, x, met_target);
+            }
+            if flight < boundary.distance_m {
+                // A collision in the water.
+                if albedo == 0.0 {
+                    break;
+                }
+                events += 1;
+                if events + 1 >= self.settings.max_scatter {
+                    break; // its track's scattering and the line's would be too many
+                }
+                weight *= albedo;
+                position = ray.at(flight);
+                let next = self.sampler.sample_direction(direction, rng.random(), rng.random());
+                if first && angle_between(direction, next) >= self.glow_angle_rad {
+                    break; // a path the backward tracer owns
+                }
+                direction = next;
+            } else if let Some(surface) = boundary.surface {
+                if first {
+                    break; // lit straight from the lamp: the backward tracer owns these paths
+                }
+                let point = ray.at(boundary.distance_m);
+                events += 1;
+                if events > self.settings.max_scatter {
+                    break;
+                }
+                let at_target = surface.kind == SurfaceKind::Target;
+                // Seen directly by the camera at the line's end: photons that scattered first.
+                if events >= 2
+                    && let Some((end, end_surface)) = self.line.end
+                    && end_surface.kind == surface.kind
+                    && end_surface.normal.dot(surface.normal) > 0.0
+                    && (point - end).length() <= PATCH_RADIUS_M
+                {
+                    let area = std::f64::consts::PI * PATCH_RADIUS_M * PATCH_RADIUS_M;
+                    let luminance = weight / area * surface.reflectance / std::f64::consts::PI;
+                    add(&mut tally, luminance * (-c * self.line.length).exp(), met_target || at_target);
+                }
+                if events >= self.settings.max_scatter {
+                    break;
+                }
+                weight *= surface.reflectance;
+                met_target |= at_target;
+                if weight == 0.0 {
+                    break;
+                }
+                position = point + surface.normal * SURFACE_OFFSET_M;
+                let x = weight
+                    * self.connect(position, Vertex::Surface { normal: surface.normal }, f64::INFINITY, rng);
+                add(&mut tally, x, met_target);
+                direction = cosine_direction(surface.normal, rng);
+            } else {
+                break;
+            }
+            if weight < ROULETTE_SHARE * self.flux_lm {
+                if rng.random::<f64>() * ROULETTE_SHARE * self.flux_lm >= weight {
+                    break;
+                }
+                weight = ROULETTE_SHARE * self.flux_lm;
+            }
+        }
+        tally
+    }
+
+    /// The track estimate of a photon flight from `x0` along `travel` (unit) over `[0, length]`:
+    /// `b ∫ connect(x(t)) dt`, the light scattered anywhere on the flight towards the line of
+    /// sight [cd/m² per lm]. The point `t` is drawn with density ∝ `1/D(t)`, `D` its distance
+    /// from the line, which cancels the `1/D` of the equiangular connection and leaves only
+    /// `asinh`'s logarithm where a track passes close to the line.
+    fn track(&self, x0: Vec3, travel: Vec3, length: f64, limit: f64, rng: &mut ChaCha8Rng) -> f64 {
+        if length <= 0.0 || !length.is_finite() {
+            return 0.0;
+        }
+        let v = self.line.direction;
+        let x_perp = x0 - v * x0.dot(v);
+        let w_perp = travel - v * travel.dot(v);
+        let k2 = w_perp.length_squared();
+        let (t, pdf) = if k2 < 1e-18 {
+            // Parallel to the line: every point is as far from it.
+            (length * rng.random::<f64>(), 1.0 / length)
+        } else {
+            let k = k2.sqrt();
+            let t0 = -x_perp.dot(w_perp) / k2;
+            let d0 = (x_perp.length_squared() - x_perp.dot(w_perp).powi(2) / k2).max(0.0).sqrt().max(1e-9);
+            let a = (k * (0.0 - t0) / d0).asinh();
+            let b = (k * (length - t0) / d0).asinh();
+            if b <= a {
+                return 0.0;
+            }
+            let t = (t0 + d0 / k * (a + (b - a) * rng.random::<f64>()).sinh()).clamp(0.0, length);
+            let d = (d0 * d0 + k2 * (t - t0) * (t - t0)).sqrt();
+            (t, k / ((b - a) * d))
+        };
+        let water = self.scene.water();
+        water.b_per_m() * self.connect(x0 + travel * t, Vertex::Water { travel }, limit, rng) / pdf
+    }
+
+    /// `∫ f_x e^{−c r}/r² b p(θ₂) e^{−c s} ds` over the line, one equiangular sample [cd/m²
+    /// per lm of photon weight].
+    fn connect(&self, x: Vec3, vertex: Vertex, limit: f64, rng: &mut ChaCha8Rng) -> f64 {
+        let water = self.scene.water();
+        if !water.scatters() {
+            return 0.0;
+        }
+        let c = water.c_per_m();
+        let v = self.line.direction;
+        let foot = x.dot(v);
+        let off = (x - v * foot).length();
+        if off < 1e-12 {
+            return 0.0;
+        }
+        let ta = ((0.0 - foot) / off).atan();
+        let tb = if self.line.length.is_finite() {
+            ((self.line.length - foot) / off).atan()
+        } else {
+            std::f64::consts::FRAC_PI_2
+        };
+        if tb <= ta {
+            return 0.0;
+        }
+        let s = (foot + off * (ta + (tb - ta) * rng.random::<f64>()).tan()).clamp(0.0, self.line.length);
+        let p = v * s;
+        let to = p - x;
+        let r2 = to.length_squared();
+        let r = r2.sqrt();
+        if r == 0.0 {
+            return 0.0;
+        }
+        let u = to / r;
+        let f = match vertex {
+            Vertex::Water { travel } => {
+                let theta = angle_between(travel, u);
+                if theta >= limit {
+                    return 0.0;
+                }
+                water.phase().value_at_angle(theta)
+            }
+            Vertex::Surface { normal } => (normal.dot(u)).max(0.0) / std::f64::consts::PI,
+        };
+        if f == 0.0 || !self.visible(x, p) {
+            return 0.0;
+        }
+        let pdf = off / ((tb - ta) * (off * off + (s - foot) * (s - foot)));
+        f * (-c * r).exp() / r2
+            * water.b_per_m()
+            * water.phase().value_at_angle(angle_between(u, -v))
+            * (-c * s).exp()
+            / pdf
+    }
+
+    /// Whether the straight line from `a` to the point `b` of the line of sight is clear of
+    /// the board.
+    fn visible(&self, a: Vec3, b: Vec3) -> bool {
+        let Some(board) = self.scene.board() else { return true };
+        let to = b - a;
+        let l = to.length();
+        let Ok(direction) = UnitVec3::new("connection", to) else { return true };
+        !matches!(board.hit(&Ray { origin: a, direction }), Some(h) if h.distance_m < l * (1.0 - 1e-12))
+    }
+}
+
+/// The kind of vertex a photon connects from.
+#[derive(Debug, Clone, Copy)]
+enum Vertex {
+    /// In the water, the light travelling along `travel`.
+    Water { travel: Vec3 },
+    /// On a Lambertian surface with this normal (the reflectance is in the weight).
+    Surface { normal: Vec3 },
+}
+
+fn add(tally: &mut Tally, x: f64, met_target: bool) {
+    if met_target {
+        tally.target_scattered += x;
+    } else {
+        tally.path_multiple += x;
+    }
+}
+
+/// The solid angle of a cone of half-angle `acos(cos_half)` [sr].
+fn cone_solid_angle(cos_half: f64) -> f64 {
+    2.0 * std::f64::consts::PI * (1.0 - cos_half)
+}
+
+/// A direction uniform in solid angle within the cone about `axis`.
+fn cone_direction(axis: Vec3, cos_half: f64, rng: &mut impl Rng) -> Vec3 {
+    let cos = 1.0 - rng.random::<f64>() * (1.0 - cos_half);
+    let sin = (1.0 - cos * cos).max(0.0).sqrt();
+    let (s, c) = (2.0 * std::f64::consts::PI * rng.random::<f64>()).sin_cos();
+    let (t1, t2) = orthonormal_basis(axis);
+    (axis * cos + t1 * (sin * c) + t2 * (sin * s)).normalize()
+}
+
+/// A cosine-distributed direction about `normal`.
+fn cosine_direction(normal: Vec3, rng: &mut impl Rng) -> Vec3 {
+    let (u1, u2): (f64, f64) = (rng.random(), rng.random());
+    let r = u1.sqrt();
+    let (s, c) = (2.0 * std::f64::consts::PI * u2).sin_cos();
+    let (t1, t2) = orthonormal_basis(normal);
+    (normal * (1.0 - u1).max(0.0).sqrt() + t1 * (r * c) + t2 * (r * s)).normalize()
+}
+
+/// The line of sight along `direction` by both estimators, which split the light paths
+/// between them: light tracing (`photons` photons) takes the paths of two events or more whose
+/// first event after the lamp is a scattering in the water through less than `glow_angle_rad`
+/// (the lamp's forward glow); the backward tracer (`samples` paths) takes all others. Streams
+/// `stream` and `stream + 1` of `seed`.
+#[allow(clippy::too_many_arguments)]
+pub fn combined(
+    scene: &McScene,
+    settings: TraceSettings,
+    direction: UnitVec3,
+    samples: u64,
+    photons: u64,
+    glow_angle_rad: f64,
+    seed: u64,
+    stream: u64,
+    mut report: impl FnMut(u64, u64, &Sums),
+) -> RayEstimate {
+    let backward = Tracer::new(scene, settings).with_glow_angle(glow_angle_rad);
+    let far = run_samples(
+        samples,
+        seed,
+        stream,
+        |rng, _| backward.radiance(Vec3::ZERO, direction, rng),
+        |s| report(s.n, samples + photons, s),
+    );
+    let forward = LightTracer::new(scene, settings, direction).with_glow_angle(glow_angle_rad);
+    let near = run_samples(
+        photons,
+        seed,
+        stream.wrapping_add(1),
+        |rng, _| forward.photon(rng),
+        |s| report(samples + s.n, samples + photons, s),
+    );
+    let (a, b) = (RayEstimate::from_sums(&far), RayEstimate::from_sums(&near));
+    let sum = |x: Estimate, y: Estimate| Estimate { mean: x.mean + y.mean, stderr: x.stderr.hypot(y.stderr) };
+    RayEstimate {
+        target_direct: sum(a.target_direct, b.target_direct),
+        target_scattered: sum(a.target_scattered, b.target_scattered),
+        path_single: sum(a.path_single, b.path_single),
+        path_multiple: sum(a.path_multiple, b.path_multiple),
+        target: sum(a.target, b.target),
+        path: sum(a.path, b.path),
+        total: sum(a.total, b.total),
+        samples: a.samples + b.samples,
+        vertices: a.vertices + b.vertices,
+        largest_share: a.largest_share.max(b.largest_share),
+    }
+}
