@@ -115,6 +115,10 @@ fn bad_montecarlo_input_exits_2_and_leaves_nothing() {
             "the target board at (0, 0, 7.9) m is outside the pool",
         ),
         (vec!["montecarlo", "--resolution", "0x5"], "--resolution 0x5 px is outside"),
+        (
+            vec!["montecarlo", "--axis", "--glow-angle-rad", "4"],
+            "--glow-angle-rad must lie in [0, π] rad, got 4 rad",
+        ),
         (vec!["validate", "--ranges-m", "1,0,3", "-o", "v"], "--ranges-m"),
         (vec!["validate", "--samples", "1", "-o", "v"], "--samples must be at least 2"),
     ] {
@@ -158,4 +162,19 @@ fn validate_writes_the_comparison() {
     }
     let html = fs::read_to_string(dir.path().join("v/report.html")).unwrap();
     uwllf_report::check_self_contained(&html).unwrap();
+}
+
+#[test]
+fn both_estimators_run_and_say_which() {
+    let dir = TempDir::new().unwrap();
+    let base = ["montecarlo", "--axis", "--samples", "3000", "--max-scatter", "8", "--format", "json"];
+    let backward = ok_json(&uwllf(dir.path(), &[&base[..], &["--estimator", "backward"]].concat(), None));
+    assert_eq!(backward["estimator"], "backward");
+    let combined = ok_json(&uwllf(dir.path(), &base, None));
+    assert_eq!(combined["estimator"]["combined"]["glow_angle_rad"], 0.3);
+    // Both see the same exact parts: the directly lit target and single scattering.
+    for key in ["target_direct_luminance_cd_m2", "single_scatter_background_luminance_cd_m2"] {
+        let (a, b) = (backward[key].as_f64().unwrap(), combined[key].as_f64().unwrap());
+        assert!((a - b).abs() <= 1e-9 * a.abs().max(1e-30), "{key}: {a} vs {b}");
+    }
 }
