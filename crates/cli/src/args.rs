@@ -337,8 +337,9 @@ pub struct TransportArgs {
     #[arg(long)]
     pub no_lamp_directed: bool,
     /// On a line of sight: backward tracing alone, or combined with light tracing for the
-    /// lamps' forward glow (the image is always traced backward).
-    #[arg(long, value_enum, default_value_t = EstimatorArg::Combined)]
+    /// lamps' forward glow, the cross-check (about 5 times slower a path; the image is
+    /// always traced backward).
+    #[arg(long, value_enum, default_value_t = EstimatorArg::Backward)]
     pub estimator: EstimatorArg,
     /// The combined estimator's split: light tracing takes the paths whose first scattering
     /// after a lamp turns the light by less than this [rad].

@@ -34,8 +34,11 @@ pub enum Estimator {
 }
 
 impl Estimator {
-    /// The default: combined, split at 0.3 rad (17°), past Petzold's forward peak.
-    pub const DEFAULT: Estimator = Estimator::Combined { glow_angle_rad: 0.3 };
+    /// The default: backward tracing, the faster of the two per path (the combined one is
+    /// the cross-check; neither removes every heavy tail, see BENCHMARKS.md).
+    pub const DEFAULT: Estimator = Estimator::Backward;
+    /// The combined estimator split at 0.3 rad (17°), past Petzold's forward peak.
+    pub const COMBINED: Estimator = Estimator::Combined { glow_angle_rad: 0.3 };
 
     /// Estimates the radiance arriving at the camera from `direction` in `scene`, `samples`
     /// paths (and photons) in stream `stream` of `seed`; `report(done, total, sums)` after

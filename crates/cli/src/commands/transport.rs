@@ -22,16 +22,14 @@ pub fn settings(t: &TransportArgs) -> anyhow::Result<TraceSettings> {
 
 /// The line-of-sight estimator of `t`.
 pub fn estimator(t: &TransportArgs) -> anyhow::Result<Estimator> {
+    let g = t.glow_angle_rad;
+    anyhow::ensure!(
+        g.is_finite() && (0.0..=std::f64::consts::PI).contains(&g),
+        "--glow-angle-rad must lie in [0, π] rad, got {g} rad"
+    );
     Ok(match t.estimator {
         EstimatorArg::Backward => Estimator::Backward,
-        EstimatorArg::Combined => {
-            let g = t.glow_angle_rad;
-            anyhow::ensure!(
-                g.is_finite() && (0.0..=std::f64::consts::PI).contains(&g),
-                "--glow-angle-rad must lie in [0, π] rad, got {g} rad"
-            );
-            Estimator::Combined { glow_angle_rad: g }
-        }
+        EstimatorArg::Combined => Estimator::Combined { glow_angle_rad: g },
     })
 }
 

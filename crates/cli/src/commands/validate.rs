@@ -28,6 +28,9 @@ use crate::staging::Staging;
 pub const AGREEMENT: f64 = 0.10;
 /// Standard errors a Monte Carlo value may be off when deciding that the model fails.
 const SIGMAS: f64 = 2.0;
+/// A range whose largest single path holds more than this share of a run's total is
+/// heavy-tailed there: its standard errors are themselves uncertain, so no verdict is given.
+pub const TAIL_SHARE: f64 = 0.1;
 
 /// The model's values at one range under one spread option.
 #[derive(Debug, Clone, Copy, Serialize)]
@@ -62,6 +65,9 @@ struct McValues {
     background_luminance_cd_m2: Estimate,
     single_scatter_background_luminance_cd_m2: Estimate,
     contrast: Option<Estimate>,
+    /// The largest single path's (or photon's) share of a run's total, the worse of the two
+    /// runs: above [`TAIL_SHARE`] the estimate is dominated by a few paths.
+    largest_path_share: f64,
 }
 
 /// One range of the check.
@@ -229,6 +235,7 @@ pub fn run(a: &ValidateArgs) -> anyhow::Result<ExitCode> {
                 background_luminance_cd_m2: los.background_luminance(),
                 single_scatter_background_luminance_cd_m2: background.path_single,
                 contrast: los.contrast(),
+                largest_path_share: with_target.largest_share.max(background.largest_share),
             },
             hemisphere: ModelValues::of(&hemisphere.evaluate_range(r)?),
             cone: ModelValues::of(&cone.evaluate_range(r)?),
@@ -354,6 +361,7 @@ fn findings(rows: &[Row]) -> Vec<Finding> {
                 let model = if which == 0 { h } else { c };
                 let Some(mc) = mc.filter(|_| model.is_finite()) else { continue };
                 let (ratio, verdict) = compare(model, mc);
+                let verdict = if r.monte_carlo.largest_path_share > TAIL_SHARE { Verdict::Undecided } else { verdict };
                 if let Some(q) = ratio {
                     f.ratio_min = Some(f.ratio_min.map_or(q, |m: f64| m.min(q)));
                     f.ratio_max = Some(f.ratio_max.map_or(q, |m: f64| m.max(q)));
@@ -402,6 +410,7 @@ fn csv(rows: &[Row]) -> anyhow::Result<String> {
     }
     header.push("mc_single_scatter_path_luminance_cd_m2".into());
     header.push("mc_single_scatter_background_luminance_cd_m2".into());
+    header.push("mc_largest_path_share".into());
     for s in ["hemisphere", "cone"] {
         for n in names {
             header.push(format!("{s}_{n}"));
@@ -424,6 +433,7 @@ fn csv(rows: &[Row]) -> anyhow::Result<String> {
         }
         rec.push(f(m.single_scatter_path_luminance_cd_m2.mean));
         rec.push(f(m.single_scatter_background_luminance_cd_m2.mean));
+        rec.push(f(m.largest_path_share));
         for v in [r.hemisphere, r.cone] {
             for x in [
                 v.e_rsum_lx,
@@ -573,8 +583,10 @@ fn report(
          backscatter of Eq. 6) against Monte Carlo photon transport in the same water and geometry, \
          {samples} paths per range and for the background ({wall:.1} s). An approximation holds where the \
          model is within {:.0} % of Monte Carlo; it fails where it is off by more even allowing {SIGMAS} \
-         standard errors.",
-        100.0 * AGREEMENT
+         standard errors; no verdict is given where one path holds more than {:.0} % of a run (a heavy \
+         tail: the standard errors are then uncertain themselves).",
+        100.0 * AGREEMENT,
+        100.0 * TAIL_SHARE
     ));
     let dd = |v: &serde_json::Value| v.as_f64().map_or("none".to_string(), |x| format!("{} m", num(x)));
     r.heading("Detection distance");
@@ -631,6 +643,7 @@ fn report(
                 m.contrast.map_or("–".into(), pm),
                 x.hemisphere.contrast.map_or("–".into(), num),
                 x.cone.contrast.map_or("–".into(), num),
+                format!("{:.1} %", 100.0 * m.largest_path_share),
             ]
         })
         .collect();
