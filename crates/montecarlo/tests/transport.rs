@@ -1,5 +1,7 @@
 //! The path tracer against physics it must reproduce exactly or on average (issue: Monte
-//! Carlo, tests): single scattering equal to the model's direct-beam Eq. 6, albedo 0 giving
+//! Carlo, tests): single scattering equal to the model's direct-beam Eq. 6 (the tracer with
+//! one event and the plain estimator of `single_scatter`; the model is made direct-beam-only
+//! by beams narrower than 0.1354 rad, where Duntley's F(φ) clamps to 0, SPEC §4), albedo 0 giving
 //! Beer–Lambert and nothing else, energy conservation around an isotropic source in a
 //! non-absorbing medium, and results independent of the thread count.
 
@@ -9,6 +11,7 @@ use uwllf_montecarlo::image::{Region, region_mean, regions, render};
 use uwllf_montecarlo::light_tracing::combined;
 use uwllf_montecarlo::line_of_sight::{AXIS_STREAM, Estimator, estimate_ray};
 use uwllf_montecarlo::scene::Lamp;
+use uwllf_montecarlo::single_scatter::path_luminance;
 use uwllf_montecarlo::{LineOfSightEstimate, McScene, Strategies, TraceSettings, Tracer};
 use uwllf_optics::{
     Aim, Board, Cone, FournierForand, HenyeyGreenstein, Level, LightSource, Pattern, Phase, Pinhole,
@@ -52,6 +55,15 @@ fn check(water: Water, sources: Vec<LightSource>, direction: Vec3, s_max: f64, l
     let dir = UnitVec3::new("los", direction).unwrap();
     let los = uwllf_model::path::LineOfSight::new(model.beams(), &model.scene().water, dir, None, 1e-10);
     let exact = los.luminance(0.0, s_max).total();
+    // The plain equiangular estimator of `single_scatter`, kept apart from the tracer.
+    let plain = path_luminance(&water, &sources, 0.04, dir, s_max, 20_000, seed);
+    let z = (plain.mean - exact) / plain.stderr;
+    eprintln!(
+        "{label}, plain: model {exact:.6e}, MC {:.6e} ± {:.2e} (z = {z:+.2})",
+        plain.mean, plain.stderr
+    );
+    assert!(z.abs() < 3.0, "{label}, plain: z = {z}");
+    assert!(plain.stderr / exact < 0.01, "{label}, plain: relative error {}", plain.stderr / exact);
     let board = s_max.is_finite().then(|| stop_at(dir, s_max));
     let mc = McScene::new(water, &sources, 0.04, board, None, None).unwrap();
     for (name, strategies) in [
@@ -115,15 +127,8 @@ fn without_scattering_only_beer_lambert_is_left() {
     let water = paper::water(0.0);
     let lamp = paper::source(paper::PHI_A_RAD, paper::I_A_CD);
     let range = 4.0;
-    let board = Board {
-        centre_m: Vec3::new(0.0, 0.0, range),
-        width_m: 0.54,
-        height_m: 0.45,
-        tilt_rad: 0.0,
-        reflectance: 0.6,
-        pattern: Pattern::Plain,
-    };
-    let mc = McScene::new(water, std::slice::from_ref(&lamp), 0.04, Some(board), None, None).unwrap();
+    let mc =
+        McScene::new(water, std::slice::from_ref(&lamp), 0.04, Some(paper_board(range)), None, None).unwrap();
     let tracer = Tracer::new(&mc, TraceSettings::new(64, Strategies::default()).unwrap());
     let r = estimate_ray(&tracer, UnitVec3::Z, 2_000, 3, AXIS_STREAM, |_| {});
     assert_eq!(r.path.mean, 0.0, "no path luminance at all");
@@ -201,17 +206,21 @@ fn an_isotropic_source_in_a_non_absorbing_medium_keeps_its_flux() {
     assert!(flux.stderr < 0.03 * scattered_expected, "too noisy to mean anything: {}", flux.stderr);
 }
 
-fn paper_scene(range: f64) -> McScene {
-    let case = paper::design_case();
-    let board = Board {
+/// The experiment's 0.54 m × 0.45 m board of reflectance 0.6 on the axis at `range` [m].
+fn paper_board(range: f64) -> Board {
+    Board {
         centre_m: Vec3::new(0.0, 0.0, range),
         width_m: 0.54,
         height_m: 0.45,
         tilt_rad: 0.0,
         reflectance: 0.6,
         pattern: Pattern::Plain,
-    };
-    McScene::new(case.water.clone(), &case.sources, 0.04, Some(board), None, None).unwrap()
+    }
+}
+
+fn paper_scene(range: f64) -> McScene {
+    let case = paper::design_case();
+    McScene::new(case.water.clone(), &case.sources, 0.04, Some(paper_board(range)), None, None).unwrap()
 }
 
 #[test]

@@ -361,7 +361,8 @@ fn findings(rows: &[Row]) -> Vec<Finding> {
                 let model = if which == 0 { h } else { c };
                 let Some(mc) = mc.filter(|_| model.is_finite()) else { continue };
                 let (ratio, verdict) = compare(model, mc);
-                let verdict = if r.monte_carlo.largest_path_share > TAIL_SHARE { Verdict::Undecided } else { verdict };
+                let verdict =
+                    if r.monte_carlo.largest_path_share > TAIL_SHARE { Verdict::Undecided } else { verdict };
                 if let Some(q) = ratio {
                     f.ratio_min = Some(f.ratio_min.map_or(q, |m: f64| m.min(q)));
                     f.ratio_max = Some(f.ratio_max.map_or(q, |m: f64| m.max(q)));
