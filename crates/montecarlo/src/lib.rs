@@ -6,6 +6,8 @@
 //! - [`scene`]: water, lamps and the renderer's surfaces (SPEC §3, §9);
 //! - [`tracer`]: backward path tracing with next-event estimation, equiangular and
 //!   free-flight distance sampling combined by MIS, lamp-directed scattering, roulette;
+//! - [`light_tracing`]: photons from the lamps scored on a line of sight, and the estimator
+//!   that splits the light paths between it and the backward tracer;
 //! - [`estimate`]: means, standard errors and the keyed random streams;
 //! - [`line_of_sight`]: the axis or one pixel, the quantities of Eq. 7;
 //! - [`image`]: the luminance image and its standard-error image;

@@ -1,25 +1,26 @@
 //! Light tracing to a line of sight (issue: Monte Carlo): photons leave the lamps, scatter in
-//! the water and reflect off surfaces, and every vertex sends its light to the camera's line
-//! of sight, where it scatters once more towards the camera.
+//! the water and reflect off surfaces, and their light reaches the camera's line of sight,
+//! where it scatters once more towards the camera.
 //!
-//! Backward tracing from the camera must find the lamps' beams; near a lamp of 1e5 cd the
-//! water glows with ~1e6 cd/m², and the few camera paths that come back there carry most of an
-//! estimate (a heavy tail, see BENCHMARKS.md). Photons start where that light is, with equal
-//! weights, so the forward estimate has no such tail. It covers every light path with at
-//! least one event before the last; the paths with only one (the direct beam scattered once on
-//! the line, and the directly lit surface at its end) are computed exactly by the backward
-//! tracer with `max_scatter = 1`, and [`combined`] adds the two.
+//! Backward tracing from the camera must find the lamps' beams. Near a lamp of 1e5 cd the
+//! water glows with ~1e6 cd/m², so the few camera paths that come back there carry much of an
+//! estimate (a heavy tail, see BENCHMARKS.md). Photons start where that light is. [`combined`]
+//! splits the light paths between the two estimators by the first scattering after the lamp:
+//! through less than a glow angle, light tracing; otherwise, and for every path of one event,
+//! backward tracing. Each path is counted by exactly one of them.
 //!
-//! A photon vertex `x` with light travelling along `ω` connects to the line `P(s) = s v`,
-//! `s ∈ [0, L]`:
+//! Every photon flight (a track from `x0` along `ω`) is scored on the line `P(s) = s v`,
+//! `s ∈ [0, L]`: the light scattered anywhere on the track towards the line,
 //!
 //! ```text
-//! ΔL = w · ∫ f_x(ω → P(s) − x) e^{−c r}/r² · b p(θ₂) e^{−c s} ds,   r = |P(s) − x|
+//! ΔL = w · b ∫ dt ∫ ds  p(θ₁) e^{−c r}/r² · b p(θ₂) e^{−c s},   r = |P(s) − x(t)|
 //! ```
 //!
-//! with `f_x = p(θ₁)` in the water and `ρ cos/π` at a surface, `θ₂` the angle between the
-//! light's travel `P(s) − x` and `−v`; the distance `s` is drawn equiangularly about `x`
-//! (uniform in the angle `x` sees the line under), which follows the `1/r²`.
+//! with `θ₁` the turn at `x(t)` and `θ₂` the angle between `P(s) − x(t)` and `−v`. The track
+//! point is drawn with density ∝ `1/D(t)`, its distance from the line, and `s` equiangularly
+//! about it (uniform in the angle the point sees the line under): the two cancel the `1/D` of
+//! the inner integral and leave only a logarithm where a track passes close to the line. A
+//! reflection on a surface connects to the line the same way with `ρ cos/π`.
 //!
 //! Where the line ends on a surface (the target board, a wall), the camera sees that surface
 //! directly: photons landing within [`PATCH_RADIUS_M`] of the end point estimate its
