@@ -497,9 +497,17 @@ fn figures(
     );
     p.hlines.push(RefLine::new(c_th, "C_th"));
     p.hlines.push(RefLine::new(-c_th, "−C_th"));
+    // The window the Monte Carlo points need: the cone option's contrasts run to thousands
+    // where its background vanishes, and would flatten everything else.
+    let lo = pts.iter().map(|x| x.1.mean - SIGMAS * x.1.stderr).fold(-2.0 * c_th, f64::min);
+    let hi = pts.iter().map(|x| x.1.mean + SIGMAS * x.1.stderr).fold(2.0 * c_th, f64::max);
+    if lo.is_finite() && hi.is_finite() {
+        let pad = 0.1 * (hi - lo);
+        p.y_range = Some((lo - pad, hi + pad));
+    }
     out.push(render_figure(
         "contrast",
-        "C(r): the model's two spread options and Monte Carlo with 2σ bars",
+        "C(r): the model's two spread options and Monte Carlo with 2σ bars (the window fits the Monte Carlo points)",
         Plot::Line(p),
     )?);
 
