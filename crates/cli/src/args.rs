@@ -336,15 +336,19 @@ pub struct TransportArgs {
     /// Switch off lamp-directed scattering directions.
     #[arg(long)]
     pub no_lamp_directed: bool,
-    /// On a line of sight: backward tracing alone, or combined with light tracing for the
-    /// lamps' forward glow, the cross-check (about 5 times slower a path; the image is
-    /// always traced backward).
-    #[arg(long, value_enum, default_value_t = EstimatorArg::Backward)]
+    /// On a line of sight: combined (light tracing for the lamps' forward glow, backward
+    /// tracing for the rest; the default) or backward tracing alone (about 5 times faster a
+    /// path, but it under-samples the glow). The image is always traced backward.
+    #[arg(long, value_enum, default_value_t = EstimatorArg::Combined)]
     pub estimator: EstimatorArg,
     /// The combined estimator's split: light tracing takes the paths whose first scattering
     /// after a lamp turns the light by less than this [rad].
     #[arg(long, value_name = "RAD", default_value_t = 0.3)]
     pub glow_angle_rad: f64,
+    /// The combined estimator's exception: paths whose last turn, on the camera's ray, is
+    /// less than this stay with backward tracing [rad] (0: none).
+    #[arg(long, value_name = "RAD", default_value_t = 0.3)]
+    pub camera_angle_rad: f64,
 }
 
 /// `--estimator`.

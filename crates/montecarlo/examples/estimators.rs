@@ -9,7 +9,7 @@
 
 use std::time::Instant;
 
-use uwllf_montecarlo::light_tracing::combined;
+use uwllf_montecarlo::light_tracing::{Split, combined};
 use uwllf_montecarlo::{McScene, Strategies, TraceSettings};
 use uwllf_optics::{Board, Pattern, UnitVec3, Vec3, paper};
 
@@ -32,12 +32,13 @@ fn main() {
     let settings = TraceSettings::new(64, Strategies::default()).expect("settings");
     println!("{n} paths and {n} photons a run, max 64 events, default scenario, {range} m on the axis");
     for (name, scene) in [("background", &open), ("with target", &with)] {
-        for glow in [0.0, 0.3, f64::INFINITY] {
+        for (glow, cam) in [(0.3, 0.0), (0.3, 0.3), (0.3, 0.1), (f64::INFINITY, 0.3)] {
             for seed in [1, 2, 3] {
                 let t = Instant::now();
-                let r = combined(scene, settings, UnitVec3::Z, n, n, glow, seed, 0, |_, _, _| {});
+                let split = Split { glow_angle_rad: glow, camera_angle_rad: cam };
+                let r = combined(scene, settings, UnitVec3::Z, n, n, split, seed, 0, |_, _, _| {});
                 println!(
-                    "{name:11} glow {glow:>4} seed {seed}: total {:.4e} ± {:4.1} %, target {:.4e} ± {:4.1} %, \
+                    "{name:11} glow {glow:>4} cam {cam} seed {seed}: total {:.4e} ± {:4.1} %, target {:.4e} ± {:4.1} %, \
                      largest path {:5.2} %, {:5.2} s",
                     r.total.mean,
                     100.0 * r.total.relative_error(),

@@ -8,7 +8,7 @@
 
 use std::time::Instant;
 
-use uwllf_montecarlo::light_tracing::combined;
+use uwllf_montecarlo::light_tracing::{Split, combined};
 use uwllf_montecarlo::line_of_sight::{AXIS_STREAM, estimate_ray};
 use uwllf_montecarlo::{McScene, Strategies, TraceSettings, Tracer};
 use uwllf_optics::{Board, Pattern, UnitVec3, Vec3, paper};
@@ -57,7 +57,7 @@ fn main() {
                     UnitVec3::Z,
                     samples,
                     samples,
-                    *glow,
+                    Split::glow(*glow),
                     1,
                     AXIS_STREAM,
                     |_, _, _| {},

@@ -65,6 +65,7 @@ pub struct LightTracer<'a> {
     cumulative: Vec<f64>,
     flux_lm: f64,
     glow_angle_rad: f64,
+    camera_angle_rad: f64,
 }
 
 impl<'a> LightTracer<'a> {
@@ -95,6 +96,7 @@ impl<'a> LightTracer<'a> {
             cumulative,
             flux_lm,
             glow_angle_rad: f64::INFINITY,
+            camera_angle_rad: 0.0,
         }
     }
 
@@ -103,6 +105,13 @@ impl<'a> LightTracer<'a> {
     /// takes the rest).
     pub fn with_glow_angle(mut self, angle_rad: f64) -> Self {
         self.glow_angle_rad = angle_rad;
+        self
+    }
+
+    /// Leaves out the paths whose last turn, on the line of sight towards the camera, is
+    /// less than `angle_rad` (the backward tracer's [`Tracer::with_camera_angle`] keeps them).
+    pub fn with_camera_angle(mut self, angle_rad: f64) -> Self {
+        self.camera_angle_rad = angle_rad;
         self
     }
 
@@ -341,11 +350,29 @@ fn cosine_direction(normal: Vec3, rng: &mut impl Rng) -> Vec3 {
     (normal * (1.0 - u1).max(0.0).sqrt() + t1 * (r * c) + t2 * (r * s)).normalize()
 }
 
+/// Where [`combined`] splits the light paths between its two estimators [rad].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Split {
+    /// Light tracing takes the paths whose first scattering after the lamp turns the light by
+    /// less than this (the lamp's forward glow).
+    pub glow_angle_rad: f64,
+    /// … except those whose last turn, on the camera's ray, is less than this: backward
+    /// tracing draws that turn from the phase function (0: no exception).
+    pub camera_angle_rad: f64,
+}
+
+impl Split {
+    /// The glow split alone.
+    pub fn glow(glow_angle_rad: f64) -> Self {
+        Split { glow_angle_rad, camera_angle_rad: 0.0 }
+    }
+}
+
 /// The line of sight along `direction` by both estimators, which split the light paths
-/// between them: light tracing (`photons` photons) takes the paths of two events or more whose
-/// first event after the lamp is a scattering in the water through less than `glow_angle_rad`
-/// (the lamp's forward glow); the backward tracer (`samples` paths) takes all others. Streams
-/// `stream` and `stream + 1` of `seed`.
+/// between them by `split`: light tracing (`photons` photons) takes the paths of two events
+/// or more whose first event after the lamp is a scattering in the water through less than
+/// the glow angle, unless their last turn is below the camera angle; the backward tracer
+/// (`samples` paths) takes all others. Streams `stream` and `stream + 1` of `seed`.
 #[allow(clippy::too_many_arguments)]
 pub fn combined(
     scene: &McScene,
@@ -353,12 +380,14 @@ pub fn combined(
     direction: UnitVec3,
     samples: u64,
     photons: u64,
-    glow_angle_rad: f64,
+    split: Split,
     seed: u64,
     stream: u64,
     mut report: impl FnMut(u64, u64, &Sums),
 ) -> RayEstimate {
-    let backward = Tracer::new(scene, settings).with_glow_angle(glow_angle_rad);
+    let Split { glow_angle_rad, camera_angle_rad } = split;
+    let backward =
+        Tracer::new(scene, settings).with_glow_angle(glow_angle_rad).with_camera_angle(camera_angle_rad);
     let far = run_samples(
         samples,
         seed,
@@ -366,7 +395,9 @@ pub fn combined(
         |rng, _| backward.radiance(Vec3::ZERO, direction, rng),
         |s| report(s.n, samples + photons, s),
     );
-    let forward = LightTracer::new(scene, settings, direction).with_glow_angle(glow_angle_rad);
+    let forward = LightTracer::new(scene, settings, direction)
+        .with_glow_angle(glow_angle_rad)
+        .with_camera_angle(camera_angle_rad);
     let near = run_samples(
         photons,
         seed,

@@ -15,7 +15,7 @@
 use uwllf_optics::{UnitVec3, Vec3};
 
 use crate::estimate::{Estimate, Sums, run_samples};
-use crate::light_tracing::combined;
+use crate::light_tracing::{Split, combined};
 use crate::scene::McScene;
 use crate::tracer::{TraceSettings, Tracer};
 
@@ -27,18 +27,14 @@ pub enum Estimator {
     /// Light tracing for the paths whose first scattering after a lamp turns the light by less
     /// than `glow_angle_rad` (the lamp's forward glow), backward tracing for all others
     /// ([`combined`]); as many photons as paths.
-    Combined {
-        /// The split angle [rad].
-        glow_angle_rad: f64,
-    },
+    Combined(Split),
 }
 
 impl Estimator {
-    /// The default: backward tracing, the faster of the two per path (the combined one is
-    /// the cross-check; neither removes every heavy tail, see BENCHMARKS.md).
-    pub const DEFAULT: Estimator = Estimator::Backward;
-    /// The combined estimator split at 0.3 rad (17°), past Petzold's forward peak.
-    pub const COMBINED: Estimator = Estimator::Combined { glow_angle_rad: 0.3 };
+    /// The default: the combined estimator split at 0.3 rad (17°, past Petzold's forward
+    /// peak) at both ends. Its estimates agree best between seeds in the paper's geometry;
+    /// backward tracing alone is faster a path but under-samples the glow (BENCHMARKS.md).
+    pub const DEFAULT: Estimator = Estimator::Combined(Split { glow_angle_rad: 0.3, camera_angle_rad: 0.3 });
 
     /// Estimates the radiance arriving at the camera from `direction` in `scene`, `samples`
     /// paths (and photons) in stream `stream` of `seed`; `report(done, total, sums)` after
@@ -59,8 +55,8 @@ impl Estimator {
                 let tracer = Tracer::new(scene, settings);
                 estimate_ray(&tracer, direction, samples, seed, stream, |s| report(s.n, samples, s))
             }
-            Estimator::Combined { glow_angle_rad } => {
-                combined(scene, settings, direction, samples, samples, glow_angle_rad, seed, stream, report)
+            Estimator::Combined(split) => {
+                combined(scene, settings, direction, samples, samples, split, seed, stream, report)
             }
         }
     }

@@ -179,12 +179,19 @@ pub struct Tracer<'a> {
     sampler: PhaseSampler,
     settings: TraceSettings,
     glow_angle_rad: f64,
+    camera_angle_rad: f64,
 }
 
 impl<'a> Tracer<'a> {
     /// Prepares tracing in `scene` (builds the phase sampler once).
     pub fn new(scene: &'a McScene, settings: TraceSettings) -> Self {
-        Tracer { scene, sampler: PhaseSampler::new(scene.water().phase()), settings, glow_angle_rad: 0.0 }
+        Tracer {
+            scene,
+            sampler: PhaseSampler::new(scene.water().phase()),
+            settings,
+            glow_angle_rad: 0.0,
+            camera_angle_rad: 0.0,
+        }
     }
 
     /// Leaves out the light paths of two events or more whose first scattering after the lamp
@@ -194,6 +201,15 @@ impl<'a> Tracer<'a> {
     /// estimates instead, so that the two add up to every path once.
     pub fn with_glow_angle(mut self, angle_rad: f64) -> Self {
         self.glow_angle_rad = angle_rad;
+        self
+    }
+
+    /// Keeps every path whose first event, on the camera's ray, is a scattering in the water
+    /// through less than `angle_rad`, glow or not: light that reaches the camera by a small
+    /// last turn is what backward tracing samples well (the phase function draws that turn),
+    /// and what light tracing does badly. The light tracer leaves those paths out.
+    pub fn with_camera_angle(mut self, angle_rad: f64) -> Self {
+        self.camera_angle_rad = angle_rad;
         self
     }
 
@@ -213,6 +229,9 @@ impl<'a> Tracer<'a> {
         let mut history = History { events: 0, volume_events: 0, surface_events: 0, met_target: false };
         let mut ray = Ray { origin, direction };
         let mut beta = 1.0;
+        // Whether the glow is left to the light tracer: not on paths whose first turn, on the
+        // camera's ray, is small (see `with_camera_angle`).
+        let mut glow_elsewhere = true;
         loop {
             tally.vertices += 1;
             let boundary = scene.boundary(&ray);
@@ -220,7 +239,8 @@ impl<'a> Tracer<'a> {
             // One free-flight distance: the next vertex and the second in-water strategy.
             let flight = -(1.0 - rng.random::<f64>()).ln() / c;
             if albedo > 0.0 {
-                let x = self.in_water_estimate(&ray, length, flight, history.events > 0, rng);
+                let x =
+                    self.in_water_estimate(&ray, length, flight, history.events > 0 && glow_elsewhere, rng);
                 history.tally(&mut tally, beta * x, true, false);
             }
             if let Some(surface) = boundary.surface {
@@ -245,6 +265,11 @@ impl<'a> Tracer<'a> {
                 history.volume_events += 1;
                 let point = ray.at(flight);
                 let (next, weight) = self.scatter_direction(point, ray.direction.get(), rng);
+                if history.events == 1
+                    && angle_between(next.get(), ray.direction.get()) < self.camera_angle_rad
+                {
+                    glow_elsewhere = false;
+                }
                 beta *= weight;
                 ray = Ray { origin: point, direction: next };
             } else if let Some(surface) = boundary.surface {

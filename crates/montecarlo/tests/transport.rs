@@ -8,7 +8,7 @@
 use uwllf_model::{Model, ModelOptions};
 use uwllf_montecarlo::estimate::run_samples;
 use uwllf_montecarlo::image::{Region, region_mean, regions, render};
-use uwllf_montecarlo::light_tracing::combined;
+use uwllf_montecarlo::light_tracing::{Split, combined};
 use uwllf_montecarlo::line_of_sight::{AXIS_STREAM, Estimator, estimate_ray};
 use uwllf_montecarlo::scene::Lamp;
 use uwllf_montecarlo::single_scatter::path_luminance;
@@ -322,10 +322,16 @@ fn light_tracing_and_backward_tracing_agree() {
     let settings = TraceSettings::new(32, Strategies::default()).unwrap();
     for with_board in [false, true] {
         let scene = benign(with_board);
-        let backward = combined(&scene, settings, UnitVec3::Z, 40_000, 0, 0.0, 4, 0, |_, _, _| {});
+        let backward =
+            combined(&scene, settings, UnitVec3::Z, 40_000, 0, Split::glow(0.0), 4, 0, |_, _, _| {});
         // Everything but the exact one-event paths by light tracing, and a split at 0.3 rad.
-        for glow in [f64::INFINITY, 0.3] {
-            let other = combined(&scene, settings, UnitVec3::Z, 40_000, 100_000, glow, 5, 0, |_, _, _| {});
+        for split in [
+            Split::glow(f64::INFINITY),
+            Split::glow(0.3),
+            Split { glow_angle_rad: 0.3, camera_angle_rad: 0.3 },
+        ] {
+            let glow = split.glow_angle_rad;
+            let other = combined(&scene, settings, UnitVec3::Z, 40_000, 100_000, split, 5, 0, |_, _, _| {});
             for (what, a, b) in
                 [("target", backward.target, other.target), ("path", backward.path, other.path)]
             {
@@ -333,8 +339,8 @@ fn light_tracing_and_backward_tracing_agree() {
                     continue;
                 }
                 let z = (a.mean - b.mean) / a.stderr.hypot(b.stderr);
-                eprintln!("board {with_board}, glow {glow}, {what}: {a:?} vs {b:?} (z = {z:+.2})");
-                assert!(z.abs() < 3.0, "board {with_board}, glow {glow}, {what}: z = {z}");
+                eprintln!("board {with_board}, {split:?}, {what}: {a:?} vs {b:?} (z = {z:+.2})");
+                assert!(z.abs() < 3.0, "board {with_board}, {split:?}, {what}: z = {z}");
                 // Light tracing alone is the noisier of the two (tracks running along the line
                 // of sight near it); the split one must be precise enough to mean something.
                 if glow < 1.0 {
@@ -351,6 +357,6 @@ fn a_zero_glow_angle_leaves_everything_to_the_backward_tracer() {
     let settings = TraceSettings::new(16, Strategies::default()).unwrap();
     let tracer = Tracer::new(&scene, settings);
     let backward = estimate_ray(&tracer, UnitVec3::Z, 5_000, 6, 0, |_| {});
-    let split = combined(&scene, settings, UnitVec3::Z, 5_000, 5_000, 0.0, 6, 0, |_, _, _| {});
+    let split = combined(&scene, settings, UnitVec3::Z, 5_000, 5_000, Split::glow(0.0), 6, 0, |_, _, _| {});
     assert_eq!(split.total.mean, backward.total.mean, "the photons add exactly nothing");
 }

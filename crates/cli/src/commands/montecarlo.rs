@@ -139,9 +139,11 @@ fn line_of_sight(
     out["samples"] = json!(samples);
     out["estimator"] = match estimator {
         Estimator::Backward => json!("backward"),
-        Estimator::Combined { glow_angle_rad } => {
-            json!({ "combined": { "glow_angle_rad": glow_angle_rad, "photons": samples } })
-        }
+        Estimator::Combined(split) => json!({ "combined": {
+            "glow_angle_rad": split.glow_angle_rad,
+            "camera_angle_rad": split.camera_angle_rad,
+            "photons": samples,
+        } }),
     };
     put(&mut out, "target_luminance_cd_m2", r.target_luminance());
     put(&mut out, "path_luminance_cd_m2", r.path_luminance());

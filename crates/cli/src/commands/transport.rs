@@ -4,6 +4,7 @@
 
 use anyhow::Context;
 use serde_json::{Value, json};
+use uwllf_montecarlo::light_tracing::Split;
 use uwllf_montecarlo::line_of_sight::Estimator;
 use uwllf_montecarlo::{McScene, Strategies, TraceSettings};
 use uwllf_optics::{Board, Pattern, Phase, PhaseFunction, Pinhole, Pool, Scene};
@@ -22,14 +23,18 @@ pub fn settings(t: &TransportArgs) -> anyhow::Result<TraceSettings> {
 
 /// The line-of-sight estimator of `t`.
 pub fn estimator(t: &TransportArgs) -> anyhow::Result<Estimator> {
-    let g = t.glow_angle_rad;
-    anyhow::ensure!(
-        g.is_finite() && (0.0..=std::f64::consts::PI).contains(&g),
-        "--glow-angle-rad must lie in [0, π] rad, got {g} rad"
-    );
+    for (flag, g) in [("--glow-angle-rad", t.glow_angle_rad), ("--camera-angle-rad", t.camera_angle_rad)] {
+        anyhow::ensure!(
+            g.is_finite() && (0.0..=std::f64::consts::PI).contains(&g),
+            "{flag} must lie in [0, π] rad, got {g} rad"
+        );
+    }
     Ok(match t.estimator {
         EstimatorArg::Backward => Estimator::Backward,
-        EstimatorArg::Combined => Estimator::Combined { glow_angle_rad: g },
+        EstimatorArg::Combined => Estimator::Combined(Split {
+            glow_angle_rad: t.glow_angle_rad,
+            camera_angle_rad: t.camera_angle_rad,
+        }),
     })
 }
 
