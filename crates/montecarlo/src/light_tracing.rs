@@ -417,6 +417,14 @@ pub fn combined(
         total: sum(a.total, b.total),
         samples: a.samples + b.samples,
         vertices: a.vertices + b.vertices,
-        largest_share: a.largest_share.max(b.largest_share),
+        // The largest single path or photon as a share of the combined estimate.
+        largest_share: {
+            let total = a.total.mean + b.total.mean;
+            if total == 0.0 {
+                0.0
+            } else {
+                (a.largest_share * a.total.mean.abs()).max(b.largest_share * b.total.mean.abs()) / total.abs()
+            }
+        },
     }
 }

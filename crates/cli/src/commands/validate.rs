@@ -29,7 +29,8 @@ pub const AGREEMENT: f64 = 0.10;
 /// Standard errors a Monte Carlo value may be off when deciding that the model fails.
 const SIGMAS: f64 = 2.0;
 /// A range whose largest single path holds more than this share of a run's total is
-/// heavy-tailed there: its standard errors are themselves uncertain, so no verdict is given.
+/// heavy-tailed there: its standard errors are themselves uncertain, so the model is not
+/// said to hold there, only to fail by more than the share allows.
 pub const TAIL_SHARE: f64 = 0.1;
 
 /// The model's values at one range under one spread option.
@@ -92,17 +93,19 @@ enum Verdict {
     Undecided,
 }
 
-/// `model / mc` and the verdict.
-fn compare(model: f64, mc: Estimate) -> (Option<f64>, Verdict) {
+/// `model / mc` and the verdict, given the largest single path's share `tail` of the Monte
+/// Carlo value: removing that path would move the value by about that fraction, so the
+/// uncertainty counted is the larger of `SIGMAS` standard errors and `tail`.
+fn compare(model: f64, mc: Estimate, tail: f64) -> (Option<f64>, Verdict) {
     if mc.mean == 0.0 {
         return (None, if model == 0.0 { Verdict::Holds } else { Verdict::Fails });
     }
     let ratio = model / mc.mean;
-    let sigma = ratio.abs() * mc.relative_error();
+    let uncertainty = ratio.abs() * (SIGMAS * mc.relative_error()).max(tail);
     let off = (ratio - 1.0).abs();
-    let verdict = if off <= AGREEMENT {
+    let verdict = if off <= AGREEMENT && tail <= TAIL_SHARE {
         Verdict::Holds
-    } else if off - SIGMAS * sigma > AGREEMENT {
+    } else if off - uncertainty > AGREEMENT {
         Verdict::Fails
     } else {
         Verdict::Undecided
@@ -360,9 +363,7 @@ fn findings(rows: &[Row]) -> Vec<Finding> {
                 let (h, c, mc) = pick(r);
                 let model = if which == 0 { h } else { c };
                 let Some(mc) = mc.filter(|_| model.is_finite()) else { continue };
-                let (ratio, verdict) = compare(model, mc);
-                let verdict =
-                    if r.monte_carlo.largest_path_share > TAIL_SHARE { Verdict::Undecided } else { verdict };
+                let (ratio, verdict) = compare(model, mc, r.monte_carlo.largest_path_share);
                 if let Some(q) = ratio {
                     f.ratio_min = Some(f.ratio_min.map_or(q, |m: f64| m.min(q)));
                     f.ratio_max = Some(f.ratio_max.map_or(q, |m: f64| m.max(q)));
@@ -592,8 +593,9 @@ fn report(
          backscatter of Eq. 6) against Monte Carlo photon transport in the same water and geometry, \
          {samples} paths per range and for the background ({wall:.1} s). An approximation holds where the \
          model is within {:.0} % of Monte Carlo; it fails where it is off by more even allowing {SIGMAS} \
-         standard errors; no verdict is given where one path holds more than {:.0} % of a run (a heavy \
-         tail: the standard errors are then uncertain themselves).",
+         standard errors or the largest single path's share of the value, whichever is larger. It is \
+         not said to hold where one path holds more than {:.0} % of a run (a heavy tail: the \
+         standard errors are then uncertain themselves).",
         100.0 * AGREEMENT,
         100.0 * TAIL_SHARE
     ));
@@ -667,11 +669,15 @@ mod tests {
     #[test]
     fn verdicts_allow_for_the_monte_carlo_error() {
         let e = |mean, stderr| Estimate { mean, stderr };
-        assert_eq!(compare(1.05, e(1.0, 0.01)).1, Verdict::Holds);
-        assert_eq!(compare(2.0, e(1.0, 0.01)).1, Verdict::Fails);
+        assert_eq!(compare(1.05, e(1.0, 0.01), 0.0).1, Verdict::Holds);
+        assert_eq!(compare(2.0, e(1.0, 0.01), 0.0).1, Verdict::Fails);
         // 30 % off but the Monte Carlo value is only known to 20 %: cannot tell.
-        assert_eq!(compare(1.3, e(1.0, 0.2)).1, Verdict::Undecided);
-        assert_eq!(compare(0.0, e(0.0, 0.0)).1, Verdict::Holds);
-        assert_eq!(compare(1.0, e(0.0, 0.0)), (None, Verdict::Fails));
+        assert_eq!(compare(1.3, e(1.0, 0.2), 0.0).1, Verdict::Undecided);
+        assert_eq!(compare(0.0, e(0.0, 0.0), 0.0).1, Verdict::Holds);
+        assert_eq!(compare(1.0, e(0.0, 0.0), 0.0), (None, Verdict::Fails));
+        // A heavy tail: within 10 % is not good enough to hold, a factor 4 still fails.
+        assert_eq!(compare(1.05, e(1.0, 0.01), 0.3).1, Verdict::Undecided);
+        assert_eq!(compare(4.0, e(1.0, 0.05), 0.3).1, Verdict::Fails);
+        assert_eq!(compare(1.3, e(1.0, 0.01), 0.3).1, Verdict::Undecided);
     }
 }
