@@ -94,23 +94,25 @@ enum Verdict {
 }
 
 /// `model / mc` and the verdict, given the largest single path's share `tail` of the Monte
-/// Carlo value: removing that path would move the value by about that fraction, so the
-/// uncertainty counted is the larger of `SIGMAS` standard errors and `tail`.
+/// Carlo value. Removing that path would move the value by about that fraction, so the
+/// Monte Carlo value is taken as known to `u = max(SIGMAS σ, tail |mc|)`. The model holds
+/// within [`AGREEMENT`] of it (and only where `tail` ≤ [`TAIL_SHARE`]). It fails where it
+/// is further off than that even after `u`.
 fn compare(model: f64, mc: Estimate, tail: f64) -> (Option<f64>, Verdict) {
     if mc.mean == 0.0 {
         return (None, if model == 0.0 { Verdict::Holds } else { Verdict::Fails });
     }
-    let ratio = model / mc.mean;
-    let uncertainty = ratio.abs() * (SIGMAS * mc.relative_error()).max(tail);
-    let off = (ratio - 1.0).abs();
-    let verdict = if off <= AGREEMENT && tail <= TAIL_SHARE {
+    let scale = mc.mean.abs();
+    let u = (SIGMAS * mc.stderr).max(tail * scale);
+    let off = (model - mc.mean).abs();
+    let verdict = if off <= AGREEMENT * scale && tail <= TAIL_SHARE {
         Verdict::Holds
-    } else if off - uncertainty > AGREEMENT {
+    } else if off - u > AGREEMENT * scale {
         Verdict::Fails
     } else {
         Verdict::Undecided
     };
-    (Some(ratio), verdict)
+    (Some(model / mc.mean), verdict)
 }
 
 /// One finding: a quantity under a spread option over all ranges.
@@ -679,5 +681,9 @@ mod tests {
         assert_eq!(compare(1.05, e(1.0, 0.01), 0.3).1, Verdict::Undecided);
         assert_eq!(compare(4.0, e(1.0, 0.05), 0.3).1, Verdict::Fails);
         assert_eq!(compare(1.3, e(1.0, 0.01), 0.3).1, Verdict::Undecided);
+        // One path holding nearly all of a value with a huge error: nothing can be said.
+        assert_eq!(compare(8.0, e(331.0, 320.0), 0.97).1, Verdict::Undecided);
+        // A contrast of the wrong sign, known well, fails.
+        assert_eq!(compare(0.5, e(-0.7, 0.05), 0.05).1, Verdict::Fails);
     }
 }
