@@ -64,8 +64,7 @@ pub struct LightTracer<'a> {
     /// Cumulative flux share of each lamp (for choosing one) and the total flux [lm].
     cumulative: Vec<f64>,
     flux_lm: f64,
-    glow_angle_rad: f64,
-    camera_angle_rad: f64,
+    split: Split,
 }
 
 impl<'a> LightTracer<'a> {
@@ -95,23 +94,17 @@ impl<'a> LightTracer<'a> {
             line,
             cumulative,
             flux_lm,
-            glow_angle_rad: f64::INFINITY,
-            camera_angle_rad: 0.0,
+            split: Split::glow(f64::INFINITY),
         }
     }
 
-    /// Keeps only the light paths whose first event after the lamp is a scattering in the
-    /// water through less than `angle_rad` (the backward tracer's [`Tracer::with_glow_angle`]
-    /// takes the rest).
-    pub fn with_glow_angle(mut self, angle_rad: f64) -> Self {
-        self.glow_angle_rad = angle_rad;
-        self
-    }
-
-    /// Leaves out the paths whose last turn, on the line of sight towards the camera, is
-    /// less than `angle_rad` (the backward tracer's [`Tracer::with_camera_angle`] keeps them).
-    pub fn with_camera_angle(mut self, angle_rad: f64) -> Self {
-        self.camera_angle_rad = angle_rad;
+    /// Takes this tracer's share of the light paths under `split`: the paths of two events or
+    /// more whose first event after the lamp is a scattering in the water through less than
+    /// the glow angle, less those whose last turn, towards the camera, is under the camera
+    /// angle ([`Tracer::with_split`] takes the rest). The default, `Split::glow(∞)`, keeps
+    /// every path that scatters first in the water.
+    pub fn with_split(mut self, split: Split) -> Self {
+        self.split = split;
         self
     }
 
@@ -146,7 +139,7 @@ impl<'a> LightTracer<'a> {
             let first = events == 0;
             if albedo > 0.0 && events + 2 <= self.settings.max_scatter {
                 let track = flight.min(boundary.distance_m);
-                let limit = if first { self.glow_angle_rad } else { f64::INFINITY };
+                let limit = if first { self.split.glow_angle_rad } else { f64::INFINITY };
                 let x = weight * self.track(position, direction, track, limit, rng);
                 add(&mut tally, x, met_target);
             }
@@ -162,7 +155,7 @@ impl<'a> LightTracer<'a> {
                 weight *= albedo;
                 position = ray.at(flight);
                 let next = self.sampler.sample_direction(direction, rng.random(), rng.random());
-                if first && angle_between(direction, next) >= self.glow_angle_rad {
+                if first && angle_between(direction, next) >= self.split.glow_angle_rad {
                     break; // a path the backward tracer owns
                 }
                 direction = next;
@@ -385,9 +378,7 @@ pub fn combined(
     stream: u64,
     mut report: impl FnMut(u64, u64, &Sums),
 ) -> RayEstimate {
-    let Split { glow_angle_rad, camera_angle_rad } = split;
-    let backward =
-        Tracer::new(scene, settings).with_glow_angle(glow_angle_rad).with_camera_angle(camera_angle_rad);
+    let backward = Tracer::new(scene, settings).with_split(split);
     let far = run_samples(
         samples,
         seed,
@@ -395,9 +386,7 @@ pub fn combined(
         |rng, _| backward.radiance(Vec3::ZERO, direction, rng),
         |s| report(s.n, samples + photons, s),
     );
-    let forward = LightTracer::new(scene, settings, direction)
-        .with_glow_angle(glow_angle_rad)
-        .with_camera_angle(camera_angle_rad);
+    let forward = LightTracer::new(scene, settings, direction).with_split(split);
     let near = run_samples(
         photons,
         seed,

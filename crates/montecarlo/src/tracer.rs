@@ -28,7 +28,7 @@
 //!
 //! The lamp's forward glow — light scattered through small angles just after leaving a lamp
 //! of 1e5 cd — is where backward paths fare worst: the few that come back into a beam looking
-//! at its lamp carry most of an estimate. [`Tracer::with_glow_angle`] leaves those paths to
+//! at its lamp carry most of an estimate. [`Tracer::with_split`] leaves those paths to
 //! the light tracer (`crate::light_tracing`), which starts where that light is.
 //!
 //! Surfaces and volume vertices both count as scattering events; `max_scatter = 1` gives exact
@@ -41,6 +41,7 @@ use rand::Rng;
 use uwllf_optics::{PhaseFunction, Ray, UnitVec3, Vec3};
 
 use crate::error::McError;
+use crate::light_tracing::Split;
 use crate::sampling::{PhaseSampler, orthonormal_basis};
 use crate::scene::{McScene, SurfaceKind, beam_interval};
 
@@ -178,38 +179,23 @@ pub struct Tracer<'a> {
     scene: &'a McScene,
     sampler: PhaseSampler,
     settings: TraceSettings,
-    glow_angle_rad: f64,
-    camera_angle_rad: f64,
+    split: Split,
 }
 
 impl<'a> Tracer<'a> {
     /// Prepares tracing in `scene` (builds the phase sampler once).
     pub fn new(scene: &'a McScene, settings: TraceSettings) -> Self {
-        Tracer {
-            scene,
-            sampler: PhaseSampler::new(scene.water().phase()),
-            settings,
-            glow_angle_rad: 0.0,
-            camera_angle_rad: 0.0,
-        }
+        Tracer { scene, sampler: PhaseSampler::new(scene.water().phase()), settings, split: Split::glow(0.0) }
     }
 
-    /// Leaves out the light paths of two events or more whose first scattering after the lamp
-    /// (in the water) turns the light by less than `angle_rad`: the lamp's forward glow, which
-    /// the light tracer
-    /// ([`LightTracer::with_glow_angle`](crate::light_tracing::LightTracer::with_glow_angle))
-    /// estimates instead, so that the two add up to every path once.
-    pub fn with_glow_angle(mut self, angle_rad: f64) -> Self {
-        self.glow_angle_rad = angle_rad;
-        self
-    }
-
-    /// Keeps every path whose first event, on the camera's ray, is a scattering in the water
-    /// through less than `angle_rad`, glow or not: light that reaches the camera by a small
-    /// last turn is what backward tracing samples well (the phase function draws that turn),
-    /// and what light tracing does badly. The light tracer leaves those paths out.
-    pub fn with_camera_angle(mut self, angle_rad: f64) -> Self {
-        self.camera_angle_rad = angle_rad;
+    /// Takes this tracer's share of the light paths under `split`: all but the two-event-or-more
+    /// paths whose first scattering after the lamp is a small turn (the lamp's forward glow),
+    /// unless their first event on the camera's ray is a small turn too (which backward tracing
+    /// draws from the phase function). The light tracer
+    /// ([`LightTracer::with_split`](crate::light_tracing::LightTracer::with_split)) takes the
+    /// rest, so the two add up to every path once. The default, `Split::glow(0)`, keeps all.
+    pub fn with_split(mut self, split: Split) -> Self {
+        self.split = split;
         self
     }
 
@@ -230,7 +216,7 @@ impl<'a> Tracer<'a> {
         let mut ray = Ray { origin, direction };
         let mut beta = 1.0;
         // Whether the glow is left to the light tracer: not on paths whose first turn, on the
-        // camera's ray, is small (see `with_camera_angle`).
+        // camera's ray, is small (see `with_split`).
         let mut glow_elsewhere = true;
         loop {
             tally.vertices += 1;
@@ -266,7 +252,7 @@ impl<'a> Tracer<'a> {
                 let point = ray.at(flight);
                 let (next, weight) = self.scatter_direction(point, ray.direction.get(), rng);
                 if history.events == 1
-                    && angle_between(next.get(), ray.direction.get()) < self.camera_angle_rad
+                    && angle_between(next.get(), ray.direction.get()) < self.split.camera_angle_rad
                 {
                     glow_elsewhere = false;
                 }
@@ -294,7 +280,7 @@ impl<'a> Tracer<'a> {
     /// The lamps' direct beams scattered once towards the path on `ray`'s stretch
     /// `[0, length]`, by the strategies in use (balance heuristic when both are on).
     fn in_water_estimate(&self, ray: &Ray, length: f64, flight: f64, later: bool, rng: &mut impl Rng) -> f64 {
-        let glow = if later { self.glow_angle_rad } else { 0.0 };
+        let glow = if later { self.split.glow_angle_rad } else { 0.0 };
         let water = self.scene.water();
         let c = water.c_per_m();
         let strategies = self.settings.strategies;
