@@ -14,10 +14,10 @@ work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 
 echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs)"
-echo "axis, default scenario, 5.1 m, max 64 events (both runs: with the target and without)"
+echo "axis, default scenario, 5.1 m, max 64 events, backward tracing (both runs: with the target and without)"
 printf "%10s %9s %22s %22s %10s %14s %12s\n" paths wall_s background_cd_m2 target_cd_m2 C largest_bg_share vert/s/core
 for n in 100000 1000000 4000000; do
-  "$bin" montecarlo --axis --range-m 5.1 --samples "$n" --format json -q > "$work/axis.json"
+  "$bin" montecarlo --axis --estimator backward --range-m 5.1 --samples "$n" --format json -q > "$work/axis.json"
   python3 - "$work/axis.json" "$n" <<'PY'
 import json, sys
 v = json.load(open(sys.argv[1]))
