@@ -15,7 +15,8 @@ use crate::error::{Error, positive};
 /// assert!((uwllf_design::light_source::cone_solid_angle_sr(0.14) - 0.015_387).abs() < 1e-6);
 /// ```
 pub fn cone_solid_angle_sr(divergence_rad: f64) -> f64 {
-    2.0 * std::f64::consts::PI * (1.0 - (0.5 * divergence_rad).cos())
+    uwllf_optics::Cone::new(uwllf_optics::Vec3::ZERO, uwllf_optics::UnitVec3::Z, divergence_rad)
+        .solid_angle_sr()
 }
 
 /// One lens light source (the paper's biconvex-lens unit, BLLS).

@@ -21,6 +21,18 @@ pub struct Estimate {
 }
 
 impl Estimate {
+    /// The mean of `n` samples and its standard error, from their sum and sum of squares
+    /// (the sample variance over `n − 1`; zero for an empty run).
+    pub fn from_moments(sum: f64, sum_sq: f64, n: u64) -> Self {
+        if n == 0 {
+            return Estimate { mean: 0.0, stderr: 0.0 };
+        }
+        let n = n as f64;
+        let mean = sum / n;
+        let var = (sum_sq / n - mean * mean).max(0.0) / (n - 1.0).max(1.0);
+        Estimate { mean, stderr: var.sqrt() }
+    }
+
     /// The relative standard error (∞ for a zero mean with an error, 0 for an exact zero).
     pub fn relative_error(&self) -> f64 {
         if self.stderr == 0.0 { 0.0 } else { self.stderr / self.mean.abs() }
@@ -89,13 +101,7 @@ impl Sums {
 
     /// The estimate of quantity `k` (see [`QUANTITIES`]).
     pub fn estimate(&self, k: usize) -> Estimate {
-        let n = self.n as f64;
-        if self.n == 0 {
-            return Estimate { mean: 0.0, stderr: 0.0 };
-        }
-        let mean = self.sum[k] / n;
-        let var = (self.sum_sq[k] / n - mean * mean).max(0.0) / (n - 1.0).max(1.0);
-        Estimate { mean, stderr: var.sqrt() }
+        Estimate::from_moments(self.sum[k], self.sum_sq[k], self.n)
     }
 }
 

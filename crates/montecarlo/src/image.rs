@@ -61,10 +61,8 @@ pub fn render(
                     sum_sq += v * v;
                     vertices += t.vertices;
                 }
-                let n = samples_per_pixel as f64;
-                let mean = sum / n;
-                *lum = mean;
-                *err = ((sum_sq / n - mean * mean).max(0.0) / (n - 1.0).max(1.0)).sqrt();
+                let e = Estimate::from_moments(sum, sum_sq, samples_per_pixel);
+                (*lum, *err) = (e.mean, e.stderr);
             }
             row_done();
             vertices

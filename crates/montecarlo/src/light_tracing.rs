@@ -32,7 +32,7 @@ use uwllf_optics::{PhaseFunction, Ray, UnitVec3, Vec3};
 
 use crate::estimate::{Estimate, Sums, run_samples};
 use crate::line_of_sight::RayEstimate;
-use crate::sampling::{PhaseSampler, orthonormal_basis};
+use crate::sampling::{PhaseSampler, cosine_direction, orthonormal_basis};
 use crate::scene::{McScene, Surface, SurfaceKind};
 use crate::tracer::{Tally, TraceSettings, Tracer, angle_between};
 
@@ -77,7 +77,7 @@ impl<'a> LightTracer<'a> {
             end: boundary.surface.map(|s| (direction.get() * boundary.distance_m, s)),
         };
         let fluxes: Vec<f64> =
-            scene.lamps().iter().map(|l| l.intensity_cd * cone_solid_angle(l.cone.cos_half_angle)).collect();
+            scene.lamps().iter().map(|l| l.intensity_cd * l.cone.solid_angle_sr()).collect();
         let flux_lm: f64 = fluxes.iter().sum();
         let mut acc = 0.0;
         let cumulative = fluxes
@@ -281,7 +281,7 @@ impl<'a> LightTracer<'a> {
             }
             Vertex::Surface { normal } => (normal.dot(u)).max(0.0) / std::f64::consts::PI,
         };
-        if f == 0.0 || !self.visible(x, p) {
+        if f == 0.0 || !self.scene.clear_of_board(x, p) {
             return 0.0;
         }
         let pdf = off / ((tb - ta) * (off * off + (s - foot) * (s - foot)));
@@ -290,16 +290,6 @@ impl<'a> LightTracer<'a> {
             * water.phase().value_at_angle(angle_between(u, -v))
             * (-c * s).exp()
             / pdf
-    }
-
-    /// Whether the straight line from `a` to the point `b` of the line of sight is clear of
-    /// the board.
-    fn visible(&self, a: Vec3, b: Vec3) -> bool {
-        let Some(board) = self.scene.board() else { return true };
-        let to = b - a;
-        let l = to.length();
-        let Ok(direction) = UnitVec3::new("connection", to) else { return true };
-        !matches!(board.hit(&Ray { origin: a, direction }), Some(h) if h.distance_m < l * (1.0 - 1e-12))
     }
 }
 
@@ -320,11 +310,6 @@ fn add(tally: &mut Tally, x: f64, met_target: bool) {
     }
 }
 
-/// The solid angle of a cone of half-angle `acos(cos_half)` [sr].
-fn cone_solid_angle(cos_half: f64) -> f64 {
-    2.0 * std::f64::consts::PI * (1.0 - cos_half)
-}
-
 /// A direction uniform in solid angle within the cone about `axis`.
 fn cone_direction(axis: Vec3, cos_half: f64, rng: &mut impl Rng) -> Vec3 {
     let cos = 1.0 - rng.random::<f64>() * (1.0 - cos_half);
@@ -332,15 +317,6 @@ fn cone_direction(axis: Vec3, cos_half: f64, rng: &mut impl Rng) -> Vec3 {
     let (s, c) = (2.0 * std::f64::consts::PI * rng.random::<f64>()).sin_cos();
     let (t1, t2) = orthonormal_basis(axis);
     (axis * cos + t1 * (sin * c) + t2 * (sin * s)).normalize()
-}
-
-/// A cosine-distributed direction about `normal`.
-fn cosine_direction(normal: Vec3, rng: &mut impl Rng) -> Vec3 {
-    let (u1, u2): (f64, f64) = (rng.random(), rng.random());
-    let r = u1.sqrt();
-    let (s, c) = (2.0 * std::f64::consts::PI * u2).sin_cos();
-    let (t1, t2) = orthonormal_basis(normal);
-    (normal * (1.0 - u1).max(0.0).sqrt() + t1 * (r * c) + t2 * (r * s)).normalize()
 }
 
 /// Where [`combined`] splits the light paths between its two estimators [rad].

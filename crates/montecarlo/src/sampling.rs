@@ -378,6 +378,16 @@ impl PhaseSampler {
     }
 }
 
+/// A cosine-distributed unit direction about the unit `normal` (Lambertian reflection: the
+/// weight `f cos / pdf` is the reflectance `ρ`).
+pub fn cosine_direction(normal: Vec3, rng: &mut impl rand::Rng) -> Vec3 {
+    let (u1, u2): (f64, f64) = (rng.random(), rng.random());
+    let r = u1.sqrt();
+    let (s, c) = (2.0 * PI * u2).sin_cos();
+    let (t1, t2) = orthonormal_basis(normal);
+    (normal * (1.0 - u1).max(0.0).sqrt() + t1 * (r * c) + t2 * (r * s)).normalize()
+}
+
 /// Two unit vectors completing the unit `n` to a right-handed orthonormal basis
 /// (Duff et al. 2017, Listing 3).
 pub fn orthonormal_basis(n: Vec3) -> (Vec3, Vec3) {

@@ -198,11 +198,18 @@ impl McScene {
 
     /// Whether the straight line from `point` to `lamp` is clear of the board.
     pub fn lamp_visible(&self, point: Vec3, lamp: &Lamp) -> bool {
+        self.clear_of_board(point, lamp.position_m)
+    }
+
+    /// Whether the segment from `a` to `b` is clear of the board; a hit within 1e-12 of the
+    /// segment's length at `b` does not count (`b` may lie on the board: the end of a line
+    /// of sight).
+    pub fn clear_of_board(&self, a: Vec3, b: Vec3) -> bool {
         let Some(board) = &self.board else { return true };
-        let to = lamp.position_m - point;
+        let to = b - a;
         let l = to.length();
         let Ok(direction) = UnitVec3::new("shadow ray", to) else { return true };
-        !matches!(board.hit(&Ray { origin: point, direction }), Some(h) if h.distance_m < l)
+        !matches!(board.hit(&Ray { origin: a, direction }), Some(h) if h.distance_m < l * (1.0 - 1e-12))
     }
 }
 

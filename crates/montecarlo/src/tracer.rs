@@ -42,7 +42,7 @@ use uwllf_optics::{PhaseFunction, Ray, UnitVec3, Vec3};
 
 use crate::error::McError;
 use crate::light_tracing::Split;
-use crate::sampling::{PhaseSampler, orthonormal_basis};
+use crate::sampling::{PhaseSampler, cosine_direction, orthonormal_basis};
 use crate::scene::{McScene, SurfaceKind, beam_interval};
 
 /// Which sampling strategies a run uses; all on by default. Turning one off measures what it
@@ -263,7 +263,9 @@ impl<'a> Tracer<'a> {
                 history.surface_events += 1;
                 history.met_target |= surface.kind == SurfaceKind::Target;
                 let point = ray.at(length) + surface.normal * SURFACE_OFFSET_M;
-                ray = Ray { origin: point, direction: cosine_direction(surface.normal, rng) };
+                let reflected = UnitVec3::new("reflected direction", cosine_direction(surface.normal, rng))
+                    .expect("a cosine direction is a unit vector");
+                ray = Ray { origin: point, direction: reflected };
             } else {
                 break;
             }
@@ -408,14 +410,4 @@ impl<'a> Tracer<'a> {
 /// The angle between unit vectors, accurate near 0 and π: `2 atan2(|a − b|, |a + b|)`.
 pub fn angle_between(a: Vec3, b: Vec3) -> f64 {
     2.0 * (a - b).length().atan2((a + b).length())
-}
-
-/// A cosine-distributed direction about `normal` (Lambertian reflection; weight `ρ`).
-fn cosine_direction(normal: Vec3, rng: &mut impl Rng) -> UnitVec3 {
-    let (u1, u2): (f64, f64) = (rng.random(), rng.random());
-    let r = u1.sqrt();
-    let (s, c) = (2.0 * std::f64::consts::PI * u2).sin_cos();
-    let (t1, t2) = orthonormal_basis(normal);
-    let d = normal * (1.0 - u1).max(0.0).sqrt() + t1 * (r * c) + t2 * (r * s);
-    UnitVec3::new("reflected direction", d.normalize()).expect("a cosine direction is a unit vector")
 }

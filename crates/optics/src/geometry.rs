@@ -88,6 +88,11 @@ impl Cone {
         Cone { apex, axis, cos_half_angle: (0.5 * divergence_rad).cos() }
     }
 
+    /// The cone's solid angle `2π (1 − cos(φ/2))` [sr].
+    pub fn solid_angle_sr(&self) -> f64 {
+        2.0 * std::f64::consts::PI * (1.0 - self.cos_half_angle)
+    }
+
     /// Whether `p` lies inside the (forward) cone: its angle from the axis is at most `φ/2`.
     pub fn contains(&self, p: Vec3) -> bool {
         let d = p - self.apex;
@@ -148,6 +153,15 @@ fn push_positive(s: f64, push: &mut impl FnMut(f64)) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_cones_solid_angle() {
+        // 2π (1 − cos 0.07) = 0.015387 sr by hand; a hemisphere is 2π.
+        let c = Cone::new(Vec3::ZERO, UnitVec3::Z, 0.14);
+        assert!((c.solid_angle_sr() - 0.015_387).abs() < 1e-6);
+        let h = Cone { apex: Vec3::ZERO, axis: UnitVec3::Z, cos_half_angle: 0.0 };
+        assert!((h.solid_angle_sr() - 2.0 * std::f64::consts::PI).abs() < 1e-15);
+    }
 
     fn paper_cone() -> Cone {
         // The paper's source: 1.35 m off axis, aimed at the design point 5.10 m out, φ = 0.14 rad.
