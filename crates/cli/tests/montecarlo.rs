@@ -1,25 +1,12 @@
 //! `uwllf montecarlo` and `uwllf validate` end to end (issue: Monte Carlo).
 
 use std::fs;
-use std::path::Path;
 
-use assert_cmd::Command;
 use serde_json::Value;
 use tempfile::TempDir;
 
-fn uwllf(dir: &Path, args: &[&str], threads: Option<&str>) -> std::process::Output {
-    let mut c = Command::cargo_bin("uwllf").unwrap();
-    c.current_dir(dir).args(args);
-    if let Some(t) = threads {
-        c.env("RAYON_NUM_THREADS", t);
-    }
-    c.output().unwrap()
-}
-
-fn ok_json(out: &std::process::Output) -> Value {
-    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
-    serde_json::from_slice(&out.stdout).unwrap()
-}
+mod common;
+use common::{ok_json, uwllf};
 
 #[test]
 fn the_axis_prints_every_quantity_with_its_error() {
@@ -98,38 +85,36 @@ fn the_image_mode_writes_luminance_error_regions_and_scene() {
 #[test]
 fn bad_montecarlo_input_exits_2_and_leaves_nothing() {
     let dir = TempDir::new().unwrap();
-    for (args, needle) in [
-        (vec!["montecarlo", "--axis", "--max-scatter", "0"], "max_scatter must lie in 1"),
-        (vec!["montecarlo", "--axis", "--samples", "1"], "--samples must be at least 2"),
-        (vec!["montecarlo", "--axis", "--range-m", "-1"], "--range-m must be positive and finite, got -1 m"),
-        (
-            vec!["montecarlo", "--pixel", "99,1", "--resolution", "16x12"],
-            "--pixel 99,1 is outside the 16x12 px image",
-        ),
-        (
-            vec!["montecarlo", "--axis", "--no-equiangular", "--no-free-flight"],
-            "at least one of equiangular and free-flight",
-        ),
-        (
-            vec!["montecarlo", "--axis", "--pool", "--range-m", "7.9"],
-            "the target board at (0, 0, 7.9) m is outside the pool",
-        ),
-        (vec!["montecarlo", "--resolution", "0x5"], "--resolution 0x5 px is outside"),
-        (
-            vec!["montecarlo", "--axis", "--glow-angle-rad", "4"],
-            "--glow-angle-rad must lie in [0, π] rad, got 4 rad",
-        ),
-        (vec!["validate", "--ranges-m", "1,0,3", "-o", "v"], "--ranges-m"),
-        (vec!["validate", "--samples", "1", "-o", "v"], "--samples must be at least 2"),
-    ] {
-        let out = uwllf(dir.path(), &args, None);
-        let stderr = String::from_utf8_lossy(&out.stderr);
-        assert_eq!(out.status.code(), Some(2), "{args:?}: {stderr}");
-        assert!(stderr.contains(needle), "{args:?}: {stderr}");
-        assert!(!stderr.contains("panicked"));
-    }
-    let left: Vec<_> = fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
-    assert!(left.is_empty(), "nothing half-written: {left:?}");
+    common::bad_input_exits_2_and_leaves_nothing(
+        dir.path(),
+        &[
+            (vec!["montecarlo", "--axis", "--max-scatter", "0"], "max_scatter must lie in 1"),
+            (vec!["montecarlo", "--axis", "--samples", "1"], "--samples must be at least 2"),
+            (
+                vec!["montecarlo", "--axis", "--range-m", "-1"],
+                "--range-m must be positive and finite, got -1 m",
+            ),
+            (
+                vec!["montecarlo", "--pixel", "99,1", "--resolution", "16x12"],
+                "--pixel 99,1 is outside the 16x12 px image",
+            ),
+            (
+                vec!["montecarlo", "--axis", "--no-equiangular", "--no-free-flight"],
+                "at least one of equiangular and free-flight",
+            ),
+            (
+                vec!["montecarlo", "--axis", "--pool", "--range-m", "7.9"],
+                "the target board at (0, 0, 7.9) m is outside the pool",
+            ),
+            (vec!["montecarlo", "--resolution", "0x5"], "--resolution 0x5 px is outside"),
+            (
+                vec!["montecarlo", "--axis", "--glow-angle-rad", "4"],
+                "--glow-angle-rad must lie in [0, π] rad, got 4 rad",
+            ),
+            (vec!["validate", "--ranges-m", "1,0,3", "-o", "v"], "--ranges-m"),
+            (vec!["validate", "--samples", "1", "-o", "v"], "--samples must be at least 2"),
+        ],
+    );
 }
 
 #[test]

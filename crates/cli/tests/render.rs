@@ -1,25 +1,11 @@
 //! `uwllf render` and `uwllf experiment simulate` end to end (issue: renderer).
 
 use std::fs;
-use std::path::Path;
 
-use assert_cmd::Command;
-use serde_json::Value;
 use tempfile::TempDir;
 
-fn uwllf(dir: &Path, args: &[&str], threads: Option<&str>) -> std::process::Output {
-    let mut c = Command::cargo_bin("uwllf").unwrap();
-    c.current_dir(dir).args(args);
-    if let Some(t) = threads {
-        c.env("RAYON_NUM_THREADS", t);
-    }
-    c.output().unwrap()
-}
-
-fn ok_json(out: &std::process::Output) -> Value {
-    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
-    serde_json::from_slice(&out.stdout).unwrap()
-}
+mod common;
+use common::{ok_json, uwllf};
 
 /// PNG width and height from the IHDR chunk, and the bit depth.
 fn png_header(bytes: &[u8]) -> (u32, u32, u8) {
@@ -96,23 +82,18 @@ fn render_tiff_and_exr() {
 #[test]
 fn bad_render_input_exits_2_and_leaves_nothing() {
     let dir = TempDir::new().unwrap();
-    for (args, needle) in [
-        (vec!["render", "--resolution", "0x10"], "--resolution 0x10 px is outside 1 … 8192 px a side"),
-        (vec!["render", "--resolution", "9000x10"], "--resolution 9000x10 px is outside"),
-        (vec!["render", "--range-m", "7.9", "--pool"], "beyond the pool's far wall"),
-        (vec!["render", "--range-m", "-2"], "--range-m must be positive and finite, got -2 m"),
-        (vec!["render", "--bits", "12"], "--bits must be 8 or 16, got 12"),
-        (vec!["render", "-o", "missing/dir/x.png", "--resolution", "32x24"], "missing/dir/x.png"),
-        (vec!["render", "-o", "x.bmp", "--resolution", "32x24"], "bmp"),
-    ] {
-        let out = uwllf(dir.path(), &args, None);
-        let stderr = String::from_utf8_lossy(&out.stderr);
-        assert_eq!(out.status.code(), Some(2), "{args:?}: {stderr}");
-        assert!(stderr.contains(needle), "{args:?}: {stderr}");
-        assert!(!stderr.contains("panicked"));
-    }
-    let left: Vec<_> = fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
-    assert!(left.is_empty(), "nothing half-written: {left:?}");
+    common::bad_input_exits_2_and_leaves_nothing(
+        dir.path(),
+        &[
+            (vec!["render", "--resolution", "0x10"], "--resolution 0x10 px is outside 1 … 8192 px a side"),
+            (vec!["render", "--resolution", "9000x10"], "--resolution 9000x10 px is outside"),
+            (vec!["render", "--range-m", "7.9", "--pool"], "beyond the pool's far wall"),
+            (vec!["render", "--range-m", "-2"], "--range-m must be positive and finite, got -2 m"),
+            (vec!["render", "--bits", "12"], "--bits must be 8 or 16, got 12"),
+            (vec!["render", "-o", "missing/dir/x.png", "--resolution", "32x24"], "missing/dir/x.png"),
+            (vec!["render", "-o", "x.bmp", "--resolution", "32x24"], "bmp"),
+        ],
+    );
 }
 
 #[test]
