@@ -69,10 +69,11 @@ pub fn scene_json(
     seed: u64,
 ) -> Value {
     let water = scene.water();
+    let table = phase_table(water.phase());
     let phase = match water.phase() {
         Phase::HenyeyGreenstein(hg) => json!({ "kind": "henyey-greenstein", "g": hg.g() }),
-        other => {
-            let mut t = phase_table(other);
+        _ => {
+            let mut t = table.clone();
             t["kind"] = json!("table");
             t
         }
@@ -127,7 +128,7 @@ pub fn scene_json(
         },
         "water": {
             "c_per_m": water.c_per_m(), "b_per_m": water.b_per_m(), "albedo": water.albedo(),
-            "phase": phase, "phase_table": phase_table(water.phase()),
+            "phase": phase, "phase_table": table,
         },
         "lamps": lamps,
         "board": board,
