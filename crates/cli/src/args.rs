@@ -333,13 +333,19 @@ pub struct TransportArgs {
     /// Switch off free-flight distance sampling in the in-water estimate.
     #[arg(long)]
     pub no_free_flight: bool,
-    /// Switch off lamp-directed scattering directions.
+    /// Switch off lamp-directed scattering directions (and with them the glow-directed ones).
     #[arg(long)]
     pub no_lamp_directed: bool,
-    /// On a line of sight: combined (light tracing for the lamps' forward glow, backward
-    /// tracing for the rest; the default) or backward tracing alone (about 5 times faster a
-    /// path, but it under-samples the glow). The image is always traced backward.
-    #[arg(long, value_enum, default_value_t = EstimatorArg::Combined)]
+    /// Switch off phase-weighted equiangular distances (the lamp's forward glow on a stretch).
+    #[arg(long)]
+    pub no_phase_equiangular: bool,
+    /// Switch off glow-directed scattering directions (drawn ∝ the glow about a lamp).
+    #[arg(long)]
+    pub no_glow_directed: bool,
+    /// On a line of sight: backward path tracing (the default; the image is always traced
+    /// backward) or combined (light tracing for the lamps' forward glow, backward tracing for
+    /// the rest), the cross-check.
+    #[arg(long, value_enum, default_value_t = EstimatorArg::Backward)]
     pub estimator: EstimatorArg,
     /// The combined estimator's split: light tracing takes the paths whose first scattering
     /// after a lamp turns the light by less than this [rad].
@@ -347,7 +353,7 @@ pub struct TransportArgs {
     pub glow_angle_rad: f64,
     /// The combined estimator's exception: paths whose last turn, on the camera's ray, is
     /// less than this stay with backward tracing [rad] (0: none).
-    #[arg(long, value_name = "RAD", default_value_t = 0.3)]
+    #[arg(long, value_name = "RAD", default_value_t = 0.0)]
     pub camera_angle_rad: f64,
 }
 

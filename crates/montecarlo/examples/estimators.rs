@@ -1,11 +1,13 @@
 //! The line-of-sight estimators side by side on the default scenario's axis at 5.10 m (or
-//! RANGE): backward tracing alone (glow split 0), combined with light tracing for the glow
-//! within 0.3 rad, and light tracing for every path that scatters first in the water
-//! (split ∞), each with three seeds, for the background (no board) and with the board. The
-//! spread between seeds shows how far a standard error can be trusted in heavy-tailed
-//! geometry. `N` paths and `N` photons per run.
+//! RANGE): backward tracing alone, and the combined estimator (light tracing for the lamps'
+//! forward glow within 0.3 rad) with three camera-end splits, each with SEEDS seeds (default
+//! 6), for the background (no board) and with the board. Per estimator it prints the mean of
+//! the seeds' estimates, the spread between them (their standard deviation, relative: in
+//! heavy-tailed geometry a run's own standard error understates it), the mean standard error,
+//! the largest single path's share of a run, the seconds a run takes and the efficiency
+//! `1 / (spread² t)`. `N` paths and `N` photons per run.
 //!
-//! `cargo run --release -p uwllf-montecarlo --example estimators [-- N [RANGE]]`
+//! `cargo run --release -p uwllf-montecarlo --example estimators [-- N [RANGE [SEEDS]]]`
 
 use std::time::Instant;
 
@@ -14,8 +16,10 @@ use uwllf_montecarlo::{McScene, Strategies, TraceSettings};
 use uwllf_optics::{Board, Pattern, UnitVec3, Vec3, paper};
 
 fn main() {
-    let n: u64 = std::env::args().nth(1).and_then(|s| s.parse().ok()).unwrap_or(200_000);
-    let range: f64 = std::env::args().nth(2).and_then(|s| s.parse().ok()).unwrap_or(paper::DESIGN_RANGE_M);
+    let arg = |i: usize| std::env::args().nth(i);
+    let n: u64 = arg(1).and_then(|s| s.parse().ok()).unwrap_or(200_000);
+    let range: f64 = arg(2).and_then(|s| s.parse().ok()).unwrap_or(paper::DESIGN_RANGE_M);
+    let seeds: u64 = arg(3).and_then(|s| s.parse().ok()).unwrap_or(6);
     let case = paper::design_case();
     let board = Board {
         centre_m: Vec3::new(0.0, 0.0, range),
@@ -30,24 +34,46 @@ fn main() {
         McScene::new(case.water.clone(), &case.sources, exposure, Some(board), None, None).expect("scene");
     let open = with.without_board();
     let settings = TraceSettings::new(64, Strategies::default()).expect("settings");
-    println!("{n} paths and {n} photons a run, max 64 events, default scenario, {range} m on the axis");
-    for (name, scene) in [("background", &open), ("with target", &with)] {
-        for (glow, cam) in [(0.3, 0.0), (0.3, 0.3), (0.3, 0.1), (f64::INFINITY, 0.3)] {
-            for seed in [1, 2, 3] {
-                let t = Instant::now();
-                let split = Split { glow_angle_rad: glow, camera_angle_rad: cam };
-                let r = combined(scene, settings, UnitVec3::Z, n, n, split, seed, 0, |_, _, _| {});
-                println!(
-                    "{name:11} glow {glow:>4} cam {cam} seed {seed}: total {:.4e} ± {:4.1} %, target {:.4e} ± {:4.1} %, \
-                     largest path {:5.2} %, {:5.2} s",
-                    r.total.mean,
-                    100.0 * r.total.relative_error(),
-                    r.target.mean,
-                    100.0 * r.target.relative_error(),
-                    100.0 * r.largest_share,
-                    t.elapsed().as_secs_f64()
-                );
+    println!(
+        "{n} paths and {n} photons a run, {seeds} seeds, max 64 events, default scenario, {range} m on the axis"
+    );
+    let estimators = [
+        ("backward alone", Split { glow_angle_rad: 0.0, camera_angle_rad: 0.0 }),
+        ("combined glow 0.3, camera 0", Split { glow_angle_rad: 0.3, camera_angle_rad: 0.0 }),
+        ("combined glow 0.3, camera 0.1", Split { glow_angle_rad: 0.3, camera_angle_rad: 0.1 }),
+        ("combined glow 0.3, camera 0.3", Split { glow_angle_rad: 0.3, camera_angle_rad: 0.3 }),
+    ];
+    for (what, scene) in [("background", &open), ("with target", &with)] {
+        for (name, split) in estimators {
+            if std::env::var("ONLY_BACKWARD").is_ok() && split.glow_angle_rad > 0.0 {
+                continue;
             }
+            let start = Instant::now();
+            let runs: Vec<_> = (1..=seeds)
+                .map(|seed| {
+                    // Backward alone runs twice as many paths, for the same number of samples.
+                    let (paths, photons) = if split.glow_angle_rad == 0.0 { (2 * n, 0) } else { (n, n) };
+                    combined(scene, settings, UnitVec3::Z, paths, photons, split, seed, 0, |_, _, _| {})
+                })
+                .collect();
+            let t = start.elapsed().as_secs_f64() / seeds as f64;
+            let k = seeds as f64;
+            let pick =
+                |r: &uwllf_montecarlo::RayEstimate| if what == "background" { r.total } else { r.target };
+            let mean = runs.iter().map(|r| pick(r).mean).sum::<f64>() / k;
+            let spread = (runs.iter().map(|r| (pick(r).mean - mean).powi(2)).sum::<f64>() / (k - 1.0)).sqrt();
+            let stderr = runs.iter().map(|r| pick(r).stderr).sum::<f64>() / k;
+            let largest = runs.iter().map(|r| r.largest_share).fold(0.0, f64::max);
+            let values: Vec<String> = runs.iter().map(|r| format!("{:.3}", pick(r).mean)).collect();
+            println!(
+                "{what:11} {name:30} {mean:.4e} spread {:5.1} % stderr {:5.1} % largest {:5.1} % {t:5.2} s \
+                 efficiency {:.3e}  [{}]",
+                100.0 * spread / mean,
+                100.0 * stderr / mean,
+                100.0 * largest,
+                1.0 / ((spread / mean).powi(2) * t),
+                values.join(" ")
+            );
         }
     }
 }

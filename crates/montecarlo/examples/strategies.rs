@@ -1,8 +1,11 @@
 //! What each sampling strategy buys: the background luminance on the axis of the paper's
 //! design case (Table 2, SPEC §5) at 5.10 m, and the target luminance there, with each
 //! strategy switched off in turn, and the combined estimator (light tracing for the lamps'
-//! forward glow). Prints, per configuration, the estimate, its relative
-//! standard error, the wall time and the efficiency `1 / (σ² t)` relative to all strategies.
+//! forward glow). Each configuration runs with four seeds: it prints the mean of the four, the
+//! spread between them (their standard deviation, relative; in heavy-tailed geometry a run's
+//! own standard error understates it), the mean standard error, the largest path's share, the
+//! wall time of one run and the efficiency `1 / (σ² t)` from the spread, relative to all
+//! strategies.
 //!
 //! `cargo run --release -p uwllf-montecarlo --example strategies [-- SAMPLES]`
 
@@ -12,6 +15,9 @@ use uwllf_montecarlo::light_tracing::{Split, combined};
 use uwllf_montecarlo::line_of_sight::{AXIS_STREAM, estimate_ray};
 use uwllf_montecarlo::{McScene, Strategies, TraceSettings, Tracer};
 use uwllf_optics::{Board, Pattern, UnitVec3, Vec3, paper};
+
+/// The seeds of the four runs of each configuration.
+const SEEDS: [u64; 4] = [1, 2, 3, 4];
 
 fn main() {
     let samples: u64 = std::env::args().nth(1).and_then(|s| s.parse().ok()).unwrap_or(200_000);
@@ -30,15 +36,28 @@ fn main() {
         McScene::new(case.water.clone(), &case.sources, exposure, Some(board), None, None).expect("scene");
     let open = with_board.without_board();
     let all = Strategies::default();
-    let configs: [(&str, Strategies, Option<f64>); 6] = [
+    let configs: [(&str, Strategies, Option<f64>); 9] = [
         ("all strategies", all, None),
         ("combined: + light tracing, glow 0.3 rad", all, Some(0.3)),
-        ("no lamp-directed scattering", Strategies { lamp_directed: false, ..all }, None),
-        ("no free-flight NEE (equiangular only)", Strategies { free_flight: false, ..all }, None),
-        ("no equiangular (free flight only)", Strategies { equiangular: false, ..all }, None),
+        ("no phase-weighted equiangular", Strategies { phase_equiangular: false, ..all }, None),
+        ("no glow-directed directions", Strategies { glow_directed: false, ..all }, None),
+        ("neither glow strategy", Strategies { phase_equiangular: false, glow_directed: false, ..all }, None),
         (
-            "free flight only, no lamp-directed",
-            Strategies { equiangular: false, free_flight: true, lamp_directed: false },
+            "no lamp-directed scattering",
+            Strategies { lamp_directed: false, glow_directed: false, ..all },
+            None,
+        ),
+        ("no free-flight NEE", Strategies { free_flight: false, ..all }, None),
+        ("no equiangular", Strategies { equiangular: false, ..all }, None),
+        (
+            "free flight only",
+            Strategies {
+                equiangular: false,
+                free_flight: true,
+                lamp_directed: false,
+                phase_equiangular: false,
+                glow_directed: false,
+            },
             None,
         ),
     ];
@@ -49,31 +68,43 @@ fn main() {
         for (j, (what, scene)) in [("background", &open), ("target", &with_board)].into_iter().enumerate() {
             let tracer = Tracer::new(scene, settings);
             let start = Instant::now();
-            let r = match combine {
-                None => estimate_ray(&tracer, UnitVec3::Z, samples, 1, AXIS_STREAM, |_| {}),
-                Some(glow) => combined(
-                    scene,
-                    settings,
-                    UnitVec3::Z,
-                    samples,
-                    samples,
-                    Split::glow(*glow),
-                    1,
-                    AXIS_STREAM,
-                    |_, _, _| {},
-                ),
-            };
-            let t = start.elapsed().as_secs_f64();
-            let e = if j == 0 { r.total } else { r.target };
-            let efficiency = 1.0 / (e.stderr * e.stderr * t);
+            let runs: Vec<_> = SEEDS
+                .iter()
+                .map(|&seed| match combine {
+                    None => estimate_ray(&tracer, UnitVec3::Z, samples, seed, AXIS_STREAM, |_| {}),
+                    Some(glow) => combined(
+                        scene,
+                        settings,
+                        UnitVec3::Z,
+                        samples,
+                        samples,
+                        Split::glow(*glow),
+                        seed,
+                        AXIS_STREAM,
+                        |_, _, _| {},
+                    ),
+                })
+                .collect();
+            let t = start.elapsed().as_secs_f64() / SEEDS.len() as f64;
+            let pick = |r: &uwllf_montecarlo::RayEstimate| if j == 0 { r.total } else { r.target };
+            let means: Vec<f64> = runs.iter().map(|r| pick(r).mean).collect();
+            let n = means.len() as f64;
+            let mean = means.iter().sum::<f64>() / n;
+            let spread = (means.iter().map(|m| (m - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt();
+            let stderr = runs.iter().map(|r| pick(r).stderr).sum::<f64>() / n;
+            let largest = runs.iter().map(|r| r.largest_share).fold(0.0, f64::max);
+            let vertices = runs.iter().map(|r| r.vertices).sum::<u64>() as f64 / n;
+            let efficiency = 1.0 / (spread * spread * t);
             if i == 0 {
                 reference[j] = efficiency;
             }
             println!(
-                "{name:40} {what:10} {:.5e} ± {:.2} %  {t:6.2} s  {:.2e} vertices/s  efficiency × {:.3}",
-                e.mean,
-                100.0 * e.relative_error(),
-                r.vertices as f64 / t,
+                "{name:40} {what:10} {mean:.4e}  spread {:5.1} %  stderr {:5.1} %  largest {:5.1} %  \
+                 {t:5.2} s  {:.2e} vertices/s  efficiency × {:.3}",
+                100.0 * spread / mean,
+                100.0 * stderr / mean,
+                100.0 * largest,
+                vertices / t,
                 efficiency / reference[j]
             );
         }

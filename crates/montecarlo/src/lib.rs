@@ -17,7 +17,9 @@
 
 pub mod error;
 pub mod estimate;
+pub mod glow;
 pub mod image;
+mod inverse_cdf;
 pub mod light_tracing;
 pub mod line_of_sight;
 pub mod sampling;

@@ -1,13 +1,12 @@
-//! Light tracing to a line of sight (issue: Monte Carlo): photons leave the lamps, scatter in
-//! the water and reflect off surfaces, and their light reaches the camera's line of sight,
-//! where it scatters once more towards the camera.
+//! Light tracing to a line of sight (issue: Monte Carlo), the cross-check on the backward
+//! tracer: photons leave the lamps, scatter in the water and reflect off surfaces, and their
+//! light reaches the camera's line of sight, where it scatters once more towards the camera.
 //!
-//! Backward tracing from the camera must find the lamps' beams. Near a lamp of 1e5 cd the
-//! water glows with ~1e6 cd/m², so the few camera paths that come back there carry much of an
-//! estimate (a heavy tail, see BENCHMARKS.md). Photons start where that light is. [`combined`]
+//! Photons start where a lamp's forward glow is, which backward paths must find. [`combined`]
 //! splits the light paths between the two estimators by the first scattering after the lamp:
 //! through less than a glow angle, light tracing; otherwise, and for every path of one event,
-//! backward tracing. Each path is counted by exactly one of them.
+//! backward tracing. A camera angle can hand back to the backward tracer the paths whose last
+//! turn, on the line of sight, is small. Each path is counted by exactly one of them.
 //!
 //! Every photon flight (a track from `x0` along `ω`) is scored on the line `P(s) = s v`,
 //! `s ∈ [0, L]`: the light scattered anywhere on the track towards the line,
@@ -17,10 +16,13 @@
 //! ```
 //!
 //! with `θ₁` the turn at `x(t)` and `θ₂` the angle between `P(s) − x(t)` and `−v`. The track
-//! point is drawn with density ∝ `1/D(t)`, its distance from the line, and `s` equiangularly
-//! about it (uniform in the angle the point sees the line under): the two cancel the `1/D` of
-//! the inner integral and leave only a logarithm where a track passes close to the line. A
-//! reflection on a surface connects to the line the same way with `ρ cos/π`.
+//! point is drawn with density ∝ `1/D(t)`, its distance from the line, and `s` about it by
+//! equiangular or phase-weighted equiangular sampling (`crate::glow`, θ₂ uniform or `∝ p`,
+//! one of the two by a coin, balance heuristic): both cancel the `1/D` of the inner integral,
+//! and the second follows the forward peak of `p(θ₂)` where the light runs along the line
+//! towards the camera. A reflection on a surface connects to the line the same way with
+//! `ρ cos/π`. What stays unsampled is `p(θ₁)`: a track running close along the line of sight
+//! gives connections that turn little at both ends, the heavy tail of this estimator.
 //!
 //! Where the line ends on a surface (the target board, a wall), the camera sees that surface
 //! directly: photons landing within [`PATCH_RADIUS_M`] of the end point estimate its
@@ -31,6 +33,7 @@ use rand_chacha::ChaCha8Rng;
 use uwllf_optics::{PhaseFunction, Ray, UnitVec3, Vec3};
 
 use crate::estimate::{Estimate, Sums, run_samples};
+use crate::glow::{AngularInterval, GlowSampler};
 use crate::line_of_sight::RayEstimate;
 use crate::sampling::{PhaseSampler, cosine_direction, orthonormal_basis};
 use crate::scene::{McScene, Surface, SurfaceKind};
@@ -59,6 +62,7 @@ struct Line {
 pub struct LightTracer<'a> {
     scene: &'a McScene,
     sampler: PhaseSampler,
+    glow: GlowSampler,
     settings: TraceSettings,
     line: Line,
     /// Cumulative flux share of each lamp (for choosing one) and the total flux [lm].
@@ -90,6 +94,7 @@ impl<'a> LightTracer<'a> {
         LightTracer {
             scene,
             sampler: PhaseSampler::new(scene.water().phase()),
+            glow: GlowSampler::new(scene.water().phase()),
             settings,
             line,
             cumulative,
@@ -248,21 +253,28 @@ impl<'a> LightTracer<'a> {
         }
         let c = water.c_per_m();
         let v = self.line.direction;
-        let foot = x.dot(v);
-        let off = (x - v * foot).length();
-        if off < 1e-12 {
+        // Turns under the camera angle belong to the backward tracer.
+        let interval = AngularInterval::new(Vec3::ZERO, v, x, 0.0, self.line.length)
+            .and_then(|i| i.from_angle(self.split.camera_angle_rad))
+            .map(|i| i.weighted(&self.glow));
+        let Some(interval) = interval else {
             return 0.0;
-        }
-        let ta = ((0.0 - foot) / off).atan();
-        let tb = if self.line.length.is_finite() {
-            ((self.line.length - foot) / off).atan()
-        } else {
-            std::f64::consts::FRAC_PI_2
         };
-        if tb <= ta {
+        // One sample, equiangular or phase-weighted by a coin, weighted by the balance
+        // heuristic: the phase-weighted draw follows the forward peak of the last turn where
+        // the light runs along the line towards the camera.
+        let s = if rng.random::<f64>() < 0.5 {
+            interval.sample_uniform(rng.random())
+        } else {
+            match interval.sample_phase(&self.glow, rng.random()) {
+                Some(s) => s,
+                None => return 0.0,
+            }
+        };
+        let pdf = 0.5 * (interval.pdf_uniform(s) + interval.pdf_phase(&self.glow, s));
+        if pdf.is_nan() || pdf <= 0.0 {
             return 0.0;
         }
-        let s = (foot + off * (ta + (tb - ta) * rng.random::<f64>()).tan()).clamp(0.0, self.line.length);
         let p = v * s;
         let to = p - x;
         let r2 = to.length_squared();
@@ -271,6 +283,10 @@ impl<'a> LightTracer<'a> {
             return 0.0;
         }
         let u = to / r;
+        let turn = angle_between(u, -v);
+        if turn < self.split.camera_angle_rad {
+            return 0.0; // a small last turn: the backward tracer's path
+        }
         let f = match vertex {
             Vertex::Water { travel } => {
                 let theta = angle_between(travel, u);
@@ -284,12 +300,7 @@ impl<'a> LightTracer<'a> {
         if f == 0.0 || !self.scene.clear_of_board(x, p) {
             return 0.0;
         }
-        let pdf = off / ((tb - ta) * (off * off + (s - foot) * (s - foot)));
-        f * (-c * r).exp() / r2
-            * water.b_per_m()
-            * water.phase().value_at_angle(angle_between(u, -v))
-            * (-c * s).exp()
-            / pdf
+        f * (-c * r).exp() / r2 * water.b_per_m() * water.phase().value_at_angle(turn) * (-c * s).exp() / pdf
     }
 }
 

@@ -31,10 +31,16 @@ pub enum Estimator {
 }
 
 impl Estimator {
-    /// The default: the combined estimator split at 0.3 rad (17°, past Petzold's forward
-    /// peak) at both ends. Its estimates agree best between seeds in the paper's geometry;
-    /// backward tracing alone is faster a path but under-samples the glow (BENCHMARKS.md).
-    pub const DEFAULT: Estimator = Estimator::Combined(Split { glow_angle_rad: 0.3, camera_angle_rad: 0.3 });
+    /// The default: backward tracing. With the glow strategies of `crate::glow` it has the
+    /// smallest spread between seeds in the paper's geometry, for the background and the
+    /// target; light tracing's connections to the line of sight keep a heavy tail where a
+    /// photon's track runs close along it (BENCHMARKS.md).
+    pub const DEFAULT: Estimator = Estimator::Backward;
+
+    /// The combined estimator as the cross-check: light tracing for the glow within 0.3 rad
+    /// (17°, past Petzold's forward peak), no camera-end exception.
+    pub const CROSS_CHECK: Estimator =
+        Estimator::Combined(Split { glow_angle_rad: 0.3, camera_angle_rad: 0.0 });
 
     /// Estimates the radiance arriving at the camera from `direction` in `scene`, `samples`
     /// paths (and photons) in stream `stream` of `seed`; `report(done, total, sums)` after

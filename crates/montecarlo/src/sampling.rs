@@ -15,6 +15,8 @@ use std::f64::consts::PI;
 use uwllf_optics::Vec3;
 use uwllf_optics::phase::{MIN_ANGLE_RAD, Phase, PhaseFunction};
 
+use crate::inverse_cdf::InverseCdf;
+
 /// Below this `|g|` Henyey–Greenstein is sampled as isotropic (the analytic inverse divides
 /// by `g`; at `|g| = 1e-3` the two pdfs differ by at most 0.3 %).
 pub const HG_ISOTROPIC_BELOW: f64 = 1e-3;
@@ -22,178 +24,35 @@ pub const HG_ISOTROPIC_BELOW: f64 = 1e-3;
 /// End of the sparse logarithmic part of the grid \[rad\]: below it every phase function of
 /// the project is a power law of θ (or constant below [`MIN_ANGLE_RAD`]), which the cells
 /// there reproduce exactly, so few nodes suffice.
-const DEEP_END_RAD: f64 = 1e-7;
+pub(crate) const DEEP_END_RAD: f64 = 1e-7;
 /// Nodes a decade between [`MIN_ANGLE_RAD`] and [`DEEP_END_RAD`].
 const DEEP_PER_DECADE: usize = 4;
 /// End of the dense logarithmic part of the grid (the forward peak) \[rad\].
-const PEAK_END_RAD: f64 = 0.1;
+pub(crate) const PEAK_END_RAD: f64 = 0.1;
 /// Nodes a decade between [`DEEP_END_RAD`] and [`PEAK_END_RAD`].
 const PEAK_PER_DECADE: usize = 200;
 /// Equal cells between [`PEAK_END_RAD`] and π (0.00076 rad each).
 const UNIFORM_CELLS: usize = 4000;
 
-/// 8-point Gauss–Legendre nodes (positive half) and weights on [−1, 1] (Abramowitz & Stegun
-/// 25.4.30), exact for polynomials of degree 15.
-const GL8: [(f64, f64); 4] = [
-    (0.183_434_642_495_649_8, 0.362_683_783_378_362),
-    (0.525_532_409_916_329, 0.313_706_645_877_887_3),
-    (0.796_666_477_413_626_7, 0.222_381_034_453_374_5),
-    (0.960_289_856_497_536_3, 0.101_228_536_290_376_3),
-];
-
-/// `∫_a^b f(x) dx` by 8-point Gauss–Legendre.
-fn gauss_legendre8(f: impl Fn(f64) -> f64, a: f64, b: f64) -> f64 {
-    let (mid, half) = (0.5 * (a + b), 0.5 * (b - a));
-    GL8.iter().map(|&(x, w)| w * (f(mid - half * x) + f(mid + half * x))).sum::<f64>() * half
+/// The inverse CDF of the polar angle of a tabulated or Fournier–Forand phase function: the
+/// density in θ is `2π p(θ) sin θ` on [`grid`].
+fn phase_table(phase: &Phase) -> InverseCdf {
+    InverseCdf::new(grid(phase), |theta| 2.0 * PI * phase.value_at_angle(theta) * theta.sin(), PEAK_END_RAD)
 }
 
-/// The shape of the sampled density `f(θ) = dP/dθ` within one cell `[θ_a, θ_b]` of the
-/// inverse-CDF grid, scaled so that the cell holds its mass.
-#[derive(Debug, Clone, Copy, PartialEq)]
-enum CellShape {
-    /// `f ∝ (θ/θ_a)^k` through the values of `p(θ) sin θ` at both ends: exact for a power-law
-    /// forward peak (Fournier–Forand, Petzold's extension below its first angle).
-    PowerLaw {
-        /// Exponent `k` (dimensionless).
-        k: f64,
-    },
-    /// `f` linear in θ between its values at both ends [1/rad, up to the cell's scale].
-    Linear {
-        /// `p(θ_a) sin θ_a`.
-        fa: f64,
-        /// `p(θ_b) sin θ_b`.
-        fb: f64,
-    },
-}
-
-/// The inverse CDF of the polar angle of a tabulated or Fournier–Forand phase function.
-#[derive(Debug, Clone, PartialEq)]
-struct InverseCdf {
-    /// Grid nodes \[rad\], `0 = θ_0 < θ_1 < … < θ_n = π`.
-    nodes_rad: Vec<f64>,
-    /// `P(θ_i)`, normalised: `cdf[0] = 0`, `cdf[n] = 1` exactly.
-    cdf: Vec<f64>,
-    /// Normalised mass of each cell, `P(θ_{i+1}) − P(θ_i)` (kept apart from `cdf` so that
-    /// small cells near `P = 1` keep their digits).
-    mass: Vec<f64>,
-    shape: Vec<CellShape>,
-    /// `2π ∫₀^π p sin θ dθ` before normalising (≈ 1 for a normalised phase function).
-    raw_total: f64,
-}
-
-impl InverseCdf {
-    fn new(phase: &Phase) -> Self {
-        let nodes_rad = grid(phase);
-        let f = |theta: f64| phase.value_at_angle(theta) * theta.sin();
-        let cells = nodes_rad.len() - 1;
-        let mut mass = Vec::with_capacity(cells);
-        let mut shape = Vec::with_capacity(cells);
-        for w in nodes_rad.windows(2) {
-            let (a, b) = (w[0], w[1]);
-            if a > 0.0 && b <= PEAK_END_RAD * (1.0 + 1e-12) {
-                // Logarithmic cells: integrate in s = ln θ, where `f θ` is smooth.
-                let m = gauss_legendre8(
-                    |s| {
-                        let t = s.exp();
-                        f(t) * t
-                    },
-                    a.ln(),
-                    b.ln(),
-                );
-                let ln_fa = phase.value_at_angle(a).ln() + a.sin().ln();
-                let ln_fb = phase.value_at_angle(b).ln() + b.sin().ln();
-                mass.push(2.0 * PI * m);
-                shape.push(CellShape::PowerLaw { k: (ln_fb - ln_fa) / (b / a).ln() });
-            } else {
-                mass.push(2.0 * PI * gauss_legendre8(f, a, b));
-                shape.push(CellShape::Linear { fa: f(a), fb: f(b) });
-            }
-        }
-        let raw_total: f64 = mass.iter().sum();
-        let mut cdf = Vec::with_capacity(nodes_rad.len());
-        let mut running = 0.0;
-        cdf.push(0.0);
-        for m in &mut mass {
-            *m /= raw_total;
-            running += *m;
-            cdf.push(running);
-        }
-        // Exactly 1 at π, so that ξ < 1 never falls beyond the last cell.
-        let last = cdf.len() - 1;
-        cdf[last] = 1.0;
-        Self { nodes_rad, cdf, mass, shape, raw_total }
-    }
-
-    /// θ \[rad\] for `xi` in [0, 1).
-    fn sample_theta(&self, xi: f64) -> f64 {
-        let target = xi.clamp(0.0, 1.0);
-        let cells = self.mass.len();
-        let i = self.cdf.partition_point(|&c| c <= target).saturating_sub(1).min(cells - 1);
-        let m = self.mass[i];
-        let u = if m > 0.0 { ((target - self.cdf[i]) / m).clamp(0.0, 1.0) } else { 0.0 };
-        let (a, b) = (self.nodes_rad[i], self.nodes_rad[i + 1]);
-        let theta = match self.shape[i] {
-            CellShape::PowerLaw { k } => {
-                let ln_r = (b / a).ln();
-                let q = (k + 1.0) * ln_r;
-                if q.abs() < 1e-12 {
-                    a * (u * ln_r).exp()
-                } else {
-                    a * ((u * q.exp_m1()).ln_1p() / (k + 1.0)).exp()
-                }
-            }
-            CellShape::Linear { fa, fb } => {
-                // The root of the quadratic CDF in the form without cancellation; its
-                // denominator is 0 only at u = 0 with fa = 0 (θ = 0).
-                let (sum, denom) = (fa + fb, fa + (fa * fa * (1.0 - u) + u * fb * fb).sqrt());
-                let t = if sum <= 0.0 {
-                    u
-                } else if denom > 0.0 {
-                    u * sum / denom
-                } else {
-                    0.0
-                };
-                a + t * (b - a)
-            }
-        };
-        theta.clamp(a, b)
-    }
-
-    /// The density the sampler produces at `theta_rad` [1/sr].
-    fn pdf_at_angle(&self, theta_rad: f64) -> f64 {
-        // Below MIN_ANGLE_RAD the density is constant per steradian; evaluating at half of it
-        // avoids 0/0 at θ = 0.
-        let theta = theta_rad.clamp(0.5 * MIN_ANGLE_RAD, PI);
-        let cells = self.mass.len();
-        let i = self.nodes_rad.partition_point(|&t| t <= theta).saturating_sub(1).min(cells - 1);
-        let (a, b) = (self.nodes_rad[i], self.nodes_rad[i + 1]);
-        let m = self.mass[i];
-        let per_rad = match self.shape[i] {
-            CellShape::PowerLaw { k } => {
-                let ln_r = (b / a).ln();
-                let q = (k + 1.0) * ln_r;
-                let integral = if q.abs() < 1e-12 { a * ln_r } else { a * q.exp_m1() / (k + 1.0) };
-                m * (k * (theta / a).ln()).exp() / integral
-            }
-            CellShape::Linear { fa, fb } => {
-                let sum = fa + fb;
-                if sum > 0.0 {
-                    let t = (theta - a) / (b - a);
-                    m * (fa + (fb - fa) * t) / (0.5 * sum * (b - a))
-                } else {
-                    m / (b - a)
-                }
-            }
-        };
-        let sin = theta.sin();
-        if sin > 0.0 { per_rad / (2.0 * PI * sin) } else { 0.0 }
-    }
+/// The density per steradian that `table` (of `2π p sin θ`) draws directions with at `theta_rad`.
+fn table_pdf_at_angle(table: &InverseCdf, theta_rad: f64) -> f64 {
+    // Below MIN_ANGLE_RAD the density is constant per steradian; evaluating at half of it
+    // avoids 0/0 at θ = 0.
+    let theta = theta_rad.clamp(0.5 * MIN_ANGLE_RAD, PI);
+    let sin = theta.sin();
+    if sin > 0.0 { table.density(theta) / (2.0 * PI * sin) } else { 0.0 }
 }
 
 /// The grid of the inverse CDF \[rad\]: 0, then logarithmic from [`MIN_ANGLE_RAD`] to
 /// [`DEEP_END_RAD`] (4 a decade) and on to [`PEAK_END_RAD`] (200 a decade), then uniform to π
 /// (4000 cells), with a table's own angles added (its interpolant has kinks there).
-fn grid(phase: &Phase) -> Vec<f64> {
+pub(crate) fn grid(phase: &Phase) -> Vec<f64> {
     let mut nodes = vec![0.0];
     let log_start = MIN_ANGLE_RAD.log10();
     let deep_decades = (DEEP_END_RAD.log10() - log_start).round() as usize;
@@ -277,7 +136,7 @@ impl PhaseSampler {
         let method = match phase {
             Phase::HenyeyGreenstein(hg) if hg.g().abs() < HG_ISOTROPIC_BELOW => Method::Isotropic,
             Phase::HenyeyGreenstein(hg) => Method::HenyeyGreenstein { g: hg.g() },
-            Phase::FournierForand(_) | Phase::Tabulated(_) => Method::Table(InverseCdf::new(phase)),
+            Phase::FournierForand(_) | Phase::Tabulated(_) => Method::Table(phase_table(phase)),
         };
         Self { method }
     }
@@ -300,7 +159,7 @@ impl PhaseSampler {
     fn sample_cos_sin(&self, xi: f64) -> (f64, f64) {
         match &self.method {
             Method::Table(table) => {
-                let theta = table.sample_theta(xi);
+                let theta = table.sample(xi);
                 (theta.cos(), theta.sin())
             }
             _ => {
@@ -320,7 +179,7 @@ impl PhaseSampler {
                 let s = (1.0 - g * g) / (1.0 - g + 2.0 * g * xi);
                 ((1.0 + g * g - s * s) / (2.0 * g)).clamp(-1.0, 1.0)
             }
-            Method::Table(table) => table.sample_theta(xi).cos(),
+            Method::Table(table) => table.sample(xi).cos(),
         }
     }
 
@@ -329,7 +188,7 @@ impl PhaseSampler {
     /// `acos` near 0 for the tabulated samplers.
     pub fn sample_theta_rad(&self, xi: f64) -> f64 {
         match &self.method {
-            Method::Table(table) => table.sample_theta(xi),
+            Method::Table(table) => table.sample(xi),
             _ => self.sample_cos_theta(xi).acos(),
         }
     }
@@ -353,7 +212,7 @@ impl PhaseSampler {
     /// (within 1e-4 of `p`) otherwise. `cos_theta` is clamped to [−1, 1].
     pub fn pdf(&self, cos_theta: f64) -> f64 {
         match &self.method {
-            Method::Table(table) => table.pdf_at_angle(cos_theta.clamp(-1.0, 1.0).acos()),
+            Method::Table(table) => table_pdf_at_angle(table, cos_theta.clamp(-1.0, 1.0).acos()),
             _ => self.pdf_exact(cos_theta.clamp(-1.0, 1.0)),
         }
     }
@@ -362,7 +221,7 @@ impl PhaseSampler {
     /// forward peak where `cos θ` rounds to 1.
     pub fn pdf_at_angle(&self, theta_rad: f64) -> f64 {
         match &self.method {
-            Method::Table(table) => table.pdf_at_angle(theta_rad),
+            Method::Table(table) => table_pdf_at_angle(table, theta_rad),
             _ => self.pdf_exact(theta_rad.clamp(0.0, PI).cos()),
         }
     }
@@ -457,13 +316,13 @@ mod tests {
             let mut prev = 0.0;
             for j in 0..=10_000 {
                 let xi = j as f64 / 10_001.0;
-                let t = table.sample_theta(xi);
+                let t = table.sample(xi);
                 assert!(t >= prev && (0.0..=PI).contains(&t), "xi {xi}: {t} after {prev}");
                 prev = t;
             }
             for i in (1..table.mass.len()).step_by(97) {
                 let xi = table.cdf[i] + 0.5 * table.mass[i];
-                let t = table.sample_theta(xi);
+                let t = table.sample(xi);
                 assert!(t >= table.nodes_rad[i] && t <= table.nodes_rad[i + 1]);
             }
         }

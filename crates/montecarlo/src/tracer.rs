@@ -7,29 +7,39 @@
 //! - **light scattered in the water** (next-event estimation over the stretch): for each lamp,
 //!   the direct beam `I/l² e^{−c l}`, scattered once by `b p(θ)` towards the path and carried
 //!   back by `e^{−c t}`, integrated over the part of the stretch inside the lamp's cone. The
-//!   distance `t` comes from two strategies combined by the balance heuristic of multiple
-//!   importance sampling (Veach 1997): **equiangular** sampling towards the lamp (Kulla &
-//!   Fajardo 2012), clipped to the cone, which follows the `1/l²` of a lamp the stretch passes
-//!   close to, and **free flight**, `c e^{−c t}`, which follows the transmittance;
+//!   distance `t` comes from three strategies, one sample each, combined by the balance
+//!   heuristic of multiple importance sampling (Veach 1997): **equiangular** sampling towards
+//!   the lamp (Kulla & Fajardo 2012), clipped to the cone, which follows the `1/l²` of a lamp
+//!   the stretch passes close to; **phase-weighted equiangular** sampling, which follows
+//!   `p(θ)/l²` where the stretch looks along a beam at its lamp (`crate::glow`); and **free
+//!   flight**, `c e^{−c t}`, which follows the transmittance;
 //! - **light reflected by the surface** at its end (Lambertian `ρ/π`, next-event estimation to
 //!   each lamp whose cone holds the point and which the board does not hide), carried back by
 //!   the transmittance of the whole stretch;
 //! - **the next vertex**: the free-flight distance decides. Short of the surface the path
-//!   scatters in the water (weight `ω₀`); otherwise it reflects off the surface (weight `ρ`,
-//!   cosine-distributed) or ends (open water, the water's surface).
+//!   scatters in the water (weight `ω₀`); otherwise it reflects off the surface (weight `ρ`)
+//!   or ends (open water, the water's surface).
 //!
-//! A new direction in the water is drawn from the phase function, or — with the
-//! **lamp-directed** strategy — about the direction to a lamp, the angle uniform in
-//! `[0, 0.5 rad]`; the two are combined by the balance heuristic, so the path's weight
-//! `p/pdf` stays below 2. A stretch that passes a distance `D` from a point lamp gets an
-//! in-water estimate ∝ `1/D`; phase sampling alone leaves that with an infinite
-//! (logarithmically divergent) variance, the lamp-directed density, singular at the lamp's
-//! direction, makes it finite.
+//! A new direction, in the water or off a surface, is drawn from the vertex's own lobe (the
+//! phase function; the cosine) with probability [`LOBE_SHARE`], or about the direction to a
+//! lamp: the angle uniform in `[0, 0.5 rad]`, or **glow-directed**, `∝ P(α) = ∫_α^π p dθ`,
+//! which follows the lamp's forward glow (`crate::glow`). The balance heuristic over all keeps
+//! the weight `f/pdf` below `1/LOBE_SHARE = 1.25`. A stretch passing a distance `D` from a
+//! point lamp gets an in-water estimate ∝ `1/D`, and one looking along a beam at its lamp an
+//! estimate `∝ α^{−1.33}` in Petzold's water; drawn from the lobe alone, both have an
+//! infinite variance, the lamp-directed densities make it finite.
 //!
-//! The lamp's forward glow — light scattered through small angles just after leaving a lamp
-//! of 1e5 cd — is where backward paths fare worst: the few that come back into a beam looking
-//! at its lamp carry most of an estimate. [`Tracer::with_split`] leaves those paths to
-//! the light tracer (`crate::light_tracing`), which starts where that light is.
+//! Two choices keep the weights of long paths from spreading (measured with
+//! `cargo run --release -p uwllf-montecarlo --example estimators`, BENCHMARKS.md):
+//! - the lobe's share is 0.8, not ½: with ½ a direction drawn from the phase function far
+//!   from the lamps weighs 2, so the mean square weight grew by `2 ω₀² = 1.39` a vertex along
+//!   the forward-scattered paths to the target and back, which carry most of its light;
+//! - Russian roulette starts at a weight of [`ROULETTE_WEIGHT`] = 2e-4: a survivor carries
+//!   that weight into a lamp's glow of ~1e6 cd/m², so a higher floor turned the few paths
+//!   that reach it into a heavy tail.
+//!
+//! [`Tracer::with_split`] can leave the paths that start in the lamp's forward glow to the
+//! light tracer (`crate::light_tracing`), the cross-check estimator.
 //!
 //! Surfaces and volume vertices both count as scattering events; `max_scatter = 1` gives exact
 //! single scattering (the direct beam scattered once in the water, and the directly lit target
@@ -41,6 +51,7 @@ use rand::Rng;
 use uwllf_optics::{PhaseFunction, Ray, UnitVec3, Vec3};
 
 use crate::error::McError;
+use crate::glow::{AngularInterval, GLOW_OFFSET_MAX_RAD, GlowSampler};
 use crate::light_tracing::Split;
 use crate::sampling::{PhaseSampler, cosine_direction, orthonormal_basis};
 use crate::scene::{McScene, SurfaceKind, beam_interval};
@@ -55,11 +66,23 @@ pub struct Strategies {
     pub free_flight: bool,
     /// New directions drawn around the lamps' directions as well as from the phase function.
     pub lamp_directed: bool,
+    /// Phase-weighted equiangular distances: the scattering angle towards each lamp drawn
+    /// `∝ p(θ)` ([`GlowSampler::sample_angle`]).
+    pub phase_equiangular: bool,
+    /// Half of the lamp-directed directions drawn `∝ P(ψ)` about the lamp, for its forward
+    /// glow ([`GlowSampler::sample_offset`]); needs `lamp_directed`.
+    pub glow_directed: bool,
 }
 
 impl Default for Strategies {
     fn default() -> Self {
-        Strategies { equiangular: true, free_flight: true, lamp_directed: true }
+        Strategies {
+            equiangular: true,
+            free_flight: true,
+            lamp_directed: true,
+            phase_equiangular: true,
+            glow_directed: true,
+        }
     }
 }
 
@@ -90,9 +113,10 @@ impl TraceSettings {
     }
 }
 
-/// Share of new directions drawn from the phase function when some lamp's beam holds the
-/// vertex (the rest are drawn around the lamps' directions); bounds the weight `p/pdf` by 2.
-const PHASE_SHARE: f64 = 0.5;
+/// Share of new directions drawn from the vertex's lobe (phase function or cosine) where a
+/// lamp can be aimed at (the rest are drawn around the lamps' directions); bounds the weight
+/// `f/pdf` by 1.25.
+pub const LOBE_SHARE: f64 = 0.8;
 
 /// Widest angle about a lamp's direction that lamp-directed scattering draws, uniformly in
 /// the angle \[rad\]: a density `1/(2π α_max sin α)` per steradian, singular at the lamp,
@@ -101,7 +125,7 @@ const PHASE_SHARE: f64 = 0.5;
 const LAMP_CONE_RAD: f64 = 0.5;
 
 /// Below this path weight Russian roulette plays; survivors carry this weight.
-const ROULETTE_WEIGHT: f64 = 0.02;
+pub const ROULETTE_WEIGHT: f64 = 2e-4;
 
 /// Offset of a path leaving a surface, along its normal \[m\], so it does not meet the same
 /// surface again at distance 0.
@@ -178,6 +202,7 @@ impl History {
 pub struct Tracer<'a> {
     scene: &'a McScene,
     sampler: PhaseSampler,
+    glow: GlowSampler,
     settings: TraceSettings,
     split: Split,
 }
@@ -185,7 +210,14 @@ pub struct Tracer<'a> {
 impl<'a> Tracer<'a> {
     /// Prepares tracing in `scene` (builds the phase sampler once).
     pub fn new(scene: &'a McScene, settings: TraceSettings) -> Self {
-        Tracer { scene, sampler: PhaseSampler::new(scene.water().phase()), settings, split: Split::glow(0.0) }
+        let phase = scene.water().phase();
+        Tracer {
+            scene,
+            sampler: PhaseSampler::new(phase),
+            glow: GlowSampler::new(phase),
+            settings,
+            split: Split::glow(0.0),
+        }
     }
 
     /// Takes this tracer's share of the light paths under `split`: all but the two-event-or-more
@@ -250,7 +282,8 @@ impl<'a> Tracer<'a> {
                 beta *= albedo;
                 history.volume_events += 1;
                 let point = ray.at(flight);
-                let (next, weight) = self.scatter_direction(point, ray.direction.get(), rng);
+                let (next, weight) =
+                    self.new_direction(point, Lobe::Phase { incoming: ray.direction.get() }, rng);
                 if history.events == 1
                     && angle_between(next.get(), ray.direction.get()) < self.split.camera_angle_rad
                 {
@@ -263,8 +296,9 @@ impl<'a> Tracer<'a> {
                 history.surface_events += 1;
                 history.met_target |= surface.kind == SurfaceKind::Target;
                 let point = ray.at(length) + surface.normal * SURFACE_OFFSET_M;
-                let reflected = UnitVec3::new("reflected direction", cosine_direction(surface.normal, rng))
-                    .expect("a cosine direction is a unit vector");
+                let (reflected, weight) =
+                    self.new_direction(point, Lobe::Lambert { normal: surface.normal }, rng);
+                beta *= weight;
                 ray = Ray { origin: point, direction: reflected };
             } else {
                 break;
@@ -280,7 +314,13 @@ impl<'a> Tracer<'a> {
     }
 
     /// The lamps' direct beams scattered once towards the path on `ray`'s stretch
-    /// `[0, length]`, by the strategies in use (balance heuristic when both are on).
+    /// `[0, length]`, by the distance strategies in use, one sample each, combined by the
+    /// balance heuristic.
+    ///
+    /// With `foot` the lamp's foot on the line and `off` its distance from it, the scattering
+    /// angle at `t` is `θ(t) = atan2(off, foot − t)` (0 looking straight at the lamp, π
+    /// straight away), and `dθ/dt = off / l²`: equiangular sampling draws θ uniformly on the
+    /// stretch's part of the cone, the phase-weighted one `∝ p(θ)` (`crate::glow`).
     fn in_water_estimate(&self, ray: &Ray, length: f64, flight: f64, later: bool, rng: &mut impl Rng) -> f64 {
         let glow = if later { self.split.glow_angle_rad } else { 0.0 };
         let water = self.scene.water();
@@ -290,21 +330,18 @@ impl<'a> Tracer<'a> {
         let mut total = 0.0;
         for lamp in self.scene.lamps() {
             let Some((a, b)) = beam_interval(&lamp.cone, ray, length) else { continue };
-            // Equiangular parameters: the lamp's foot on the line and its distance off it.
-            let foot = (lamp.position_m - ray.origin).dot(v);
-            let off = (ray.at(foot) - lamp.position_m).length();
-            let equiangular = (off > 1e-12).then(|| {
-                let ta = ((a - foot) / off).atan();
-                let tb = if b.is_finite() { ((b - foot) / off).atan() } else { std::f64::consts::FRAC_PI_2 };
-                (ta, tb)
-            });
-            let pdf_equiangular = |t: f64| match equiangular {
-                Some((ta, tb)) if t >= a && t <= b && tb > ta => {
-                    off / ((tb - ta) * (off * off + (t - foot) * (t - foot)))
-                }
+            let interval = AngularInterval::new(ray.origin, v, lamp.position_m, a, b)
+                .map(|i| if strategies.phase_equiangular { i.weighted(&self.glow) } else { i });
+            let pdf_equiangular = |t: f64| match interval {
+                Some(i) if strategies.equiangular => i.pdf_uniform(t),
                 _ => 0.0,
             };
-            let pdf_flight = |t: f64| c * (-c * t).exp();
+            let pdf_phase = |t: f64| match interval {
+                Some(i) if strategies.phase_equiangular => i.pdf_phase(&self.glow, t),
+                _ => 0.0,
+            };
+            let pdf_flight = |t: f64| if strategies.free_flight { c * (-c * t).exp() } else { 0.0 };
+            let mis = |t: f64| pdf_equiangular(t) + pdf_phase(t) + pdf_flight(t);
             let contribution = |t: f64| -> f64 {
                 let point = ray.at(t);
                 let d = point - lamp.position_m;
@@ -323,24 +360,24 @@ impl<'a> Tracer<'a> {
                     * water.phase().value_at_angle(theta)
                     * (-c * t).exp()
             };
-            if strategies.equiangular
-                && let Some((ta, tb)) = equiangular
-                && tb > ta
-            {
-                let t = foot + off * (ta + (tb - ta) * rng.random::<f64>()).tan();
-                let t = t.clamp(a, b);
-                let q = pdf_equiangular(t);
-                let mis = if strategies.free_flight { q + pdf_flight(t) } else { q };
-                if mis > 0.0 {
-                    total += contribution(t) / mis;
+            let mut add = |t: f64| {
+                let q = mis(t);
+                if q > 0.0 {
+                    total += contribution(t) / q;
+                }
+            };
+            if let Some(i) = interval {
+                if strategies.equiangular {
+                    add(i.sample_uniform(rng.random()));
+                }
+                if strategies.phase_equiangular
+                    && let Some(t) = i.sample_phase(&self.glow, rng.random())
+                {
+                    add(t);
                 }
             }
             if strategies.free_flight && flight >= a && flight <= b && flight < length {
-                let q = pdf_flight(flight);
-                let mis = if strategies.equiangular { q + pdf_equiangular(flight) } else { q };
-                if mis > 0.0 {
-                    total += contribution(flight) / mis;
-                }
+                add(flight);
             }
         }
         total
@@ -363,51 +400,140 @@ impl<'a> Tracer<'a> {
         e / std::f64::consts::PI
     }
 
-    /// A new direction at a vertex in the water reached along `incoming`, and its weight
-    /// `p / pdf`: from the phase function, or about the direction to a lamp with the angle
-    /// `α` uniform in `[0, LAMP_CONE_RAD]` (the balance heuristic over both).
-    fn scatter_direction(&self, point: Vec3, incoming: Vec3, rng: &mut impl Rng) -> (UnitVec3, f64) {
+    /// A new direction at a vertex and its weight `f / pdf`: from the vertex's own lobe (the
+    /// phase function in the water, the cosine on a surface), or about the direction to a lamp
+    /// (on the surface's lit side), the angle `α` uniform in `[0, LAMP_CONE_RAD]` or
+    /// (glow-directed) drawn `∝ P(α)`; the balance heuristic over all. `f` is `p(θ)` in the
+    /// water and `cos/π` on a surface (whose reflectance the caller applies).
+    fn new_direction(&self, point: Vec3, lobe: Lobe, rng: &mut impl Rng) -> (UnitVec3, f64) {
         let lamps = self.scene.lamps();
-        let aimable = |i: usize| (lamps[i].position_m - point).length_squared() > 0.0;
-        let candidates = if self.settings.strategies.lamp_directed {
-            (0..lamps.len()).filter(|&i| aimable(i)).count()
-        } else {
-            0
+        let strategies = self.settings.strategies;
+        let aimable = |i: usize| {
+            let to = lamps[i].position_m - point;
+            to.length_squared() > 0.0
+                && match lobe {
+                    Lobe::Phase { .. } => true,
+                    Lobe::Lambert { normal } => to.dot(normal) > 0.0,
+                }
         };
-        let phase_share = if candidates == 0 { 1.0 } else { PHASE_SHARE };
+        let candidates =
+            if strategies.lamp_directed { (0..lamps.len()).filter(|&i| aimable(i)).count() } else { 0 };
+        let lobe_share = if candidates == 0 { 1.0 } else { LOBE_SHARE };
+        // Of the lamp-directed directions, the share uniform in α (the rest follow the glow).
+        let uniform_share = if strategies.glow_directed { 0.5 } else { 1.0 };
         let choice = rng.random::<f64>();
-        let next = if choice < phase_share {
-            self.sampler.sample_direction(incoming, rng.random(), rng.random())
+        let next = if choice < lobe_share {
+            match lobe {
+                Lobe::Phase { incoming } => {
+                    self.sampler.sample_direction(incoming, rng.random(), rng.random())
+                }
+                Lobe::Lambert { normal } => cosine_direction(normal, rng),
+            }
         } else {
-            let k = (((choice - phase_share) / (1.0 - phase_share) * candidates as f64) as usize)
+            let k = (((choice - lobe_share) / (1.0 - lobe_share) * candidates as f64) as usize)
                 .min(candidates - 1);
             let i = (0..lamps.len()).filter(|&i| aimable(i)).nth(k).expect("k < candidates");
             let axis = (lamps[i].position_m - point).normalize();
-            let alpha = LAMP_CONE_RAD * rng.random::<f64>();
+            let alpha = if rng.random::<f64>() < uniform_share {
+                LAMP_CONE_RAD * rng.random::<f64>()
+            } else {
+                self.glow.sample_offset(rng.random())
+            };
             let (s, c) = (2.0 * std::f64::consts::PI * rng.random::<f64>()).sin_cos();
             let (t1, t2) = orthonormal_basis(axis);
             (axis * alpha.cos() + (t1 * c + t2 * s) * alpha.sin()).normalize()
         };
-        let mut pdf = phase_share * self.sampler.pdf_at_angle(angle_between(next, incoming));
+        let (f, lobe_pdf) = match lobe {
+            Lobe::Phase { incoming } => {
+                let theta = angle_between(next, incoming);
+                (self.scene.water().phase().value_at_angle(theta), self.sampler.pdf_at_angle(theta))
+            }
+            Lobe::Lambert { normal } => {
+                let cos = next.dot(normal).max(0.0) / std::f64::consts::PI;
+                (cos, cos)
+            }
+        };
+        let mut pdf = lobe_share * lobe_pdf;
         if candidates > 0 {
-            let each = (1.0 - phase_share) / candidates as f64;
+            let each = (1.0 - lobe_share) / candidates as f64;
             for (i, lamp) in lamps.iter().enumerate() {
                 if aimable(i) {
                     let alpha = angle_between(next, (lamp.position_m - point).normalize());
                     if alpha <= LAMP_CONE_RAD && alpha > 0.0 {
-                        pdf += each / (2.0 * std::f64::consts::PI * LAMP_CONE_RAD * alpha.sin());
+                        pdf +=
+                            each * uniform_share / (2.0 * std::f64::consts::PI * LAMP_CONE_RAD * alpha.sin());
+                    }
+                    if uniform_share < 1.0 && alpha <= GLOW_OFFSET_MAX_RAD {
+                        pdf += each * (1.0 - uniform_share) * self.glow.offset_pdf(alpha);
                     }
                 }
             }
         }
-        let p = self.scene.water().phase().value_at_angle(angle_between(next, incoming));
-        let direction =
-            UnitVec3::new("scattered direction", next).expect("a sampled direction is a unit vector");
-        (direction, if pdf > 0.0 { p / pdf } else { 0.0 })
+        let direction = UnitVec3::new("new direction", next).expect("a sampled direction is a unit vector");
+        (direction, if pdf > 0.0 { f / pdf } else { 0.0 })
     }
+}
+
+/// What a vertex scatters with, besides the lamp-directed strategies.
+#[derive(Debug, Clone, Copy)]
+enum Lobe {
+    /// The water's phase function about the direction the path arrived along.
+    Phase { incoming: Vec3 },
+    /// A Lambertian surface with this unit normal, on the side the path came from.
+    Lambert { normal: Vec3 },
 }
 
 /// The angle between unit vectors, accurate near 0 and π: `2 atan2(|a − b|, |a + b|)`.
 pub fn angle_between(a: Vec3, b: Vec3) -> f64 {
     2.0 * (a - b).length().atan2((a + b).length())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+    use rand_chacha::ChaCha8Rng;
+    use uwllf_optics::paper;
+
+    /// `E[f / pdf] = ∫ f dω = 1` for the phase function and for `cos/π` on the lit side: the
+    /// mixture's density is the one it draws from, whatever the strategies.
+    #[test]
+    fn new_directions_are_weighted_to_integrate_their_lobe() {
+        let case = paper::design_case();
+        let scene =
+            McScene::new(case.water.clone(), &case.sources, case.camera.exposure_s(), None, None, None)
+                .unwrap();
+        let lamp = scene.lamps()[0].position_m;
+        let in_beam = lamp + scene.lamps()[0].cone.axis.get() * 1.5;
+        let towards_lamp = (in_beam - lamp).normalize() * -1.0;
+        let cases = [
+            ("in the beam, looking at the lamp", in_beam, Lobe::Phase { incoming: towards_lamp }),
+            ("in the beam, looking away", in_beam, Lobe::Phase { incoming: -towards_lamp }),
+            ("beside the camera", Vec3::new(0.0, 0.0, 0.5), Lobe::Phase { incoming: Vec3::Z }),
+            ("a board facing the lamp", Vec3::new(0.0, 0.0, 5.1), Lobe::Lambert { normal: -Vec3::Z }),
+        ];
+        for strategies in [
+            Strategies::default(),
+            Strategies { glow_directed: false, ..Strategies::default() },
+            Strategies { lamp_directed: false, glow_directed: false, ..Strategies::default() },
+        ] {
+            let tracer = Tracer::new(&scene, TraceSettings::new(64, strategies).unwrap());
+            for (name, point, lobe) in cases {
+                let mut rng = ChaCha8Rng::seed_from_u64(7);
+                let n = 400_000;
+                let (mut sum, mut sum_sq) = (0.0, 0.0);
+                for _ in 0..n {
+                    let (_, w) = tracer.new_direction(point, lobe, &mut rng);
+                    sum += w;
+                    sum_sq += w * w;
+                }
+                let mean = sum / n as f64;
+                let err = ((sum_sq / n as f64 - mean * mean) / n as f64).sqrt();
+                assert!(
+                    (mean - 1.0).abs() < 4.0 * err + 1e-3 && err < 0.01,
+                    "{name}, {strategies:?}: {mean} ± {err}"
+                );
+            }
+        }
+    }
 }

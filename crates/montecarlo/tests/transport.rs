@@ -231,16 +231,18 @@ fn the_same_seed_gives_the_same_result_on_any_number_of_threads() {
     let pinhole = Pinhole::new(&paper::camera(), 12, 9);
     let run = |threads| {
         rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap().install(|| {
-            let los = LineOfSightEstimate::run(
-                &scene,
-                settings,
-                Estimator::DEFAULT,
-                UnitVec3::Z,
-                3_000,
-                9,
-                AXIS_STREAM,
-                |_, _, _| {},
-            );
+            let los = [Estimator::DEFAULT, Estimator::CROSS_CHECK].map(|estimator| {
+                LineOfSightEstimate::run(
+                    &scene,
+                    settings,
+                    estimator,
+                    UnitVec3::Z,
+                    3_000,
+                    9,
+                    AXIS_STREAM,
+                    |_, _, _| {},
+                )
+            });
             let image = render(&t, &pinhole, 4, 9, || {});
             (los, image)
         })
@@ -259,7 +261,7 @@ fn the_same_seed_gives_the_same_result_on_any_number_of_threads() {
         AXIS_STREAM,
         |_, _, _| {},
     );
-    assert_ne!(one.0.with_target.total, other.with_target.total);
+    assert_ne!(one.0[0].with_target.total, other.with_target.total);
 }
 
 #[test]
@@ -359,4 +361,18 @@ fn a_zero_glow_angle_leaves_everything_to_the_backward_tracer() {
     let backward = estimate_ray(&tracer, UnitVec3::Z, 5_000, 6, 0, |_| {});
     let split = combined(&scene, settings, UnitVec3::Z, 5_000, 5_000, Split::glow(0.0), 6, 0, |_, _, _| {});
     assert_eq!(split.total.mean, backward.total.mean, "the photons add exactly nothing");
+}
+
+#[test]
+fn a_camera_angle_of_pi_leaves_no_path_to_the_photons() {
+    // Every path whose first event on the camera's ray is a scattering turns by less than π
+    // there, so the backward tracer keeps them all, glow included, and in open water the
+    // photons must add exactly nothing: a photon connecting to the line would count a path
+    // twice.
+    let scene = benign(false);
+    let settings = TraceSettings::new(16, Strategies::default()).unwrap();
+    let backward = combined(&scene, settings, UnitVec3::Z, 5_000, 0, Split::glow(0.0), 6, 0, |_, _, _| {});
+    let split = Split { glow_angle_rad: f64::INFINITY, camera_angle_rad: std::f64::consts::PI };
+    let both = combined(&scene, settings, UnitVec3::Z, 5_000, 5_000, split, 6, 0, |_, _, _| {});
+    assert_eq!(both.total.mean, backward.total.mean);
 }

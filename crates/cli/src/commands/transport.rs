@@ -17,6 +17,8 @@ pub fn settings(t: &TransportArgs) -> anyhow::Result<TraceSettings> {
         equiangular: !t.no_equiangular,
         free_flight: !t.no_free_flight,
         lamp_directed: !t.no_lamp_directed,
+        phase_equiangular: !t.no_phase_equiangular,
+        glow_directed: !t.no_glow_directed && !t.no_lamp_directed,
     };
     TraceSettings::new(t.max_scatter, strategies).context("--max-scatter / strategies")
 }
