@@ -353,7 +353,7 @@ pub struct TransportArgs {
     pub glow_angle_rad: f64,
     /// The combined estimator's exception: paths whose last turn, on the camera's ray, is
     /// less than this stay with backward tracing [rad] (0: none).
-    #[arg(long, value_name = "RAD", default_value_t = 0.0)]
+    #[arg(long, value_name = "RAD", default_value_t = 0.3)]
     pub camera_angle_rad: f64,
 }
 

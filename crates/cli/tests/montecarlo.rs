@@ -157,7 +157,7 @@ fn both_estimators_run_and_say_which() {
     assert_eq!(backward["estimator"], "backward", "the default");
     let combined = ok_json(&uwllf(dir.path(), &[&base[..], &["--estimator", "combined"]].concat(), None));
     assert_eq!(combined["estimator"]["combined"]["glow_angle_rad"], 0.3);
-    assert_eq!(combined["estimator"]["combined"]["camera_angle_rad"], 0.0);
+    assert_eq!(combined["estimator"]["combined"]["camera_angle_rad"], 0.3);
     // Both see the same exact parts: the directly lit target and single scattering.
     for key in ["target_direct_luminance_cd_m2", "single_scatter_background_luminance_cd_m2"] {
         let (a, b) = (backward[key].as_f64().unwrap(), combined[key].as_f64().unwrap());

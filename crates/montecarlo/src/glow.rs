@@ -267,6 +267,41 @@ mod tests {
     }
 
     #[test]
+    fn phase_weighted_distances_leave_a_constant_weight() {
+        // Without attenuation the light scattered once along the line is ∫ p(θ(t)) / l(t)² dt,
+        // and drawing θ ∝ p(θ) leaves the weight f/pdf the same for every sample: the integral
+        // itself, here against brute-force quadrature in t.
+        for phase in phases() {
+            let g = GlowSampler::new(&phase);
+            let source = Vec3::new(0.05, 0.0, 2.0);
+            for (a, b) in [(0.0, 1.9), (0.5, 6.0), (2.5, 40.0)] {
+                let interval = AngularInterval::new(Vec3::ZERO, Vec3::Z, source, a, b).unwrap().weighted(&g);
+                let f = |t: f64| {
+                    let d = Vec3::new(0.0, 0.0, t) - source;
+                    let theta = interval.angle_at(t);
+                    let direct = d.normalize().dot(-Vec3::Z).clamp(-1.0, 1.0).acos();
+                    assert!((theta - direct).abs() < 1e-9, "θ({t}) = {theta}, directly {direct}");
+                    phase.value_at_angle(theta) / d.length_squared()
+                };
+                let n = 400_000;
+                let h = (b - a) / n as f64;
+                let quadrature: f64 = (0..n).map(|i| f(a + (i as f64 + 0.5) * h) * h).sum();
+                for j in 0..50 {
+                    let t = interval.sample_phase(&g, (j as f64 + 0.5) / 50.0).unwrap();
+                    assert!(t >= a && t <= b);
+                    let w = f(t) / interval.pdf_phase(&g, t);
+                    assert!(
+                        (w - quadrature).abs() < 2e-3 * quadrature,
+                        "{a}..{b} at {t}: {w} vs {quadrature}"
+                    );
+                    let u = interval.sample_uniform((j as f64 + 0.5) / 50.0);
+                    assert!(u >= a && u <= b && interval.pdf_uniform(u) > 0.0);
+                }
+            }
+        }
+    }
+
+    #[test]
     fn offset_density_follows_the_tail_integral_of_the_phase_function() {
         for phase in phases() {
             let g = GlowSampler::new(&phase);

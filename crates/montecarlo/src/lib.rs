@@ -2,12 +2,17 @@
 //! independent check on the analytic model: it depends on the optics crate only, never on
 //! `uwllf-model`.
 //!
-//! - [`sampling`]: the phase functions' samplers (SPEC §1);
+//! - [`sampling`]: the phase functions' samplers (SPEC §1), on a tabulated inverse CDF
+//!   (`inverse_cdf`) for the peaked ones;
+//! - [`glow`]: sampling a lamp's forward glow (phase-weighted equiangular distances,
+//!   glow-directed directions);
 //! - [`scene`]: water, lamps and the renderer's surfaces (SPEC §3, §9);
-//! - [`tracer`]: backward path tracing with next-event estimation, equiangular and
-//!   free-flight distance sampling combined by MIS, lamp-directed scattering, roulette;
-//! - [`light_tracing`]: photons from the lamps scored on a line of sight, and the estimator
-//!   that splits the light paths between it and the backward tracer;
+//! - [`tracer`]: backward path tracing with next-event estimation, equiangular,
+//!   phase-weighted and free-flight distances combined by MIS, lamp- and glow-directed
+//!   directions, roulette;
+//! - [`light_tracing`]: photons from the lamps scored on a line of sight, and the combined
+//!   estimator that splits the light paths between it and the backward tracer (the
+//!   cross-check);
 //! - [`estimate`]: means, standard errors and the keyed random streams;
 //! - [`line_of_sight`]: the axis or one pixel, the quantities of Eq. 7;
 //! - [`image`]: the luminance image and its standard-error image;

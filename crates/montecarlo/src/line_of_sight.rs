@@ -38,9 +38,10 @@ impl Estimator {
     pub const DEFAULT: Estimator = Estimator::Backward;
 
     /// The combined estimator as the cross-check: light tracing for the glow within 0.3 rad
-    /// (17°, past Petzold's forward peak), no camera-end exception.
+    /// (17°, past Petzold's forward peak), except the paths whose last turn is under 0.3 rad
+    /// too, which light tracing reaches only by tracks running along the line of sight.
     pub const CROSS_CHECK: Estimator =
-        Estimator::Combined(Split { glow_angle_rad: 0.3, camera_angle_rad: 0.0 });
+        Estimator::Combined(Split { glow_angle_rad: 0.3, camera_angle_rad: 0.3 });
 
     /// Estimates the radiance arriving at the camera from `direction` in `scene`, `samples`
     /// paths (and photons) in stream `stream` of `seed`; `report(done, total, sums)` after

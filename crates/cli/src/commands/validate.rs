@@ -96,7 +96,8 @@ enum Verdict {
 /// `model / mc` and the verdict, given the largest single path's share `tail` of the Monte
 /// Carlo value. Removing that path would move the value by about that fraction, so the
 /// Monte Carlo value is taken as known to `u = max(SIGMAS σ, tail |mc|)`. The model holds
-/// within [`AGREEMENT`] of it (and only where `tail` ≤ [`TAIL_SHARE`]). It fails where it
+/// within [`AGREEMENT`] of it (and only where `tail` ≤ [`TAIL_SHARE`] and `SIGMAS σ` ≤
+/// [`AGREEMENT`] of it, so that 10 % can be told apart). It fails where it
 /// is further off than that even after `u`.
 fn compare(model: f64, mc: Estimate, tail: f64) -> (Option<f64>, Verdict) {
     if mc.mean == 0.0 {
@@ -105,7 +106,9 @@ fn compare(model: f64, mc: Estimate, tail: f64) -> (Option<f64>, Verdict) {
     let scale = mc.mean.abs();
     let u = (SIGMAS * mc.stderr).max(tail * scale);
     let off = (model - mc.mean).abs();
-    let verdict = if off <= AGREEMENT * scale && tail <= TAIL_SHARE {
+    // Holding needs a Monte Carlo value known well enough to tell 10 % apart.
+    let verdict = if off <= AGREEMENT * scale && tail <= TAIL_SHARE && SIGMAS * mc.stderr <= AGREEMENT * scale
+    {
         Verdict::Holds
     } else if off - u > AGREEMENT * scale {
         Verdict::Fails
@@ -681,6 +684,8 @@ mod tests {
         assert_eq!(compare(1.05, e(1.0, 0.01), 0.3).1, Verdict::Undecided);
         assert_eq!(compare(4.0, e(1.0, 0.05), 0.3).1, Verdict::Fails);
         assert_eq!(compare(1.3, e(1.0, 0.01), 0.3).1, Verdict::Undecided);
+        // Equal means, but the Monte Carlo value is known to ±100 %: cannot tell.
+        assert_eq!(compare(0.07, e(0.068, 0.067), 0.03).1, Verdict::Undecided);
         // One path holding nearly all of a value with a huge error: nothing can be said.
         assert_eq!(compare(8.0, e(331.0, 320.0), 0.97).1, Verdict::Undecided);
         // A contrast of the wrong sign, known well, fails.
