@@ -34,9 +34,11 @@
 //! - the lobe's share is 0.8, not ½: with ½ a direction drawn from the phase function far
 //!   from the lamps weighs 2, so the mean square weight grew by `2 ω₀² = 1.39` a vertex along
 //!   the forward-scattered paths to the target and back, which carry most of its light;
-//! - Russian roulette starts at a weight of [`ROULETTE_WEIGHT`] = 2e-4: a survivor carries
-//!   that weight into a lamp's glow of ~1e6 cd/m², so a higher floor turned the few paths
-//!   that reach it into a heavy tail.
+//! - Russian roulette starts at a weight of [`ROULETTE_WEIGHT`] = 2e-4, and plays after the
+//!   estimates of the stretch a direction has just opened, not before: a survivor carries
+//!   the floor's weight into a lamp's glow of up to 1e9 cd/m² (looking straight at the lamp
+//!   from inside its beam), so a higher floor, or roulette on a direction of small weight
+//!   aimed into the glow, turned the few paths that reach it into a heavy tail.
 //!
 //! [`Tracer::with_split`] can leave the paths that start in the lamp's forward glow to the
 //! light tracer (`crate::light_tracing`), the cross-check estimator.
@@ -275,6 +277,15 @@ impl<'a> Tracer<'a> {
             if history.events >= max {
                 break;
             }
+            // Roulette decides whether the path goes on, after the estimates of the stretch
+            // it has just drawn: a direction of small weight aimed into a lamp's glow gets
+            // its estimate with that weight, not with a survivor's floor.
+            if beta < ROULETTE_WEIGHT {
+                if rng.random::<f64>() * ROULETTE_WEIGHT >= beta {
+                    break;
+                }
+                beta = ROULETTE_WEIGHT;
+            }
             if flight < length {
                 if albedo == 0.0 {
                     break;
@@ -302,12 +313,6 @@ impl<'a> Tracer<'a> {
                 ray = Ray { origin: point, direction: reflected };
             } else {
                 break;
-            }
-            if beta < ROULETTE_WEIGHT {
-                if rng.random::<f64>() * ROULETTE_WEIGHT >= beta {
-                    break;
-                }
-                beta = ROULETTE_WEIGHT;
             }
         }
         tally
