@@ -123,8 +123,8 @@ pub const LOBE_SHARE: f64 = 0.8;
 /// Widest angle about a lamp's direction that lamp-directed scattering draws, uniformly in
 /// the angle \[rad\]: a density `1/(2π α_max sin α)` per steradian, singular at the lamp,
 /// so that a stretch passing a distance `D ∝ α` from the point lamp, whose in-water estimate
-/// goes as `1/D`, keeps a finite variance.
-const LAMP_CONE_RAD: f64 = 0.5;
+/// goes as `1/D`, keeps a finite variance. The glow-directed directions share it.
+const LAMP_CONE_RAD: f64 = GLOW_OFFSET_MAX_RAD;
 
 /// Below this path weight Russian roulette plays; survivors carry this weight.
 pub const ROULETTE_WEIGHT: f64 = 2e-4;
@@ -468,7 +468,7 @@ impl<'a> Tracer<'a> {
                         pdf +=
                             each * uniform_share / (2.0 * std::f64::consts::PI * LAMP_CONE_RAD * alpha.sin());
                     }
-                    if uniform_share < 1.0 && alpha <= GLOW_OFFSET_MAX_RAD {
+                    if uniform_share < 1.0 && alpha <= LAMP_CONE_RAD {
                         pdf += each * (1.0 - uniform_share) * self.glow.offset_pdf(alpha);
                     }
                 }
