@@ -14,7 +14,7 @@ use uwllf_model::{Evaluation, Model, Spread};
 use uwllf_montecarlo::Estimate;
 use uwllf_montecarlo::line_of_sight::{BACKGROUND_STREAM, RayEstimate};
 use uwllf_optics::{Scene, UnitVec3};
-use uwllf_report::{NoteKind, Plot, RefLine, Report, SeriesKind};
+use uwllf_report::{LinePlot, NoteKind, Plot, RefLine, Report, SeriesKind};
 
 use super::imaging::surfaces;
 use super::transport::{mc_scene, settings};
@@ -472,23 +472,22 @@ fn figures(
         line(label, xs.clone(), values.iter().map(|e| e.mean).collect(), 2, SeriesKind::ErrorBars)
             .with_errors(values.iter().map(|e| SIGMAS * e.stderr).collect())
     };
+    // One quantity of both spread options: the hemisphere's a line, the cone's dashed.
+    let model_curves =
+        |p: &mut LinePlot, labels: [&str; 2], colors: [usize; 2], f: fn(&Evaluation) -> f64| {
+            for ((evaluations, kind), (label, color)) in [(&h, SeriesKind::Line), (&c, SeriesKind::Dashed)]
+                .into_iter()
+                .zip(labels.into_iter().zip(colors))
+            {
+                p.series.push(line(label, fine.clone(), evaluations.iter().map(f).collect(), color, kind));
+            }
+        };
     let mut out = Vec::new();
 
     let mut p = empty_line("Apparent contrast along the axis", "range [m]", "C");
-    p.series.push(line(
-        "model, hemisphere spread",
-        fine.clone(),
-        h.iter().map(|e| e.contrast.unwrap_or(f64::NAN)).collect(),
-        0,
-        SeriesKind::Line,
-    ));
-    p.series.push(line(
-        "model, cone spread",
-        fine.clone(),
-        c.iter().map(|e| e.contrast.unwrap_or(f64::NAN)).collect(),
-        1,
-        SeriesKind::Dashed,
-    ));
+    model_curves(&mut p, ["model, hemisphere spread", "model, cone spread"], [0, 1], |e| {
+        e.contrast.unwrap_or(f64::NAN)
+    });
     let pts: Vec<(f64, Estimate)> =
         rows.iter().filter_map(|r| r.monte_carlo.contrast.map(|e| (r.range_m, e))).collect();
     p.series.push(
@@ -519,34 +518,10 @@ fn figures(
 
     let mut p = empty_line("Luminances along the axis", "range [m]", "cd/m²");
     p.y_log = true;
-    p.series.push(line(
-        "L_T, hemisphere",
-        fine.clone(),
-        h.iter().map(|e| e.target_luminance.total()).collect(),
-        0,
-        SeriesKind::Line,
-    ));
-    p.series.push(line(
-        "L_T, cone",
-        fine.clone(),
-        c.iter().map(|e| e.target_luminance.total()).collect(),
-        1,
-        SeriesKind::Dashed,
-    ));
-    p.series.push(line(
-        "background, hemisphere",
-        fine.clone(),
-        h.iter().map(|e| e.background_luminance.total()).collect(),
-        3,
-        SeriesKind::Line,
-    ));
-    p.series.push(line(
-        "background, cone",
-        fine.clone(),
-        c.iter().map(|e| e.background_luminance.total()).collect(),
-        4,
-        SeriesKind::Dashed,
-    ));
+    model_curves(&mut p, ["L_T, hemisphere", "L_T, cone"], [0, 1], |e| e.target_luminance.total());
+    model_curves(&mut p, ["background, hemisphere", "background, cone"], [3, 4], |e| {
+        e.background_luminance.total()
+    });
     p.series.push(mc_series(
         "L_T, Monte Carlo",
         rows.iter().map(|r| r.monte_carlo.target_luminance_cd_m2).collect(),
@@ -565,14 +540,7 @@ fn figures(
 
     let mut p = empty_line("Received illuminance E_Rsum", "range [m]", "lx");
     p.y_log = true;
-    p.series.push(line(
-        "hemisphere",
-        fine.clone(),
-        h.iter().map(Evaluation::e_rsum_lx).collect(),
-        0,
-        SeriesKind::Line,
-    ));
-    p.series.push(line("cone", fine, c.iter().map(Evaluation::e_rsum_lx).collect(), 1, SeriesKind::Dashed));
+    model_curves(&mut p, ["hemisphere", "cone"], [0, 1], Evaluation::e_rsum_lx);
     p.series.push(mc_series("Monte Carlo", rows.iter().map(|r| r.monte_carlo.e_rsum_lx).collect()));
     out.push(render_figure(
         "illuminance",
