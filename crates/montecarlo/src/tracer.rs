@@ -341,10 +341,8 @@ impl<'a> Tracer<'a> {
                 Some(i) if strategies.equiangular => i.pdf_uniform(t),
                 _ => 0.0,
             };
-            let pdf_phase = |t: f64| match interval {
-                Some(i) if strategies.phase_equiangular => i.pdf_phase(&self.glow, t),
-                _ => 0.0,
-            };
+            // Zero unless the interval was weighted, i.e. the strategy is on.
+            let pdf_phase = |t: f64| interval.map_or(0.0, |i| i.pdf_phase(&self.glow, t));
             let pdf_flight = |t: f64| if strategies.free_flight { c * (-c * t).exp() } else { 0.0 };
             let mis = |t: f64| pdf_equiangular(t) + pdf_phase(t) + pdf_flight(t);
             let contribution = |t: f64| -> f64 {
