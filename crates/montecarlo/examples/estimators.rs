@@ -11,8 +11,12 @@
 
 use std::time::Instant;
 
+#[path = "support/over_seeds.rs"]
+mod over_seeds;
+use over_seeds::OverSeeds;
+
 use uwllf_montecarlo::light_tracing::{Split, combined};
-use uwllf_montecarlo::{McScene, Strategies, TraceSettings};
+use uwllf_montecarlo::{McScene, RayEstimate, Strategies, TraceSettings};
 use uwllf_optics::{Board, Pattern, UnitVec3, Vec3, paper};
 
 fn main() {
@@ -57,13 +61,8 @@ fn main() {
                 })
                 .collect();
             let t = start.elapsed().as_secs_f64() / seeds as f64;
-            let k = seeds as f64;
-            let pick =
-                |r: &uwllf_montecarlo::RayEstimate| if what == "background" { r.total } else { r.target };
-            let mean = runs.iter().map(|r| pick(r).mean).sum::<f64>() / k;
-            let spread = (runs.iter().map(|r| (pick(r).mean - mean).powi(2)).sum::<f64>() / (k - 1.0)).sqrt();
-            let stderr = runs.iter().map(|r| pick(r).stderr).sum::<f64>() / k;
-            let largest = runs.iter().map(|r| r.largest_share).fold(0.0, f64::max);
+            let pick = |r: &RayEstimate| if what == "background" { r.total } else { r.target };
+            let OverSeeds { mean, spread, stderr, largest } = OverSeeds::of(&runs, pick);
             let values: Vec<String> = runs.iter().map(|r| format!("{:.3}", pick(r).mean)).collect();
             println!(
                 "{what:11} {name:30} {mean:.4e} spread {:5.1} % stderr {:5.1} % largest {:5.1} % {t:5.2} s \

@@ -11,6 +11,10 @@
 
 use std::time::Instant;
 
+#[path = "support/over_seeds.rs"]
+mod over_seeds;
+use over_seeds::OverSeeds;
+
 use uwllf_montecarlo::light_tracing::{Split, combined};
 use uwllf_montecarlo::line_of_sight::{AXIS_STREAM, estimate_ray};
 use uwllf_montecarlo::{McScene, Strategies, TraceSettings, Tracer};
@@ -87,13 +91,8 @@ fn main() {
                 .collect();
             let t = start.elapsed().as_secs_f64() / SEEDS.len() as f64;
             let pick = |r: &uwllf_montecarlo::RayEstimate| if j == 0 { r.total } else { r.target };
-            let means: Vec<f64> = runs.iter().map(|r| pick(r).mean).collect();
-            let n = means.len() as f64;
-            let mean = means.iter().sum::<f64>() / n;
-            let spread = (means.iter().map(|m| (m - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt();
-            let stderr = runs.iter().map(|r| pick(r).stderr).sum::<f64>() / n;
-            let largest = runs.iter().map(|r| r.largest_share).fold(0.0, f64::max);
-            let vertices = runs.iter().map(|r| r.vertices).sum::<u64>() as f64 / n;
+            let OverSeeds { mean, spread, stderr, largest } = OverSeeds::of(&runs, pick);
+            let vertices = runs.iter().map(|r| r.vertices).sum::<u64>() as f64 / runs.len() as f64;
             let efficiency = 1.0 / (spread * spread * t);
             if i == 0 {
                 reference[j] = efficiency;
