@@ -63,9 +63,32 @@ pub struct Common {
     /// Where Duntley's spread light goes (SPEC §4); overrides the scenario's `model.spread`.
     #[arg(long, value_enum)]
     pub spread: Option<SpreadArg>,
+    /// The scattering model (docs/multiple-scattering.md): `duntley` (the paper's) or
+    /// `multiple` (the project's, checked by Monte Carlo); overrides `model.scattering`.
+    #[arg(long, value_enum)]
+    pub scattering: Option<ScatteringArg>,
     /// Write the result to this file (atomically) instead of stdout.
     #[arg(short, long, value_name = "FILE")]
     pub output: Option<PathBuf>,
+}
+
+/// `--scattering`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum ScatteringArg {
+    /// The paper's model: Duntley's beam-spread fits (docs/model.md §4–6).
+    Duntley,
+    /// The project's multiple-scattering model (docs/multiple-scattering.md).
+    Multiple,
+}
+
+impl ScatteringArg {
+    /// The model's enum.
+    pub fn model(self) -> uwllf_model::Scattering {
+        match self {
+            ScatteringArg::Duntley => uwllf_model::Scattering::Duntley,
+            ScatteringArg::Multiple => uwllf_model::Scattering::Multiple,
+        }
+    }
 }
 
 /// `--spread`.
@@ -139,6 +162,10 @@ pub struct DesignArgs {
     /// Where Duntley's spread light goes (SPEC §4); overrides `model.spread`.
     #[arg(long, value_enum)]
     pub spread: Option<SpreadArg>,
+    /// The scattering model (docs/multiple-scattering.md): `duntley` (the paper's) or
+    /// `multiple` (the project's, checked by Monte Carlo); overrides `model.scattering`.
+    #[arg(long, value_enum)]
+    pub scattering: Option<ScatteringArg>,
     /// The report directory (written whole, then renamed into place).
     #[arg(short, long, value_name = "DIR", default_value = "uwllf-out/design")]
     pub output_dir: PathBuf,
@@ -210,6 +237,10 @@ pub struct FieldArgs {
     /// Where Duntley's spread light goes (SPEC §4); overrides `model.spread`.
     #[arg(long, value_enum)]
     pub spread: Option<SpreadArg>,
+    /// The scattering model (docs/multiple-scattering.md): `duntley` (the paper's) or
+    /// `multiple` (the project's, checked by Monte Carlo); overrides `model.scattering`.
+    #[arg(long, value_enum)]
+    pub scattering: Option<ScatteringArg>,
     /// The output directory (written whole, then renamed into place).
     #[arg(short, long, value_name = "DIR", default_value = "uwllf-out/field")]
     pub output_dir: PathBuf,
@@ -481,6 +512,10 @@ pub struct RenderArgs {
     /// Where Duntley's spread light goes (SPEC §4).
     #[arg(long, value_enum)]
     pub spread: Option<SpreadArg>,
+    /// The scattering model (docs/multiple-scattering.md): `duntley` (the paper's) or
+    /// `multiple` (the project's, checked by Monte Carlo); overrides `model.scattering`.
+    #[arg(long, value_enum)]
+    pub scattering: Option<ScatteringArg>,
     #[command(flatten)]
     pub imaging: ImagingArgs,
 }
@@ -582,6 +617,10 @@ pub struct SimulateArgs {
     /// Where Duntley's spread light goes (SPEC §4).
     #[arg(long, value_enum)]
     pub spread: Option<SpreadArg>,
+    /// The scattering model (docs/multiple-scattering.md): `duntley` (the paper's) or
+    /// `multiple` (the project's, checked by Monte Carlo); overrides `model.scattering`.
+    #[arg(long, value_enum)]
+    pub scattering: Option<ScatteringArg>,
     #[command(flatten)]
     pub imaging: ImagingArgs,
 }

@@ -202,7 +202,9 @@ pub struct Provenance<'a> {
     pub scenario_name: &'a str,
     /// Its file, or the embedded default.
     pub scenario_origin: &'a str,
-    /// The spread option used (SPEC §4).
+    /// The scattering model used (docs/multiple-scattering.md).
+    pub scattering: &'static str,
+    /// The spread option used (SPEC §4; the duntley model's only).
     pub spread: &'static str,
 }
 

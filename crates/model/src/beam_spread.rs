@@ -14,7 +14,12 @@
 //! light, so `G = 0` and `E_src` is Beer–Lambert, `I exp(−c l) / l²` (the paper's fits are for
 //! scattering water and would otherwise keep a spurious `G`).
 
+use std::sync::Arc;
+
 use uwllf_optics::{Cone, Level, LightSource, Vec3, Water};
+
+use crate::multiple::{LampField, PencilField};
+use crate::scattering::Scattering;
 
 /// Divergence \[rad\] below which `F(φ) < 0`: `2π · 10^(−5/3)` (SPEC §4).
 pub const SPREAD_FACTOR_ZERO_RAD: f64 = 2.0 * std::f64::consts::PI * 0.021_544_346_900_318_84;
@@ -84,6 +89,9 @@ pub struct Beam {
     c: f64,
     k: f64,
     spread: Spread,
+    /// The lamp's light under `scattering = "multiple"` (docs/multiple-scattering.md §3);
+    /// `None` under Duntley's model.
+    pub multiple: Option<Arc<LampField>>,
 }
 
 impl Beam {
@@ -104,7 +112,27 @@ impl Beam {
             c: water.c_per_m(),
             k: water.k_per_m(),
             spread,
+            multiple: None,
         }
+    }
+
+    /// The same lamp under `scattering`: for [`Scattering::Multiple`], its scattered light is
+    /// tabulated once from the water's pencil field `pencil` (docs/multiple-scattering.md §3).
+    pub fn with_scattering(
+        mut self,
+        scattering: Scattering,
+        pencil: Option<&Arc<PencilField>>,
+        water: &Water,
+    ) -> Self {
+        self.multiple = match (scattering, pencil) {
+            (Scattering::Multiple, Some(p)) => {
+                // The tables carry all scattered light: the beam itself is the unscattered cone.
+                self.f = 0.0;
+                Some(Arc::new(LampField::new(self.cone, self.divergence_rad, water.c_per_m(), p)))
+            }
+            _ => None,
+        };
+        self
     }
 
     /// Whether `F(φ)` was clamped at 0 (SPEC §4).

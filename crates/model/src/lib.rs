@@ -21,10 +21,12 @@ pub mod field;
 pub mod illuminance;
 pub mod layer;
 pub mod model;
+pub mod multiple;
 pub mod path;
 pub mod per_level;
 pub mod progress;
 pub mod quadrature;
+pub mod scattering;
 pub mod warning;
 
 pub use beam_spread::{Beam, Spread};
@@ -36,4 +38,5 @@ pub use layer::Levels;
 pub use model::{Model, ModelOptions};
 pub use per_level::PerLevel;
 pub use progress::{Progress, Silent};
+pub use scattering::Scattering;
 pub use warning::Warning;

@@ -10,8 +10,10 @@ use crate::detection::{Detection, DetectionSettings, Limit, RANGE_TOLERANCE_M, T
 use crate::error::Error;
 use crate::illuminance::ReceivedIlluminance;
 use crate::layer::Levels;
+use crate::multiple::{PencilField, SpreadKernel, return_transmittance};
 use crate::path::LineOfSight;
 use crate::per_level::PerLevel;
+use crate::scattering::Scattering;
 use crate::warning::Warning;
 
 /// Farthest range the model evaluates \[m\]: 10 km is 200 AL of the clearest ocean water
@@ -28,7 +30,9 @@ const AT_SOURCE_M: f64 = 1e-9;
 /// How the model is evaluated: the choices SPEC leaves open and the detection criteria.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ModelOptions {
-    /// Where beam-spread light goes (SPEC §4).
+    /// The scattering model (docs/multiple-scattering.md §1).
+    pub scattering: Scattering,
+    /// Where beam-spread light goes under Duntley's model (SPEC §4).
     pub spread: Spread,
     /// Level boundaries (SPEC §2).
     pub levels: Levels,
@@ -45,6 +49,7 @@ impl Default for ModelOptions {
     /// `c_ref = 1.43 /m` in 1 cm steps.
     fn default() -> Self {
         ModelOptions {
+            scattering: Scattering::Duntley,
             spread: Spread::Hemisphere,
             levels: Levels::default(),
             thresholds: Thresholds::default(),
@@ -73,8 +78,25 @@ impl Model {
         }
         crate::error::positive("rel_tol", options.rel_tol, "1")?;
         let exposure = scene.camera.exposure_s();
-        let beams: Vec<Beam> =
-            scene.sources.iter().map(|s| Beam::new(s, &scene.water, exposure, options.spread)).collect();
+        let pencil = (options.scattering == Scattering::Multiple && scene.water.scatters())
+            .then(|| PencilField::for_water(&scene.water).0);
+        let beams: Vec<Beam> = scene
+            .sources
+            .iter()
+            .map(|s| {
+                Beam::new(s, &scene.water, exposure, options.spread).with_scattering(
+                    options.scattering,
+                    pencil.as_ref(),
+                    &scene.water,
+                )
+            })
+            .collect();
+        // The multiple-scattering model interpolates tables, so its integrands have kinks the
+        // cuts do not know; 1e-7 is still far below the model's own accuracy.
+        let mut options = options;
+        if options.scattering == Scattering::Multiple {
+            options.rel_tol = options.rel_tol.max(1e-7);
+        }
         let warnings = scene
             .sources
             .iter()
@@ -166,10 +188,62 @@ impl Model {
     /// camera, with what it receives: `E_Rsum / (π τ (D/f)² / 4)` (SPEC §6). Every source lights
     /// it through `E_src` with its own cone test (SPEC §4–5); the renderer shades surfaces so.
     pub fn surface_luminance(&self, p: Vec3, rho: f64) -> Result<(ReceivedIlluminance, PerLevel), Error> {
+        if self.options.scattering == Scattering::Multiple {
+            return self.surface_luminance_multiple(p, rho);
+        }
         let e_src = self.source_irradiance(p)?;
         let received =
             ReceivedIlluminance::new(e_src, &self.scene.water, &self.scene.camera, rho, p.length());
         let luminance = received.sum_lx() * (1.0 / self.scene.camera.luminance_to_illuminance());
+        Ok((received, luminance))
+    }
+
+    /// [`Model::surface_luminance`] under the multiple-scattering model: a surface facing the
+    /// camera at `p`, lit by each lamp's core and halo (with the cosine of their incidence) and
+    /// its wide-angle light; its luminance reaches the camera through
+    /// [`return_transmittance`] over the target's angular radius (docs/multiple-scattering.md §4).
+    fn surface_luminance_multiple(
+        &self,
+        p: Vec3,
+        rho: f64,
+    ) -> Result<(ReceivedIlluminance, PerLevel), Error> {
+        let r = p.length();
+        let facing = UnitVec3::new("point_m", -p)?.get();
+        let water = &self.scene.water;
+        let mut core = PerLevel::ZERO;
+        let mut all = PerLevel::ZERO;
+        for (source, beam) in self.scene.sources.iter().zip(&self.beams) {
+            let d = p - beam.position_m;
+            let l = d.length();
+            if l < AT_SOURCE_M {
+                return Err(Error::TargetAtSource {
+                    source_name: source.name().to_string(),
+                    range_m: r,
+                    distance_m: l,
+                });
+            }
+            // The unscattered beam, by the cosine of its incidence on a face towards the camera.
+            let direct = beam.irradiance_at(d, l) * (-d.dot(facing) / l).max(0.0);
+            core.add_to(beam.level, direct);
+            let scattered =
+                beam.multiple.as_ref().map_or(0.0, |m| beam.intensity_cd * m.planar_per_cd(d, l, facing));
+            all.add_to(beam.level, direct + scattered);
+        }
+        let target = &self.scene.target;
+        let radius_rad = (target.width_m() * target.height_m() / std::f64::consts::PI).sqrt() / r;
+        let c = water.c_per_m();
+        let t = if water.scatters() {
+            let kernel = SpreadKernel::for_phase(water.phase());
+            return_transmittance(&kernel, c, water.b_per_m() * kernel.forward_fraction(), r, radius_rad)
+        } else {
+            (-c * r).exp()
+        };
+        let camera = &self.scene.camera;
+        let factor = rho * camera.tau() * camera.aperture_ratio() * camera.aperture_ratio() / 4.0;
+        let direct = core * ((-c * r).exp() * factor);
+        let total = all * (t * factor);
+        let received = ReceivedIlluminance { direct_lx: direct, scattered_lx: total - direct };
+        let luminance = received.sum_lx() * (1.0 / camera.luminance_to_illuminance());
         Ok((received, luminance))
     }
 
@@ -206,6 +280,16 @@ impl Model {
     ) -> Result<Evaluation, Error> {
         let range_m = point.length();
         let (received, target_luminance) = self.surface_luminance(point, self.scene.target.reflectance())?;
+        let path_luminance = if self.options.scattering == Scattering::Multiple {
+            let direction = UnitVec3::new("point_m", point)?;
+            let target = &self.scene.target;
+            let radius_m = (target.width_m() * target.height_m() / std::f64::consts::PI).sqrt();
+            let kernel = SpreadKernel::for_phase(self.scene.water.phase());
+            let shadow = self.line_of_sight(direction)?.target_shadow(range_m, radius_m, &kernel);
+            path_luminance - shadow
+        } else {
+            path_luminance
+        };
         let range_al = self.scene.water.range_al(range_m);
         let contrast =
             apparent_contrast(target_luminance.total(), path_luminance.total(), background_luminance.total());

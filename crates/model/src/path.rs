@@ -112,12 +112,17 @@ impl<'a> LineOfSight<'a> {
                 continue;
             }
             let e = beam.irradiance_at(d, l);
-            if e == 0.0 {
-                continue;
-            }
             // cos θ between the light's travel d / l and the way back to the camera −v.
             let cos_theta = -d.dot(v) / l;
-            out.add_to(beam.level, e * self.water.volume_scattering(cos_theta) * attenuation);
+            let mut dl = if e > 0.0 { e * self.water.volume_scattering(cos_theta) } else { 0.0 };
+            if let Some(m) = &beam.multiple {
+                // The lamp's scattered light, scattered once more towards the camera
+                // (docs/multiple-scattering.md §3).
+                dl += beam.intensity_cd * m.emission_per_cd(d, l, -v);
+            }
+            if dl != 0.0 {
+                out.add_to(beam.level, dl * attenuation);
+            }
         }
         out
     }
@@ -151,6 +156,45 @@ impl<'a> LineOfSight<'a> {
             total += quadrature::integrate(&f, lo, b, self.rel_tol, floor(&total));
         } else {
             total += self.tail(lo, floor(&total));
+        }
+        total
+    }
+
+    /// Under the multiple-scattering model, the part of `L(0, r0)` that a target of radius
+    /// `radius_m` \[m\] at `r0` \[m\] blocks: at each point in front of it, the lamps' scattered
+    /// light arriving from within the target's angular radius `β = atan(R / (r0 − s))`,
+    /// scattered towards the camera, times the share of that light that comes from beyond the
+    /// target's plane, taken as the transmittance `T(r0 − s, β)` of light leaving the target
+    /// (`kernel`, `b_forward_per_m`; docs/multiple-scattering.md §3). Zero under Duntley's model.
+    pub fn target_shadow(&self, r0: f64, radius_m: f64, kernel: &crate::multiple::SpreadKernel) -> PerLevel {
+        if !self.beams.iter().any(|b| b.multiple.is_some()) || !self.water.scatters() {
+            return PerLevel::ZERO;
+        }
+        let v = self.direction.get();
+        let c = self.water.c_per_m();
+        let b_forward = self.water.b_per_m() * kernel.forward_fraction();
+        let f = |s: f64| {
+            let p = v * s;
+            let gap = (r0 - s).max(1e-12);
+            let cap = (radius_m / gap).atan();
+            let beyond = crate::multiple::return_transmittance(kernel, c, b_forward, gap, cap);
+            let mut out = PerLevel::ZERO;
+            for beam in self.beams {
+                if let Some(m) = &beam.multiple {
+                    let d = p - beam.position_m;
+                    let l = d.length();
+                    if l > 0.0 {
+                        out.add_to(beam.level, beam.intensity_cd * m.emission_within_per_cd(d, l, -v, cap));
+                    }
+                }
+            }
+            out * ((-c * s).exp() * beyond)
+        };
+        // The blocked share grows towards the target: split where it subtends 10°.
+        let near = (r0 - radius_m / 0.176).clamp(0.0, r0);
+        let mut total = quadrature::integrate(&f, near, r0, 1e-4, 0.0);
+        if near > 0.0 {
+            total += quadrature::integrate(&f, 0.0, near, 1e-4, 1e-4 * total.total());
         }
         total
     }

@@ -176,7 +176,7 @@ fn settings(a: &DesignArgs, s: &DesignSettings) -> anyhow::Result<DesignSettings
 }
 
 pub fn run(a: &DesignArgs) -> anyhow::Result<ExitCode> {
-    let (loaded, _) = super::load_with(a.scenario.as_deref(), a.spread)?;
+    let (loaded, _) = super::load_with(a.scenario.as_deref(), a.spread, a.scattering)?;
     let s = settings(a, &loaded.resolved.design)?;
     if let Some(phi) = a.phi_rad {
         anyhow::ensure!(

@@ -56,7 +56,7 @@ struct Simulation {
 
 /// Runs the simulation of `a`.
 fn run_simulation(a: &SimulateArgs) -> anyhow::Result<Simulation> {
-    let (loaded, _) = super::load_with(a.scenario.as_deref(), a.spread)?;
+    let (loaded, _) = super::load_with(a.scenario.as_deref(), a.spread, a.scattering)?;
     let plan = plan(&a.plan)?;
     let scene = loaded.resolved.scene.clone();
     let imaging = super::imaging::imaging(&a.imaging, &scene)?;

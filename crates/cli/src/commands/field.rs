@@ -13,7 +13,7 @@ use crate::progress::Bar;
 use crate::staging::Staging;
 
 pub fn run(a: &FieldArgs) -> anyhow::Result<ExitCode> {
-    let (loaded, model) = super::load_with(a.scenario.as_deref(), a.spread)?;
+    let (loaded, model) = super::load_with(a.scenario.as_deref(), a.spread, a.scattering)?;
     let z = a.z_m.unwrap_or((0.1, model.options().detection.max_range_m().min(12.0)));
     let planes = a.y_planes.clone().map_or_else(|| vec![a.y_m], |p| p.0);
     let grids: Vec<FieldGrid> = planes

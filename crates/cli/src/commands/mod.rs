@@ -18,7 +18,7 @@ use std::process::ExitCode;
 
 use anyhow::Context;
 
-use crate::args::{Cli, Command, Common, SpreadArg};
+use crate::args::{Cli, Command, Common, ScatteringArg, SpreadArg};
 use crate::record::Provenance;
 use crate::scenario::{self as sc, Loaded};
 
@@ -40,15 +40,26 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
 
 /// The scenario of `common`, with `--spread` applied, and its model.
 pub(crate) fn load(common: &Common) -> anyhow::Result<(Loaded, uwllf_model::Model)> {
-    load_with(common.scenario.as_deref(), common.spread)
+    load_with(common.scenario.as_deref(), common.spread, common.scattering)
 }
 
-/// The scenario at `path` (or the default), with `spread` applied, and its model.
+/// The scenario at `path` (or the default), with `spread` and `scattering` applied, and its
+/// model.
 pub(crate) fn load_with(
     path: Option<&std::path::Path>,
     spread: Option<SpreadArg>,
+    scattering: Option<ScatteringArg>,
 ) -> anyhow::Result<(Loaded, uwllf_model::Model)> {
     let mut loaded = sc::load(path)?;
+    if let Some(m) = scattering {
+        loaded.resolved.options.scattering = m.model();
+        loaded.resolved.filled.model.scattering = Some(m.model().name().into());
+    }
+    if spread.is_some() && loaded.resolved.options.scattering == uwllf_model::Scattering::Multiple {
+        eprintln!(
+            "warning: --spread applies to the duntley model only; the multiple-scattering model ignores it"
+        );
+    }
     if let Some(s) = spread {
         loaded.resolved.options.spread = match s {
             SpreadArg::Hemisphere => uwllf_model::Spread::Hemisphere,
@@ -67,6 +78,7 @@ pub(crate) fn provenance(loaded: &Loaded) -> Provenance<'_> {
         uwllf_version: env!("CARGO_PKG_VERSION"),
         scenario_name: &loaded.resolved.name,
         scenario_origin: &loaded.origin,
+        scattering: loaded.resolved.options.scattering.name(),
         spread: loaded.resolved.options.spread.name(),
     }
 }

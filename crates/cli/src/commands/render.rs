@@ -12,7 +12,7 @@ use crate::output::{self, Format, num, opt_num};
 use crate::progress::Bar;
 
 pub fn run(a: &RenderArgs) -> anyhow::Result<ExitCode> {
-    let (mut loaded, _) = super::load_with(a.scenario.as_deref(), a.spread)?;
+    let (mut loaded, _) = super::load_with(a.scenario.as_deref(), a.spread, a.scattering)?;
     if let Some(r) = a.range_m {
         anyhow::ensure!(r.is_finite() && r > 0.0, "--range-m must be positive and finite, got {r} m");
         let s = &mut loaded.resolved.scene;

@@ -196,6 +196,9 @@ pub struct LevelsSection {
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ModelSection {
+    /// `"duntley"` (default) or `"multiple"` (docs/multiple-scattering.md).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub scattering: Option<String>,
     /// `"hemisphere"` (default) or `"cone"` (SPEC §4).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub spread: Option<String>,

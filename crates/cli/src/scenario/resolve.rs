@@ -280,6 +280,14 @@ pub fn resolve(file: &ScenarioFile, base_dir: &std::path::Path) -> Result<Resolv
             ));
         }
     };
+    let scattering: uwllf_model::Scattering = file
+        .model
+        .scattering
+        .as_deref()
+        .unwrap_or("duntley")
+        .parse()
+        .map_err(|e: String| err(at.key("scattering"), e))?;
+    filled.model.scattering = Some(scattering.name().to_string());
     let rel_tol = file.model.rel_tol.unwrap_or(uwllf_model::model::DEFAULT_REL_TOL);
     if !(rel_tol.is_finite() && rel_tol > 0.0 && rel_tol < 1e-3) {
         return Err(err(at.key("rel_tol"), format!("must lie in (0, 1e-3), got {rel_tol}")));
@@ -364,7 +372,7 @@ pub fn resolve(file: &ScenarioFile, base_dir: &std::path::Path) -> Result<Resolv
 
     let design = resolve_design(file, &mut filled, &water, &target, &sources)?;
     let scene = Scene { water, camera, target, sources, backdrop };
-    let options = ModelOptions { spread, levels, thresholds, detection, rel_tol };
+    let options = ModelOptions { scattering, spread, levels, thresholds, detection, rel_tol };
     let resolved = Resolved {
         name: file.name.clone().unwrap_or_else(|| "unnamed scenario".into()),
         scene,

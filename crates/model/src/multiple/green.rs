@@ -1,0 +1,523 @@
+//! The light field of a pencil beam in infinite water, in optical units, tabulated once per
+//! water by photon transport (docs/multiple-scattering.md §2).
+//!
+//! A pencil of unit power leaves the origin along `+z` in water of attenuation 1 (lengths in
+//! optical units `τ = c l`), single-scattering albedo `ω₀` and phase function `p`. Photons are
+//! traced with the collision estimator: at every collision after the first, with weight `w`
+//! and direction of travel `ω`, the light scattered there by the water is tallied in the cell
+//! `(τ, ψ)` of the collision (`ψ` the angle from `+z`):
+//!
+//! ```text
+//! emission  j(τ, ψ, o)  += ω₀ w · p(ω · o)     / (N V)   in-scatter towards the direction o
+//! planar    e(τ, ψ, n)  += w · max(0, −ω · n) / (N V)   irradiance on a surface facing n
+//! ```
+//!
+//! for a grid of directions `o` (and surface normals `n`) given by their angle `χ` from the
+//! radial direction `r̂` and their azimuth `φ` about it, measured from the plane of `r̂` and the
+//! beam's axis (the field is symmetric about that plane, so a collision's azimuth is folded
+//! into `[0, π]`); `max(0, −ω · n)` is the light coming onto the side the normal faces. The first collision is left out: the unscattered beam is
+//! exact in the model. The table depends on `ω₀` and `p` only, so it is built once per water
+//! and kept on disk ([`PencilField::for_water`]).
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::sync::{Arc, Mutex, OnceLock};
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
+use uwllf_optics::{Phase, PhaseFunction, Water};
+
+use super::kernel::AngleSampler;
+
+/// Farthest optical distance tabulated.
+pub const MAX_OPTICAL_DISTANCE: f64 = 30.0;
+/// Radial cells: `[0, τ₀)` and then logarithmic up to [`MAX_OPTICAL_DISTANCE`].
+pub const TAU_CELLS: usize = 56;
+const TAU_FIRST: f64 = 0.02;
+/// Polar cells, `ψ = π x²` for uniform `x`: fine near the beam.
+pub const PSI_CELLS: usize = 40;
+/// Outgoing directions (and surface normals), uniform in `χ` over `[0, π]`.
+pub const CHI_NODES: usize = 13;
+/// ... and in their azimuth `φ` about `r̂` from the plane of `r̂` and the beam's axis, over
+/// `[0, π]` (the field is symmetric about that plane).
+pub const PHI_NODES: usize = 7;
+/// Directions per cell.
+pub const DIRECTIONS: usize = CHI_NODES * PHI_NODES;
+/// Scattering angles \[rad\] (10°, 25°, 50°) below which the emission is also tallied apart: the
+/// light a target in front of the line of sight would have blocked comes from within the
+/// target's angular radius of the direction it is scattered into (docs/multiple-scattering.md §3).
+pub const SHADOW_CAPS_RAD: [f64; 3] =
+    [0.174_532_925_199_432_95, 0.436_332_312_998_582_4, 0.872_664_625_997_164_8];
+/// Photons traced.
+const PHOTONS: usize = 300_000;
+const BATCH: usize = 10_000;
+/// Weight below which Russian roulette plays (survival 1 in 10).
+const ROULETTE_BELOW: f64 = 1e-3;
+/// The response tables' grid in `γ` and in the azimuth between two directions.
+const GAMMA_NODES: usize = 181;
+const DELTA_NODES: usize = 37;
+const SEED: u64 = 0x6772_6565_6e5f_7431;
+/// Bumped whenever the table's meaning or layout changes: a cache of another version is
+/// rebuilt.
+const FORMAT_VERSION: u32 = 4;
+const MAGIC: &[u8; 8] = b"UWLLFGRN";
+
+/// The tabulated field of a pencil beam (see the module docs).
+#[derive(Debug, Clone, PartialEq)]
+pub struct PencilField {
+    albedo: f64,
+    /// Cell edges.
+    tau_edges: Vec<f64>,
+    psi_edges: Vec<f64>,
+    /// `emission[(i · PSI + j) · DIRECTIONS + k · PHI + m]`, optical units (per unit power,
+    /// volume and sr).
+    emission: Vec<f64>,
+    /// `planar[..]` in the same layout, optical units (per unit power and area).
+    planar: Vec<f64>,
+    /// `shadow[((i · PSI + j) · DIRECTIONS + n) · 3 + c]`: the emission of light scattered by
+    /// less than `SHADOW_CAPS_RAD[c]` (cumulative).
+    shadow: Vec<f64>,
+}
+
+/// Where the tables were found or how they were made, for a note in the results.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Provenance {
+    /// Read from this cache file.
+    Cached(PathBuf),
+    /// Built now (and written to the cache file, if it could be).
+    Built(Option<PathBuf>),
+    /// Built now because the cache file was unreadable, truncated or of another version.
+    Rebuilt {
+        /// The file.
+        path: PathBuf,
+        /// What was wrong with it.
+        reason: String,
+    },
+}
+
+impl PencilField {
+    /// The table of `water` (its albedo and phase function): from this process's memory, else
+    /// from the disk cache ([`cache_dir`]), else built (about a second on two cores) and
+    /// cached. A cache file that is truncated, corrupt or of another version is rebuilt.
+    pub fn for_water(water: &Water) -> (Arc<PencilField>, Provenance) {
+        type Cache = Mutex<Vec<(String, Arc<PencilField>)>>;
+        static MEMORY: OnceLock<Cache> = OnceLock::new();
+        let key = cache_key(water.albedo(), water.phase());
+        let memory = MEMORY.get_or_init(|| Mutex::new(Vec::new()));
+        if let Some((_, f)) = memory.lock().expect("field cache").iter().find(|(k, _)| *k == key) {
+            return (f.clone(), Provenance::Cached(PathBuf::new()));
+        }
+        let path = cache_dir().map(|d| d.join(format!("pencil-{:016x}.bin", fnv1a(key.as_bytes()))));
+        let (field, provenance) = match path.as_deref().map(|p| (p, read(p, &key))) {
+            Some((p, Ok(f))) => (f, Provenance::Cached(p.to_path_buf())),
+            Some((p, Err(reason))) => {
+                let f = PencilField::build(water.albedo(), water.phase());
+                let _ = write(p, &key, &f);
+                let provenance = if p.exists() && reason != NOT_FOUND {
+                    Provenance::Rebuilt { path: p.to_path_buf(), reason }
+                } else {
+                    Provenance::Built(Some(p.to_path_buf()))
+                };
+                (f, provenance)
+            }
+            None => (PencilField::build(water.albedo(), water.phase()), Provenance::Built(None)),
+        };
+        let field = Arc::new(field);
+        memory.lock().expect("field cache").push((key, field.clone()));
+        (field, provenance)
+    }
+
+    /// Traces the photons for albedo `albedo` and phase function `phase`.
+    pub fn build(albedo: f64, phase: &Phase) -> PencilField {
+        let tau_edges = tau_edges();
+        let psi_edges: Vec<f64> =
+            (0..=PSI_CELLS).map(|j| std::f64::consts::PI * (j as f64 / PSI_CELLS as f64).powi(2)).collect();
+        let cells = TAU_CELLS * PSI_CELLS * DIRECTIONS;
+        if albedo <= 0.0 {
+            return PencilField {
+                albedo,
+                tau_edges,
+                psi_edges,
+                emission: vec![0.0; cells],
+                planar: vec![0.0; cells],
+                shadow: vec![0.0; 3 * cells],
+            };
+        }
+        let response = Response::new(phase);
+        let sampler = AngleSampler::new(phase, std::f64::consts::PI);
+        let log_ratio = (MAX_OPTICAL_DISTANCE / TAU_FIRST).ln() / (TAU_CELLS - 1) as f64;
+        let tau_cell = |tau: f64| -> usize {
+            if tau < TAU_FIRST {
+                0
+            } else {
+                (1 + ((tau / TAU_FIRST).ln() / log_ratio) as usize).min(TAU_CELLS - 1)
+            }
+        };
+        let psi_cell = |cos_psi: f64| -> usize {
+            let x = (cos_psi.clamp(-1.0, 1.0).acos() / std::f64::consts::PI).sqrt();
+            ((x * PSI_CELLS as f64) as usize).min(PSI_CELLS - 1)
+        };
+        let batches = PHOTONS / BATCH;
+        let (emission, planar, shadow) = (0..batches)
+            .into_par_iter()
+            .map(|batch| {
+                let mut rng = ChaCha8Rng::seed_from_u64(SEED);
+                rng.set_stream(batch as u64);
+                let mut emission = vec![0.0; cells];
+                let mut planar = vec![0.0; cells];
+                let mut shadow = vec![0.0; 3 * cells];
+                for _ in 0..BATCH {
+                    let mut pos = [0.0f64; 3];
+                    let mut dir = [0.0, 0.0, 1.0];
+                    let mut w = 1.0;
+                    let mut first = true;
+                    loop {
+                        let step = -(1.0 - rng.random::<f64>()).ln();
+                        for a in 0..3 {
+                            pos[a] += step * dir[a];
+                        }
+                        let tau = (pos[0] * pos[0] + pos[1] * pos[1] + pos[2] * pos[2]).sqrt();
+                        if tau >= MAX_OPTICAL_DISTANCE {
+                            break;
+                        }
+                        if !first {
+                            let (cos_gamma, phi) = local_angles(pos, tau, dir);
+                            let base = (tau_cell(tau) * PSI_CELLS + psi_cell(pos[2] / tau)) * DIRECTIONS;
+                            response.tally(
+                                cos_gamma,
+                                phi,
+                                (albedo * w, w),
+                                &mut emission[base..base + DIRECTIONS],
+                                &mut planar[base..base + DIRECTIONS],
+                                &mut shadow[3 * base..3 * (base + DIRECTIONS)],
+                            );
+                        }
+                        first = false;
+                        w *= albedo;
+                        if w < ROULETTE_BELOW {
+                            if rng.random::<f64>() >= 0.1 {
+                                break;
+                            }
+                            w *= 10.0;
+                        }
+                        dir = turn(
+                            dir,
+                            sampler.sample(rng.random()),
+                            std::f64::consts::TAU * rng.random::<f64>(),
+                        );
+                    }
+                }
+                (emission, planar, shadow)
+            })
+            .reduce(
+                || (vec![0.0; cells], vec![0.0; cells], vec![0.0; 3 * cells]),
+                |(mut e1, mut p1, mut s1), (e2, p2, s2)| {
+                    e1.iter_mut().zip(&e2).for_each(|(a, b)| *a += b);
+                    p1.iter_mut().zip(&p2).for_each(|(a, b)| *a += b);
+                    s1.iter_mut().zip(&s2).for_each(|(a, b)| *a += b);
+                    (e1, p1, s1)
+                },
+            );
+        let mut field = PencilField { albedo, tau_edges, psi_edges, emission, planar, shadow };
+        for i in 0..TAU_CELLS {
+            for j in 0..PSI_CELLS {
+                let (t0, t1) = (field.tau_edges[i], field.tau_edges[i + 1]);
+                let (p0, p1) = (field.psi_edges[j], field.psi_edges[j + 1]);
+                let volume = std::f64::consts::TAU / 3.0 * (t1.powi(3) - t0.powi(3)) * (p0.cos() - p1.cos());
+                let scale = 1.0 / (PHOTONS as f64 * volume);
+                let base = (i * PSI_CELLS + j) * DIRECTIONS;
+                for at in base..base + DIRECTIONS {
+                    field.emission[at] *= scale;
+                    field.planar[at] *= scale;
+                }
+                for at in 3 * base..3 * (base + DIRECTIONS) {
+                    field.shadow[at] *= scale;
+                }
+            }
+        }
+        field
+    }
+
+    /// The albedo the table was made for.
+    pub fn albedo(&self) -> f64 {
+        self.albedo
+    }
+
+    /// Polar cell edges \[rad\].
+    pub fn psi_edges(&self) -> &[f64] {
+        &self.psi_edges
+    }
+
+    /// Radial cell edges (optical units).
+    pub fn tau_edges(&self) -> &[f64] {
+        &self.tau_edges
+    }
+
+    /// The emission of cell `(i, j)` towards every direction node (optical units), in the
+    /// order `k · PHI_NODES + m`.
+    pub fn emission(&self, i: usize, j: usize) -> &[f64] {
+        let at = (i * PSI_CELLS + j) * DIRECTIONS;
+        &self.emission[at..at + DIRECTIONS]
+    }
+
+    /// The planar irradiance of cell `(i, j)` on surfaces facing every direction node
+    /// (optical units).
+    pub fn planar(&self, i: usize, j: usize) -> &[f64] {
+        let at = (i * PSI_CELLS + j) * DIRECTIONS;
+        &self.planar[at..at + DIRECTIONS]
+    }
+
+    /// The emission of cell `(i, j)` of light scattered by less than each of
+    /// [`SHADOW_CAPS_RAD`], for every direction node: `[n · 3 + c]`.
+    pub fn shadow(&self, i: usize, j: usize) -> &[f64] {
+        let at = 3 * (i * PSI_CELLS + j) * DIRECTIONS;
+        &self.shadow[at..at + 3 * DIRECTIONS]
+    }
+}
+
+/// The radial cell edges, shared by the pencil's table and a lamp's.
+pub fn tau_edges() -> Vec<f64> {
+    let mut edges = vec![0.0];
+    let ratio = (MAX_OPTICAL_DISTANCE / TAU_FIRST).powf(1.0 / (TAU_CELLS - 1) as f64);
+    edges.extend((0..TAU_CELLS).map(|i| TAU_FIRST * ratio.powi(i as i32)));
+    edges
+}
+
+/// The angle `χ` \[rad\] of node `k`.
+pub fn chi_node_rad(k: usize) -> f64 {
+    std::f64::consts::PI * k as f64 / (CHI_NODES - 1) as f64
+}
+
+/// The azimuth \[rad\] of node `m`.
+pub fn phi_node_rad(m: usize) -> f64 {
+    std::f64::consts::PI * m as f64 / (PHI_NODES - 1) as f64
+}
+
+/// The angle `γ` of a direction from `r̂` (its cosine) and its azimuth about `r̂` from the plane
+/// of `r̂` and `+z`, folded into `[0, π]`, at position `pos` (`|pos| = tau`). On the axis the
+/// plane is taken through `+x`.
+#[inline]
+pub fn local_angles(pos: [f64; 3], tau: f64, dir: [f64; 3]) -> (f64, f64) {
+    let r = [pos[0] / tau, pos[1] / tau, pos[2] / tau];
+    let cos_gamma = r[0] * dir[0] + r[1] * dir[1] + r[2] * dir[2];
+    // e2: +z made perpendicular to r̂ (towards the axis side); e3 = r̂ × e2.
+    let mut e2 = [-r[2] * r[0], -r[2] * r[1], 1.0 - r[2] * r[2]];
+    let mut n = (e2[0] * e2[0] + e2[1] * e2[1] + e2[2] * e2[2]).sqrt();
+    if n < 1e-9 {
+        e2 = [1.0 - r[0] * r[0], -r[0] * r[1], -r[0] * r[2]];
+        n = (e2[0] * e2[0] + e2[1] * e2[1] + e2[2] * e2[2]).sqrt();
+    }
+    let e2 = [e2[0] / n, e2[1] / n, e2[2] / n];
+    let e3 = [r[1] * e2[2] - r[2] * e2[1], r[2] * e2[0] - r[0] * e2[2], r[0] * e2[1] - r[1] * e2[0]];
+    let x = dir[0] * e2[0] + dir[1] * e2[1] + dir[2] * e2[2];
+    let y = dir[0] * e3[0] + dir[1] * e3[1] + dir[2] * e3[2];
+    (cos_gamma, y.atan2(x).abs())
+}
+
+/// The responses of a collision to every direction node: the phase function and the
+/// one-sided cosine, on a grid of `(γ, Δφ, χ)`.
+struct Response {
+    /// `p[(g · DELTA + d) · CHI + k]`.
+    p: Vec<f64>,
+    cos: Vec<f64>,
+    /// The first shadow cap that holds the scattering angle (3: none).
+    cap: Vec<u8>,
+}
+
+/// Half-angle \[rad\] of the cap over which the phase function is averaged for the direction
+/// nodes (half their spacing in `χ`): a node stands for the directions about it, and a forward
+/// peak that is singular at 0 stays finite.
+const NODE_CAP_RAD: f64 = std::f64::consts::PI / (2.0 * (CHI_NODES - 1) as f64);
+
+/// The phase function averaged over a cap of half-angle [`NODE_CAP_RAD`], on a grid of angles.
+fn cap_averaged(phase: &Phase) -> Vec<f64> {
+    const RINGS: usize = 16;
+    const SPOKES: usize = 32;
+    (0..CAP_GRID)
+        .map(|i| {
+            let theta0 = std::f64::consts::PI * i as f64 / (CAP_GRID - 1) as f64;
+            let (mut sum, mut weight) = (0.0, 0.0);
+            for r in 0..RINGS {
+                // Rings equal in area.
+                let rho = NODE_CAP_RAD * ((r as f64 + 0.5) / RINGS as f64).sqrt();
+                for a in 0..SPOKES {
+                    let az = std::f64::consts::TAU * (a as f64 + 0.5) / SPOKES as f64;
+                    let mu = theta0.cos() * rho.cos() + theta0.sin() * rho.sin() * az.cos();
+                    sum += phase.value(mu.clamp(-1.0, 1.0));
+                    weight += 1.0;
+                }
+            }
+            sum / weight
+        })
+        .collect()
+}
+
+const CAP_GRID: usize = 721;
+
+impl Response {
+    fn new(phase: &Phase) -> Self {
+        let averaged = cap_averaged(phase);
+        let value = |mu: f64| {
+            let x = mu.clamp(-1.0, 1.0).acos() / std::f64::consts::PI * (CAP_GRID - 1) as f64;
+            let i = (x as usize).min(CAP_GRID - 2);
+            let f = x - i as f64;
+            averaged[i] + f * (averaged[i + 1] - averaged[i])
+        };
+        let mut p = vec![0.0; GAMMA_NODES * DELTA_NODES * CHI_NODES];
+        let mut cos = vec![0.0; GAMMA_NODES * DELTA_NODES * CHI_NODES];
+        let mut cap = vec![3u8; GAMMA_NODES * DELTA_NODES * CHI_NODES];
+        for g in 0..GAMMA_NODES {
+            let gamma = std::f64::consts::PI * g as f64 / (GAMMA_NODES - 1) as f64;
+            for d in 0..DELTA_NODES {
+                let delta = std::f64::consts::PI * d as f64 / (DELTA_NODES - 1) as f64;
+                for k in 0..CHI_NODES {
+                    let chi = chi_node_rad(k);
+                    let mu =
+                        (gamma.cos() * chi.cos() + gamma.sin() * chi.sin() * delta.cos()).clamp(-1.0, 1.0);
+                    let at = (g * DELTA_NODES + d) * CHI_NODES + k;
+                    p[at] = value(mu);
+                    cos[at] = (-mu).max(0.0);
+                    cap[at] = SHADOW_CAPS_RAD.iter().position(|&c| mu.acos() < c).unwrap_or(3) as u8;
+                }
+            }
+        }
+        Response { p, cos, cap }
+    }
+
+    /// Adds `we · p` and `wp · cos` for a collision at `(γ, φ)` to every direction node, and
+    /// `we · p` to the shadow caps that hold the scattering angle.
+    #[inline]
+    fn tally(
+        &self,
+        cos_gamma: f64,
+        phi: f64,
+        (we, wp): (f64, f64),
+        emission: &mut [f64],
+        planar: &mut [f64],
+        shadow: &mut [f64],
+    ) {
+        let g = (cos_gamma.clamp(-1.0, 1.0).acos() / std::f64::consts::PI * (GAMMA_NODES - 1) as f64).round()
+            as usize;
+        for m in 0..PHI_NODES {
+            let delta = (phi - phi_node_rad(m)).abs();
+            let d = (delta / std::f64::consts::PI * (DELTA_NODES - 1) as f64).round() as usize;
+            let at = (g * DELTA_NODES + d) * CHI_NODES;
+            for k in 0..CHI_NODES {
+                let n = k * PHI_NODES + m;
+                let e = we * self.p[at + k];
+                emission[n] += e;
+                planar[n] += wp * self.cos[at + k];
+                for c in self.cap[at + k] as usize..3 {
+                    shadow[3 * n + c] += e;
+                }
+            }
+        }
+    }
+}
+
+/// `dir` turned by the polar angle `theta` at azimuth `phi` about itself.
+fn turn(dir: [f64; 3], theta: f64, phi: f64) -> [f64; 3] {
+    let (st, ct) = theta.sin_cos();
+    let (sp, cp) = phi.sin_cos();
+    let [x, y, z] = dir;
+    if z.abs() > 0.999_999 {
+        let s = z.signum();
+        return [st * cp, st * sp, s * ct];
+    }
+    let d = (1.0 - z * z).sqrt();
+    [st * (x * z * cp - y * sp) / d + x * ct, st * (y * z * cp + x * sp) / d + y * ct, -st * cp * d + z * ct]
+}
+
+/// The cache folder: `UWLLF_CACHE_DIR`, else `$XDG_CACHE_HOME/uwllf`, else `~/.cache/uwllf`;
+/// `None` when none can be named.
+pub fn cache_dir() -> Option<PathBuf> {
+    if let Some(d) = std::env::var_os("UWLLF_CACHE_DIR") {
+        return Some(PathBuf::from(d));
+    }
+    if let Some(d) = std::env::var_os("XDG_CACHE_HOME").filter(|d| !d.is_empty()) {
+        return Some(PathBuf::from(d).join("uwllf"));
+    }
+    std::env::var_os("HOME").filter(|d| !d.is_empty()).map(|h| PathBuf::from(h).join(".cache").join("uwllf"))
+}
+
+fn cache_key(albedo: f64, phase: &Phase) -> String {
+    format!(
+        "v{FORMAT_VERSION} photons={PHOTONS} tau={TAU_CELLS} psi={PSI_CELLS} chi={CHI_NODES} phi={PHI_NODES} \
+         albedo={:016x} phase={phase:?}",
+        albedo.to_bits()
+    )
+}
+
+/// 64-bit FNV-1a: a stable file name for a key (the key itself is stored and compared).
+fn fnv1a(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| (h ^ b as u64).wrapping_mul(0x0100_0000_01b3))
+}
+
+const NOT_FOUND: &str = "not found";
+
+fn read(path: &Path, key: &str) -> Result<PencilField, String> {
+    let meta = match std::fs::metadata(path) {
+        Err(_) => return Err(NOT_FOUND.into()),
+        Ok(m) => m,
+    };
+    let cells = TAU_CELLS * PSI_CELLS * DIRECTIONS;
+    let expected = 8 + 4 + 8 + key.len() as u64 + 8 * (5 * cells as u64 + 1) + 4;
+    if !meta.is_file() || meta.len() != expected {
+        return Err(format!("{} bytes, expected {expected}", meta.len()));
+    }
+    let bytes = std::fs::read(path).map_err(|e| e.to_string())?;
+    let (body, tail) = bytes.split_at(bytes.len() - 4);
+    if crc32fast::hash(body).to_le_bytes() != tail {
+        return Err("checksum mismatch".into());
+    }
+    if &body[..8] != MAGIC || u32::from_le_bytes(body[8..12].try_into().expect("4 bytes")) != FORMAT_VERSION {
+        return Err("another format version".into());
+    }
+    let key_len = u64::from_le_bytes(body[12..20].try_into().expect("8 bytes")) as usize;
+    if key_len != key.len() || &body[20..20 + key_len] != key.as_bytes() {
+        return Err("made for another water".into());
+    }
+    let mut numbers =
+        body[20 + key_len..].chunks_exact(8).map(|c| f64::from_le_bytes(c.try_into().expect("8 bytes")));
+    let albedo = numbers.next().ok_or("truncated")?;
+    let emission: Vec<f64> = numbers.by_ref().take(cells).collect();
+    let planar: Vec<f64> = numbers.by_ref().take(cells).collect();
+    let shadow: Vec<f64> = numbers.take(3 * cells).collect();
+    if emission.iter().chain(&planar).chain(&shadow).any(|v| !v.is_finite() || *v < 0.0) {
+        return Err("a value that is negative or not finite".into());
+    }
+    let psi_edges =
+        (0..=PSI_CELLS).map(|j| std::f64::consts::PI * (j as f64 / PSI_CELLS as f64).powi(2)).collect();
+    Ok(PencilField { albedo, tau_edges: tau_edges(), psi_edges, emission, planar, shadow })
+}
+
+/// Writes the cache file atomically (a temporary file, then a rename).
+fn write(path: &Path, key: &str, field: &PencilField) -> std::io::Result<()> {
+    let dir = path.parent().unwrap_or(Path::new("."));
+    std::fs::create_dir_all(dir)?;
+    let mut body = Vec::with_capacity(32 + key.len() + 40 * field.emission.len());
+    body.extend_from_slice(MAGIC);
+    body.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
+    body.extend_from_slice(&(key.len() as u64).to_le_bytes());
+    body.extend_from_slice(key.as_bytes());
+    body.extend_from_slice(&field.albedo.to_le_bytes());
+    for v in field.emission.iter().chain(&field.planar).chain(&field.shadow) {
+        body.extend_from_slice(&v.to_le_bytes());
+    }
+    let crc = crc32fast::hash(&body);
+    let tmp = dir.join(format!(
+        ".{}.{}.tmp",
+        path.file_name().and_then(|n| n.to_str()).unwrap_or("pencil"),
+        std::process::id()
+    ));
+    {
+        let mut f = std::fs::File::create(&tmp)?;
+        f.write_all(&body)?;
+        f.write_all(&crc.to_le_bytes())?;
+        f.sync_all()?;
+    }
+    std::fs::rename(&tmp, path).inspect_err(|_| {
+        let _ = std::fs::remove_file(&tmp);
+    })
+}
