@@ -63,9 +63,23 @@ pub struct Common {
     /// Where Duntley's spread light goes (SPEC §4); overrides the scenario's `model.spread`.
     #[arg(long, value_enum)]
     pub spread: Option<SpreadArg>,
-    /// Write the result to this file (atomically) instead of stdout.
+    /// Write the result to this file (atomically) instead of stdout; an existing file only
+    /// when uwllf wrote it (see --force).
     #[arg(short, long, value_name = "FILE")]
     pub output: Option<PathBuf>,
+    #[command(flatten)]
+    pub force: ForceArg,
+}
+
+/// `--force`, shared by every command that writes an output path.
+#[derive(Debug, Clone, Copy, Args)]
+pub struct ForceArg {
+    /// Replace an existing output that uwllf did not write. Without it, `-o DIR` onto a
+    /// directory that is neither empty nor an earlier run of the same command (its
+    /// `.uwllf-run` marker) is refused, and so is `-o FILE` onto a file that is not uwllf's
+    /// JSON (a top-level `uwllf_version`) or CSV (a `uwllf_version` column); exit 2.
+    #[arg(long)]
+    pub force: bool,
 }
 
 /// `--spread`.
@@ -142,6 +156,8 @@ pub struct DesignArgs {
     /// The report directory (written whole, then renamed into place).
     #[arg(short, long, value_name = "DIR", default_value = "uwllf-out/design")]
     pub output_dir: PathBuf,
+    #[command(flatten)]
+    pub force: ForceArg,
     /// Verify this divergence [rad] instead of sweeping (with --intensity-cd).
     #[arg(long, value_name = "RAD", requires = "intensity_cd")]
     pub phi_rad: Option<f64>,
@@ -213,6 +229,8 @@ pub struct FieldArgs {
     /// The output directory (written whole, then renamed into place).
     #[arg(short, long, value_name = "DIR", default_value = "uwllf-out/field")]
     pub output_dir: PathBuf,
+    #[command(flatten)]
+    pub force: ForceArg,
     /// Span across the axis [m], `FROM,TO`.
     #[arg(long, value_name = "FROM,TO", value_parser = parse_pair, default_value = "-2.5,2.5", allow_hyphen_values = true)]
     pub x_m: (f64, f64),
@@ -401,6 +419,8 @@ pub struct MonteCarloArgs {
     /// scene.json), default `montecarlo-out`.
     #[arg(short, long, value_name = "PATH")]
     pub output: Option<PathBuf>,
+    #[command(flatten)]
+    pub force: ForceArg,
     /// No progress bar.
     #[arg(short, long)]
     pub quiet: bool,
@@ -426,6 +446,8 @@ pub struct ValidateArgs {
     /// Output directory (validation.csv, validation.json, plots, report.html).
     #[arg(short, long, value_name = "DIR", default_value = "validate-out")]
     pub output: PathBuf,
+    #[command(flatten)]
+    pub force: ForceArg,
     /// No progress bar.
     #[arg(short, long)]
     pub quiet: bool,
@@ -539,6 +561,8 @@ pub struct AnalyzeArgs {
     /// The output directory; a rerun resumes from its contrast.csv.
     #[arg(short, long, value_name = "DIR", default_value = "uwllf-out/analysis")]
     pub output_dir: PathBuf,
+    #[command(flatten)]
+    pub force: ForceArg,
     /// The rig's scenario, for the model's prediction beside each measurement.
     #[arg(long, value_name = "FILE")]
     pub scenario: Option<PathBuf>,
@@ -573,6 +597,8 @@ pub struct SimulateArgs {
     /// The run directory (images/, masks/, manifest.csv); rerun to resume.
     #[arg(short, long, value_name = "DIR", default_value = "uwllf-out/experiment")]
     pub output_dir: PathBuf,
+    #[command(flatten)]
+    pub force: ForceArg,
     /// Write TIFF images instead of PNG.
     #[arg(long)]
     pub tiff: bool,

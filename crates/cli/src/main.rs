@@ -7,6 +7,7 @@
 mod args;
 mod commands;
 mod figures;
+mod lock;
 mod output;
 mod progress;
 mod record;

@@ -19,17 +19,73 @@ pub enum Format {
 }
 
 /// Writes `text` to `path` atomically (a temporary file beside it, then a rename), so an
-/// interrupted run never leaves a half-written file that looks complete.
+/// interrupted run never leaves a half-written file that looks complete; the file gets the
+/// ordinary permissions (0666 less the umask). The one atomic write of the CLI and the
+/// renderer: [`uwllf_imageio::write_atomic`].
 pub fn write_atomic(path: &Path, text: &str) -> anyhow::Result<()> {
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d,
-        _ => Path::new("."),
+    uwllf_imageio::write_atomic(path, text.as_bytes()).map_err(|e| anyhow::anyhow!("{e}"))
+}
+
+/// Whether `-o path` may be written: nothing there, `force`, or a regular file uwllf wrote,
+/// recognised by its content: JSON whose (first) top-level object has a `uwllf_version`
+/// string (`--format json`, also JSON lines), or CSV whose header names a `uwllf_version`
+/// column. Anything else (a table, a CSV without the column, a directory, someone's file) is
+/// refused naming the path and `--force`.
+pub fn check_overwrite(path: &Path, force: bool) -> anyhow::Result<()> {
+    let meta = match std::fs::symlink_metadata(path) {
+        Ok(m) => m,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(()),
+        Err(e) => return Err(e).with_context(|| format!("reading {}", path.display())),
     };
-    let mut tmp = tempfile::NamedTempFile::new_in(dir)
-        .with_context(|| format!("creating a file in {}", dir.display()))?;
-    tmp.write_all(text.as_bytes()).with_context(|| format!("writing {}", path.display()))?;
-    tmp.as_file().sync_all().with_context(|| format!("writing {}", path.display()))?;
-    tmp.persist(path).with_context(|| format!("writing {}", path.display()))?;
+    if meta.is_dir() {
+        anyhow::bail!("{} is a directory; -o needs a file name", path.display());
+    }
+    if force || (meta.is_file() && written_by_uwllf(path)) {
+        return Ok(());
+    }
+    anyhow::bail!(
+        "{} exists and was not written by uwllf (not its JSON or CSV with a uwllf_version); \
+         refusing to overwrite it: choose another -o, or pass --force to replace it",
+        path.display()
+    )
+}
+
+/// Whether the file at `path` holds uwllf's JSON or CSV (see [`check_overwrite`]).
+fn written_by_uwllf(path: &Path) -> bool {
+    let Ok(text) = std::fs::read_to_string(path) else { return false };
+    let first_line = text.lines().next().unwrap_or("");
+    let json = serde_json::from_str::<serde_json::Value>(&text)
+        .or_else(|_| serde_json::from_str::<serde_json::Value>(first_line));
+    if let Ok(v) = json {
+        return v.get("uwllf_version").is_some_and(serde_json::Value::is_string);
+    }
+    first_line.split(',').any(|c| c.trim() == "uwllf_version")
+}
+
+/// Refuses (before anything is written) two outputs of one run on the same file, e.g.
+/// `render -o X --mask X`: `outputs` are `(flag, path)`; paths are compared after resolving
+/// `.`, `..` and links in their directories.
+pub fn check_distinct(outputs: &[(&str, &Path)]) -> anyhow::Result<()> {
+    let key = |p: &Path| {
+        let dir = match p.parent() {
+            Some(d) if !d.as_os_str().is_empty() => d,
+            _ => Path::new("."),
+        };
+        match (std::fs::canonicalize(dir), p.file_name()) {
+            (Ok(d), Some(n)) => d.join(n),
+            _ => std::path::absolute(p).unwrap_or_else(|_| p.to_path_buf()),
+        }
+    };
+    for (i, (flag_a, a)) in outputs.iter().enumerate() {
+        for (flag_b, b) in &outputs[i + 1..] {
+            anyhow::ensure!(
+                key(a) != key(b),
+                "{flag_a} {} and {flag_b} {} are the same file; give each output its own name",
+                a.display(),
+                b.display()
+            );
+        }
+    }
     Ok(())
 }
 
@@ -113,6 +169,39 @@ pub fn opt_num(v: Option<f64>) -> String {
 
 #[cfg(test)]
 mod tests {
+    use std::path::Path;
+
+    #[test]
+    fn only_uwllf_files_are_overwritten_without_force() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = |n: &str| dir.path().join(n);
+        std::fs::write(p("a.json"), "{\"uwllf_version\": \"0.1.0\", \"x\": 1}\n").unwrap();
+        std::fs::write(p("b.jsonl"), "{\"uwllf_version\":\"0.1.0\"}\n{\"uwllf_version\":\"0.1.0\"}\n")
+            .unwrap();
+        std::fs::write(p("c.csv"), "contrast,uwllf_version\n1,0.1.0\n").unwrap();
+        std::fs::write(p("d.txt"), "precious").unwrap();
+        std::fs::write(p("e.json"), "{\"version\": 1}").unwrap();
+        for ok in ["a.json", "b.jsonl", "c.csv", "absent"] {
+            super::check_overwrite(&p(ok), false).unwrap();
+        }
+        for refused in ["d.txt", "e.json"] {
+            let e = super::check_overwrite(&p(refused), false).unwrap_err().to_string();
+            assert!(e.contains(refused) && e.contains("--force"), "{e}");
+            super::check_overwrite(&p(refused), true).unwrap();
+        }
+        assert!(super::check_overwrite(dir.path(), true).is_err(), "a directory is never a file");
+    }
+
+    #[test]
+    fn outputs_on_one_file_are_refused() {
+        let dir = tempfile::tempdir().unwrap();
+        let (a, b) = (dir.path().join("a.png"), dir.path().join("sub/../a.png"));
+        std::fs::create_dir(dir.path().join("sub")).unwrap();
+        let e = super::check_distinct(&[("-o", &a), ("--mask", &b)]).unwrap_err().to_string();
+        assert!(e.contains("same file"), "{e}");
+        super::check_distinct(&[("-o", &a), ("--mask", Path::new("m.png"))]).unwrap();
+    }
+
     #[test]
     fn numbers_read_well() {
         use super::num;

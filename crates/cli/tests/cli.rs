@@ -818,7 +818,8 @@ fn output_file_has_the_stdout_bytes() {
         let direct = run_ok(dir.path(), args);
         fs::write(dir.path().join("result.out"), "old contents").unwrap();
         let mut with = args.to_vec();
-        with.extend(["--output", "result.out"]);
+        // Someone's file: replaced only with --force (tests/safety.rs has the refusal).
+        with.extend(["--output", "result.out", "--force"]);
         let r = run_ok(dir.path(), &with);
         assert!(r.stdout.is_empty(), "{with:?}: stdout should be empty, got:\n{}", r.stdout);
         let written = fs::read(dir.path().join("result.out")).unwrap();

@@ -18,6 +18,10 @@ use uwllf_report::{LinePlot, Plot, Report, Series, SeriesKind, Style};
 
 use crate::args::{AnalyzeArgs, MeasureArgs};
 use crate::output::{self, Format, num, opt_num};
+use crate::staging::{check_replaceable, claim_in_place};
+
+/// The command name in an analysis directory's marker.
+const ANALYZE: &str = "experiment analyze";
 use crate::progress::Bar;
 use crate::scenario::Loaded;
 
@@ -510,7 +514,8 @@ pub fn run(a: &AnalyzeArgs) -> anyhow::Result<ExitCode> {
         (None, true) => Some(crate::scenario::load(None)?),
         (None, false) => None,
     };
-    let done = analyze(&a.manifest, &a.output_dir, loaded.as_ref(), &a.measure, a.quiet, a.format)?;
+    let done =
+        analyze(&a.manifest, &a.output_dir, loaded.as_ref(), &a.measure, a.quiet, a.format, a.force.force)?;
     output::emit(&done.text, None)?;
     Ok(done.code)
 }
@@ -527,7 +532,8 @@ pub struct Analysis {
     pub text: String,
 }
 
-/// Analyses `manifest_path` into `dir`.
+/// Analyses `manifest_path` into `dir`, holding its lock; `force` replaces a `dir` that is not
+/// an earlier analysis ([`claim_in_place`]) unless it holds the manifest.
 pub fn analyze(
     manifest_path: &Path,
     dir: &Path,
@@ -535,6 +541,7 @@ pub fn analyze(
     m: &MeasureArgs,
     quiet: bool,
     format: Format,
+    force: bool,
 ) -> anyhow::Result<Analysis> {
     let opts = options(m)?;
     let c_th =
@@ -547,7 +554,15 @@ pub fn analyze(
     }
     anyhow::ensure!(c_ref.is_finite() && c_ref > 0.0, "--c-ref-per-m must be positive, got {c_ref} 1/m");
     let manifest = manifest::read(manifest_path).map_err(|e| anyhow::anyhow!("{e}"))?;
-    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    if let (Ok(d), Ok(m)) = (std::fs::canonicalize(dir), std::fs::canonicalize(manifest_path)) {
+        anyhow::ensure!(
+            !m.starts_with(&d) || check_replaceable(dir, ANALYZE, false).is_ok(),
+            "{} holds the manifest {}; choose an output directory outside it",
+            dir.display(),
+            manifest_path.display()
+        );
+    }
+    let _lock = claim_in_place(dir, ANALYZE, force)?;
     let start = std::time::Instant::now();
     let (measured, failures) = measure_all(&manifest, &opts, dir, quiet)?;
     let seconds = start.elapsed().as_secs_f64();

@@ -190,7 +190,7 @@ pub fn run(a: &DesignArgs) -> anyhow::Result<ExitCode> {
     let r = &loaded.resolved;
     let problem = DesignProblem::new(r.scene.clone(), r.options, s.source_index, s.range_m)
         .context("setting up the design problem")?;
-    let mut staging = Staging::begin(&a.output_dir)?;
+    let mut staging = Staging::begin(&a.output_dir, "design", a.force.force)?;
 
     // Step 3: sweep (always, for the report) and choose, or verify the given point.
     let bar = Bar::new("sweep", a.quiet);

@@ -9,6 +9,9 @@ use crate::output::{self, Format, num, opt_num};
 use crate::record::{DetectionRecord, WithProvenance};
 
 pub fn run(a: &DetectArgs) -> anyhow::Result<ExitCode> {
+    if let Some(o) = &a.common.output {
+        output::check_overwrite(o, a.common.force.force)?;
+    }
     let (loaded, model) = super::load(&a.common)?;
     let d = model.detect().context("running the detection scan")?;
     let r = DetectionRecord::new(&d, &model);

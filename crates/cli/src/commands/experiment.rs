@@ -9,6 +9,7 @@ use uwllf_render::experiment::{Experiment, Plan};
 use crate::args::{ExperimentCommand, SimulateArgs};
 use crate::output::{self, Format};
 use crate::progress::Bar;
+use crate::staging::claim_in_place;
 
 /// A plan file: the three variables as lists.
 #[derive(Debug, Deserialize)]
@@ -52,6 +53,8 @@ struct Simulation {
     plan: Plan,
     /// Every image succeeded.
     ok: bool,
+    /// The run directory, held until the caller is done with it.
+    _lock: crate::lock::RunLock,
 }
 
 /// Runs the simulation of `a`.
@@ -70,6 +73,7 @@ fn run_simulation(a: &SimulateArgs) -> anyhow::Result<Simulation> {
         sensor: imaging.sensor,
         image_ext: if a.tiff { "tif" } else { "png" },
     };
+    let lock = claim_in_place(&a.output_dir, "experiment simulate", a.force.force)?;
     let bar = Bar::new("images", a.imaging.quiet);
     let start = std::time::Instant::now();
     let summary = experiment.run(&plan, a.imaging.seed, &a.output_dir, &bar)?;
@@ -103,7 +107,7 @@ fn run_simulation(a: &SimulateArgs) -> anyhow::Result<Simulation> {
             item.index, item.distance_m, item.intensity_fraction, item.divergence_deg
         );
     }
-    Ok(Simulation { rows, json, plan, ok: summary.failed.is_empty() })
+    Ok(Simulation { rows, json, plan, ok: summary.failed.is_empty(), _lock: lock })
 }
 
 fn simulate(a: &SimulateArgs) -> anyhow::Result<ExitCode> {
@@ -122,7 +126,7 @@ fn simulate(a: &SimulateArgs) -> anyhow::Result<ExitCode> {
 /// falls between the plan's distances (the model sampled at them, by the same rule, detects
 /// nothing either).
 fn closed_loop(a: &SimulateArgs) -> anyhow::Result<ExitCode> {
-    let Simulation { plan, ok, .. } = run_simulation(a)?;
+    let Simulation { plan, ok, _lock, .. } = run_simulation(a)?;
     if !ok {
         return Ok(ExitCode::from(2));
     }
@@ -146,6 +150,7 @@ fn closed_loop(a: &SimulateArgs) -> anyhow::Result<ExitCode> {
         &measure,
         a.imaging.quiet,
         Format::Json,
+        a.force.force,
     )?;
     let (code, summaries) = (done.code, &done.summaries);
     if code != ExitCode::SUCCESS {

@@ -28,7 +28,7 @@ pub fn run(a: &FieldArgs) -> anyhow::Result<ExitCode> {
         // depends on the ray density, measured in crates/model/tests/field.rs.
         FieldMethod::Polar { directions: a.resolution.0.max(256), radii: a.resolution.1.max(256) }
     };
-    let mut staging = Staging::begin(&a.output_dir)?;
+    let mut staging = Staging::begin(&a.output_dir, "field", a.force.force)?;
     let start = std::time::Instant::now();
     let mut fields = Vec::with_capacity(grids.len());
     for (k, grid) in grids.iter().enumerate() {

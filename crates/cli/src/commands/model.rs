@@ -13,6 +13,9 @@ use crate::record::{EvaluationRecord, WithProvenance};
 const MAX_CURVE_POINTS: f64 = 1e6;
 
 pub fn run(a: &ModelArgs) -> anyhow::Result<ExitCode> {
+    if let Some(o) = &a.common.output {
+        output::check_overwrite(o, a.common.force.force)?;
+    }
     let (loaded, model) = super::load(&a.common)?;
     let water = &loaded.resolved.scene.water;
     let text = if let Some(from) = a.from_m {

@@ -45,6 +45,9 @@ pub fn run(a: &MonteCarloArgs) -> anyhow::Result<ExitCode> {
     let (board, pool) = surfaces(&a.geometry, &scene)?;
     let mc = mc_scene(&scene, Some(board), pool)?;
     let line = a.axis || a.pixel.is_some();
+    if let (true, Some(o)) = (line, &a.output) {
+        output::check_overwrite(o, a.force.force)?;
+    }
     let samples = a.samples.unwrap_or(if line { DEFAULT_LINE_SAMPLES } else { DEFAULT_PIXEL_SAMPLES });
     ensure!(samples >= 2, "--samples must be at least 2 (a standard error needs two), got {samples}");
     let head = json!({
@@ -255,7 +258,7 @@ fn image(
     samples: u64,
 ) -> anyhow::Result<ExitCode> {
     let dir = a.output.clone().unwrap_or_else(|| "montecarlo-out".into());
-    let mut staging = Staging::begin(&dir)?;
+    let mut staging = Staging::begin(&dir, "montecarlo", a.force.force)?;
     let tracer = Tracer::new(mc, trace);
     let bar = Bar::new("montecarlo", a.quiet);
     let start = Instant::now();

@@ -12,6 +12,10 @@ use crate::output::{self, Format, num, opt_num};
 use crate::progress::Bar;
 
 pub fn run(a: &RenderArgs) -> anyhow::Result<ExitCode> {
+    let mut outputs = vec![("-o", a.output.as_path())];
+    outputs.extend(a.mask.as_deref().map(|m| ("--mask", m)));
+    outputs.extend(a.radiance.as_deref().map(|r| ("--radiance", r)));
+    output::check_distinct(&outputs)?;
     let (mut loaded, _) = super::load_with(a.scenario.as_deref(), a.spread)?;
     if let Some(r) = a.range_m {
         anyhow::ensure!(r.is_finite() && r > 0.0, "--range-m must be positive and finite, got {r} m");

@@ -175,7 +175,7 @@ pub fn run(a: &ValidateArgs) -> anyhow::Result<ExitCode> {
     let trace = settings(&a.transport)?;
     let hemisphere = model_for(&scene, options, Spread::Hemisphere)?;
     let cone = model_for(&scene, options, Spread::Cone)?;
-    let mut staging = Staging::begin(&a.output)?;
+    let mut staging = Staging::begin(&a.output, "validate", a.force.force)?;
     let bar = Bar::new("validate", a.quiet);
     let start = Instant::now();
     // Each run counts its paths (and, combined, as many photons) towards the bar.
