@@ -156,7 +156,8 @@ pub fn check_replaceable(target: &Path, command: &str, force: bool) -> anyhow::R
         return Ok(Existing::Foreign);
     }
     bail!(
-        "{} exists and is {what}; refusing to replace it with the output of `uwllf {command}`:          choose another -o, or pass --force to replace it",
+        "{} exists and is {what}; refusing to replace it with the output of `uwllf {command}`: \
+         choose another -o, or pass --force to replace it",
         target.display()
     )
 }
