@@ -9,8 +9,10 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use crate::Error;
 
 /// Writes `bytes` to `path` atomically: into a temporary file in the same directory, flushed
-/// to disk, then renamed over `path`. On failure the temporary file is removed and `path` is
-/// left as it was.
+/// to disk, then renamed over `path`, with the ordinary permissions (0666 less the umask). On
+/// failure the temporary file is removed and `path` is left as it was. (The same contract as
+/// `uwllf_imageio::write_atomic`, which the CLI and the renderer use; this crate keeps its own
+/// so as not to depend on the image codecs.)
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), Error> {
     let err = |message: String| Error::Io { path: path.to_path_buf(), message };
     let name = path.file_name().ok_or_else(|| err("the path has no file name".into()))?;
@@ -56,6 +58,19 @@ mod tests {
         assert_eq!(fs::read(&path).unwrap(), b"second");
         let names: Vec<_> = fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
         assert_eq!(names, ["out.txt"]);
+    }
+
+    /// The ordinary permissions (0666 less the umask, as uwllf_imageio's), not 0600.
+    #[cfg(unix)]
+    #[test]
+    fn gives_ordinary_permissions() {
+        use std::os::unix::fs::PermissionsExt as _;
+        let dir = tempfile::tempdir().unwrap();
+        let (made, ours) = (dir.path().join("made"), dir.path().join("ours"));
+        File::create(&made).unwrap();
+        write_atomic(&ours, b"x").unwrap();
+        let mode = |p: &Path| fs::metadata(p).unwrap().permissions().mode() & 0o777;
+        assert_eq!(mode(&ours), mode(&made));
     }
 
     #[test]
