@@ -50,6 +50,15 @@ pub enum Command {
     /// Show or check scenario files.
     #[command(subcommand)]
     Scenario(ScenarioCommand),
+    /// Print a shell completion script to stdout, e.g. `uwllf completions bash >
+    /// ~/.local/share/bash-completion/completions/uwllf`.
+    Completions {
+        /// The shell.
+        #[arg(value_enum)]
+        shell: clap_complete::Shell,
+    },
+    /// Print the manual page (roff) to stdout: `uwllf manpage > uwllf.1`, then `man ./uwllf.1`.
+    Manpage,
 }
 
 /// Options every model command shares.

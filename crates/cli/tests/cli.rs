@@ -899,3 +899,18 @@ fn visibility_resolves_to_attenuation() {
     assert_eq!(num(&a, "contrast"), num(&b, "contrast"));
     assert_eq!(num(&a, "e_rsum_lx"), num(&b, "e_rsum_lx"));
 }
+
+#[test]
+fn completions_and_manpage_are_generated() {
+    let dir = TempDir::new().unwrap();
+    for shell in ["bash", "zsh", "fish"] {
+        let r = run_ok(dir.path(), &["completions", shell]);
+        assert!(r.stdout.contains("uwllf"), "{shell} completions should name uwllf:\n{}", r.stdout);
+        assert!(r.stdout.contains("experiment"), "{shell} completions should know the subcommands");
+    }
+    let bad = run(dir.path(), &["completions", "no-such-shell"]);
+    assert_eq!(bad.code, Some(2), "an unknown shell is a usage error");
+    let man = run_ok(dir.path(), &["manpage"]).stdout;
+    assert!(man.contains(".TH"), "the manual page is roff with a .TH header:\n{man}");
+    assert!(man.contains("design"), "the manual page lists the subcommands");
+}

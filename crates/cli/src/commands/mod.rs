@@ -11,6 +11,7 @@ mod model;
 mod montecarlo;
 mod render;
 mod scenario;
+mod shell;
 mod transport;
 mod validate;
 
@@ -35,6 +36,8 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Experiment(c) => experiment::run(&c),
         Command::Fov(a) => fov::run(&a),
         Command::Scenario(c) => scenario::run(&c),
+        Command::Completions { shell } => shell::completions(shell),
+        Command::Manpage => shell::manpage(),
     }
 }
 
