@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Independent reference for the uwllf model's test values (X-Val source of tests/paper.rs).
 
-Written from SPEC.md alone, in plain Python (no numpy), with brute-force numerics: the
+Written from docs/model.md alone, in plain Python (no numpy), with brute-force numerics: the
 Petzold table is interpolated and renormalised here by its own rule, the path integral of
 Eq. 6 is a composite Simpson rule on a fine uniform grid (no splitting at the cone), and the
 contrast follows Eq. 7. Run: python3 tools/reference_model.py

@@ -23,9 +23,9 @@ pub enum Command {
     /// Received illuminance, luminances and apparent contrast of the target at one range or
     /// point, or along a range of ranges (paper Eq. 1-7).
     Model(ModelArgs),
-    /// Detection distance, what limits it, and the depth of field (SPEC §7).
+    /// Detection distance, what limits it, and the depth of field (docs/model.md §7).
     Detect(DetectArgs),
-    /// The design method (SPEC §8): sweep divergence and intensity, choose the point, split it
+    /// The design method (docs/model.md §8): sweep divergence and intensity, choose the point, split it
     /// over lens light sources in arrays (Eq. 8-10); writes a report directory.
     Design(DesignArgs),
     /// E_Tsum and C over a grid of the x-z plane (Eq. 1-2 as a field, Figure 1); writes CSV
@@ -45,7 +45,7 @@ pub enum Command {
     #[command(subcommand)]
     Experiment(ExperimentCommand),
     /// Field of view from an image of a black-white striped board at a known distance
-    /// (triangulation, SPEC §7).
+    /// (triangulation, docs/model.md §7).
     Fov(FovArgs),
     /// Show or check scenario files.
     #[command(subcommand)]
@@ -69,7 +69,7 @@ pub struct Common {
     /// Output format.
     #[arg(long, value_enum, default_value_t = Format::Table)]
     pub format: Format,
-    /// Where Duntley's spread light goes (SPEC §4); overrides the scenario's `model.spread`.
+    /// Where Duntley's spread light goes (docs/model.md §4); overrides the scenario's `model.spread`.
     #[arg(long, value_enum)]
     pub spread: Option<SpreadArg>,
     /// Write the result to this file (atomically) instead of stdout.
@@ -80,7 +80,7 @@ pub struct Common {
 /// `--spread`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum SpreadArg {
-    /// In front of the source (the default of SPEC §4).
+    /// In front of the source (the default of docs/model.md §4).
     Hemisphere,
     /// Inside the beam cone only.
     Cone,
@@ -145,7 +145,7 @@ pub struct DesignArgs {
     /// Output format of the summary on stdout.
     #[arg(long, value_enum, default_value_t = Format::Table)]
     pub format: Format,
-    /// Where Duntley's spread light goes (SPEC §4); overrides `model.spread`.
+    /// Where Duntley's spread light goes (docs/model.md §4); overrides `model.spread`.
     #[arg(long, value_enum)]
     pub spread: Option<SpreadArg>,
     /// The report directory (written whole, then renamed into place).
@@ -216,7 +216,7 @@ pub struct FieldArgs {
     /// Output format of the summary on stdout.
     #[arg(long, value_enum, default_value_t = Format::Table)]
     pub format: Format,
-    /// Where Duntley's spread light goes (SPEC §4); overrides `model.spread`.
+    /// Where Duntley's spread light goes (docs/model.md §4); overrides `model.spread`.
     #[arg(long, value_enum)]
     pub spread: Option<SpreadArg>,
     /// The output directory (written whole, then renamed into place).
@@ -487,7 +487,7 @@ pub struct RenderArgs {
     /// Output format of the summary on stdout.
     #[arg(long, value_enum, default_value_t = Format::Table)]
     pub format: Format,
-    /// Where Duntley's spread light goes (SPEC §4).
+    /// Where Duntley's spread light goes (docs/model.md §4).
     #[arg(long, value_enum)]
     pub spread: Option<SpreadArg>,
     #[command(flatten)]
@@ -588,7 +588,7 @@ pub struct SimulateArgs {
     /// Output format of the summary on stdout.
     #[arg(long, value_enum, default_value_t = Format::Table)]
     pub format: Format,
-    /// Where Duntley's spread light goes (SPEC §4).
+    /// Where Duntley's spread light goes (docs/model.md §4).
     #[arg(long, value_enum)]
     pub spread: Option<SpreadArg>,
     #[command(flatten)]

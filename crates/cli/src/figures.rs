@@ -433,7 +433,7 @@ pub fn design_report(d: &DesignReport, figures: &[Figure]) -> String {
     let DesignReport { rows, infeasible, warnings, detection, source, per_level, scenario_name } = *d;
     let mut r = Report::new(&format!("uwllf design — {scenario_name}"));
     r.paragraph(
-        "The design method of Sun et al. (IEEE Access 2018, Section II-B, Figure 2; SPEC §8): model energy and \
+        "The design method of Sun et al. (IEEE Access 2018, Section II-B, Figure 2; docs/model.md §8): model energy and \
          contrast, simplify to the divergence φ and intensity I at the design range, sweep them, choose a point, and \
          split it over lens light sources in arrays (Eq. 8-10).",
     );

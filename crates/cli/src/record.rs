@@ -202,7 +202,7 @@ pub struct Provenance<'a> {
     pub scenario_name: &'a str,
     /// Its file, or the embedded default.
     pub scenario_origin: &'a str,
-    /// The spread option used (SPEC §4).
+    /// The spread option used (docs/model.md §4).
     pub spread: &'static str,
 }
 

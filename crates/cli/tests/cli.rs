@@ -4,7 +4,7 @@
 //! Reference values at the paper's design range (Table 2: r = 5.10 m, c = 7 / 5.10 /m,
 //! S0 = 1.35 m, phi = 0.14 rad, I = 2.24e5 cd) come from the program's own output when these
 //! tests were written, so they guard against regressions; the AL figure is the paper's
-//! `range_al = 5.10 m × 1.43 /m = 7.293` (SPEC §1).
+//! `range_al = 5.10 m × 1.43 /m = 7.293` (docs/model.md §1).
 //!
 //! Every run is checked for "panicked", and (except where the input itself is NaN and the
 //! message echoes it) for "NaN" on stdout and stderr.
@@ -24,7 +24,7 @@ const DESIGN_RANGE_M: f64 = 5.10;
 const DESIGN_E_RSUM_LX: f64 = 0.1989476;
 /// Apparent contrast at the design range: the program's value, 0.13957943.
 const DESIGN_CONTRAST: f64 = 0.1395794;
-/// The design range in AL of c_ref = 1.43 /m: 5.10 × 1.43 (SPEC §1).
+/// The design range in AL of c_ref = 1.43 /m: 5.10 × 1.43 (docs/model.md §1).
 const DESIGN_RANGE_AL: f64 = 7.293;
 
 // --- helpers -------------------------------------------------------------------------------
@@ -342,7 +342,7 @@ fn detect_default_json() {
         assert!(v.get(key).is_some(), "missing key `{key}` in {v}");
     }
     let dd_al = num(&v, "detection_distance_al");
-    assert!((7.0..8.0).contains(&dd_al), "DD {dd_al} AL should lie in [7, 8) (SPEC §4)");
+    assert!((7.0..8.0).contains(&dd_al), "DD {dd_al} AL should lie in [7, 8) (docs/model.md §4)");
     assert_rel(dd_al, num(&v, "detection_distance_m") * 1.43, 1e-9, "DD in AL of c_ref = 1.43 /m");
     assert_eq!(v["limited_by"], "contrast");
     assert_eq!(v["full_dof"], true);
@@ -355,7 +355,7 @@ fn detect_default_json() {
 }
 
 /// Req. 3: `--spread cone` keeps the spread light in the cone: energy-limited, a near
-/// negative-contrast zone, no full depth of field (SPEC §4).
+/// negative-contrast zone, no full depth of field (docs/model.md §4).
 #[test]
 fn detect_cone_spread() {
     let dir = TempDir::new().unwrap();
@@ -382,7 +382,7 @@ fn detect_table_and_csv() {
 }
 
 /// Req. 1, 3: every example scenario runs `model` and `detect` in every format; the multi-level
-/// rig's clamped F(phi) (SPEC §4) is a warning on stderr for tables and in the JSON data.
+/// rig's clamped F(phi) (docs/model.md §4) is a warning on stderr for tables and in the JSON data.
 #[test]
 fn every_example_runs_in_every_format() {
     let dir = TempDir::new().unwrap();
@@ -863,7 +863,7 @@ fn broken_pipe_exits_zero() {
 // --- 7. visibility --------------------------------------------------------------------------
 
 /// Req. 7: a water given by its Secchi visibility resolves to c = 3.912 / visibility_m
-/// (SPEC §1): `scenario show` says so, `check` reports it, and the model equals the same water
+/// (docs/model.md §1): `scenario show` says so, `check` reports it, and the model equals the same water
 /// given by c.
 #[test]
 fn visibility_resolves_to_attenuation() {

@@ -1,8 +1,8 @@
 //! `uwllf fov` on the renderer's images of the striped board at a known field of view (issue:
-//! fov; SPEC §7). The paper measured 67° diagonal from a strip at 2.4 m; here the truth is the
+//! fov; docs/model.md §7). The paper measured 67° diagonal from a strip at 2.4 m; here the truth is the
 //! rendered camera's: the embedded default has a 70° diagonal in water, so at 640 × 480
 //! `tan(h/2) = tan(35°) · 640/800`, h = 58.512°, v = 45.577° (X-Val: the pinhole camera of
-//! `uwllf-render`, `tan(h/2) = tan(d/2) · W / √(W² + H²)`, SPEC §7).
+//! `uwllf-render`, `tan(h/2) = tan(d/2) · W / √(W² + H²)`, docs/model.md §7).
 
 use std::fs;
 use std::path::Path;

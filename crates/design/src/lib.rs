@@ -1,4 +1,4 @@
-//! The design method of the layered light field (paper Section II-B, Figure 2; SPEC §8).
+//! The design method of the layered light field (paper Section II-B, Figure 2; docs/model.md §8).
 //!
 //! 1. Model energy and contrast (`uwllf-model`).
 //! 2. Simplify at the design range: all parameters fixed but the swept source's divergence

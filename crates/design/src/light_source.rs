@@ -1,5 +1,5 @@
 //! Step 4 of the method: split the chosen intensity over lens light sources in arrays
-//! (paper Section II-B 4, Eq. 10; SPEC §8).
+//! (paper Section II-B 4, Eq. 10; docs/model.md §8).
 //!
 //! Given a unit of intensity `I'` and divergence `φ'` (or a lamp of flux `Φ` behind a lens of
 //! efficiency `η`, `I' = η Φ / Ω(φ')`, `Ω(φ) = 2π (1 − cos(φ/2))`) and the units per array, the

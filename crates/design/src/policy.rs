@@ -1,11 +1,11 @@
-//! Choosing the design point (`φ_A`, `I_A`) from the feasible region (SPEC §8 step 3).
+//! Choosing the design point (`φ_A`, `I_A`) from the feasible region (docs/model.md §8 step 3).
 //!
 //! - `min-flux` (the default): least luminous flux `I · Ω(φ)` — least lamp power;
 //! - `min-intensity`: least on-axis intensity;
 //! - `max-range`: largest detection distance within an intensity budget.
 //!
 //! For the first two the intensity is not limited to the grid: the least intensity meeting
-//! `E_th` at `φ` is solved from the affine model, `I_min(φ) = (E_th − E_o) / e(φ)` (SPEC §8:
+//! `E_th` at `φ` is solved from the affine model, `I_min(φ) = (E_th − E_o) / e(φ)` (docs/model.md §8:
 //! `I_min = E_th · I / E_Rsum(φ, I)` for a lone source), then checked against the contrast
 //! threshold and the bounds. An optional coverage constraint asks for a beam at least a given
 //! width at the design point.

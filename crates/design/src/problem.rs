@@ -1,4 +1,4 @@
-//! Step 2 of the method: the model simplified to the swept source's `φ` and `I` (SPEC §8).
+//! Step 2 of the method: the model simplified to the swept source's `φ` and `I` (docs/model.md §8).
 //!
 //! Every quantity of the model is a sum over sources of terms linear in each source's
 //! intensity (Eq. 1, 3–6). So the swept source is modelled once per `φ` at 1 cd, the other
@@ -119,7 +119,7 @@ impl DesignProblem {
     }
 
     /// The swept source with divergence `φ` and on-axis intensity `I` (one continuous unit:
-    /// the design's `I` is the whole source's, SPEC §8).
+    /// the design's `I` is the whole source's, docs/model.md §8).
     pub fn source_at(&self, phi_rad: f64, intensity_cd: f64) -> Result<LightSource, Error> {
         let s = self.swept_source();
         Ok(LightSource::new(s.name(), s.level(), s.position_m(), s.aim(), phi_rad, intensity_cd)?)

@@ -1,4 +1,4 @@
-//! Step 3 of the method: sweep `φ` and `I`, and keep the feasible region (SPEC §8, the
+//! Step 3 of the method: sweep `φ` and `I`, and keep the feasible region (docs/model.md §8, the
 //! paper's Figure 4).
 //!
 //! One model of the swept source per `φ` (at 1 cd, along the design range and the whole

@@ -1,4 +1,4 @@
-//! The paper's design method on its own case (Section II-B, Eq. 8–10; SPEC §8).
+//! The paper's design method on its own case (Section II-B, Eq. 8–10; docs/model.md §8).
 
 use uwllf_design::policy::choose;
 use uwllf_design::sweep::sweep;
@@ -25,7 +25,7 @@ fn paper_point_is_feasible_and_the_sweep_agrees_with_the_model() {
     let bounds = SweepBounds { phi_steps: 30, intensity_steps: 40, ..SweepBounds::default() };
     let region = sweep(&problem, bounds, &Silent).unwrap();
     assert!(region.feasible_count() > 0);
-    // Every cell's design-range numbers are the model's own (affine in I, SPEC §8).
+    // Every cell's design-range numbers are the model's own (affine in I, docs/model.md §8).
     let (i, j) = (10, 25);
     let (phi, intensity) = (region.rows[i].phi_rad, region.intensities_cd[j]);
     let exact = problem.model_at(phi, intensity).unwrap().evaluate_range(5.10).unwrap();

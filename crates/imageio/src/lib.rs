@@ -1,4 +1,4 @@
-//! Image files (SPEC §9): what the renderer writes (a camera's 16-bit image, its floating-point scene
+//! Image files (docs/model.md §9): what the renderer writes (a camera's 16-bit image, its floating-point scene
 //! luminance, a label mask) and what the image-analysis stage reads (real pool images).
 //!
 //! Formats and their layouts:

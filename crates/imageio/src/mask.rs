@@ -1,4 +1,4 @@
-//! Label masks (SPEC §9, Figure 5(f)): 255 on the target, 128 on the background — the ring of
+//! Label masks (docs/model.md §9, Figure 5(f)): 255 on the target, 128 on the background — the ring of
 //! pixels around the target within a given width — and 0 elsewhere. The renderer writes them;
 //! the analysis reads them, and makes the ring itself for a target-only mask.
 

@@ -1,10 +1,10 @@
-//! From a contrast-vs-distance curve to the paper's findings (SPEC §9): the detection distance
+//! From a contrast-vs-distance curve to the paper's findings (docs/model.md §9): the detection distance
 //! (the largest measured distance with `C >= C_th`, the crossing interpolated linearly to the
 //! next measured distance), the depth-of-field intervals (`|C| >= C_th`) and the
 //! negative-contrast zone next to the camera.
 //!
 //! Where the camera is calibrated (a manifest's `dn_per_lx`), each point also knows the
-//! illuminance the target sends it against the energy threshold (SPEC §7): a point counts only
+//! illuminance the target sends it against the energy threshold (docs/model.md §7): a point counts only
 //! when both hold, and a crossing is interpolated on the smaller margin,
 //! `min(C/C_th, E/E_th) − 1`.
 

@@ -1,5 +1,5 @@
 //! The field of view from an image of a black-white striped board at a known distance (paper
-//! Section III, Figure 9; SPEC §7): the band edges along one image row or column, then
+//! Section III, Figure 9; docs/model.md §7): the band edges along one image row or column, then
 //! triangulation.
 //!
 //! A strip of `n` bands of `band_m` spans `w` of the image's `W` pixels at distance `d`, so the
@@ -370,7 +370,7 @@ pub struct FovMeasurement {
     pub warnings: Vec<String>,
 }
 
-/// The field of view from a profile across a striped board (SPEC §7).
+/// The field of view from a profile across a striped board (docs/model.md §7).
 ///
 /// `profile`: values along a whole row (`along_width`, `image_width_px` samples) or column
 /// (`image_height_px` samples), black level subtracted; `distance_m`: camera to board \[m\];
@@ -573,7 +573,7 @@ impl Profile {
     }
 }
 
-/// The field of view from an image of the striped board (SPEC §7).
+/// The field of view from an image of the striped board (docs/model.md §7).
 ///
 /// The profile is the Rec. 709 luminance ([`Decoded::luminance`]) less `black_level` \[DN\],
 /// averaged over [`PROFILE_HALF_BAND_PX`] rows (or columns) either side of the chosen one

@@ -1,4 +1,4 @@
-//! Pool experiment images to the paper's findings (Section III, Figures 5–9; SPEC §7, §9):
+//! Pool experiment images to the paper's findings (Section III, Figures 5–9; docs/model.md §7, §9):
 //! the apparent contrast of each image from its target/background mask, contrast-vs-distance
 //! curves, detection distance and depth of field per configuration, and the field of view from
 //! a striped board. Plain numbers in, plain numbers out: no physics here.

@@ -1,4 +1,4 @@
-//! The experiment manifest: one row an image (SPEC §9). The simulator writes it; a lab lays
+//! The experiment manifest: one row an image (docs/model.md §9). The simulator writes it; a lab lays
 //! its own pool images out the same way.
 //!
 //! Required columns: `image`, `mask` (paths relative to the manifest), `distance_m`,

@@ -1,4 +1,4 @@
-//! The apparent contrast of one image under its mask (SPEC §9, Figure 5(f)):
+//! The apparent contrast of one image under its mask (docs/model.md §9, Figure 5(f)):
 //!
 //! ```text
 //! C = (mean(target) − mean(background)) / mean(background)

@@ -1,4 +1,4 @@
-//! The field of view from images of a striped board at a known FOV (SPEC §7, issue: fov).
+//! The field of view from images of a striped board at a known FOV (docs/model.md §7, issue: fov).
 //!
 //! The images are pinhole projections made here, independently of the renderer (this crate has
 //! no physics and cannot run the binary; `crates/cli/tests/fov.rs` checks the renderer's

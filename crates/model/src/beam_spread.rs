@@ -1,4 +1,4 @@
-//! Duntley's beam-spread irradiance of one source (paper Eq. 3, SPEC §4).
+//! Duntley's beam-spread irradiance of one source (paper Eq. 3, docs/model.md §4).
 //!
 //! ```text
 //! E_src(l) = (I / l²) · [ in_cone · exp(−c l) + G(l) ]
@@ -16,10 +16,10 @@
 
 use uwllf_optics::{Cone, Level, LightSource, Vec3, Water};
 
-/// Divergence \[rad\] below which `F(φ) < 0`: `2π · 10^(−5/3)` (SPEC §4).
+/// Divergence \[rad\] below which `F(φ) < 0`: `2π · 10^(−5/3)` (docs/model.md §4).
 pub const SPREAD_FACTOR_ZERO_RAD: f64 = 2.0 * std::f64::consts::PI * 0.021_544_346_900_318_84;
 
-/// Where the spread light `G` of a source goes (SPEC §4; the paper does not say).
+/// Where the spread light `G` of a source goes (docs/model.md §4; the paper does not say).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Spread {
     /// Every point in front of the source (angle from the aim at most 90°): light scattered
@@ -40,7 +40,7 @@ impl Spread {
     }
 }
 
-/// Duntley's divergence factor `F(φ) = 2.5 − 1.5 log10(2π / φ)`, unclamped (SPEC §4).
+/// Duntley's divergence factor `F(φ) = 2.5 − 1.5 log10(2π / φ)`, unclamped (docs/model.md §4).
 ///
 /// ```
 /// // φ = 0.14 rad: 2π / 0.14 = 44.8799, log10 = 1.652052, F = 2.5 − 2.478078 = 0.021922.
@@ -71,7 +71,7 @@ pub struct Beam {
     pub position_m: Vec3,
     /// The beam cone.
     pub cone: Cone,
-    /// Exposure-averaged on-axis intensity `I` \[cd\] (SPEC §3).
+    /// Exposure-averaged on-axis intensity `I` \[cd\] (docs/model.md §3).
     pub intensity_cd: f64,
     /// Full divergence `φ` \[rad\].
     pub divergence_rad: f64,
@@ -107,12 +107,12 @@ impl Beam {
         }
     }
 
-    /// Whether `F(φ)` was clamped at 0 (SPEC §4).
+    /// Whether `F(φ)` was clamped at 0 (docs/model.md §4).
     pub fn spread_factor_clamped(&self) -> bool {
         self.spread_factor_unclamped < 0.0
     }
 
-    /// The irradiance `E_src` \[lx\] at `p` (SPEC §4), with `d = p − position` and `l = |d|`
+    /// The irradiance `E_src` \[lx\] at `p` (docs/model.md §4), with `d = p − position` and `l = |d|`
     /// already known (the hot loop needs them for the scattering angle too). `l` must be
     /// positive; the model refuses points at a source before it gets here.
     #[inline]

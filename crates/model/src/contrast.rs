@@ -1,4 +1,4 @@
-//! Apparent contrast (paper Eq. 2 and 7, after Mertens; SPEC §6).
+//! Apparent contrast (paper Eq. 2 and 7, after Mertens; docs/model.md §6).
 //!
 //! ```text
 //! C(r0) = (L_T + L(0, r0) − L(0, r2)) / L(0, r2) = (L_T − L(r0, r2)) / L(0, r2)      (7)
@@ -42,7 +42,7 @@ pub struct Evaluation {
     pub range_m: f64,
     /// Range in attenuation lengths of `c_ref`.
     pub range_al: f64,
-    /// The level the range falls in (SPEC §2).
+    /// The level the range falls in (docs/model.md §2).
     pub layer: Level,
     /// `E_Rd`, `E_Rs` per level (Eq. 3–4).
     pub received: ReceivedIlluminance,
@@ -58,7 +58,7 @@ pub struct Evaluation {
     pub energy_ok: bool,
     /// `|C| >= C_th` (an undefined contrast counts as met when the target sends light).
     pub contrast_ok: bool,
-    /// Detectable: energy and `|C|` thresholds both met (SPEC §7).
+    /// Detectable: energy and `|C|` thresholds both met (docs/model.md §7).
     pub detectable: bool,
     /// Imaging: energy met and `C >= C_th` (a bright target).
     pub imaging: bool,

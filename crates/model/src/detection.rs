@@ -1,5 +1,5 @@
 //! Detection thresholds, detection distance and depth of field (paper Section II-B step 2,
-//! Section III; SPEC §7).
+//! Section III; docs/model.md §7).
 //!
 //! - detectable at `r`: `E_Rsum(r) >= E_th` and `|C(r)| >= C_th` (a dark target on a bright
 //!   background is still detected: the paper's "no-imaging zone");
@@ -16,7 +16,7 @@ pub const PAPER_MARGIN: f64 = 5.0;
 /// Contrast limit of the human eye (Section II-B step 2).
 pub const EYE_CONTRAST_LIMIT: f64 = 0.02;
 
-/// Bisection stops when the bracket is this narrow \[m\] (SPEC §7).
+/// Bisection stops when the bracket is this narrow \[m\] (docs/model.md §7).
 pub const RANGE_TOLERANCE_M: f64 = 1e-6;
 
 /// The energy and contrast thresholds.

@@ -12,7 +12,7 @@ pub enum Error {
     NoSources,
     /// The target (or an evaluated point) sits at a light source, where `E_src` has `l = 0`.
     #[error(
-        "target at {range_m} m is {distance_m} m from source `{source_name}`: l = 0 has no irradiance (SPEC §4)"
+        "target at {range_m} m is {distance_m} m from source `{source_name}`: l = 0 has no irradiance (docs/model.md §4)"
     )]
     TargetAtSource {
         /// The source's name.

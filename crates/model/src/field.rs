@@ -1,5 +1,5 @@
 //! The layered light field as a field: `E_Tsum(x, y, z)` and `C(x, y, z)` over a grid of
-//! points (paper Eq. 1–2, Figure 1; SPEC §6 "for an arbitrary point").
+//! points (paper Eq. 1–2, Figure 1; docs/model.md §6 "for an arbitrary point").
 //!
 //! At each point `A` a small Lambertian patch faces the camera; `E_Tsum` is the illuminance
 //! it sends to the camera, summed over sources and split by level (Eq. 1), and `C` its
@@ -120,7 +120,7 @@ pub struct FieldPoint {
     pub background_luminance: f64,
     /// `C` (Eq. 2); `None` where undefined.
     pub contrast: Option<f64>,
-    /// The level by range (SPEC §2).
+    /// The level by range (docs/model.md §2).
     pub layer: Level,
 }
 

@@ -1,4 +1,4 @@
-//! Illuminance the camera receives from a Lambertian target (paper Eq. 1, 3–5; SPEC §5).
+//! Illuminance the camera receives from a Lambertian target (paper Eq. 1, 3–5; docs/model.md §5).
 //!
 //! ```text
 //! E_Rd   = E_src(l) · exp(−c r) · ρ τ (D/f)² / 4                                  (3)

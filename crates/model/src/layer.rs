@@ -1,4 +1,4 @@
-//! The five levels of the layered light field by range (paper Section II-A, SPEC §2).
+//! The five levels of the layered light field by range (paper Section II-A, docs/model.md §2).
 
 use uwllf_optics::Level;
 

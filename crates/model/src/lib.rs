@@ -1,14 +1,14 @@
 //! The analytic model of the underwater wide-area layered light field (paper Section II,
-//! Eq. 1–7; SPEC §2–7).
+//! Eq. 1–7; docs/model.md §2–7).
 //!
-//! - [`beam_spread`]: Duntley's beam-spread irradiance `E_src` of one source (SPEC §4).
+//! - [`beam_spread`]: Duntley's beam-spread irradiance `E_src` of one source (docs/model.md §4).
 //! - [`illuminance`]: the illuminance the camera receives from the target, `E_Rd`, `E_Rs`,
 //!   `E_Rsum` (Eq. 3–5), summed over sources and per level (Eq. 1).
 //! - [`path`]: the path luminance `L(a, b)` of the line of sight (Eq. 6), split at every cone
 //!   entry and exit.
 //! - [`contrast`]: the apparent contrast `C` (Eq. 7, and Eq. 2 at an arbitrary point).
-//! - [`layer`]: the five levels by range in attenuation lengths (SPEC §2).
-//! - [`detection`]: thresholds, detection distance and depth of field (SPEC §7).
+//! - [`layer`]: the five levels by range in attenuation lengths (docs/model.md §2).
+//! - [`detection`]: thresholds, detection distance and depth of field (docs/model.md §7).
 //! - [`field`]: `E_Tsum` and `C` over a grid of points (Eq. 1–2 as a field, Figure 1).
 //! - [`Model`] ties them together for one [`uwllf_optics::Scene`].
 #![deny(missing_docs)]

@@ -1,5 +1,5 @@
 //! The model of one scene: Eq. 1–7 evaluated on the camera axis, at any point, over a range
-//! of ranges, and the detection scan of SPEC §7.
+//! of ranges, and the detection scan of docs/model.md §7.
 
 use rayon::prelude::*;
 use uwllf_optics::{Scene, UnitVec3, Vec3};
@@ -18,21 +18,21 @@ use crate::warning::Warning;
 /// (c ≈ 0.02 /m), far beyond any light; larger ranges are input errors, not numbers.
 pub const MAX_RANGE_M: f64 = 1e4;
 
-/// Relative accuracy of every path integral by default. Well below the 1e-6 SPEC §6 asks of a
+/// Relative accuracy of every path integral by default. Well below the 1e-6 docs/model.md §6 asks of a
 /// result, because the Kronrod error estimate is what is controlled, not the error itself.
 pub const DEFAULT_REL_TOL: f64 = 1e-9;
 
 /// Distance \[m\] below which a target is "at" a source or a line of sight passes "through" one.
 const AT_SOURCE_M: f64 = 1e-9;
 
-/// How the model is evaluated: the choices SPEC leaves open and the detection criteria.
+/// How the model is evaluated: the choices the paper leaves open and the detection criteria.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ModelOptions {
-    /// Where beam-spread light goes (SPEC §4).
+    /// Where beam-spread light goes (docs/model.md §4).
     pub spread: Spread,
-    /// Level boundaries (SPEC §2).
+    /// Level boundaries (docs/model.md §2).
     pub levels: Levels,
-    /// Detection thresholds (SPEC §7).
+    /// Detection thresholds (docs/model.md §7).
     pub thresholds: Thresholds,
     /// The detection scan.
     pub detection: DetectionSettings,
@@ -163,8 +163,8 @@ impl Model {
     }
 
     /// The luminance [cd/m²] a Lambertian surface of reflectance `rho` at `p` sends to the
-    /// camera, with what it receives: `E_Rsum / (π τ (D/f)² / 4)` (SPEC §6). Every source lights
-    /// it through `E_src` with its own cone test (SPEC §4–5); the renderer shades surfaces so.
+    /// camera, with what it receives: `E_Rsum / (π τ (D/f)² / 4)` (docs/model.md §6). Every source lights
+    /// it through `E_src` with its own cone test (docs/model.md §4–5); the renderer shades surfaces so.
     pub fn surface_luminance(&self, p: Vec3, rho: f64) -> Result<(ReceivedIlluminance, PerLevel), Error> {
         let e_src = self.source_irradiance(p)?;
         let received =
@@ -246,7 +246,7 @@ impl Model {
     }
 
     /// A small target facing the camera at an arbitrary point `A(x, y, z)` \[m\], seen along the
-    /// line of sight through it (Eq. 1–2 as a field, SPEC §6).
+    /// line of sight through it (Eq. 1–2 as a field, docs/model.md §6).
     pub fn evaluate_point(&self, point_m: Vec3) -> Result<Evaluation, Error> {
         let point_m = uwllf_optics::geometry::finite_point("point_m", point_m)?;
         if point_m.abs().max_element() > MAX_RANGE_M {
@@ -305,7 +305,7 @@ impl Model {
             .collect())
     }
 
-    /// The detection scan of SPEC §7: detection distance, what limits it, and the depth of
+    /// The detection scan of docs/model.md §7: detection distance, what limits it, and the depth of
     /// field.
     pub fn detect(&self) -> Result<Detection, Error> {
         let settings = self.options.detection;

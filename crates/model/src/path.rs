@@ -1,4 +1,4 @@
-//! Path luminance along a line of sight (paper Eq. 6, SPEC §6).
+//! Path luminance along a line of sight (paper Eq. 6, docs/model.md §6).
 //!
 //! ```text
 //! dL(s)   = Σ_i E_src_i(l_i(s)) · β(θ_i(s)) · exp(−c s) ds
@@ -11,7 +11,7 @@
 //!
 //! Departs from the paper: the printed Eq. 6 carries `I / l²` on the direct term only and an
 //! extra `1 / l` on the scattered one; the project uses the same `E_src` as Eq. 3 for both,
-//! which is what Duntley's formula says and keeps Eq. 3 and Eq. 6 consistent (SPEC §6).
+//! which is what Duntley's formula says and keeps Eq. 3 and Eq. 6 consistent (docs/model.md §6).
 //!
 //! The top-hat cones make the integrand jump where the line of sight enters or leaves a beam,
 //! and the hemisphere of spread light ends at the plane through the source; a tabulated phase
@@ -185,7 +185,7 @@ mod tests {
         (vec![Beam::new(&s, &water, 0.04, Spread::Hemisphere)], water)
     }
 
-    /// Midpoint rule with `n` cells: the brute-force reference of SPEC §6.
+    /// Midpoint rule with `n` cells: the brute-force reference of docs/model.md §6.
     fn midpoint(los: &LineOfSight, a: f64, b: f64, n: usize) -> f64 {
         let h = (b - a) / n as f64;
         (0..n).map(|i| los.integrand(a + (i as f64 + 0.5) * h).total()).sum::<f64>() * h

@@ -1,4 +1,4 @@
-//! Adaptive Gauss–Kronrod quadrature of per-level integrands (SPEC §6 accuracy).
+//! Adaptive Gauss–Kronrod quadrature of per-level integrands (docs/model.md §6 accuracy).
 //!
 //! The path integral of Eq. 6 is split at every discontinuity before it gets here, so each
 //! piece is smooth and the 7/15-point Gauss–Kronrod pair (Piessens et al., QUADPACK 1983)

@@ -7,7 +7,7 @@ use std::fmt;
 #[non_exhaustive]
 pub enum Warning {
     /// `F(φ) < 0` for this source's divergence; the model clamped it at 0, so its beam spread
-    /// adds no light outside the direct beam (SPEC §4).
+    /// adds no light outside the direct beam (docs/model.md §4).
     SpreadFactorClamped {
         /// The source's name.
         source: String,
@@ -43,7 +43,7 @@ impl fmt::Display for Warning {
             Warning::SpreadFactorClamped { source, divergence_rad, spread_factor } => write!(
                 f,
                 "source `{source}`: divergence {divergence_rad:.4} rad is below 0.1354 rad, so Duntley's \
-                 F(φ) = {spread_factor:.4} < 0 was clamped at 0 (no beam-spread light; SPEC §4)"
+                 F(φ) = {spread_factor:.4} < 0 was clamped at 0 (no beam-spread light; docs/model.md §4)"
             ),
             Warning::ContrastUndefined { range_m } => write!(
                 f,

@@ -1,7 +1,7 @@
-//! The paper's design case reproduced by the model (Table 2, Eq. 3–9; SPEC §4–7).
+//! The paper's design case reproduced by the model (Table 2, Eq. 3–9; docs/model.md §4–7).
 //!
 //! X-Val: every number marked so comes from `tools/reference_model.py`, an independent
-//! plain-Python implementation of SPEC §1–7 that interpolates Petzold's table itself and
+//! plain-Python implementation of docs/model.md §1–7 that interpolates Petzold's table itself and
 //! integrates Eq. 6 by a 2e6-point composite Simpson rule with no splitting.
 
 mod common;
@@ -32,7 +32,7 @@ fn contrast_at_the_design_range() {
     assert_rel(e.contrast.unwrap(), 0.139_579_429, 1e-6, "C");
     // Paper Fig. 4(b): φ_A = 0.14 rad passes the contrast threshold 0.1 at 7 AL.
     assert!(e.contrast_ok && e.detectable);
-    // 5.10 m is 7 optical lengths of c but 7.293 AL of c_ref = 1.43 /m: the PPLF by SPEC §2.
+    // 5.10 m is 7 optical lengths of c but 7.293 AL of c_ref = 1.43 /m: the PPLF by docs/model.md §2.
     assert!((e.range_al - 7.293).abs() < 1e-12);
     assert_eq!(e.layer, Level::Pplf);
 }
@@ -56,7 +56,7 @@ fn contrast_nearer_the_camera() {
 
 #[test]
 fn detection_is_limited_by_contrast_at_7_to_8_al() {
-    // SPEC §4: with hemisphere spread the model reproduces the paper's design-level finding,
+    // docs/model.md §4: with hemisphere spread the model reproduces the paper's design-level finding,
     // contrast (not energy) limiting DD at about 7–8 AL; the experiment found 7.9 AL (Fig. 6b).
     let d = paper_model().detect().unwrap();
     let dd = d.detection_distance_al.unwrap();
@@ -105,7 +105,7 @@ fn detection_distance_rises_with_intensity() {
 
 #[test]
 fn cone_spread_gives_negative_contrast_near_the_camera() {
-    // SPEC §4, §6: with spread = "cone" the target outside the beam is dark against the lit
+    // docs/model.md §4, §6: with spread = "cone" the target outside the beam is dark against the lit
     // water behind it — the paper's negative contrast within ≈ 0.8 AL (Fig. 5d, 0.4 m).
     let m = model(paper_scene(), Spread::Cone);
     let e = m.evaluate_range(0.4).unwrap();

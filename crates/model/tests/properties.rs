@@ -1,9 +1,9 @@
 //! Invariants the physics gives, as property tests (STYLE §6):
 //! - `E_Rsum`, `L_T` and the path luminance are linear in the intensity `I`; `C` does not
-//!   depend on it (SPEC §8 step 2);
+//!   depend on it (docs/model.md §8 step 2);
 //! - in water that does not scatter, the target term is Beer–Lambert and there is no path
 //!   luminance;
-//! - the split integral of Eq. 6 agrees with a brute-force midpoint rule to 1e-6 (SPEC §6);
+//! - the split integral of Eq. 6 agrees with a brute-force midpoint rule to 1e-6 (docs/model.md §6);
 //! - a curve, a point on the axis and a single range give the same numbers.
 
 mod common;
@@ -96,7 +96,7 @@ proptest! {
             let point = m.evaluate_point(Vec3::new(0.0, 0.0, *r)).unwrap();
             for other in [&single, &point] {
                 let (a, b) = (c.path_luminance.total(), other.path_luminance.total());
-                // Each integral is good to well within SPEC §6's 1e-6; summed pieces and one
+                // Each integral is good to well within docs/model.md §6's 1e-6; summed pieces and one
                 // adaptive integral then agree to 1e-7.
                 prop_assert!((a - b).abs() <= 1e-7 * b.max(1e-300), "{r} m: {a} vs {b}");
                 prop_assert!((c.e_rsum_lx() - other.e_rsum_lx()).abs() <= 1e-12 * c.e_rsum_lx().max(1e-300));

@@ -1,5 +1,5 @@
 //! What each sampling strategy buys: the background luminance on the axis of the paper's
-//! design case (Table 2, SPEC §5) at 5.10 m, and the target luminance there, with each
+//! design case (Table 2, docs/model.md §5) at 5.10 m, and the target luminance there, with each
 //! strategy switched off in turn, and the combined estimator (light tracing for the lamps'
 //! forward glow). Each configuration runs with four seeds: it prints the mean of the four, the
 //! spread between them (their standard deviation, relative; in heavy-tailed geometry a run's

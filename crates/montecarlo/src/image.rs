@@ -1,6 +1,6 @@
 //! The camera's image by Monte Carlo (issue: Monte Carlo, image mode): the scene luminance
 //! [cd/m²] of every pixel with its standard error, from paths through jittered points of the
-//! pixel (the pinhole of the renderer, SPEC §9), and the target and background-ring regions
+//! pixel (the pinhole of the renderer, docs/model.md §9), and the target and background-ring regions
 //! the comparison with a peer renderer is made on.
 //!
 //! Pixel `(x, y)` is stream `y · width + x`; its sample `k` is keyed (seed, pixel, k), so the

@@ -1,5 +1,5 @@
 //! A tabulated inverse CDF of one angle: the polar-angle sampler of the peaked phase functions
-//! (SPEC §1, [`crate::sampling`]) and the two tables of the glow strategies
+//! (docs/model.md §1, [`crate::sampling`]) and the two tables of the glow strategies
 //! ([`crate::glow`]).
 //!
 //! A density `f(θ) ≥ 0` on a grid of nodes is cut into cells; each cell's mass is 8-point

@@ -2,11 +2,11 @@
 //! independent check on the analytic model: it depends on the optics crate only, never on
 //! `uwllf-model`.
 //!
-//! - [`sampling`]: the phase functions' samplers (SPEC §1), on a tabulated inverse CDF
+//! - [`sampling`]: the phase functions' samplers (docs/model.md §1), on a tabulated inverse CDF
 //!   (`inverse_cdf`) for the peaked ones;
 //! - [`glow`]: sampling a lamp's forward glow (phase-weighted equiangular distances,
 //!   glow-directed directions);
-//! - [`scene`]: water, lamps and the renderer's surfaces (SPEC §3, §9);
+//! - [`scene`]: water, lamps and the renderer's surfaces (docs/model.md §3, §9);
 //! - [`tracer`]: backward path tracing with next-event estimation, equiangular,
 //!   phase-weighted and free-flight distances combined by MIS, lamp- and glow-directed
 //!   directions, roulette;

@@ -1,5 +1,5 @@
 //! One line of sight by Monte Carlo (issue: Monte Carlo, line-of-sight mode): the quantities
-//! of the model's Eq. 7 (SPEC §6) along the optical axis or a pixel's ray.
+//! of the model's Eq. 7 (docs/model.md §6) along the optical axis or a pixel's ray.
 //!
 //! Two runs with independent streams: one with the target board in place, whose paths split
 //! into the target luminance `L_T` (light that met the board) and the path luminance in front

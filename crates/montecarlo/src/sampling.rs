@@ -1,4 +1,4 @@
-//! Sampling the phase functions of SPEC §1: scattering angles drawn from `p(θ)` [1/sr] for
+//! Sampling the phase functions of docs/model.md §1: scattering angles drawn from `p(θ)` [1/sr] for
 //! photon transport.
 //!
 //! - Henyey–Greenstein is inverted analytically (isotropic below `|g| < 1e-3`, where the
@@ -98,7 +98,7 @@ enum Method {
     Table(InverseCdf),
 }
 
-/// Draws scattering angles from a phase function `p(θ)` [1/sr] (SPEC §1).
+/// Draws scattering angles from a phase function `p(θ)` [1/sr] (docs/model.md §1).
 ///
 /// - Henyey–Greenstein: `cos θ = (1 + g² − ((1 − g²)/(1 − g + 2gξ))²) / (2g)`, exact; for
 ///   `|g| <` [`HG_ISOTROPIC_BELOW`], `cos θ = 2ξ − 1` (isotropic).

@@ -1,5 +1,5 @@
 //! The scene photons move in (issue: Monte Carlo): homogeneous water, point lamps with top-hat
-//! cones (SPEC §3), and the surfaces of the renderer (SPEC §9): the Lambertian target board
+//! cones (docs/model.md §3), and the surfaces of the renderer (docs/model.md §9): the Lambertian target board
 //! with its print, the pool's walls and floor, a backdrop wall. The water surface of the pool
 //! ends a path: nothing comes back from the air.
 //!
@@ -11,7 +11,7 @@ use uwllf_optics::{Backdrop, Board, Cone, LightSource, Pool, PoolHit, Ray, UnitV
 use crate::error::McError;
 
 /// A lamp as transport sees it: a point, its cone, and its intensity averaged over the
-/// camera's exposure (SPEC §3: a pulsed lamp counts with its duty cycle).
+/// camera's exposure (docs/model.md §3: a pulsed lamp counts with its duty cycle).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Lamp {
     /// Position [m].

@@ -1,7 +1,7 @@
 //! The path tracer against physics it must reproduce exactly or on average (issue: Monte
 //! Carlo, tests): single scattering equal to the model's direct-beam Eq. 6 (the tracer with
 //! one event and the plain estimator of `single_scatter`; the model is made direct-beam-only
-//! by beams narrower than 0.1354 rad, where Duntley's F(φ) clamps to 0, SPEC §4), albedo 0 giving
+//! by beams narrower than 0.1354 rad, where Duntley's F(φ) clamps to 0, docs/model.md §4), albedo 0 giving
 //! Beer–Lambert and nothing else, energy conservation around an isotropic source in a
 //! non-absorbing medium, and results independent of the thread count.
 

@@ -1,5 +1,5 @@
 //! The target board: a Lambertian rectangle on the camera axis, facing the camera or tilted,
-//! plain or printed with the black-white strips of the paper's Figure 9 (SPEC §9).
+//! plain or printed with the black-white strips of the paper's Figure 9 (docs/model.md §9).
 
 use crate::{Ray, Vec3};
 

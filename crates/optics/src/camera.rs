@@ -1,12 +1,12 @@
-//! The camera (SPEC §5, §7): lens transmittance `τ`, aperture ratio `D/f`, sensitivity
+//! The camera (docs/model.md §5, §7): lens transmittance `τ`, aperture ratio `D/f`, sensitivity
 //! `E_min`, resolution and field of view.
 //!
 //! The field of view may be given in water, in air, or by the sensor and lens; a flat port
-//! refracts it: `sin(fov_water / 2) = sin(fov_air / 2) / n_water` (SPEC §7).
+//! refracts it: `sin(fov_water / 2) = sin(fov_air / 2) / n_water` (docs/model.md §7).
 
 use crate::error::{Error, fraction, open_angle_rad, positive};
 
-/// Refractive index of water used for the flat-port conversion (SPEC §7).
+/// Refractive index of water used for the flat-port conversion (docs/model.md §7).
 pub const N_WATER: f64 = 1.333;
 
 /// Largest resolution along either side accepted \[px\].
@@ -132,7 +132,7 @@ impl Camera {
     }
 
     /// Factor from scene luminance to image-plane illuminance, `π τ (D/f)² / 4` [lx per cd/m²]
-    /// (SPEC §6: `L_T = E_Rsum / (π τ (D/f)² / 4)`).
+    /// (docs/model.md §6: `L_T = E_Rsum / (π τ (D/f)² / 4)`).
     pub fn luminance_to_illuminance(&self) -> f64 {
         std::f64::consts::PI * self.tau * self.aperture_ratio * self.aperture_ratio / 4.0
     }

@@ -1,4 +1,4 @@
-//! Points, directions, rays and the beam cone (SPEC §1 frame, §4 cone test, §6 splitting).
+//! Points, directions, rays and the beam cone (docs/model.md §1 frame, §4 cone test, §6 splitting).
 //!
 //! The frame is the camera's: origin at the camera, +z the optical axis, x right, y up.
 

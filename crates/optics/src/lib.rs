@@ -1,7 +1,7 @@
 //! The optical world of uwllf: water, phase functions, light sources, camera and target, and
 //! the pool experiment's geometry (the target board, the pool, the pinhole camera's rays).
 //!
-//! Everything here is in SI units (SPEC §1): metres, radians, candela, lux, cd/m², 1/m.
+//! Everything here is in SI units (docs/model.md §1): metres, radians, candela, lux, cd/m², 1/m.
 //! Degrees and attenuation lengths appear only in [`units`], the conversions the edges use.
 //! The frame is the camera's: camera at the origin, optical axis +z, x right, y up.
 //!

@@ -1,4 +1,4 @@
-//! The paper's design case (Table 2, Eq. 8–9; SPEC §5), as library values: the one place the
+//! The paper's design case (Table 2, Eq. 8–9; docs/model.md §5), as library values: the one place the
 //! tests, benchmarks and examples take it from. The embedded default scenario file describes
 //! the same rig, and a CLI test checks that the two agree.
 
@@ -14,7 +14,7 @@ use crate::water::Water;
 pub const DESIGN_RANGE_M: f64 = 5.10;
 /// Beam attenuation `c = OL / r = 7 / 5.10` [1/m] (Table 2).
 pub const C_PER_M: f64 = 7.0 / 5.10;
-/// Petzold's turbid harbor albedo, `b / c = 1.824 / 2.190` (SPEC §1).
+/// Petzold's turbid harbor albedo, `b / c = 1.824 / 2.190` (docs/model.md §1).
 pub const ALBEDO: f64 = 1.824 / 2.190;
 /// The reference attenuation of the paper's AL, 532 nm [1/m] (Section III).
 pub const C_REF_PER_M: f64 = 1.43;

@@ -1,4 +1,4 @@
-//! Phase functions `p(θ)` [1/sr] of the scattering coefficient `β(θ) = b · p(θ)` (SPEC §1).
+//! Phase functions `p(θ)` [1/sr] of the scattering coefficient `β(θ) = b · p(θ)` (docs/model.md §1).
 //!
 //! Every phase function here is normalised over the sphere, `2π ∫₀^π p(θ) sin θ dθ = 1`,
 //! and knows its backscatter fraction `B = 2π ∫_{π/2}^{π} p(θ) sin θ dθ`. Three kinds:
@@ -41,7 +41,7 @@ use std::sync::OnceLock;
 pub const MIN_ANGLE_RAD: f64 = 1e-150;
 
 /// A phase function `p(θ)` [1/sr], normalised so that `∫ p dΩ = 2π ∫₀^π p(θ) sin θ dθ = 1`
-/// over the sphere (SPEC §1).
+/// over the sphere (docs/model.md §1).
 ///
 /// θ is the scattering angle, 0 in the forward direction.
 pub trait PhaseFunction {
@@ -348,7 +348,7 @@ impl PhaseFunction for HenyeyGreenstein {
 /// `n` is the real refractive index of the particles relative to water and `μ` the slope of
 /// their Junge (hyperbolic) size distribution. Backscatter fraction
 /// `B = 1 − [1 − δ₉₀^(ν+1) − 0.5 (1 − δ₉₀^ν)] / [(1 − δ₉₀) δ₉₀^ν]`, `δ₉₀ = δ(π/2)`.
-/// SPEC §1: `n = 1.10, μ = 3.5835` gives `B = 0.0183` (Petzold's average particle).
+/// docs/model.md §1: `n = 1.10, μ = 3.5835` gives `B = 0.0183` (Petzold's average particle).
 ///
 /// ```
 /// use uwllf_optics::phase::{FournierForand, PhaseFunction};
@@ -577,7 +577,7 @@ impl FromStr for PetzoldWater {
 /// [1/sr]; see `data/README.md`.
 const PETZOLD_TSV: &str = include_str!("../../../data/petzold_1972.tsv");
 
-/// A phase function from a table of `p` [1/sr] at angles \[deg\] (SPEC §1).
+/// A phase function from a table of `p` [1/sr] at angles \[deg\] (docs/model.md §1).
 ///
 /// Between table points `ln p` is linear in the angle in degrees; below the first angle `θ₀`
 /// the power law through the first two points, `p = p₀ (θ/θ₀)^m`,
@@ -957,7 +957,7 @@ impl PhaseFunction for Tabulated {
 
 /// Any phase function of this module (what a scenario names).
 ///
-/// The default is Petzold's turbid-harbor table (SPEC §1).
+/// The default is Petzold's turbid-harbor table (docs/model.md §1).
 #[derive(Debug, Clone, PartialEq)]
 pub enum Phase {
     /// Henyey–Greenstein.
@@ -983,7 +983,7 @@ impl Phase {
 }
 
 impl Default for Phase {
-    /// Petzold's turbid-harbor phase function, the default of SPEC §1.
+    /// Petzold's turbid-harbor phase function, the default of docs/model.md §1.
     fn default() -> Self {
         Self::Tabulated(Tabulated::petzold(PetzoldWater::TurbidHarbor))
     }
@@ -1161,7 +1161,7 @@ mod tests {
 
     #[test]
     fn ff_spec_case_backscatter_fraction() {
-        // SPEC §1 and Mobley et al. (2002): n = 1.10, μ = 3.5835 give B = 0.0183 (4 digits).
+        // docs/model.md §1 and Mobley et al. (2002): n = 1.10, μ = 3.5835 give B = 0.0183 (4 digits).
         let ff = FournierForand::new(1.10, 3.5835).unwrap();
         assert!((ff.backscatter_fraction() - 0.0183).abs() < 5e-5, "B = {}", ff.backscatter_fraction());
         let brute = sphere_integral(|t| ff.value_at_angle(t), 1.0, FRAC_PI_2, PI, CELLS);
@@ -1309,7 +1309,7 @@ mod tests {
     fn petzold_normalisation_factors() {
         // Measured (this code): clear 0.986445, coastal 0.993702, turbid harbor 0.993808,
         // average particle 0.997474: the raw tables integrate to 1.0137, 1.0063, 1.0062, 1.0025.
-        // SPEC §1 expects "within a few per cent of 1".
+        // docs/model.md §1 expects "within a few per cent of 1".
         let expected = [0.986_445, 0.993_702, 0.993_808, 0.997_474];
         for (water, f) in PetzoldWater::ALL.into_iter().zip(expected) {
             let t = Tabulated::petzold(water);

@@ -1,4 +1,4 @@
-//! A pinhole camera: one ray per pixel through the camera's field of view (SPEC §1 frame,
+//! A pinhole camera: one ray per pixel through the camera's field of view (docs/model.md §1 frame,
 //! §7 field of view in water).
 //!
 //! The image plane is at unit distance along +z; pixel (x, y) spans

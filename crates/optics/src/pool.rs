@@ -1,5 +1,5 @@
 //! The pool's walls and floor as Lambertian planes (the paper's pool is 8 m × 3.6 m × 2 m,
-//! SPEC §9). The water surface ends a line of sight without sending light back.
+//! docs/model.md §9). The water surface ends a line of sight without sending light back.
 
 use crate::{Ray, Vec3};
 

@@ -1,4 +1,4 @@
-//! Artificial light sources (SPEC §3).
+//! Artificial light sources (docs/model.md §3).
 //!
 //! A source is a point at `position` emitting a cone of full divergence `φ` along its aim,
 //! with on-axis intensity `I` and a top-hat profile (`I` inside the cone, 0 outside). It
@@ -13,7 +13,7 @@ use std::str::FromStr;
 use crate::error::{Error, positive};
 use crate::geometry::{Cone, UnitVec3, Vec3, finite_point};
 
-/// The five levels of the layered light field (paper Section II-A, SPEC §2).
+/// The five levels of the layered light field (paper Section II-A, docs/model.md §2).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum Level {
     /// Low-energy inhomogeneous light field, [0, 3.5) AL.
@@ -75,7 +75,7 @@ pub enum Aim {
     Point(Vec3),
 }
 
-/// The timing of a pulsed source (SPEC §3).
+/// The timing of a pulsed source (docs/model.md §3).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Pulse {
     width_s: f64,
@@ -176,7 +176,7 @@ impl LightSource {
     }
 
     /// The same source as an array of `units` co-located identical units, `intensity_cd`
-    /// being each unit's (SPEC §3: co-located units merge into one source).
+    /// being each unit's (docs/model.md §3: co-located units merge into one source).
     pub fn with_units(mut self, units: u32) -> Result<Self, Error> {
         if units == 0 {
             return Err(Error::NotPositive { quantity: "units", value: 0.0, unit: "1" });
@@ -242,7 +242,7 @@ impl LightSource {
     }
 
     /// The intensity the camera sees over an exposure of `exposure_s` seconds \[cd\]:
-    /// `I_eff = I · on_time / t_exp` for a pulsed source, `I` otherwise (SPEC §3).
+    /// `I_eff = I · on_time / t_exp` for a pulsed source, `I` otherwise (docs/model.md §3).
     pub fn exposure_averaged_intensity_cd(&self, exposure_s: f64) -> f64 {
         match self.pulse {
             Some(p) => self.intensity_cd() * p.on_time_s(exposure_s) / exposure_s,

@@ -1,4 +1,4 @@
-//! The target board: a Lambertian rectangle facing the camera on its axis (SPEC §5, §9).
+//! The target board: a Lambertian rectangle facing the camera on its axis (docs/model.md §5, §9).
 
 use crate::error::{Error, fraction, positive};
 

@@ -1,4 +1,4 @@
-//! Unit conversions used at the edges of the program (SPEC §1).
+//! Unit conversions used at the edges of the program (docs/model.md §1).
 //!
 //! Inside the library every quantity is SI. Degrees, attenuation lengths (AL) and Secchi
 //! visibility appear only in scenario files, on the command line and in reports; they are
@@ -19,7 +19,7 @@ pub fn rad_to_deg(rad: f64) -> f64 {
 }
 
 /// Beam attenuation coefficient `c` [1/m] from Secchi visibility \[m\]: `c = 3.912 / V`
-/// (SPEC §1, paper Table 2 footnote).
+/// (docs/model.md §1, paper Table 2 footnote).
 ///
 /// ```
 /// // A 2.85 m visibility gives c ≈ 1.3726 /m, the paper's design water (7 AL at 5.10 m).
@@ -37,7 +37,7 @@ pub fn visibility_m_from_attenuation(c_per_m: f64) -> f64 {
 }
 
 /// A range in metres expressed in attenuation lengths of `c_ref` [1/m]:
-/// `range_al = range_m · c_ref` (SPEC §1).
+/// `range_al = range_m · c_ref` (docs/model.md §1).
 ///
 /// ```
 /// // The paper's reference: c_ref = 1.43 /m at 532 nm, so 0.70 m is 1 AL.

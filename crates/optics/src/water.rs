@@ -1,4 +1,4 @@
-//! The water's inherent optical properties (SPEC §1).
+//! The water's inherent optical properties (docs/model.md §1).
 //!
 //! `c` is the beam attenuation coefficient the model uses, `k` the diffuse attenuation
 //! (default `c / 2.7`, paper Table 2), `albedo = b / c` the single-scattering albedo, and the
@@ -45,7 +45,7 @@ impl Water {
         Water::new(c_per_m, c_per_m * DEFAULT_K_OVER_C, albedo, phase)
     }
 
-    /// Water whose `c` comes from Secchi visibility \[m\] (`c = 3.912 / V`, SPEC §1) and
+    /// Water whose `c` comes from Secchi visibility \[m\] (`c = 3.912 / V`, docs/model.md §1) and
     /// `k = c / 2.7`.
     pub fn from_visibility(visibility_m: f64, albedo: f64, phase: Phase) -> Result<Self, Error> {
         let v = positive("visibility_m", visibility_m, "m")?;
@@ -103,7 +103,7 @@ impl Water {
         self.b_per_m() * self.phase.value(cos_theta)
     }
 
-    /// A range \[m\] in attenuation lengths of `c_ref` (SPEC §1).
+    /// A range \[m\] in attenuation lengths of `c_ref` (docs/model.md §1).
     pub fn range_al(&self, range_m: f64) -> f64 {
         units::m_to_al(range_m, self.c_ref_per_m)
     }

@@ -1,4 +1,4 @@
-//! The simulated pool experiment (paper Section III, Table 3; SPEC §9): every (distance,
+//! The simulated pool experiment (paper Section III, Table 3; docs/model.md §9): every (distance,
 //! intensity, divergence) of a plan rendered, exposed, and written with its mask and a
 //! manifest — the layout the image-analysis stage reads, and the one a lab lays its own pool
 //! images out in.
@@ -233,7 +233,7 @@ impl Experiment {
             progress.advance(k + 1, items.len());
         }
         // The manifest: the columns the analysis needs, then the seed, the exposure (a
-        // calibrated camera's `dn_per_lx` turns DN into received illuminance, SPEC §7's energy)
+        // calibrated camera's `dn_per_lx` turns DN into received illuminance, docs/model.md §7's energy)
         // and the truth of the image: the contrast of its noise-free scene luminance.
         let mut manifest = String::from(
             "image,mask,distance_m,intensity_fraction,divergence_deg,seed,exposure_s,dn_per_lx,scene_contrast\n",

@@ -1,4 +1,4 @@
-//! Images of what the camera sees (issue: renderer; SPEC §4–6, §9): a pinhole camera over the
+//! Images of what the camera sees (issue: renderer; docs/model.md §4–6, §9): a pinhole camera over the
 //! scene of the model (sources, water, target board, pool walls), the scene luminance of each
 //! pixel (surface plus path, split at the cones as the model is), a sensor model, image files,
 //! and the simulated pool experiment of Table 3.

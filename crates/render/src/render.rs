@@ -1,4 +1,4 @@
-//! The renderer: per pixel, the scene luminance the camera sees (issue: renderer; SPEC §4–6).
+//! The renderer: per pixel, the scene luminance the camera sees (issue: renderer; docs/model.md §4–6).
 //!
 //! For each pixel ray: the first surface it meets (the target board, a pool wall or floor, or
 //! nothing), that surface's luminance lit through the model's `E_src` of every source with

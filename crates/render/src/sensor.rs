@@ -210,7 +210,7 @@ pub fn splitmix64(mut z: u64) -> u64 {
     z ^ (z >> 31)
 }
 
-/// The apparent contrast of a sensor image under a label mask (SPEC §9):
+/// The apparent contrast of a sensor image under a label mask (docs/model.md §9):
 /// `(mean_T − mean_B) / (mean_B − black)` after subtracting the black level from both.
 pub fn masked_contrast(dn: &Gray<u16>, mask: &Gray<u8>, black_level_dn: f64) -> Option<f64> {
     let (mut st, mut nt, mut sb, mut nb) = (0.0, 0usize, 0.0, 0usize);

@@ -594,7 +594,7 @@ pub fn analyze(
     let mut report = Report::new("uwllf experiment analyze");
     report.paragraph(&format!(
         "{} images of {} analysed ({} failed) from {}; contrast C = (mean target − mean background) / mean background \
-         after the black level {} DN (SPEC §9); C_th = {}, AL of c_ref = {} /m.{}",
+         after the black level {} DN (docs/model.md §9); C_th = {}, AL of c_ref = {} /m.{}",
         measured.len(),
         manifest.rows.len(),
         failures.len(),

@@ -1,4 +1,4 @@
-//! `uwllf design`: the design method of SPEC §8 end to end, with its report.
+//! `uwllf design`: the design method of docs/model.md §8 end to end, with its report.
 
 use std::process::ExitCode;
 

@@ -1,4 +1,4 @@
-//! `uwllf detect`: detection distance, its limit and the depth of field (SPEC §7).
+//! `uwllf detect`: detection distance, its limit and the depth of field (docs/model.md §7).
 
 use std::process::ExitCode;
 

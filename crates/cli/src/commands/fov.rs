@@ -1,4 +1,4 @@
-//! `uwllf fov`: field of view from an image of the striped board (SPEC §7).
+//! `uwllf fov`: field of view from an image of the striped board (docs/model.md §7).
 
 use std::process::ExitCode;
 

@@ -42,7 +42,7 @@ pub fn run(c: &ScenarioCommand) -> anyhow::Result<ExitCode> {
 
 /// Writes the `c` that `water.visibility_m` resolves to beside it, as a comment: the file
 /// keeps the user's visibility (and stays valid), and the reader sees the `c` the model uses
-/// (SPEC §1: `c = 3.912 / visibility_m`).
+/// (docs/model.md §1: `c = 3.912 / visibility_m`).
 fn note_visibility(toml_text: &str, c_per_m: f64) -> String {
     let mut doc: toml_edit::DocumentMut = toml_text.parse().expect("a serialised scenario parses");
     if let Some(v) =

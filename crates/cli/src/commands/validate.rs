@@ -1,8 +1,8 @@
 //! `uwllf validate`: the analytic model beside Monte Carlo transport along the range (issue:
-//! Monte Carlo, "the check on the model"). For both spread options of SPEC §4 it sets the
+//! Monte Carlo, "the check on the model"). For both spread options of docs/model.md §4 it sets the
 //! model's `E_Rsum`, `L_T`, `L(0, r0)`, the background `L(0, r2)` and `C` (Eq. 1–7) against
 //! the Monte Carlo values with standard errors, and the detection distance each implies
-//! (SPEC §7); it states where each approximation holds (within [`AGREEMENT`]) and where it
+//! (docs/model.md §7); it states where each approximation holds (within [`AGREEMENT`]) and where it
 //! fails, and writes validation.csv, validation.json, plots and report.html.
 
 use std::process::ExitCode;
@@ -131,7 +131,7 @@ struct Finding {
     text: String,
 }
 
-/// The detection distance of a sampled curve (SPEC §7), the last range where `E ≥ E_th` and
+/// The detection distance of a sampled curve (docs/model.md §7), the last range where `E ≥ E_th` and
 /// `|C| ≥ C_th`, refined by linear interpolation towards the next, undetectable range;
 /// `shift` moves `|C|` by that many standard errors (for bounds).
 fn sampled_dd(rows: &[Row], e_th: f64, c_th: f64, shift: f64) -> Option<f64> {
@@ -562,7 +562,7 @@ fn report(
 ) -> String {
     let mut r = Report::new(&format!("uwllf validate: {name}"));
     r.paragraph(&format!(
-        "The analytic model (Duntley's beam spread with both spread options of SPEC §4, single-scattering \
+        "The analytic model (Duntley's beam spread with both spread options of docs/model.md §4, single-scattering \
          backscatter of Eq. 6) against Monte Carlo photon transport in the same water and geometry, \
          {samples} paths per range and for the background ({wall:.1} s). An approximation holds where the \
          model is within {:.0} % of Monte Carlo; it fails where it is off by more even allowing {SIGMAS} \

@@ -39,7 +39,7 @@ pub struct ScenarioFile {
     /// Model choices.
     #[serde(default)]
     pub model: ModelSection,
-    /// The design method's settings (SPEC §8).
+    /// The design method's settings (docs/model.md §8).
     #[serde(default)]
     pub design: DesignSection,
     /// A wall ending the line of sight.
@@ -196,7 +196,7 @@ pub struct LevelsSection {
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ModelSection {
-    /// `"hemisphere"` (default) or `"cone"` (SPEC §4).
+    /// `"hemisphere"` (default) or `"cone"` (docs/model.md §4).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub spread: Option<String>,
     /// Relative accuracy of the path integrals; default 1e-9.
@@ -265,7 +265,7 @@ pub struct PulseSection {
     pub synchronized: Option<bool>,
 }
 
-/// `[design]`: the design method (SPEC §8).
+/// `[design]`: the design method (docs/model.md §8).
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct DesignSection {

@@ -14,7 +14,7 @@ use uwllf_design::{Coverage, Policy, SweepBounds, Unit};
 
 /// Default exposure \[s\]: 25 frames a second.
 pub const DEFAULT_EXPOSURE_S: f64 = 0.04;
-/// Default nearest range \[m\] (the experiment's, SPEC §7).
+/// Default nearest range \[m\] (the experiment's, docs/model.md §7).
 pub const DEFAULT_NEAR_RANGE_M: f64 = 0.2;
 /// Default farthest range [AL of c_ref].
 pub const DEFAULT_MAX_RANGE_AL: f64 = 15.0;
@@ -324,7 +324,7 @@ pub fn resolve(file: &ScenarioFile, base_dir: &std::path::Path) -> Result<Resolv
             Some(Ok(p)) => Aim::Point(vec3(p)),
             Some(Err(d)) => Aim::Direction(vec3(d)),
             None => {
-                // SPEC §3: by default a source is aimed at the design point on the camera axis.
+                // docs/model.md §3: by default a source is aimed at the design point on the camera axis.
                 filled.sources[i].aim_point_m = Some([0.0, 0.0, range_m]);
                 Aim::Point(Vec3::new(0.0, 0.0, range_m))
             }
