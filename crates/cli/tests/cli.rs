@@ -914,3 +914,18 @@ fn completions_and_manpage_are_generated() {
     assert!(man.contains(".TH"), "the manual page is roff with a .TH header:\n{man}");
     assert!(man.contains("design"), "the manual page lists the subcommands");
 }
+
+#[test]
+fn the_example_plan_file_runs() {
+    // docs/scenario.md, "Plan files": scenarios/plan-example.toml is 6 × 2 × 2 = 24 images.
+    let dir = TempDir::new().unwrap();
+    let plan = scenarios_dir().join("plan-example.toml");
+    let plan = plan.to_str().expect("a UTF-8 path");
+    let r = run_ok(
+        dir.path(),
+        &["experiment", "simulate", "--plan", plan, "-o", "run", "--resolution", "8x6", "-q"],
+    );
+    assert!(r.stdout.contains("24 images"), "{}", r.stdout);
+    let manifest = fs::read_to_string(dir.path().join("run/manifest.csv")).unwrap();
+    assert_eq!(manifest.lines().count(), 25, "a header and 24 rows:\n{manifest}");
+}
