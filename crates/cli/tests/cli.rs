@@ -411,12 +411,14 @@ fn every_example_runs_in_every_format() {
 
 // --- 4. scenario show / check -----------------------------------------------------------------
 
-/// The `*.toml` files of `scenarios/`, sorted.
+/// The scenario files of `scenarios/` (`*.toml` but the `plan-*.toml` plans), sorted.
 fn example_scenarios() -> Vec<PathBuf> {
     let mut v: Vec<PathBuf> = fs::read_dir(scenarios_dir())
         .unwrap()
         .map(|e| e.unwrap().path())
         .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        // plan-*.toml are plans of `experiment simulate --plan`, not scenarios.
+        .filter(|p| !p.file_name().is_some_and(|n| n.to_string_lossy().starts_with("plan-")))
         .collect();
     v.sort();
     assert!(v.len() >= 3, "the examples of scenarios/: {v:?}");
