@@ -23,9 +23,9 @@ pub enum Command {
     /// Received illuminance, luminances and apparent contrast of the target at one range or
     /// point, or along a range of ranges (paper Eq. 1-7).
     Model(ModelArgs),
-    /// Detection distance, what limits it, and the depth of field (SPEC §7).
+    /// Detection distance, what limits it, and the depth of field (docs/model.md §7).
     Detect(DetectArgs),
-    /// The design method (SPEC §8): sweep divergence and intensity, choose the point, split it
+    /// The design method (docs/model.md §8): sweep divergence and intensity, choose the point, split it
     /// over lens light sources in arrays (Eq. 8-10); writes a report directory.
     Design(DesignArgs),
     /// E_Tsum and C over a grid of the x-z plane (Eq. 1-2 as a field, Figure 1); writes CSV
@@ -45,11 +45,20 @@ pub enum Command {
     #[command(subcommand)]
     Experiment(ExperimentCommand),
     /// Field of view from an image of a black-white striped board at a known distance
-    /// (triangulation, SPEC §7).
+    /// (triangulation, docs/model.md §7).
     Fov(FovArgs),
     /// Show or check scenario files.
     #[command(subcommand)]
     Scenario(ScenarioCommand),
+    /// Print a shell completion script to stdout, e.g. `uwllf completions bash >
+    /// ~/.local/share/bash-completion/completions/uwllf`.
+    Completions {
+        /// The shell.
+        #[arg(value_enum)]
+        shell: clap_complete::Shell,
+    },
+    /// Print the manual page (roff) to stdout: `uwllf manpage > uwllf.1`, then `man ./uwllf.1`.
+    Manpage,
 }
 
 /// Options every model command shares.
@@ -60,7 +69,7 @@ pub struct Common {
     /// Output format.
     #[arg(long, value_enum, default_value_t = Format::Table)]
     pub format: Format,
-    /// Where Duntley's spread light goes (SPEC §4); overrides the scenario's `model.spread`.
+    /// Where Duntley's spread light goes (docs/model.md §4); overrides the scenario's `model.spread`.
     #[arg(long, value_enum)]
     pub spread: Option<SpreadArg>,
     /// The scattering model (docs/multiple-scattering.md): `duntley` (the paper's) or
@@ -108,7 +117,7 @@ impl ScatteringArg {
 /// `--spread`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum SpreadArg {
-    /// In front of the source (the default of SPEC §4).
+    /// In front of the source (the default of docs/model.md §4).
     Hemisphere,
     /// Inside the beam cone only.
     Cone,
@@ -173,7 +182,7 @@ pub struct DesignArgs {
     /// Output format of the summary on stdout.
     #[arg(long, value_enum, default_value_t = Format::Table)]
     pub format: Format,
-    /// Where Duntley's spread light goes (SPEC §4); overrides `model.spread`.
+    /// Where Duntley's spread light goes (docs/model.md §4); overrides `model.spread`.
     #[arg(long, value_enum)]
     pub spread: Option<SpreadArg>,
     /// The scattering model (docs/multiple-scattering.md): `duntley` (the paper's) or
@@ -250,7 +259,7 @@ pub struct FieldArgs {
     /// Output format of the summary on stdout.
     #[arg(long, value_enum, default_value_t = Format::Table)]
     pub format: Format,
-    /// Where Duntley's spread light goes (SPEC §4); overrides `model.spread`.
+    /// Where Duntley's spread light goes (docs/model.md §4); overrides `model.spread`.
     #[arg(long, value_enum)]
     pub spread: Option<SpreadArg>,
     /// The scattering model (docs/multiple-scattering.md): `duntley` (the paper's) or
@@ -531,7 +540,7 @@ pub struct RenderArgs {
     /// Output format of the summary on stdout.
     #[arg(long, value_enum, default_value_t = Format::Table)]
     pub format: Format,
-    /// Where Duntley's spread light goes (SPEC §4).
+    /// Where Duntley's spread light goes (docs/model.md §4).
     #[arg(long, value_enum)]
     pub spread: Option<SpreadArg>,
     /// The scattering model (docs/multiple-scattering.md): `duntley` (the paper's) or
@@ -640,7 +649,7 @@ pub struct SimulateArgs {
     /// Output format of the summary on stdout.
     #[arg(long, value_enum, default_value_t = Format::Table)]
     pub format: Format,
-    /// Where Duntley's spread light goes (SPEC §4).
+    /// Where Duntley's spread light goes (docs/model.md §4).
     #[arg(long, value_enum)]
     pub spread: Option<SpreadArg>,
     /// The scattering model (docs/multiple-scattering.md): `duntley` (the paper's) or

@@ -204,7 +204,7 @@ pub struct Provenance<'a> {
     pub scenario_origin: &'a str,
     /// The scattering model used (docs/multiple-scattering.md).
     pub scattering: &'static str,
-    /// The spread option used (SPEC §4; the duntley model's only).
+    /// The spread option used (docs/model.md §4; the duntley model's only).
     pub spread: &'static str,
 }
 

@@ -4,7 +4,7 @@
 //! Reference values at the paper's design range (Table 2: r = 5.10 m, c = 7 / 5.10 /m,
 //! S0 = 1.35 m, phi = 0.14 rad, I = 2.24e5 cd) come from the program's own output when these
 //! tests were written, so they guard against regressions; the AL figure is the paper's
-//! `range_al = 5.10 m × 1.43 /m = 7.293` (SPEC §1).
+//! `range_al = 5.10 m × 1.43 /m = 7.293` (docs/model.md §1).
 //!
 //! Every run is checked for "panicked", and (except where the input itself is NaN and the
 //! message echoes it) for "NaN" on stdout and stderr.
@@ -24,7 +24,7 @@ const DESIGN_RANGE_M: f64 = 5.10;
 const DESIGN_E_RSUM_LX: f64 = 0.1989476;
 /// Apparent contrast at the design range: the program's value, 0.13957943.
 const DESIGN_CONTRAST: f64 = 0.1395794;
-/// The design range in AL of c_ref = 1.43 /m: 5.10 × 1.43 (SPEC §1).
+/// The design range in AL of c_ref = 1.43 /m: 5.10 × 1.43 (docs/model.md §1).
 const DESIGN_RANGE_AL: f64 = 7.293;
 
 // --- helpers -------------------------------------------------------------------------------
@@ -342,7 +342,7 @@ fn detect_default_json() {
         assert!(v.get(key).is_some(), "missing key `{key}` in {v}");
     }
     let dd_al = num(&v, "detection_distance_al");
-    assert!((7.0..8.0).contains(&dd_al), "DD {dd_al} AL should lie in [7, 8) (SPEC §4)");
+    assert!((7.0..8.0).contains(&dd_al), "DD {dd_al} AL should lie in [7, 8) (docs/model.md §4)");
     assert_rel(dd_al, num(&v, "detection_distance_m") * 1.43, 1e-9, "DD in AL of c_ref = 1.43 /m");
     assert_eq!(v["limited_by"], "contrast");
     assert_eq!(v["full_dof"], true);
@@ -355,7 +355,7 @@ fn detect_default_json() {
 }
 
 /// Req. 3: `--spread cone` keeps the spread light in the cone: energy-limited, a near
-/// negative-contrast zone, no full depth of field (SPEC §4).
+/// negative-contrast zone, no full depth of field (docs/model.md §4).
 #[test]
 fn detect_cone_spread() {
     let dir = TempDir::new().unwrap();
@@ -382,7 +382,7 @@ fn detect_table_and_csv() {
 }
 
 /// Req. 1, 3: every example scenario runs `model` and `detect` in every format; the multi-level
-/// rig's clamped F(phi) (SPEC §4) is a warning on stderr for tables and in the JSON data.
+/// rig's clamped F(phi) (docs/model.md §4) is a warning on stderr for tables and in the JSON data.
 #[test]
 fn every_example_runs_in_every_format() {
     let dir = TempDir::new().unwrap();
@@ -411,12 +411,14 @@ fn every_example_runs_in_every_format() {
 
 // --- 4. scenario show / check -----------------------------------------------------------------
 
-/// The `*.toml` files of `scenarios/`, sorted.
+/// The scenario files of `scenarios/` (`*.toml` but the `plan-*.toml` plans), sorted.
 fn example_scenarios() -> Vec<PathBuf> {
     let mut v: Vec<PathBuf> = fs::read_dir(scenarios_dir())
         .unwrap()
         .map(|e| e.unwrap().path())
         .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        // plan-*.toml are plans of `experiment simulate --plan`, not scenarios.
+        .filter(|p| !p.file_name().is_some_and(|n| n.to_string_lossy().starts_with("plan-")))
         .collect();
     v.sort();
     assert!(v.len() >= 3, "the examples of scenarios/: {v:?}");
@@ -864,7 +866,7 @@ fn broken_pipe_exits_zero() {
 // --- 7. visibility --------------------------------------------------------------------------
 
 /// Req. 7: a water given by its Secchi visibility resolves to c = 3.912 / visibility_m
-/// (SPEC §1): `scenario show` says so, `check` reports it, and the model equals the same water
+/// (docs/model.md §1): `scenario show` says so, `check` reports it, and the model equals the same water
 /// given by c.
 #[test]
 fn visibility_resolves_to_attenuation() {
@@ -899,4 +901,34 @@ fn visibility_resolves_to_attenuation() {
     let b = json(&run_ok(dir.path(), &["model", "by-c.toml", "--format", "json"]).stdout);
     assert_eq!(num(&a, "contrast"), num(&b, "contrast"));
     assert_eq!(num(&a, "e_rsum_lx"), num(&b, "e_rsum_lx"));
+}
+
+#[test]
+fn completions_and_manpage_are_generated() {
+    let dir = TempDir::new().unwrap();
+    for shell in ["bash", "zsh", "fish"] {
+        let r = run_ok(dir.path(), &["completions", shell]);
+        assert!(r.stdout.contains("uwllf"), "{shell} completions should name uwllf:\n{}", r.stdout);
+        assert!(r.stdout.contains("experiment"), "{shell} completions should know the subcommands");
+    }
+    let bad = run(dir.path(), &["completions", "no-such-shell"]);
+    assert_eq!(bad.code, Some(2), "an unknown shell is a usage error");
+    let man = run_ok(dir.path(), &["manpage"]).stdout;
+    assert!(man.contains(".TH"), "the manual page is roff with a .TH header:\n{man}");
+    assert!(man.contains("design"), "the manual page lists the subcommands");
+}
+
+#[test]
+fn the_example_plan_file_runs() {
+    // docs/scenario.md, "Plan files": scenarios/plan-example.toml is 6 × 2 × 2 = 24 images.
+    let dir = TempDir::new().unwrap();
+    let plan = scenarios_dir().join("plan-example.toml");
+    let plan = plan.to_str().expect("a UTF-8 path");
+    let r = run_ok(
+        dir.path(),
+        &["experiment", "simulate", "--plan", plan, "-o", "run", "--resolution", "8x6", "-q"],
+    );
+    assert!(r.stdout.contains("24 images"), "{}", r.stdout);
+    let manifest = fs::read_to_string(dir.path().join("run/manifest.csv")).unwrap();
+    assert_eq!(manifest.lines().count(), 25, "a header and 24 rows:\n{manifest}");
 }
