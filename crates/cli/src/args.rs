@@ -290,7 +290,7 @@ pub struct ImagingArgs {
 
 /// The surfaces of the scene (the renderer's and the Monte Carlo engine's): the target board
 /// and the pool.
-#[derive(Debug, Args)]
+#[derive(Debug, Clone, Args)]
 pub struct GeometryArgs {
     /// Print on the board: plain, or the black-white strips of the paper's Figure 9.
     #[arg(long, value_enum, default_value_t = PatternArg::Plain)]
@@ -409,21 +409,38 @@ pub struct MonteCarloArgs {
 /// `uwllf validate`.
 #[derive(Debug, Args)]
 pub struct ValidateArgs {
-    /// Scenario file; the embedded default without one.
+    /// Scenario file; the embedded default without one (not with --suite).
     pub scenario: Option<PathBuf>,
     /// Ranges to check, `FROM,TO,N` [m]; default 0.5 m to 1.2 × the design (target) range, 8 points.
-    #[arg(long, value_name = "FROM,TO,N", value_parser = parse_planes, allow_hyphen_values = true)]
+    #[arg(long, value_name = "FROM,TO,N", value_parser = parse_planes, allow_hyphen_values = true, conflicts_with = "ranges_al")]
     pub ranges_m: Option<Planes>,
-    /// Paths per range and run (target and background).
-    #[arg(long, value_name = "S", default_value_t = 400_000)]
-    pub samples: u64,
+    /// Ranges to check, `FROM,TO,N` in AL of the scenario's `c_ref`; with --suite, for every
+    /// scenario instead of the suite file's.
+    #[arg(long, value_name = "FROM,TO,N", value_parser = parse_planes, allow_hyphen_values = true)]
+    pub ranges_al: Option<Planes>,
+    /// Paths per range and run (target and background); default 400 000, and 500 000 with
+    /// --suite (about 3 % standard error on the default scenario's background at 5.1 m).
+    #[arg(long, value_name = "S")]
+    pub samples: Option<u64>,
+    /// Run every scenario of the suite directory (--suite-dir) instead of one: suite.csv,
+    /// suite.json, error maps, the detection distances and report.html.
+    #[arg(long)]
+    pub suite: bool,
+    /// The suite: a directory of scenario files, listed (with per-scenario ranges in AL and
+    /// `pool = true`) by its `suite.toml`, or every `*.toml` in it without one.
+    #[arg(long, value_name = "DIR", default_value = "scenarios/validation", requires = "suite")]
+    pub suite_dir: PathBuf,
+    /// With --suite: only the scenario of this name (the file's stem); repeatable.
+    #[arg(long, value_name = "NAME", requires = "suite")]
+    pub only: Vec<String>,
     /// Transport options.
     #[command(flatten)]
     pub transport: TransportArgs,
     /// The board and the pool.
     #[command(flatten)]
     pub geometry: GeometryArgs,
-    /// Output directory (validation.csv, validation.json, plots, report.html).
+    /// Output directory (validation.csv, validation.json, plots, report.html; with --suite
+    /// suite.csv, suite.json, detection.csv, maps, report.html).
     #[arg(short, long, value_name = "DIR", default_value = "validate-out")]
     pub output: PathBuf,
     /// No progress bar.

@@ -131,7 +131,9 @@ fn validate_writes_the_comparison() {
     assert_eq!(rows.len(), 2);
     assert_eq!(rows[1]["range_m"], 5.1);
     // The model side is the model's: C at 5.10 m with hemisphere spread (README, Issue 2).
-    assert!((rows[1]["hemisphere"]["contrast"].as_f64().unwrap() - 0.139579429).abs() < 1e-6);
+    assert!(
+        (rows[1]["model"]["duntley-hemisphere"]["contrast"].as_f64().unwrap() - 0.139579429).abs() < 1e-6
+    );
     assert!(v["findings"].as_array().unwrap().len() == 10);
     let csv = fs::read_to_string(dir.path().join("v/validation.csv")).unwrap();
     assert_eq!(csv.lines().count(), 3);
@@ -163,4 +165,128 @@ fn both_estimators_run_and_say_which() {
         let (a, b) = (backward[key].as_f64().unwrap(), combined[key].as_f64().unwrap());
         assert!((a - b).abs() <= 1e-9 * a.abs().max(1e-30), "{key}: {a} vs {b}");
     }
+}
+
+/// The shipped validation suite (scenarios/validation).
+fn suite_dir() -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/validation")
+}
+
+#[test]
+fn the_suite_writes_a_row_per_point_with_verdicts() {
+    let dir = TempDir::new().unwrap();
+    let suite = suite_dir();
+    let args = [
+        "validate",
+        "--suite",
+        "--suite-dir",
+        suite.to_str().unwrap(),
+        "--only",
+        "paper-turbid-harbor",
+        "--ranges-al",
+        "3,7.3,2",
+        "--samples",
+        "2000",
+        "--max-scatter",
+        "8",
+        "-o",
+        "s",
+        "-q",
+    ];
+    let out = uwllf(dir.path(), &args, None);
+    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = fs::read_to_string(dir.path().join("s/suite.csv")).unwrap();
+    let mut r = csv::Reader::from_reader(text.as_bytes());
+    let header: Vec<String> = r.headers().unwrap().iter().map(String::from).collect();
+    assert_eq!(
+        header,
+        [
+            "scenario",
+            "pool",
+            "range_m",
+            "range_al",
+            "quantity",
+            "reading",
+            "model",
+            "mc",
+            "mc_stderr",
+            "relative_error",
+            "verdict",
+            "mc_largest_path_share"
+        ]
+    );
+    let rows: Vec<csv::StringRecord> = r.records().map(Result::unwrap).collect();
+    // 2 ranges × 5 quantities × 2 readings.
+    assert_eq!(rows.len(), 20);
+    let col = |name: &str| header.iter().position(|h| h == name).unwrap();
+    for row in &rows {
+        assert!(["holds", "fails", "undecided"].contains(&&row[col("verdict")]), "{row:?}");
+        assert_eq!(&row[col("scenario")], "paper-turbid-harbor");
+    }
+    // Duntley's hemisphere spread puts the background at 3.95 cd/m² against Monte Carlo's
+    // 1.35: a known failure at every range.
+    let bg: Vec<&csv::StringRecord> = rows
+        .iter()
+        .filter(|r| {
+            &r[col("reading")] == "duntley-hemisphere" && &r[col("quantity")] == "background_luminance_cd_m2"
+        })
+        .collect();
+    assert_eq!(bg.len(), 2);
+    for row in bg {
+        assert_eq!(&row[col("verdict")], "fails", "{row:?}");
+        let model: f64 = row[col("model")].parse().unwrap();
+        assert!((model - 3.95).abs() < 0.05, "{row:?}");
+    }
+    let v: Value = serde_json::from_slice(&fs::read(dir.path().join("s/suite.json")).unwrap()).unwrap();
+    assert_eq!(v["scenarios"].as_array().unwrap().len(), 1);
+    assert!(v["errors"].as_array().unwrap().is_empty());
+    let dd = &v["scenarios"][0]["detection_distance"];
+    assert!(dd["beyond_last_range"].is_boolean() && dd["models_m"]["duntley-cone"].is_number(), "{dd}");
+    let detection = fs::read_to_string(dir.path().join("s/detection.csv")).unwrap();
+    assert_eq!(detection.lines().count(), 2, "{detection}");
+    for f in ["maps/duntley-hemisphere-contrast.svg", "maps/duntley-cone-background_luminance_cd_m2.png"] {
+        assert!(dir.path().join("s").join(f).is_file(), "{f}");
+    }
+    let html = fs::read_to_string(dir.path().join("s/report.html")).unwrap();
+    uwllf_report::check_self_contained(&html).unwrap();
+}
+
+#[test]
+fn a_bad_scenario_in_the_suite_is_recorded_and_the_rest_goes_on() {
+    let dir = TempDir::new().unwrap();
+    let suite = dir.path().join("suite");
+    fs::create_dir(&suite).unwrap();
+    fs::copy(suite_dir().join("hg-0.8.toml"), suite.join("good.toml")).unwrap();
+    fs::write(suite.join("bad.toml"), "schema_version = 1\n[water]\nc_per_m = -1\n").unwrap();
+    fs::write(
+        suite.join("suite.toml"),
+        "ranges_al = [2.0]\n[[scenario]]\nfile = \"bad.toml\"\n[[scenario]]\nfile = \"good.toml\"\n\
+         [[scenario]]\nfile = \"missing.toml\"\n",
+    )
+    .unwrap();
+    let out = uwllf(
+        dir.path(),
+        &[
+            "validate",
+            "--suite",
+            "--suite-dir",
+            "suite",
+            "--samples",
+            "200",
+            "--max-scatter",
+            "2",
+            "-o",
+            "s",
+            "-q",
+        ],
+        None,
+    );
+    assert_eq!(out.status.code(), Some(2), "{}", String::from_utf8_lossy(&out.stderr));
+    let errors = fs::read_to_string(dir.path().join("s/errors.csv")).unwrap();
+    assert_eq!(errors.lines().count(), 3, "{errors}");
+    assert!(errors.contains("bad") && errors.contains("missing"), "{errors}");
+    let rows = fs::read_to_string(dir.path().join("s/suite.csv")).unwrap();
+    assert_eq!(rows.lines().count(), 1 + 10, "the good scenario's 10 points: {rows}");
+    let html = fs::read_to_string(dir.path().join("s/report.html")).unwrap();
+    assert!(html.contains("bad.toml") && html.contains("missing.toml"));
 }

@@ -11,6 +11,7 @@ mod model;
 mod montecarlo;
 mod render;
 mod scenario;
+mod suite;
 mod transport;
 mod validate;
 
