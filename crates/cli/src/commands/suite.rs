@@ -109,10 +109,12 @@ fn items(a: &ValidateArgs) -> anyhow::Result<Vec<Item>> {
         }
         out.retain(|i| a.only.contains(&i.name));
     }
-    if let Some(al) = &a.ranges_al {
-        for i in &mut out {
+    for i in &mut out {
+        if let Some(al) = &a.ranges_al {
             i.ranges_al = al.0.clone();
         }
+        // `--pool` puts every scenario in the pool.
+        i.pool |= a.geometry.pool;
     }
     ensure!(!out.is_empty(), "the suite in {} has no scenarios", dir.display());
     Ok(out)
@@ -270,7 +272,7 @@ pub fn run(a: &ValidateArgs) -> anyhow::Result<ExitCode> {
             "name": d.item.name,
             "file": d.item.file.display().to_string(),
             "scenario_name": d.scenario_name,
-            "pool": d.item.pool || a.geometry.pool,
+            "pool": d.item.pool,
             "ranges_al": d.item.ranges_al,
             "ranges_m": d.checked.rows.iter().map(|r| r.range_m).collect::<Vec<_>>(),
             "detection_distance": d.checked.detection,
@@ -607,8 +609,14 @@ fn maps(done: &[Done]) -> anyhow::Result<Vec<Figure>> {
     Ok(out)
 }
 
+/// A relative error in words: a percentage, or the ratio `×q` where the model is more than
+/// twice Monte Carlo.
 fn pct(x: Option<f64>) -> String {
-    x.map_or("–".into(), |e| format!("{:+.0} %", 100.0 * e))
+    match x {
+        None => "–".into(),
+        Some(e) if e > 1.0 => format!("×{}", num(1.0 + e)),
+        Some(e) => format!("{:+.0} %", 100.0 * e),
+    }
 }
 
 fn report(
