@@ -12,6 +12,7 @@ mod montecarlo;
 mod render;
 mod scenario;
 mod shell;
+mod suite;
 mod transport;
 mod validate;
 
