@@ -10,7 +10,7 @@ use crate::detection::{Detection, DetectionSettings, Limit, RANGE_TOLERANCE_M, T
 use crate::error::Error;
 use crate::illuminance::ReceivedIlluminance;
 use crate::layer::Levels;
-use crate::multiple::{PencilField, SpreadKernel, return_transmittance};
+use crate::multiple::{PencilField, TargetReturn};
 use crate::path::LineOfSight;
 use crate::per_level::PerLevel;
 use crate::scattering::Scattering;
@@ -68,6 +68,8 @@ pub struct Model {
     /// `L(0, r2)` per level on the axis, computed once: every on-axis target shares it.
     axis_background: PerLevel,
     warnings: Vec<Warning>,
+    /// The target's return under the multiple-scattering model (docs/multiple-scattering.md §4).
+    target_return: Option<TargetReturn>,
 }
 
 impl Model {
@@ -108,7 +110,10 @@ impl Model {
                 spread_factor: b.spread_factor_unclamped,
             })
             .collect();
-        let mut model = Model { scene, options, beams, axis_background: PerLevel::ZERO, warnings };
+        let target_return = (options.scattering == Scattering::Multiple && scene.water.scatters())
+            .then(|| TargetReturn::new(&scene.water, &scene.target));
+        let mut model =
+            Model { scene, options, beams, axis_background: PerLevel::ZERO, warnings, target_return };
         let axis = model.line_of_sight(UnitVec3::Z)?;
         model.axis_background = axis.background() + model.backdrop_luminance(UnitVec3::Z);
         Ok(model)
@@ -208,40 +213,49 @@ impl Model {
         rho: f64,
     ) -> Result<(ReceivedIlluminance, PerLevel), Error> {
         let r = p.length();
-        let facing = UnitVec3::new("point_m", -p)?.get();
+        let away = UnitVec3::new("point_m", p)?.get();
+        let facing = -away;
         let water = &self.scene.water;
-        let mut core = PerLevel::ZERO;
-        let mut all = PerLevel::ZERO;
-        for (source, beam) in self.scene.sources.iter().zip(&self.beams) {
-            let d = p - beam.position_m;
-            let l = d.length();
-            if l < AT_SOURCE_M {
-                return Err(Error::TargetAtSource {
-                    source_name: source.name().to_string(),
-                    range_m: r,
-                    distance_m: l,
-                });
-            }
-            // The unscattered beam, by the cosine of its incidence on a face towards the camera.
-            let direct = beam.irradiance_at(d, l) * (-d.dot(facing) / l).max(0.0);
-            core.add_to(beam.level, direct);
-            let scattered =
-                beam.multiple.as_ref().map_or(0.0, |m| beam.intensity_cd * m.planar_per_cd(d, l, facing));
-            all.add_to(beam.level, direct + scattered);
-        }
-        let target = &self.scene.target;
-        let radius_rad = (target.width_m() * target.height_m() / std::f64::consts::PI).sqrt() / r;
         let c = water.c_per_m();
-        let t = if water.scatters() {
-            let kernel = SpreadKernel::for_phase(water.phase());
-            return_transmittance(&kernel, c, water.b_per_m() * kernel.forward_fraction(), r, radius_rad)
-        } else {
-            (-c * r).exp()
+        // Irradiance at a point of the target's face: (unscattered, all) per level.
+        let irradiance = |q: Vec3| -> Result<(PerLevel, PerLevel), Error> {
+            let mut core = PerLevel::ZERO;
+            let mut all = PerLevel::ZERO;
+            for (source, beam) in self.scene.sources.iter().zip(&self.beams) {
+                let d = q - beam.position_m;
+                let l = d.length();
+                if l < AT_SOURCE_M {
+                    return Err(Error::TargetAtSource {
+                        source_name: source.name().to_string(),
+                        range_m: r,
+                        distance_m: l,
+                    });
+                }
+                // The unscattered beam, by the cosine of its incidence on a face towards the camera.
+                let direct = beam.irradiance_at(d, l) * (-d.dot(facing) / l).max(0.0);
+                core.add_to(beam.level, direct);
+                let scattered =
+                    beam.multiple.as_ref().map_or(0.0, |m| beam.intensity_cd * m.planar_per_cd(d, l, facing));
+                all.add_to(beam.level, direct + scattered);
+            }
+            Ok((core, all))
         };
+        let (core, _) = irradiance(p)?;
         let camera = &self.scene.camera;
         let factor = rho * camera.tau() * camera.aperture_ratio() * camera.aperture_ratio() / 4.0;
         let direct = core * ((-c * r).exp() * factor);
-        let total = all * (t * factor);
+        let total = match &self.target_return {
+            Some(target) => {
+                // The target's plane: e1 horizontal, e2 up for a target on the axis.
+                let e1 = Vec3::Y.cross(away).try_normalize().unwrap_or(Vec3::X);
+                let e2 = away.cross(e1);
+                // Irradiance, not luminance: ρ/π and the camera's factor are common to all points.
+                let at =
+                    |x: f64, y: f64| irradiance(p + e1 * x + e2 * y).map_or(PerLevel::ZERO, |(_, all)| all);
+                target.luminance(r, at) * factor
+            }
+            None => direct,
+        };
         let received = ReceivedIlluminance { direct_lx: direct, scattered_lx: total - direct };
         let luminance = received.sum_lx() * (1.0 / camera.luminance_to_illuminance());
         Ok((received, luminance))
@@ -280,15 +294,12 @@ impl Model {
     ) -> Result<Evaluation, Error> {
         let range_m = point.length();
         let (received, target_luminance) = self.surface_luminance(point, self.scene.target.reflectance())?;
-        let path_luminance = if self.options.scattering == Scattering::Multiple {
-            let direction = UnitVec3::new("point_m", point)?;
-            let target = &self.scene.target;
-            let radius_m = (target.width_m() * target.height_m() / std::f64::consts::PI).sqrt();
-            let kernel = SpreadKernel::for_phase(self.scene.water.phase());
-            let shadow = self.line_of_sight(direction)?.target_shadow(range_m, radius_m, &kernel);
-            path_luminance - shadow
-        } else {
-            path_luminance
+        let path_luminance = match &self.target_return {
+            Some(target) => {
+                let direction = UnitVec3::new("point_m", point)?;
+                path_luminance - self.line_of_sight(direction)?.target_shadow(range_m, target)
+            }
+            None => path_luminance,
         };
         let range_al = self.scene.water.range_al(range_m);
         let contrast =

@@ -28,6 +28,9 @@ use crate::beam_spread::Beam;
 use crate::per_level::PerLevel;
 use crate::quadrature;
 
+/// Simpson steps of the target's shadow (even).
+const SHADOW_STEPS: usize = 48;
+
 /// The integrand and its split points along one line of sight from the camera.
 #[derive(Debug, Clone)]
 pub struct LineOfSight<'a> {
@@ -160,24 +163,25 @@ impl<'a> LineOfSight<'a> {
         total
     }
 
-    /// Under the multiple-scattering model, the part of `L(0, r0)` that a target of radius
-    /// `radius_m` \[m\] at `r0` \[m\] blocks: at each point in front of it, the lamps' scattered
+    /// Under the multiple-scattering model, the part of `L(0, r0)` that the target at `r0` \[m\]
+    /// blocks: at each point in front of it, the lamps' scattered
     /// light arriving from within the target's angular radius `β = atan(R / (r0 − s))`,
     /// scattered towards the camera, times the share of that light that comes from beyond the
     /// target's plane, taken as the transmittance `T(r0 − s, β)` of light leaving the target
-    /// (`kernel`, `b_forward_per_m`; docs/multiple-scattering.md §3). Zero under Duntley's model.
-    pub fn target_shadow(&self, r0: f64, radius_m: f64, kernel: &crate::multiple::SpreadKernel) -> PerLevel {
+    /// ([`crate::multiple::TargetReturn::beyond`]; docs/multiple-scattering.md §3). Zero under
+    /// Duntley's model.
+    pub fn target_shadow(&self, r0: f64, target: &crate::multiple::TargetReturn) -> PerLevel {
         if !self.beams.iter().any(|b| b.multiple.is_some()) || !self.water.scatters() {
             return PerLevel::ZERO;
         }
         let v = self.direction.get();
         let c = self.water.c_per_m();
-        let b_forward = self.water.b_per_m() * kernel.forward_fraction();
+        let radius_m = target.radius_m();
         let f = |s: f64| {
             let p = v * s;
             let gap = (r0 - s).max(1e-12);
             let cap = (radius_m / gap).atan();
-            let beyond = crate::multiple::return_transmittance(kernel, c, b_forward, gap, cap);
+            let beyond = target.beyond(gap);
             let mut out = PerLevel::ZERO;
             for beam in self.beams {
                 if let Some(m) = &beam.multiple {
@@ -190,12 +194,25 @@ impl<'a> LineOfSight<'a> {
             }
             out * ((-c * s).exp() * beyond)
         };
-        // The blocked share grows towards the target: split where it subtends 10°.
-        let near = (r0 - radius_m / 0.176).clamp(0.0, r0);
-        let mut total = quadrature::integrate(&f, near, r0, 1e-4, 0.0);
-        if near > 0.0 {
-            total += quadrature::integrate(&f, 0.0, near, 1e-4, 1e-4 * total.total());
+        // The blocked share is concentrated near the target: integrate in u = ln(r0 − s), where
+        // it is smooth, by Simpson's rule from a hundredth of the radius (the rest is ∝ gap²).
+        let (lo, hi) = ((0.01 * radius_m).min(0.5 * r0).ln(), r0.ln());
+        let n = SHADOW_STEPS;
+        let h = (hi - lo) / n as f64;
+        let mut total = PerLevel::ZERO;
+        for i in 0..=n {
+            let u = lo + i as f64 * h;
+            let gap = u.exp();
+            let w = if i == 0 || i == n {
+                1.0
+            } else if i % 2 == 1 {
+                4.0
+            } else {
+                2.0
+            };
+            total += f(r0 - gap) * (w * gap);
         }
+        total = total * (h / 3.0);
         total
     }
 

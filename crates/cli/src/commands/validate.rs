@@ -1,6 +1,7 @@
 //! `uwllf validate`: the analytic model beside Monte Carlo transport along the range (issue:
 //! Monte Carlo, "the check on the model"). For every reading of the model in [`READINGS`]
-//! (today Duntley's beam spread with both spread options of docs/model.md §4) it sets the model's
+//! (Duntley's beam spread with both spread options of docs/model.md §4, and the
+//! multiple-scattering model of docs/multiple-scattering.md) it sets the model's
 //! `E_Rsum`, `L_T`, `L(0, r0)`, the background `L(0, r2)` and `C` (Eq. 1–7) against the Monte
 //! Carlo values with standard errors, and the detection distance each implies (docs/model.md §7); it
 //! states where each reading holds (within [`AGREEMENT`]) and where it fails, and writes
@@ -13,7 +14,7 @@ use std::time::Instant;
 use anyhow::{Context, ensure};
 use serde::Serialize;
 use serde::ser::SerializeMap;
-use uwllf_model::{Evaluation, Model, ModelOptions, Spread};
+use uwllf_model::{Evaluation, Model, ModelOptions, Scattering, Spread};
 use uwllf_montecarlo::Estimate;
 use uwllf_montecarlo::line_of_sight::{BACKGROUND_STREAM, RayEstimate};
 use uwllf_optics::{Scene, UnitVec3};
@@ -51,11 +52,15 @@ pub(crate) struct Reading {
 }
 
 fn duntley_hemisphere(o: ModelOptions) -> ModelOptions {
-    ModelOptions { spread: Spread::Hemisphere, ..o }
+    ModelOptions { scattering: Scattering::Duntley, spread: Spread::Hemisphere, ..o }
 }
 
 fn duntley_cone(o: ModelOptions) -> ModelOptions {
-    ModelOptions { spread: Spread::Cone, ..o }
+    ModelOptions { scattering: Scattering::Duntley, spread: Spread::Cone, ..o }
+}
+
+fn multiple(o: ModelOptions) -> ModelOptions {
+    ModelOptions { scattering: Scattering::Multiple, ..o }
 }
 
 /// Every reading compared, in order: the one list `validate` and `validate --suite` use (a
@@ -70,6 +75,11 @@ pub(crate) const READINGS: &[Reading] = &[
         name: "duntley-cone",
         options: duntley_cone,
         description: "Duntley's beam spread, spread light inside the beam cone (docs/model.md §4)",
+    },
+    Reading {
+        name: "multiple",
+        options: multiple,
+        description: "the multiple-scattering model (docs/multiple-scattering.md)",
     },
 ];
 

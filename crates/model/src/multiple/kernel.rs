@@ -144,24 +144,51 @@ impl SpreadKernel {
     /// The share of light, unscattered included, that appears within `radius_rad` of its
     /// start's direction after a path of `n̄` mean forward events.
     pub fn fraction_within(&self, mean_events: f64, radius_rad: f64) -> f64 {
-        let mut mixed = vec![0.0; self.bins()];
-        self.mix(mean_events, &mut mixed);
-        let mut inside = (-mean_events.max(0.0)).exp();
-        let mut lower = 0.0;
-        for (k, m) in mixed.iter().enumerate() {
-            let upper = self.upper_rad[k];
-            if upper <= radius_rad {
-                inside += m;
-            } else {
-                // Part of the bin, linearly in the angle.
-                if radius_rad > lower {
-                    inside += m * (radius_rad - lower) / (upper - lower);
-                }
-                break;
-            }
-            lower = upper;
+        self.spread_at(mean_events).within(radius_rad)
+    }
+
+    /// The spread after `n̄` mean forward events, for many look-ups.
+    pub fn spread_at(&self, mean_events: f64) -> Spread<'_> {
+        let mut cumulative = vec![0.0; self.bins()];
+        self.mix(mean_events, &mut cumulative);
+        let mut acc = (-mean_events.max(0.0)).exp();
+        for m in cumulative.iter_mut() {
+            acc += *m;
+            *m = acc;
         }
-        inside.min(1.0)
+        Spread { unscattered: (-mean_events.max(0.0)).exp(), cumulative, upper_rad: &self.upper_rad }
+    }
+}
+
+/// The distribution of the apparent angle after `n̄` mean forward events (see
+/// [`SpreadKernel::spread_at`]).
+#[derive(Debug, Clone)]
+pub struct Spread<'a> {
+    unscattered: f64,
+    /// The share within each bin's upper edge, unscattered included.
+    cumulative: Vec<f64>,
+    upper_rad: &'a [f64],
+}
+
+impl Spread<'_> {
+    /// The unscattered share `e^{−n̄}`.
+    pub fn unscattered(&self) -> f64 {
+        self.unscattered
+    }
+
+    /// The share, unscattered included, within `radius_rad` (linear in the angle inside a bin).
+    pub fn within(&self, radius_rad: f64) -> f64 {
+        if radius_rad <= 0.0 {
+            return self.unscattered;
+        }
+        let k = self.upper_rad.partition_point(|&u| u <= radius_rad);
+        if k >= self.cumulative.len() {
+            return self.cumulative[self.cumulative.len() - 1].min(1.0);
+        }
+        let (lower, below) =
+            if k == 0 { (0.0, self.unscattered) } else { (self.upper_rad[k - 1], self.cumulative[k - 1]) };
+        let f = (radius_rad - lower) / (self.upper_rad[k] - lower);
+        (below + f * (self.cumulative[k] - below)).min(1.0)
     }
 }
 

@@ -22,6 +22,12 @@ pub mod green;
 pub mod kernel;
 pub mod lamp_field;
 
+use std::sync::Arc;
+
+use uwllf_optics::{Target, Water};
+
+use crate::per_level::PerLevel;
+
 pub use green::PencilField;
 pub use kernel::SpreadKernel;
 pub use lamp_field::LampField;
@@ -42,4 +48,152 @@ pub fn return_transmittance(
 ) -> f64 {
     let mean = b_forward_per_m * range_m;
     (-(c_per_m - b_forward_per_m) * range_m).exp() * kernel.fraction_within(mean, radius_rad)
+}
+
+/// Gaps of the shadow's table \[m\]: logarithmic from this…
+const GAP_MIN_M: f64 = 1e-4;
+/// … over this many optical lengths, in so many points.
+const GAP_OPTICAL_LENGTHS: f64 = 40.0;
+const GAP_POINTS: usize = 121;
+
+/// What the multiple-scattering model needs of the target, prepared once per model: its
+/// size, the water's small-angle kernel, and the share of light leaving the target's plane
+/// that reaches a point `gap` in front of it within the target's angular radius (the shadow
+/// of [`crate::path::LineOfSight::target_shadow`]).
+#[derive(Debug, Clone)]
+pub struct TargetReturn {
+    kernel: Arc<SpreadKernel>,
+    c: f64,
+    b_forward: f64,
+    half_w_m: f64,
+    half_h_m: f64,
+    radius_m: f64,
+    ln_gap_min: f64,
+    ln_gap_step: f64,
+    /// `T(gap, atan(R / gap))` on the gap grid.
+    beyond: Vec<f64>,
+}
+
+impl TargetReturn {
+    /// Prepares `target` in `water`.
+    pub fn new(water: &Water, target: &Target) -> Self {
+        let kernel = SpreadKernel::for_phase(water.phase());
+        let c = water.c_per_m();
+        let b_forward = water.b_per_m() * kernel.forward_fraction();
+        let radius_m = (target.width_m() * target.height_m() / std::f64::consts::PI).sqrt();
+        let ln_gap_min = GAP_MIN_M.ln();
+        let ln_gap_step =
+            ((GAP_OPTICAL_LENGTHS / c).max(2.0 * GAP_MIN_M).ln() - ln_gap_min) / (GAP_POINTS - 1) as f64;
+        let beyond = (0..GAP_POINTS)
+            .map(|i| {
+                let gap = (ln_gap_min + i as f64 * ln_gap_step).exp();
+                return_transmittance(&kernel, c, b_forward, gap, (radius_m / gap).atan())
+            })
+            .collect();
+        TargetReturn {
+            kernel,
+            c,
+            b_forward,
+            half_w_m: 0.5 * target.width_m(),
+            half_h_m: 0.5 * target.height_m(),
+            radius_m,
+            ln_gap_min,
+            ln_gap_step,
+            beyond,
+        }
+    }
+
+    /// The radius \[m\] of the disc of the target's area.
+    pub fn radius_m(&self) -> f64 {
+        self.radius_m
+    }
+
+    /// The share of the light leaving the target's plane that arrives `gap_m` \[m\] in front of
+    /// it from within the target's angular radius (interpolated; 1 at the plane, 0 past the table).
+    pub fn beyond(&self, gap_m: f64) -> f64 {
+        if gap_m <= GAP_MIN_M {
+            return self.beyond[0];
+        }
+        let x = (gap_m.ln() - self.ln_gap_min) / self.ln_gap_step;
+        if x >= (GAP_POINTS - 1) as f64 {
+            return 0.0;
+        }
+        let i = x as usize;
+        let f = x - i as f64;
+        self.beyond[i] + f * (self.beyond[i + 1] - self.beyond[i])
+    }
+
+    /// The luminance the camera sees at the target's centre at `range_m`, from its own
+    /// luminance (or anything proportional to it) `luminance_at(x, y)` ([`target_return`]).
+    pub fn luminance(&self, range_m: f64, luminance_at: impl Fn(f64, f64) -> PerLevel) -> PerLevel {
+        target_return(
+            &self.kernel,
+            self.c,
+            self.b_forward,
+            range_m,
+            (self.half_w_m, self.half_h_m),
+            luminance_at,
+        )
+    }
+}
+
+/// Points across the target (each way) at which the return's blur is summed.
+const RETURN_GRID: usize = 11;
+
+/// The luminance \[cd/m²\] the camera sees at the centre of a rectangular target
+/// `2 half_w × 2 half_h` \[m\] at `range_m` \[m\] whose own luminance at `(x, y)` (from its
+/// centre, in its plane) is `luminance_at(x, y)`: the unscattered centre plus the light from
+/// every part of the target that forward scattering brings into the centre's line of sight
+/// (docs/multiple-scattering.md §4). By reciprocity the weights are the spread of a ray from the
+/// camera to the target's plane, [`SpreadKernel`] at `n̄ = b_f r`; a ray that lands beside the
+/// target brings none of its light. The target is cut into a grid of cells; each takes the
+/// kernel's share of the angles it spans (the centre cell, the share within its own radius).
+///
+/// ```text
+/// L_T = e^{−(c − b_f) r} · [e^{−n̄} L(0) + Σ_cells P(u ∈ cell) · L(cell)]
+/// ```
+pub fn target_return(
+    kernel: &SpreadKernel,
+    c_per_m: f64,
+    b_forward_per_m: f64,
+    range_m: f64,
+    (half_w_m, half_h_m): (f64, f64),
+    luminance_at: impl Fn(f64, f64) -> PerLevel,
+) -> PerLevel {
+    let mean = b_forward_per_m * range_m;
+    let spread = (-(c_per_m - b_forward_per_m) * range_m).exp();
+    let centre = luminance_at(0.0, 0.0);
+    let mut total = centre * (-mean).exp();
+    if mean > 0.0 {
+        let (dx, dy) = (2.0 * half_w_m / RETURN_GRID as f64, 2.0 * half_h_m / RETURN_GRID as f64);
+        // The centre cell: the scattered share within its equal-area radius.
+        let inner = (dx * dy / std::f64::consts::PI).sqrt() / range_m;
+        let spread_here = kernel.spread_at(mean);
+        let within = |w: f64| spread_here.within(w) - spread_here.unscattered();
+        let inner_share = within(inner);
+        total += centre * inner_share;
+        // Every other cell: the kernel's density at its centre times its solid angle, scaled so
+        // the cells of one ring of the grid hold what the kernel puts there.
+        let half = RETURN_GRID as i64 / 2;
+        for i in -half..=half {
+            for j in -half..=half {
+                if i == 0 && j == 0 {
+                    continue;
+                }
+                let (x, y) = (i as f64 * dx, j as f64 * dy);
+                let w = x.hypot(y) / range_m;
+                // P(w − h/2 < |u| < w + h/2) spread over the annulus, times the cell's share of it.
+                let h = dx.min(dy) / range_m;
+                let lo = (w - 0.5 * h).max(inner);
+                let hi = w + 0.5 * h;
+                let annulus = std::f64::consts::PI * (hi * hi - lo * lo);
+                if annulus <= 0.0 {
+                    continue;
+                }
+                let share = (within(hi) - within(lo)).max(0.0) * (dx * dy / (range_m * range_m)) / annulus;
+                total += luminance_at(x, y) * share;
+            }
+        }
+    }
+    total * spread
 }
