@@ -130,6 +130,11 @@ impl PencilField {
 
     /// Traces the photons for albedo `albedo` and phase function `phase`.
     pub fn build(albedo: f64, phase: &Phase) -> PencilField {
+        PencilField::build_with(albedo, phase, PHOTONS)
+    }
+
+    /// [`PencilField::build`] with `photons` photons (a multiple of 10 000; fewer for tests).
+    pub fn build_with(albedo: f64, phase: &Phase, photons: usize) -> PencilField {
         let tau_edges = tau_edges();
         let psi_edges: Vec<f64> =
             (0..=PSI_CELLS).map(|j| std::f64::consts::PI * (j as f64 / PSI_CELLS as f64).powi(2)).collect();
@@ -158,7 +163,8 @@ impl PencilField {
             let x = (cos_psi.clamp(-1.0, 1.0).acos() / std::f64::consts::PI).sqrt();
             ((x * PSI_CELLS as f64) as usize).min(PSI_CELLS - 1)
         };
-        let batches = PHOTONS / BATCH;
+        let batches = (photons / BATCH).max(1);
+        let photons = batches * BATCH;
         let (emission, planar, shadow) = (0..batches)
             .into_par_iter()
             .map(|batch| {
@@ -225,7 +231,7 @@ impl PencilField {
                 let (t0, t1) = (field.tau_edges[i], field.tau_edges[i + 1]);
                 let (p0, p1) = (field.psi_edges[j], field.psi_edges[j + 1]);
                 let volume = std::f64::consts::TAU / 3.0 * (t1.powi(3) - t0.powi(3)) * (p0.cos() - p1.cos());
-                let scale = 1.0 / (PHOTONS as f64 * volume);
+                let scale = 1.0 / (photons as f64 * volume);
                 let base = (i * PSI_CELLS + j) * DIRECTIONS;
                 for at in base..base + DIRECTIONS {
                     field.emission[at] *= scale;
@@ -520,4 +526,71 @@ fn write(path: &Path, key: &str, field: &PencilField) -> std::io::Result<()> {
     std::fs::rename(&tmp, path).inspect_err(|_| {
         let _ = std::fs::remove_file(&tmp);
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use uwllf_optics::HenyeyGreenstein;
+
+    fn hg(g: f64) -> Phase {
+        Phase::HenyeyGreenstein(HenyeyGreenstein::new(g).unwrap())
+    }
+
+    /// Net outward flux of the scattered light through the sphere through the middle of radial
+    /// cell `i`, per unit power: the inward-facing irradiance minus the outward-facing, over
+    /// the sphere, taken from the cell's volume average of a density falling as 1/τ².
+    fn net_scattered_flux(f: &PencilField, i: usize) -> f64 {
+        let (t0, t1) = (f.tau_edges()[i], f.tau_edges()[i + 1]);
+        let shell = (t1.powi(3) - t0.powi(3)) / (3.0 * (t1 - t0));
+        let outward = (CHI_NODES - 1) * PHI_NODES; // a face towards the source: χ = π
+        (0..PSI_CELLS)
+            .map(|j| {
+                let (p0, p1) = (f.psi_edges()[j], f.psi_edges()[j + 1]);
+                let p = f.planar(i, j);
+                (p[outward] - p[0]) * std::f64::consts::TAU * (p0.cos() - p1.cos())
+            })
+            .sum::<f64>()
+            * shell
+    }
+
+    #[test]
+    fn without_absorption_the_flux_through_a_sphere_is_the_sources_power() {
+        // X-Val: in water that does not absorb, the net flux through any sphere about the source
+        // is its power; the unscattered part through the cell [t0, t1] is ∫e^{−τ}dτ / (t1 − t0).
+        let f = PencilField::build_with(1.0, &hg(0.8), 40_000);
+        for i in [28, 38, 46] {
+            let (t0, t1) = (f.tau_edges()[i], f.tau_edges()[i + 1]);
+            let direct = ((-t0).exp() - (-t1).exp()) / (t1 - t0);
+            let total = direct + net_scattered_flux(&f, i);
+            assert!((total - 1.0).abs() < 0.02, "cell {i} (τ {t0:.2}–{t1:.2}): {total}");
+        }
+    }
+
+    #[test]
+    fn absorption_takes_its_share() {
+        // With albedo ω₀ the scattered flux is below the lossless one and above zero.
+        let f = PencilField::build_with(0.5, &hg(0.8), 20_000);
+        let i = 38;
+        let s = net_scattered_flux(&f, i);
+        assert!(s > 0.0 && s < 1.0, "{s}");
+    }
+
+    #[test]
+    fn a_cache_file_that_is_truncated_corrupt_or_of_another_water_is_refused() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("pencil.bin");
+        let f = PencilField::build_with(0.8, &hg(0.9), 10_000);
+        let key = cache_key(0.8, &hg(0.9));
+        write(&path, &key, &f).unwrap();
+        assert_eq!(read(&path, &key).unwrap(), f);
+        assert!(read(&path, &cache_key(0.7, &hg(0.9))).unwrap_err().contains("another water"));
+        let mut bytes = std::fs::read(&path).unwrap();
+        bytes[100] ^= 0xff;
+        std::fs::write(&path, &bytes).unwrap();
+        assert!(read(&path, &key).unwrap_err().contains("checksum"));
+        std::fs::write(&path, &bytes[..bytes.len() / 2]).unwrap();
+        assert!(read(&path, &key).unwrap_err().contains("bytes"));
+        assert_eq!(read(&dir.path().join("none.bin"), &key).unwrap_err(), NOT_FOUND);
+    }
 }
