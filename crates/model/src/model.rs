@@ -10,6 +10,7 @@ use crate::detection::{Detection, DetectionSettings, Limit, RANGE_TOLERANCE_M, T
 use crate::error::Error;
 use crate::illuminance::ReceivedIlluminance;
 use crate::layer::Levels;
+use crate::multiple::green::Provenance;
 use crate::multiple::{PencilField, TargetReturn};
 use crate::path::LineOfSight;
 use crate::per_level::PerLevel;
@@ -80,8 +81,14 @@ impl Model {
         }
         crate::error::positive("rel_tol", options.rel_tol, "1")?;
         let exposure = scene.camera.exposure_s();
-        let pencil = (options.scattering == Scattering::Multiple && scene.water.scatters())
-            .then(|| PencilField::for_water(&scene.water).0);
+        let (pencil, provenance) = match options.scattering == Scattering::Multiple && scene.water.scatters()
+        {
+            true => {
+                let (p, provenance) = PencilField::for_water(&scene.water);
+                (Some(p), Some(provenance))
+            }
+            false => (None, None),
+        };
         let beams: Vec<Beam> = scene
             .sources
             .iter()
@@ -99,17 +106,22 @@ impl Model {
         if options.scattering == Scattering::Multiple {
             options.rel_tol = options.rel_tol.max(1e-7);
         }
-        let warnings = scene
+        // Duntley's F(φ) only matters to Duntley's model.
+        let duntley = options.scattering == Scattering::Duntley;
+        let mut warnings: Vec<Warning> = scene
             .sources
             .iter()
             .zip(&beams)
-            .filter(|(_, b)| b.spread_factor_clamped() && scene.water.scatters())
+            .filter(|(_, b)| duntley && b.spread_factor_clamped() && scene.water.scatters())
             .map(|(s, b)| Warning::SpreadFactorClamped {
                 source: s.name().to_string(),
                 divergence_rad: b.divergence_rad,
                 spread_factor: b.spread_factor_unclamped,
             })
             .collect();
+        if let Some(Provenance::Rebuilt { path, reason }) = provenance {
+            warnings.push(Warning::ScatteringTableRebuilt { path: path.display().to_string(), reason });
+        }
         let target_return = (options.scattering == Scattering::Multiple && scene.water.scatters())
             .then(|| TargetReturn::new(&scene.water, &scene.target));
         let mut model =

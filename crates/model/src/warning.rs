@@ -28,6 +28,15 @@ pub enum Warning {
         /// The end of the scan \[m\].
         max_range_m: f64,
     },
+    /// The multiple-scattering model's cache file of this water's pencil field could not be
+    /// used (truncated, corrupt, of another version or another water) and was rebuilt
+    /// (docs/multiple-scattering.md §2).
+    ScatteringTableRebuilt {
+        /// The file.
+        path: String,
+        /// What was wrong with it.
+        reason: String,
+    },
     /// The target is not detectable anywhere in the scan.
     NeverDetectable {
         /// Start of the scan \[m\].
@@ -54,6 +63,10 @@ impl fmt::Display for Warning {
                 f,
                 "the target is still detectable at the end of the scan ({max_range_m:.3} m): \
                  the detection distance is at least that; raise max_range"
+            ),
+            Warning::ScatteringTableRebuilt { path, reason } => write!(
+                f,
+                "the multiple-scattering table {path} could not be used ({reason}) and was rebuilt (docs/multiple-scattering.md §2)"
             ),
             Warning::NeverDetectable { near_range_m, max_range_m } => write!(
                 f,
