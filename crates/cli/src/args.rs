@@ -15,6 +15,12 @@ pub struct Cli {
     /// What to do.
     #[command(subcommand)]
     pub command: Command,
+    /// No progress bars (any command, before or after its name).
+    #[arg(short, long, global = true)]
+    pub quiet: bool,
+    /// Say more on stderr: the command as run and the time it took (any command).
+    #[arg(short, long, global = true, conflicts_with = "quiet")]
+    pub verbose: bool,
 }
 
 /// The commands.
@@ -245,9 +251,6 @@ pub struct DesignArgs {
     /// Leave the field map out of the report (faster).
     #[arg(long)]
     pub no_field: bool,
-    /// No progress bar.
-    #[arg(short, long)]
-    pub quiet: bool,
 }
 
 /// `uwllf field`.
@@ -296,9 +299,6 @@ pub struct FieldArgs {
     /// Evaluate every point on its own line of sight instead of sharing rays (slower).
     #[arg(long)]
     pub exact: bool,
-    /// No progress bar.
-    #[arg(short, long)]
-    pub quiet: bool,
 }
 
 /// Options of the renderer and the sensor, shared by `render` and `experiment simulate`.
@@ -341,9 +341,6 @@ pub struct ImagingArgs {
     /// Width of the mask's background ring around the target [px].
     #[arg(long, value_name = "PX", default_value_t = 12)]
     pub ring_px: u32,
-    /// No progress bar.
-    #[arg(short, long)]
-    pub quiet: bool,
 }
 
 /// The surfaces of the scene (the renderer's and the Monte Carlo engine's): the target board
@@ -461,9 +458,6 @@ pub struct MonteCarloArgs {
     pub output: Option<PathBuf>,
     #[command(flatten)]
     pub force: ForceArg,
-    /// No progress bar.
-    #[arg(short, long)]
-    pub quiet: bool,
 }
 
 /// `uwllf validate`.
@@ -505,9 +499,6 @@ pub struct ValidateArgs {
     pub output: PathBuf,
     #[command(flatten)]
     pub force: ForceArg,
-    /// No progress bar.
-    #[arg(short, long)]
-    pub quiet: bool,
 }
 
 /// `--noise`.
@@ -612,6 +603,9 @@ pub struct MeasureArgs {
     /// Figure 8: the intensity fraction (nearest measured) of contrast against distance per divergence.
     #[arg(long, value_name = "F", default_value_t = 1.0)]
     pub fig8_intensity: f64,
+    /// The most pixels an image or mask may have, checked from its header before it is decoded.
+    #[arg(long, value_name = "N", value_parser = parse_pixels, default_value = "67108864")]
+    pub max_pixels: u64,
 }
 
 /// `uwllf experiment analyze`.
@@ -635,9 +629,6 @@ pub struct AnalyzeArgs {
     pub format: Format,
     #[command(flatten)]
     pub measure: MeasureArgs,
-    /// No progress bar.
-    #[arg(short, long)]
-    pub quiet: bool,
 }
 
 /// `uwllf experiment loop`.
@@ -698,6 +689,9 @@ pub struct FovArgs {
     /// Camera black level to subtract [DN].
     #[arg(long, value_name = "DN", default_value_t = 0.0)]
     pub black_level: f64,
+    /// The most pixels the image may have, checked from its header before it is decoded.
+    #[arg(long, value_name = "N", value_parser = parse_pixels, default_value = "67108864")]
+    pub max_pixels: u64,
     /// Output format.
     #[arg(long, value_enum, default_value_t = Format::Table)]
     pub format: Format,
@@ -769,6 +763,16 @@ fn parse_size(s: &str) -> Result<(usize, usize), String> {
     let (a, b) = s.split_once(['x', 'X']).ok_or_else(|| format!("expected COLUMNSxROWS, got `{s}`"))?;
     let p = |t: &str| t.trim().parse::<usize>().map_err(|_| format!("`{t}` is not a whole number of points"));
     Ok((p(a)?, p(b)?))
+}
+
+/// A pixel count: a whole number, written plainly or as `1e9`, at least 1.
+fn parse_pixels(s: &str) -> Result<u64, String> {
+    let t = s.trim();
+    let v: f64 = t.parse().map_err(|_| format!("`{s}` is not a number of pixels"))?;
+    if !(v.is_finite() && v >= 1.0 && v.fract() == 0.0 && v <= 9.0e18) {
+        return Err(format!("`{s}` is not a whole number of pixels from 1 up"));
+    }
+    Ok(t.parse::<u64>().unwrap_or(v as u64))
 }
 
 fn parse_pixel(s: &str) -> Result<(u32, u32), String> {

@@ -20,11 +20,21 @@ use clap::Parser;
 
 fn main() -> ExitCode {
     let cli = args::Cli::parse();
-    match commands::run(cli) {
+    progress::set_verbosity(cli.quiet, cli.verbose);
+    let start = std::time::Instant::now();
+    if cli.verbose {
+        let line: Vec<String> = std::env::args().map(|a| format!("{a:?}")).collect();
+        eprintln!("uwllf {}: {}", env!("CARGO_PKG_VERSION"), line.join(" "));
+    }
+    let code = match commands::run(cli) {
         Ok(code) => code,
         Err(e) => {
             eprintln!("error: {e:#}");
             ExitCode::from(2)
         }
+    };
+    if progress::verbose() {
+        eprintln!("uwllf: finished in {:.2} s ({code:?})", start.elapsed().as_secs_f64());
     }
+    code
 }

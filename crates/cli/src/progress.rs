@@ -1,8 +1,28 @@
 //! Progress bars on stderr (indicatif), hidden when stderr is not a terminal or with --quiet.
 
 use std::io::IsTerminal;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+
+static QUIET: AtomicBool = AtomicBool::new(false);
+static VERBOSE: AtomicBool = AtomicBool::new(false);
+
+/// Sets the global `-q`/`-v` of the command line, once, before the command runs.
+pub fn set_verbosity(quiet: bool, verbose: bool) {
+    QUIET.store(quiet, Ordering::Relaxed);
+    VERBOSE.store(verbose, Ordering::Relaxed);
+}
+
+/// Whether `-q` was given: no progress bars.
+pub fn quiet() -> bool {
+    QUIET.load(Ordering::Relaxed)
+}
+
+/// Whether `-v` was given: more on stderr.
+pub fn verbose() -> bool {
+    VERBOSE.load(Ordering::Relaxed)
+}
 
 /// A bar that the libraries' [`uwllf_model::Progress`] observers drive.
 pub struct Bar(ProgressBar);
@@ -12,7 +32,7 @@ impl Bar {
     pub fn new(what: &str, quiet: bool) -> Self {
         let bar = ProgressBar::with_draw_target(
             None,
-            if quiet || !std::io::stderr().is_terminal() {
+            if quiet || self::quiet() || !std::io::stderr().is_terminal() {
                 ProgressDrawTarget::hidden()
             } else {
                 ProgressDrawTarget::stderr()

@@ -30,9 +30,133 @@ use std::io::{Cursor, Write};
 use std::path::{Path, PathBuf};
 
 /// The largest decoded image, in bytes of samples, that [`read_image`] and [`read_mask`]
-/// accept: 1 GiB, far above a 24-megapixel 16-bit RGB camera frame (144 MiB). The limit keeps
-/// a corrupt header from asking for an absurd allocation.
+/// accept by default: 1 GiB, far above a 24-megapixel 16-bit RGB camera frame (144 MiB). The
+/// limit keeps a corrupt header from asking for an absurd allocation.
 pub const MAX_DECODED_BYTES: usize = 1 << 30;
+
+/// The most pixels an image may have by default ([`ReadLimits`]): 2²⁶ ≈ 67 megapixels, above
+/// any camera frame the analysis is meant for. Checked against the header before anything is
+/// decoded; each pixel becomes up to four `f64` samples once read.
+pub const DEFAULT_MAX_PIXELS: u64 = 1 << 26;
+
+/// What an image file may ask for, checked before it is decoded.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ReadLimits {
+    /// The most pixels (`width · height`) the header may declare.
+    pub max_pixels: u64,
+    /// The most bytes the file may hold (a bigger file is refused unread).
+    pub max_file_bytes: u64,
+    /// The size the image must have, `(width, height)`, refused from the header when it
+    /// differs (e.g. an image that must match its mask).
+    pub expected_size: Option<(u32, u32)>,
+}
+
+impl Default for ReadLimits {
+    fn default() -> Self {
+        ReadLimits::with_max_pixels(DEFAULT_MAX_PIXELS)
+    }
+}
+
+impl ReadLimits {
+    /// Limits for images of up to `max_pixels` pixels: the file may hold at most what such an
+    /// image takes uncompressed (four 16-bit channels) plus 1 MiB of headers and metadata,
+    /// and never less than [`MAX_DECODED_BYTES`].
+    pub fn with_max_pixels(max_pixels: u64) -> Self {
+        let max_file_bytes =
+            max_pixels.saturating_mul(8).saturating_add(1 << 20).max(MAX_DECODED_BYTES as u64);
+        ReadLimits { max_pixels, max_file_bytes, expected_size: None }
+    }
+
+    /// The most bytes a decoder may allocate for the samples: four 16-bit channels a pixel.
+    fn decode_bytes(&self) -> usize {
+        usize::try_from(self.max_pixels.saturating_mul(8)).unwrap_or(usize::MAX)
+    }
+
+    /// Checks a header's size: [`ReadLimits::max_pixels`] and [`ReadLimits::expected_size`].
+    fn check(&self, width: u32, height: u32) -> Result<(), String> {
+        let pixels = u64::from(width) * u64::from(height);
+        if pixels > self.max_pixels {
+            return Err(format!(
+                "the header declares {width}×{height} px = {pixels} pixels, more than the limit of {} \
+                 (raise it with --max-pixels)",
+                self.max_pixels
+            ));
+        }
+        if let Some((w, h)) = self.expected_size
+            && (w, h) != (width, height)
+        {
+            return Err(format!(
+                "the header declares {width}×{height} px, but {w}×{h} px is expected (the size of the \
+                 image it goes with, e.g. its mask)"
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// The largest text input (manifest, plan, phase table) read by default: 256 MiB.
+pub const MAX_TEXT_BYTES: u64 = 256 << 20;
+
+/// Reads the whole file at `path` if it is a regular file of at most `max_bytes` bytes.
+///
+/// A device (`/dev/zero`), a FIFO, a socket or a directory is refused before it is opened (and
+/// again from the open file, so a path swapped in between is caught too), so a read can neither
+/// block forever nor run until memory is exhausted; a bigger file is refused unread. Errors are
+/// [`ImageError::Io`] naming the file.
+pub fn read_regular_file(path: &Path, max_bytes: u64) -> Result<Vec<u8>, ImageError> {
+    use std::io::Read;
+    let not_regular =
+        |m: &fs::Metadata| io_error(path, "cannot read", format!("not a regular file (a {})", file_kind(m)));
+    let meta = fs::metadata(path).map_err(|e| io_error(path, "cannot read", e))?;
+    if !meta.is_file() {
+        return Err(not_regular(&meta));
+    }
+    let file = fs::File::open(path).map_err(|e| io_error(path, "cannot read", e))?;
+    let meta = file.metadata().map_err(|e| io_error(path, "cannot read", e))?;
+    if !meta.is_file() {
+        return Err(not_regular(&meta));
+    }
+    if meta.len() > max_bytes {
+        return Err(io_error(
+            path,
+            "cannot read",
+            format!("the file holds {} bytes, more than the limit of {max_bytes}", meta.len()),
+        ));
+    }
+    let mut bytes = Vec::with_capacity(usize::try_from(meta.len()).unwrap_or(0));
+    file.take(max_bytes.saturating_add(1))
+        .read_to_end(&mut bytes)
+        .map_err(|e| io_error(path, "cannot read", e))?;
+    if bytes.len() as u64 > max_bytes {
+        return Err(io_error(
+            path,
+            "cannot read",
+            format!("the file grew past the limit of {max_bytes} bytes"),
+        ));
+    }
+    Ok(bytes)
+}
+
+fn file_kind(m: &fs::Metadata) -> &'static str {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::FileTypeExt;
+        let t = m.file_type();
+        if t.is_fifo() {
+            return "FIFO";
+        }
+        if t.is_char_device() {
+            return "character device";
+        }
+        if t.is_block_device() {
+            return "block device";
+        }
+        if t.is_socket() {
+            return "socket";
+        }
+    }
+    if m.is_dir() { "directory" } else { "special file" }
+}
 
 /// Rec. 709 luminance weights for linear R, G, B: `Y = 0.2126 R + 0.7152 G + 0.0722 B`.
 ///
@@ -664,8 +788,16 @@ impl RawImage {
 /// compression the tiff crate decodes (deflate, LZW, PackBits, JPEG); WhiteIsZero grey is
 /// inverted to BlackIsZero. Refused with [`ImageError::Format`]: signed or floating-point
 /// samples, bit depths other than 8 and 16, palette, CMYK, YCbCr and multi-band TIFF.
+///
+/// The size is checked against the header with the default [`ReadLimits`] before anything is
+/// decoded ([`read_image_with`] takes others); only a regular file is read.
 pub fn read_image(path: &Path) -> Result<Decoded, ImageError> {
-    let raw = read_raw(path)?;
+    read_image_with(path, &ReadLimits::default())
+}
+
+/// [`read_image`] within `limits`.
+pub fn read_image_with(path: &Path, limits: &ReadLimits) -> Result<Decoded, ImageError> {
+    let raw = read_raw(path, limits)?;
     let bit_depth = raw.bit_depth();
     let samples = match raw.samples {
         RawSamples::U8(v) => v.into_iter().map(f64::from).collect(),
@@ -680,7 +812,12 @@ pub fn read_image(path: &Path) -> Result<Decoded, ImageError> {
 /// reduced to its first channel; TIFF is read too. A 16-bit file is refused with
 /// [`ImageError::Format`], as its values could not be labels.
 pub fn read_mask(path: &Path) -> Result<Gray<u8>, ImageError> {
-    let raw = read_raw(path)?;
+    read_mask_with(path, &ReadLimits::default())
+}
+
+/// [`read_mask`] within `limits`.
+pub fn read_mask_with(path: &Path, limits: &ReadLimits) -> Result<Gray<u8>, ImageError> {
+    let raw = read_raw(path, limits)?;
     let RawSamples::U8(samples) = raw.samples else {
         return Err(format_error(path, "a label mask must have 8-bit samples, found 16-bit"));
     };
@@ -693,16 +830,16 @@ pub fn read_mask(path: &Path) -> Result<Gray<u8>, ImageError> {
 }
 
 /// Reads and decodes a PNG or TIFF, checking that the sample count matches the size.
-fn read_raw(path: &Path) -> Result<RawImage, ImageError> {
-    let bytes = fs::read(path).map_err(|e| io_error(path, "cannot read", e))?;
+fn read_raw(path: &Path, limits: &ReadLimits) -> Result<RawImage, ImageError> {
+    let bytes = read_regular_file(path, limits.max_file_bytes)?;
     let raw = if bytes.starts_with(b"\x89PNG\r\n\x1a\n") {
-        decode_png(&bytes).map_err(|m| format_error(path, m))?
+        decode_png(&bytes, limits).map_err(|m| format_error(path, m))?
     } else if bytes.starts_with(b"II*\0")
         || bytes.starts_with(b"MM\0*")
         || bytes.starts_with(b"II+\0")
         || bytes.starts_with(b"MM\0+")
     {
-        decode_tiff(&bytes).map_err(|m| format_error(path, m))?
+        decode_tiff(&bytes, limits).map_err(|m| format_error(path, m))?
     } else {
         return Err(format_error(path, "not a PNG or TIFF file (unrecognised first bytes)"));
     };
@@ -723,12 +860,15 @@ fn read_raw(path: &Path) -> Result<RawImage, ImageError> {
     Ok(raw)
 }
 
-fn decode_png(bytes: &[u8]) -> Result<RawImage, String> {
+fn decode_png(bytes: &[u8], limits: &ReadLimits) -> Result<RawImage, String> {
     let err = |e: png::DecodingError| format!("invalid PNG: {e}");
     let mut decoder =
-        png::Decoder::new_with_limits(Cursor::new(bytes), png::Limits { bytes: MAX_DECODED_BYTES });
+        png::Decoder::new_with_limits(Cursor::new(bytes), png::Limits { bytes: limits.decode_bytes() });
     decoder.set_transformations(png::Transformations::EXPAND);
     let mut reader = decoder.read_info().map_err(err)?;
+    // The header's size, before the image buffer is allocated.
+    let (width, height) = (reader.info().width, reader.info().height);
+    limits.check(width, height)?;
     let mut buf = vec![0; reader.output_buffer_size()];
     let info = reader.next_frame(&mut buf).map_err(err)?;
     buf.truncate(info.buffer_size());
@@ -749,14 +889,15 @@ fn decode_png(bytes: &[u8]) -> Result<RawImage, String> {
     Ok(RawImage { width: info.width, height: info.height, channels, samples })
 }
 
-fn decode_tiff(bytes: &[u8]) -> Result<RawImage, String> {
+fn decode_tiff(bytes: &[u8], read_limits: &ReadLimits) -> Result<RawImage, String> {
     use tiff::ColorType as C;
     use tiff::decoder::{Decoder, DecodingResult, Limits};
     let err = |e: tiff::TiffError| format!("invalid TIFF: {e}");
     let mut limits = Limits::default();
-    limits.decoding_buffer_size = MAX_DECODED_BYTES;
+    limits.decoding_buffer_size = read_limits.decode_bytes();
     let mut decoder = Decoder::new(Cursor::new(bytes)).map_err(err)?.with_limits(limits);
     let (width, height) = decoder.dimensions().map_err(err)?;
+    read_limits.check(width, height)?;
     let colour = decoder.colortype().map_err(err)?;
     let (channels, depth): (u8, u8) = match colour {
         C::Gray(d) => (1, d),
@@ -818,7 +959,7 @@ fn interleave<T: Copy>(v: Vec<T>, planes: usize, channels: u8) -> Result<Vec<T>,
 /// (`f32` widened exactly); C or Fortran order. Anything else, and a file whose data length
 /// does not match its shape, is [`ImageError::Format`] naming what was found.
 pub fn read_npy_f64(path: &Path) -> Result<Gray<f64>, ImageError> {
-    let bytes = fs::read(path).map_err(|e| io_error(path, "cannot read", e))?;
+    let bytes = read_regular_file(path, ReadLimits::default().max_file_bytes)?;
     npy::decode(&bytes).map_err(|m| format_error(path, m))
 }
 
@@ -1542,5 +1683,125 @@ mod tests {
         fs::write(&cut, &bytes[..bytes.len() / 2]).unwrap();
         assert!(matches!(read_image(&cut), Err(ImageError::Format { .. })));
         assert!(matches!(read_npy_f64(&missing), Err(ImageError::Io { .. })));
+    }
+    /// A PNG whose header declares `width × height` grey 8-bit pixels, with a tiny body that
+    /// is not that image (a decoder that trusts the header allocates the whole image first).
+    fn huge_png_header(width: u32, height: u32) -> Vec<u8> {
+        fn chunk(out: &mut Vec<u8>, kind: &[u8; 4], data: &[u8]) {
+            out.extend((data.len() as u32).to_be_bytes());
+            let mut body = kind.to_vec();
+            body.extend(data);
+            out.extend(&body);
+            out.extend(crc32(&body).to_be_bytes());
+        }
+        fn crc32(bytes: &[u8]) -> u32 {
+            let mut c = !0u32;
+            for &b in bytes {
+                c ^= u32::from(b);
+                for _ in 0..8 {
+                    c = if c & 1 == 1 { 0xEDB8_8320 ^ (c >> 1) } else { c >> 1 };
+                }
+            }
+            !c
+        }
+        let mut out = b"\x89PNG\r\n\x1a\n".to_vec();
+        let mut ihdr = Vec::new();
+        ihdr.extend(width.to_be_bytes());
+        ihdr.extend(height.to_be_bytes());
+        ihdr.extend([8, 0, 0, 0, 0]);
+        chunk(&mut out, b"IHDR", &ihdr);
+        chunk(&mut out, b"IDAT", &[0x78, 0x9c, 0x03, 0x00, 0x00, 0x00, 0x00, 0x01]);
+        chunk(&mut out, b"IEND", &[]);
+        out
+    }
+
+    /// A little-endian TIFF whose header declares `width × height` grey 8-bit pixels in one
+    /// 10-byte strip.
+    fn huge_tiff_header(width: u32, height: u32) -> Vec<u8> {
+        let entries: [(u16, u16, u32); 9] = [
+            (256, 4, width),
+            (257, 4, height),
+            (258, 3, 8),
+            (259, 3, 1),
+            (262, 3, 1),
+            (273, 4, 8 + 2 + 9 * 12 + 4),
+            (277, 3, 1),
+            (278, 4, height),
+            (279, 4, 10),
+        ];
+        let mut out = b"II*\0".to_vec();
+        out.extend(8u32.to_le_bytes());
+        out.extend((entries.len() as u16).to_le_bytes());
+        for (tag, kind, value) in entries {
+            out.extend(tag.to_le_bytes());
+            out.extend(kind.to_le_bytes());
+            out.extend(1u32.to_le_bytes());
+            if kind == 3 {
+                out.extend((value as u16).to_le_bytes());
+                out.extend([0, 0]);
+            } else {
+                out.extend(value.to_le_bytes());
+            }
+        }
+        out.extend(0u32.to_le_bytes());
+        out.extend([0u8; 10]);
+        out
+    }
+
+    #[test]
+    fn a_huge_image_is_refused_from_its_header_before_decoding() {
+        let dir = tempfile::tempdir().unwrap();
+        for (name, bytes) in
+            [("huge.png", huge_png_header(30_000, 30_000)), ("huge.tif", huge_tiff_header(30_000, 30_000))]
+        {
+            let path = dir.path().join(name);
+            fs::write(&path, bytes).unwrap();
+            for e in [read_image(&path).unwrap_err(), read_mask(&path).unwrap_err()] {
+                let m = e.to_string();
+                assert!(matches!(e, ImageError::Format { .. }), "{name}: {m}");
+                assert!(m.contains("30000×30000") && m.contains("--max-pixels"), "{name}: {m}");
+            }
+            // Raising the limit lets the header through (the body is then what is wrong).
+            let big = ReadLimits::with_max_pixels(1_000_000_000);
+            let e = read_image_with(&path, &big).unwrap_err().to_string();
+            assert!(!e.contains("--max-pixels"), "{name}: {e}");
+        }
+    }
+
+    #[test]
+    fn an_image_of_another_size_than_expected_is_refused_before_decoding() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("huge.png");
+        fs::write(&path, huge_png_header(3000, 2000)).unwrap();
+        let limits = ReadLimits { expected_size: Some((30, 20)), ..ReadLimits::default() };
+        let e = read_image_with(&path, &limits).unwrap_err().to_string();
+        assert!(e.contains("3000×2000") && e.contains("30×20"), "{e}");
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn only_regular_files_are_read() {
+        let dir = tempfile::tempdir().unwrap();
+        let fifo = dir.path().join("fifo.png");
+        let made = std::process::Command::new("mkfifo").arg(&fifo).status().unwrap();
+        assert!(made.success());
+        for path in [Path::new("/dev/zero"), fifo.as_path(), dir.path()] {
+            for e in
+                [read_image(path).unwrap_err(), read_mask(path).unwrap_err(), read_npy_f64(path).unwrap_err()]
+            {
+                let m = e.to_string();
+                assert!(matches!(e, ImageError::Io { .. }) && m.contains("not a regular file"), "{m}");
+            }
+        }
+    }
+
+    #[test]
+    fn a_file_past_the_byte_limit_is_refused_unread() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("big.bin");
+        fs::write(&path, vec![7u8; 5000]).unwrap();
+        let e = read_regular_file(&path, 4096).unwrap_err().to_string();
+        assert!(e.contains("5000 bytes") && e.contains("4096"), "{e}");
+        assert_eq!(read_regular_file(&path, 5000).unwrap().len(), 5000);
     }
 }

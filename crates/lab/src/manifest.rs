@@ -67,15 +67,17 @@ pub struct ManifestError {
     pub message: String,
 }
 
-/// Reads the manifest at `path`. A missing required column fails every row (each is recorded);
-/// a row with a missing or non-numeric value fails alone.
+/// Reads the manifest at `path` (a regular file of at most
+/// [`uwllf_imageio::MAX_TEXT_BYTES`]). A missing required column fails every row (each is
+/// recorded); a row with a missing, non-numeric or out-of-range value fails alone
+/// (`distance_m` positive, `intensity_fraction` in (0, 1], `divergence_deg` in (0, 180)), and
+/// so does a row that repeats an earlier row's image.
 pub fn read(path: &Path) -> Result<Manifest, ManifestError> {
     let fail = |message: String| ManifestError { path: path.to_path_buf(), message };
-    let mut reader = csv::ReaderBuilder::new()
-        .flexible(true)
-        .trim(csv::Trim::All)
-        .from_path(path)
-        .map_err(|e| fail(format!("cannot read the manifest: {e}")))?;
+    let bytes = uwllf_imageio::read_regular_file(path, uwllf_imageio::MAX_TEXT_BYTES)
+        .map_err(|e| fail(format!("cannot read the manifest: {}", io_reason(&e))))?;
+    let mut reader = csv::ReaderBuilder::new().flexible(true).trim(csv::Trim::All).from_reader(&bytes[..]);
+    let mut seen: std::collections::HashMap<String, usize> = std::collections::HashMap::new();
     let header: Vec<String> = reader
         .headers()
         .map_err(|e| fail(format!("cannot read the header: {e}")))?
@@ -122,17 +124,29 @@ pub fn read(path: &Path) -> Result<Manifest, ManifestError> {
             if image.is_empty() || mask.is_empty() {
                 return Err("empty image or mask path".into());
             }
+            if let Some(first) = seen.get(&image) {
+                return Err(format!("repeats the image of line {first} ({image}); each image once"));
+            }
             let distance_m = number("distance_m", "m")?;
             if distance_m <= 0.0 {
                 return Err(format!("distance_m = {distance_m} m must be positive"));
             }
+            let intensity_fraction = number("intensity_fraction", "1 (a fraction)")?;
+            if !(intensity_fraction > 0.0 && intensity_fraction <= 1.0) {
+                return Err(format!("intensity_fraction = {intensity_fraction} must lie in (0, 1]"));
+            }
+            let divergence_deg = number("divergence_deg", "deg")?;
+            if !(divergence_deg > 0.0 && divergence_deg < 180.0) {
+                return Err(format!("divergence_deg = {divergence_deg} deg must lie in (0, 180)"));
+            }
+            seen.insert(image.clone(), line);
             Ok(Row {
                 line,
                 image: image.clone(),
                 mask,
                 distance_m,
-                intensity_fraction: number("intensity_fraction", "1 (a fraction)")?,
-                divergence_deg: number("divergence_deg", "deg")?,
+                intensity_fraction,
+                divergence_deg,
                 extra: extra_idx.iter().map(|&i| record.get(i).unwrap_or("").to_string()).collect(),
             })
         })();
@@ -140,6 +154,14 @@ pub fn read(path: &Path) -> Result<Manifest, ManifestError> {
     }
     let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
     Ok(Manifest { dir, extra_columns: extra_idx.iter().map(|&i| header[i].clone()).collect(), rows })
+}
+
+/// The reason of a read error, without the path (the manifest error names it).
+fn io_reason(e: &uwllf_imageio::ImageError) -> String {
+    match e {
+        uwllf_imageio::ImageError::Io { message, .. } => message.clone(),
+        other => other.to_string(),
+    }
 }
 
 #[cfg(test)]
@@ -176,5 +198,32 @@ mod tests {
         std::fs::write(&p, "image,mask,distance_m,divergence_deg\na.png,m.png,1,7.6\n").unwrap();
         let m = read(&p).unwrap();
         assert!(m.rows[0].as_ref().unwrap_err().message.contains("no column intensity_fraction"));
+    }
+
+    #[test]
+    fn rows_out_of_range_and_repeated_images_fail_alone() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("m.csv");
+        std::fs::write(
+            &p,
+            "image,mask,distance_m,intensity_fraction,divergence_deg\n\
+             a.png,m.png,1,1,7.6\nb.png,m.png,1,-1,7.6\nc.png,m.png,1,5,7.6\n\
+             d.png,m.png,1,1,400\na.png,m.png,2,1,7.6\ne.png,m.png,1,0.5,29.9\n",
+        )
+        .unwrap();
+        let m = read(&p).unwrap();
+        let message = |i: usize| m.rows[i].as_ref().unwrap_err().message.clone();
+        assert!(m.rows[0].is_ok() && m.rows[5].is_ok());
+        assert!(message(1).contains("intensity_fraction = -1"), "{}", message(1));
+        assert!(message(2).contains("intensity_fraction = 5"), "{}", message(2));
+        assert!(message(3).contains("divergence_deg = 400"), "{}", message(3));
+        assert!(message(4).contains("repeats the image of line 2"), "{}", message(4));
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn a_device_is_not_read() {
+        let e = read(Path::new("/dev/zero")).unwrap_err().to_string();
+        assert!(e.contains("not a regular file"), "{e}");
     }
 }

@@ -609,6 +609,10 @@ pub struct Tabulated {
     backscatter_fraction: f64,
 }
 
+/// The largest phase-function table file [`Tabulated::from_file`] reads: 64 MiB, far above any
+/// measured table (Petzold's is 3 KiB).
+pub const MAX_TABLE_BYTES: u64 = 64 << 20;
+
 impl Tabulated {
     /// A table of `values_per_sr` [1/sr] at `angles_deg` \[deg\], named `label` (for reports).
     ///
@@ -747,10 +751,30 @@ impl Tabulated {
     }
 
     /// A table read from the file at `path` (format of [`parse`](Tabulated::parse)), labelled
-    /// with the file name.
+    /// with the file name. Only a regular file of at most [`MAX_TABLE_BYTES`] is read: a device
+    /// or a FIFO is refused before it is opened, so the read can neither block nor run on.
     pub fn from_file(path: &Path, column: Option<&str>) -> Result<Self, PhaseError> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| PhaseError::Io { path: path.to_path_buf(), message: e.to_string() })?;
+        let io = |message: String| PhaseError::Io { path: path.to_path_buf(), message };
+        let regular = |m: &std::fs::Metadata| {
+            if m.is_file() {
+                Ok(())
+            } else {
+                Err(io("not a regular file (a device, FIFO, socket or directory)".into()))
+            }
+        };
+        regular(&std::fs::metadata(path).map_err(|e| io(e.to_string()))?)?;
+        let file = std::fs::File::open(path).map_err(|e| io(e.to_string()))?;
+        let meta = file.metadata().map_err(|e| io(e.to_string()))?;
+        regular(&meta)?;
+        if meta.len() > MAX_TABLE_BYTES {
+            return Err(io(format!(
+                "the file holds {} bytes, more than the limit of {MAX_TABLE_BYTES}",
+                meta.len()
+            )));
+        }
+        let mut text = String::new();
+        std::io::Read::read_to_string(&mut std::io::Read::take(file, MAX_TABLE_BYTES), &mut text)
+            .map_err(|e| io(e.to_string()))?;
         let label =
             path.file_name().map_or_else(|| path.display().to_string(), |n| n.to_string_lossy().into_owned());
         Self::parse(label, &text, column)
@@ -1576,6 +1600,20 @@ mod tests {
         let err = Tabulated::from_file(&path, None).unwrap_err();
         assert!(matches!(&err, PhaseError::Io { path: p, .. } if *p == path), "{err}");
         assert!(err.to_string().contains("uwllf-phase-test"), "{err}");
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn from_file_reads_only_regular_files() {
+        let fifo = std::env::temp_dir().join(format!("uwllf-phase-fifo-{}", std::process::id()));
+        let made = std::process::Command::new("mkfifo").arg(&fifo).status().unwrap();
+        assert!(made.success());
+        for path in [Path::new("/dev/zero"), fifo.as_path(), Path::new("/")] {
+            let err = Tabulated::from_file(path, None).unwrap_err();
+            assert!(matches!(&err, PhaseError::Io { .. }), "{err}");
+            assert!(err.to_string().contains("not a regular file"), "{err}");
+        }
+        std::fs::remove_file(&fifo).unwrap();
     }
 
     // --- Phase -------------------------------------------------------------------------------

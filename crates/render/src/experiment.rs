@@ -21,6 +21,9 @@ use crate::pool::Pool;
 use crate::render::{RenderScene, RenderSettings, render};
 use crate::sensor::{Sensor, splitmix64};
 
+/// The most images a plan may have: 1 000 000, over 400 times the paper's Table 3 (2360).
+pub const MAX_PLAN_IMAGES: usize = 1_000_000;
+
 /// The three variables of the experiment.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Plan {
@@ -43,7 +46,8 @@ impl Plan {
         }
     }
 
-    /// Checks every value.
+    /// Checks the plan's size (at most [`MAX_PLAN_IMAGES`] images, before any is listed) and
+    /// every value.
     pub fn validated(self) -> Result<Self, RenderError> {
         let bad =
             |quantity, value, unit, range| Err(RenderError::OutOfRange { quantity, value, unit, range });
@@ -52,6 +56,15 @@ impl Plan {
             || self.divergences_deg.is_empty()
         {
             return bad("plan size", 0.0, "1", "at least one value of each variable");
+        }
+        let images = self.image_count();
+        if images > MAX_PLAN_IMAGES as u128 {
+            return bad(
+                "the plan's images",
+                images as f64,
+                "1",
+                "1 … 1000000 (distances × intensities × divergences)",
+            );
         }
         for &d in &self.distances_m {
             if !(d.is_finite() && d > 0.0 && d <= uwllf_model::model::MAX_RANGE_M) {
@@ -69,6 +82,14 @@ impl Plan {
             }
         }
         Ok(self)
+    }
+
+    /// The number of images, distances × intensities × divergences (never overflowing).
+    pub fn image_count(&self) -> u128 {
+        [self.distances_m.len(), self.intensity_fractions.len(), self.divergences_deg.len()]
+            .iter()
+            .map(|&n| n as u128)
+            .product()
     }
 
     /// The items, distance fastest, then intensity, then divergence.

@@ -126,10 +126,19 @@ fn options(m: &MeasureArgs) -> anyhow::Result<MeasureOptions> {
     Ok(MeasureOptions { channel, black_level: m.black_level, gamma: m.gamma, ring_px: m.ring_px })
 }
 
-fn measure_row(manifest: &Manifest, row: &Row, opts: &MeasureOptions) -> anyhow::Result<Measurement> {
-    let image =
-        uwllf_imageio::read_image(&manifest.resolve(&row.image)).map_err(|e| anyhow::anyhow!("{e}"))?;
-    let mask = uwllf_imageio::read_mask(&manifest.resolve(&row.mask)).map_err(|e| anyhow::anyhow!("{e}"))?;
+/// Measures one row: the mask first (8 bits a pixel), then the image, refused from its header
+/// unless it has the mask's size and at most `limits.max_pixels`.
+fn measure_row(
+    manifest: &Manifest,
+    row: &Row,
+    opts: &MeasureOptions,
+    limits: &uwllf_imageio::ReadLimits,
+) -> anyhow::Result<Measurement> {
+    let mask = uwllf_imageio::read_mask_with(&manifest.resolve(&row.mask), limits)
+        .map_err(|e| anyhow::anyhow!("{e}"))?;
+    let limits = uwllf_imageio::ReadLimits { expected_size: Some((mask.width, mask.height)), ..*limits };
+    let image = uwllf_imageio::read_image_with(&manifest.resolve(&row.image), &limits)
+        .map_err(|e| anyhow::anyhow!("{e}"))?;
     measure(&image, &mask, opts).map_err(|e| anyhow::anyhow!("{}: {e}", row.image))
 }
 
@@ -158,6 +167,7 @@ fn csv_line(fields: &[String]) -> String {
 pub fn measure_all(
     manifest: &Manifest,
     opts: &MeasureOptions,
+    limits: &uwllf_imageio::ReadLimits,
     dir: &Path,
     quiet: bool,
 ) -> anyhow::Result<(Vec<Measured>, Vec<Failure>)> {
@@ -221,7 +231,7 @@ pub fn measure_all(
     // Chunks measured in parallel, written in manifest order as each chunk completes.
     for chunk in todo.chunks(32) {
         let results: Vec<anyhow::Result<Measurement>> =
-            chunk.par_iter().map(|r| measure_row(manifest, r, opts)).collect();
+            chunk.par_iter().map(|r| measure_row(manifest, r, opts, limits)).collect();
         let mut out = String::new();
         for (r, res) in chunk.iter().zip(results) {
             match res {
@@ -514,8 +524,15 @@ pub fn run(a: &AnalyzeArgs) -> anyhow::Result<ExitCode> {
         (None, true) => Some(crate::scenario::load(None)?),
         (None, false) => None,
     };
-    let done =
-        analyze(&a.manifest, &a.output_dir, loaded.as_ref(), &a.measure, a.quiet, a.format, a.force.force)?;
+    let done = analyze(
+        &a.manifest,
+        &a.output_dir,
+        loaded.as_ref(),
+        &a.measure,
+        crate::progress::quiet(),
+        a.format,
+        a.force.force,
+    )?;
     output::emit(&done.text, None)?;
     Ok(done.code)
 }
@@ -564,7 +581,8 @@ pub fn analyze(
     }
     let _lock = claim_in_place(dir, ANALYZE, force)?;
     let start = std::time::Instant::now();
-    let (measured, failures) = measure_all(&manifest, &opts, dir, quiet)?;
+    let limits = uwllf_imageio::ReadLimits::with_max_pixels(m.max_pixels);
+    let (measured, failures) = measure_all(&manifest, &opts, &limits, dir, quiet)?;
     let seconds = start.elapsed().as_secs_f64();
 
     let mut errors = String::from("line,image,error\n");

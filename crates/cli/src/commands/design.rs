@@ -193,7 +193,7 @@ pub fn run(a: &DesignArgs) -> anyhow::Result<ExitCode> {
     let mut staging = Staging::begin(&a.output_dir, "design", a.force.force)?;
 
     // Step 3: sweep (always, for the report) and choose, or verify the given point.
-    let bar = Bar::new("sweep", a.quiet);
+    let bar = Bar::new("sweep", crate::progress::quiet());
     let region = sweep(&problem, s.bounds, &bar).context("sweeping divergence and intensity")?;
     bar.finish();
     let (mode, point) = match (a.phi_rad, a.intensity_cd) {
@@ -243,7 +243,7 @@ pub fn run(a: &DesignArgs) -> anyhow::Result<ExitCode> {
             None => &problem
                 .model_at(problem.swept_source().divergence_rad(), problem.swept_source().intensity_cd())?,
         };
-        let bar = Bar::new("field map", a.quiet);
+        let bar = Bar::new("field map", crate::progress::quiet());
         let f = crate::figures::default_field(model, &bar)?;
         bar.finish();
         Some(f)

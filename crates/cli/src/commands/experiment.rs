@@ -32,7 +32,10 @@ fn plan(spec: &str) -> anyhow::Result<Plan> {
     let plan = if spec == "paper" {
         Plan::paper()
     } else {
-        let text = std::fs::read_to_string(spec).with_context(|| format!("reading the plan {spec}"))?;
+        // A plan is a few lists: 1 MiB is far more than any needs (the paper's is 300 bytes).
+        let bytes = uwllf_imageio::read_regular_file(std::path::Path::new(spec), 1 << 20)
+            .map_err(|e| anyhow::anyhow!("reading the plan: {e}"))?;
+        let text = String::from_utf8(bytes).with_context(|| format!("reading the plan {spec}"))?;
         let f: PlanFile = toml::from_str(&text).with_context(|| format!("reading the plan {spec}"))?;
         Plan {
             distances_m: f.distances_m,
@@ -74,7 +77,7 @@ fn run_simulation(a: &SimulateArgs) -> anyhow::Result<Simulation> {
         image_ext: if a.tiff { "tif" } else { "png" },
     };
     let lock = claim_in_place(&a.output_dir, "experiment simulate", a.force.force)?;
-    let bar = Bar::new("images", a.imaging.quiet);
+    let bar = Bar::new("images", crate::progress::quiet());
     let start = std::time::Instant::now();
     let summary = experiment.run(&plan, a.imaging.seed, &a.output_dir, &bar)?;
     bar.finish();
@@ -142,13 +145,14 @@ fn closed_loop(a: &SimulateArgs) -> anyhow::Result<ExitCode> {
         c_ref_per_m: None,
         fig7_divergence_deg: 11.4,
         fig8_intensity: 1.0,
+        max_pixels: uwllf_imageio::DEFAULT_MAX_PIXELS,
     };
     let done = super::analyze::analyze(
         &a.output_dir.join("manifest.csv"),
         &dir,
         Some(&loaded),
         &measure,
-        a.imaging.quiet,
+        crate::progress::quiet(),
         Format::Json,
         a.force.force,
     )?;

@@ -32,7 +32,7 @@ pub fn run(a: &FieldArgs) -> anyhow::Result<ExitCode> {
     let start = std::time::Instant::now();
     let mut fields = Vec::with_capacity(grids.len());
     for (k, grid) in grids.iter().enumerate() {
-        let bar = Bar::new(&format!("plane {}/{}", k + 1, grids.len()), a.quiet);
+        let bar = Bar::new(&format!("plane {}/{}", k + 1, grids.len()), crate::progress::quiet());
         fields.push(model.field(grid, method, &bar)?);
         bar.finish();
     }

@@ -58,7 +58,9 @@ pub fn run(a: &FovArgs) -> anyhow::Result<ExitCode> {
         a.black_level
     );
     let shown = a.image.display().to_string();
-    let image = uwllf_imageio::read_image(&a.image).with_context(|| format!("reading image {shown}"))?;
+    let limits = uwllf_imageio::ReadLimits::with_max_pixels(a.max_pixels);
+    let image = uwllf_imageio::read_image_with(&a.image, &limits)
+        .with_context(|| format!("reading image {shown}"))?;
     let profile = match (a.row, a.column) {
         (Some(y), _) => Profile::Row(y),
         (None, Some(x)) => Profile::Column(x),

@@ -121,7 +121,7 @@ fn line_of_sight(
     luminance_to_illuminance: f64,
 ) -> anyhow::Result<ExitCode> {
     let estimator = super::transport::estimator(&a.transport)?;
-    let bar = Bar::new("montecarlo", a.quiet);
+    let bar = Bar::new("montecarlo", crate::progress::quiet());
     let start = Instant::now();
     let r = LineOfSightEstimate::run(
         mc,
@@ -260,7 +260,7 @@ fn image(
     let dir = a.output.clone().unwrap_or_else(|| "montecarlo-out".into());
     let mut staging = Staging::begin(&dir, "montecarlo", a.force.force)?;
     let tracer = Tracer::new(mc, trace);
-    let bar = Bar::new("montecarlo", a.quiet);
+    let bar = Bar::new("montecarlo", crate::progress::quiet());
     let start = Instant::now();
     let rows = u64::from(pinhole.height);
     let img = render(&tracer, pinhole, samples, a.transport.seed, || bar.tick(rows));

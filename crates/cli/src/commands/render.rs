@@ -27,7 +27,7 @@ pub fn run(a: &RenderArgs) -> anyhow::Result<ExitCode> {
     let model = uwllf_model::Model::new(scene, loaded.resolved.options).context("preparing the model")?;
     let model_eval = model.evaluate_range(model.scene().target.range_m())?;
     let rs = RenderScene::new(model, imaging.board, imaging.pool)?;
-    let bar = Bar::new("render", a.imaging.quiet);
+    let bar = Bar::new("render", crate::progress::quiet());
     let start = std::time::Instant::now();
     let image = render(&rs, &imaging.settings, &bar)?;
     let camera = &rs.model.scene().camera;

@@ -227,7 +227,7 @@ pub fn run(a: &ValidateArgs) -> anyhow::Result<ExitCode> {
         })
         .collect();
     let total: u64 = checks.iter().map(Check::paths).sum();
-    let bar = Bar::new("suite", a.quiet);
+    let bar = Bar::new("suite", crate::progress::quiet());
     let start = Instant::now();
     let mut done = Vec::new();
     let mut offset = 0;

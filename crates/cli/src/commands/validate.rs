@@ -506,7 +506,7 @@ pub fn run(a: &ValidateArgs) -> anyhow::Result<ExitCode> {
     super::transport::estimator(&a.transport)?;
     surfaces(&a.geometry, &scene)?;
     let mut staging = Staging::begin(&a.output, "validate", a.force.force)?;
-    let bar = Bar::new("validate", a.quiet);
+    let bar = Bar::new("validate", crate::progress::quiet());
     let start = Instant::now();
     let total = check.paths();
     let Checked { rows, models, detection } = check.run(&|done, note| bar.set(done, total, note))?;
