@@ -31,14 +31,40 @@ pub struct Figure {
 }
 
 /// Renders `plot` as SVG and PNG at [`PLOT_SIZE`].
+///
+/// A plot with nothing to draw (no finite values: nothing detectable, nothing feasible) is not
+/// an error: it is drawn as empty axes under its title, labelled "nothing to plot" with the
+/// reason, and the caption says so.
 pub fn render_figure(name: &str, caption: &str, plot: Plot) -> anyhow::Result<Figure> {
     let (w, h) = PLOT_SIZE;
-    Ok(Figure {
-        name: name.into(),
-        caption: caption.into(),
-        svg: plot.to_svg(w, h).with_context(|| format!("drawing {name}"))?,
-        png: plot.to_png(w, h).with_context(|| format!("drawing {name}"))?,
-    })
+    let drawn = plot.to_svg(w, h).and_then(|svg| Ok((svg, plot.to_png(w, h)?)));
+    let (svg, png, caption) = match drawn {
+        Ok((svg, png)) => (svg, png, caption.to_string()),
+        Err(uwllf_report::Error::Empty(why)) => {
+            let (title, x, y) = match &plot {
+                Plot::Line(p) => (p.title.clone(), p.x_label.clone(), p.y_label.clone()),
+                Plot::Heat(p) => (p.title.clone(), p.x_label.clone(), p.y_label.clone()),
+            };
+            let mut empty = empty_line(&format!("{title} (nothing to plot)"), &x, &y);
+            empty.x_range = Some((0.0, 1.0));
+            empty.y_range = Some((0.0, 1.0));
+            empty.hlines.push(RefLine { value: 0.5, label: format!("nothing to plot: {why}") });
+            let empty = Plot::Line(empty);
+            (
+                empty.to_svg(w, h).with_context(|| format!("drawing {name}"))?,
+                empty.to_png(w, h).with_context(|| format!("drawing {name}"))?,
+                format!("{caption} Nothing to plot: {why}."),
+            )
+        }
+        Err(e) => return Err(e).with_context(|| format!("drawing {name}")),
+    };
+    Ok(Figure { name: name.into(), caption, svg, png })
+}
+
+/// The ranges of `m`'s detection scan, ending before a backdrop as [`Model::detect`] does.
+pub(crate) fn scan_ranges(m: &Model) -> Vec<f64> {
+    let limit = m.scene().backdrop.map_or(f64::INFINITY, |b| b.range_m() * (1.0 - 1e-9));
+    m.options().detection.ranges(limit)
 }
 
 pub(crate) fn line(label: &str, xs: Vec<f64>, ys: Vec<f64>, color: usize, kind: SeriesKind) -> Series {
@@ -332,7 +358,7 @@ fn range_figures(o: &Outcome) -> anyhow::Result<Vec<Figure>> {
     let m = &o.model;
     let water = &m.scene().water;
     let t = m.options().thresholds;
-    let ranges = m.options().detection.ranges(f64::INFINITY);
+    let ranges = scan_ranges(m);
     let curve = m.curve(&ranges)?;
     let bands: Vec<Band> = Level::ALL
         .iter()

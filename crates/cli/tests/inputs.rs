@@ -265,14 +265,14 @@ fn csv_cells_that_look_like_formulas_are_escaped() {
     // Negative numbers stay numbers.
     assert!(contrast.contains(",-1,"), "{contrast}");
 
-    // A scenario name in `model --format csv`.
-    let show = uwllf(d, &["scenario", "show"], None);
-    let scenario =
-        stdout(&show).replacen("name = \"paper design case (Table 2, Eq. 8-9)\"", "name = \"=1+2\"", 1);
-    fs::write(d.join("s.toml"), scenario).unwrap();
-    let out = uwllf(d, &["model", "s.toml", "--format", "csv"], None);
-    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
-    assert!(stdout(&out).contains("'=1+2") && !stdout(&out).contains(",=1+2"), "{}", stdout(&out));
+    // An image path in errors.csv.
+    let text = fs::read_to_string(d.join("run/manifest.csv")).unwrap();
+    let row = text.lines().nth(1).unwrap().replacen("images/", "=cmd|' /C calc'!A0", 1);
+    fs::write(d.join("run/manifest.csv"), format!("{text}{row}\n")).unwrap();
+    let run = uwllf(d, &["experiment", "analyze", "run/manifest.csv", "-o", "an", "-q"], None);
+    assert_eq!(run.status.code(), Some(2), "{}", stderr(&run));
+    let errors = fs::read_to_string(d.join("an/errors.csv")).unwrap();
+    assert!(errors.contains(",'=cmd|") && !errors.contains(",=cmd"), "{errors}");
 }
 
 #[test]

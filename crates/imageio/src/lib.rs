@@ -72,7 +72,7 @@ impl ReadLimits {
         usize::try_from(self.max_pixels.saturating_mul(8)).unwrap_or(usize::MAX)
     }
 
-    /// Checks a header's size: [`ReadLimits::max_pixels`] and [`ReadLimits::expected_size`].
+    /// Checks a header's size against [`ReadLimits::max_pixels`].
     fn check(&self, width: u32, height: u32) -> Result<(), String> {
         let pixels = u64::from(width) * u64::from(height);
         if pixels > self.max_pixels {
@@ -80,14 +80,6 @@ impl ReadLimits {
                 "the header declares {width}×{height} px = {pixels} pixels, more than the limit of {} \
                  (raise it with --max-pixels)",
                 self.max_pixels
-            ));
-        }
-        if let Some((w, h)) = self.expected_size
-            && (w, h) != (width, height)
-        {
-            return Err(format!(
-                "the header declares {width}×{height} px, but {w}×{h} px is expected (the size of the \
-                 image it goes with, e.g. its mask)"
             ));
         }
         Ok(())
@@ -317,6 +309,19 @@ pub enum ImageError {
         extension: String,
         /// The extensions that would have been understood.
         expected: &'static str,
+    },
+    /// An image whose header declares another size than the one it must have
+    /// ([`ReadLimits::expected_size`]), refused before it is decoded.
+    #[error("{}: the image is {width} × {height} px, but {} × {} px is expected", path.display(), expected.0, expected.1)]
+    UnexpectedSize {
+        /// The file.
+        path: PathBuf,
+        /// Its width in pixels.
+        width: u32,
+        /// Its height in pixels.
+        height: u32,
+        /// The size it must have, `(width, height)`.
+        expected: (u32, u32),
     },
     /// An in-memory encoder failed (a file writer turns this into [`ImageError::Format`]
     /// naming the file).
@@ -832,14 +837,38 @@ pub fn read_mask_with(path: &Path, limits: &ReadLimits) -> Result<Gray<u8>, Imag
 /// Reads and decodes a PNG or TIFF, checking that the sample count matches the size.
 fn read_raw(path: &Path, limits: &ReadLimits) -> Result<RawImage, ImageError> {
     let bytes = read_regular_file(path, limits.max_file_bytes)?;
+    let raw = read_raw_bytes(path, &bytes, limits)?;
+    if let Some(expected) = limits.expected_size
+        && (raw.width, raw.height) != expected
+    {
+        return Err(ImageError::UnexpectedSize {
+            path: path.to_path_buf(),
+            width: raw.width,
+            height: raw.height,
+            expected,
+        });
+    }
+    Ok(raw)
+}
+
+fn read_raw_bytes(path: &Path, bytes: &[u8], limits: &ReadLimits) -> Result<RawImage, ImageError> {
+    // The size the header declares, checked before any decoder allocates for it.
+    if let Some((width, height)) = header_size(bytes) {
+        limits.check(width, height).map_err(|m| format_error(path, m))?;
+        if let Some(expected) = limits.expected_size
+            && (width, height) != expected
+        {
+            return Err(ImageError::UnexpectedSize { path: path.to_path_buf(), width, height, expected });
+        }
+    }
     let raw = if bytes.starts_with(b"\x89PNG\r\n\x1a\n") {
-        decode_png(&bytes, limits).map_err(|m| format_error(path, m))?
+        decode_png(bytes, limits).map_err(|m| format_error(path, m))?
     } else if bytes.starts_with(b"II*\0")
         || bytes.starts_with(b"MM\0*")
         || bytes.starts_with(b"II+\0")
         || bytes.starts_with(b"MM\0+")
     {
-        decode_tiff(&bytes, limits).map_err(|m| format_error(path, m))?
+        decode_tiff(bytes, limits).map_err(|m| format_error(path, m))?
     } else {
         return Err(format_error(path, "not a PNG or TIFF file (unrecognised first bytes)"));
     };
@@ -858,6 +887,21 @@ fn read_raw(path: &Path, limits: &ReadLimits) -> Result<RawImage, ImageError> {
         ));
     }
     Ok(raw)
+}
+
+/// The `(width, height)` a PNG or TIFF header declares, read without decoding the image;
+/// `None` where the header cannot be read (the decoder then says why).
+fn header_size(bytes: &[u8]) -> Option<(u32, u32)> {
+    if bytes.starts_with(b"\x89PNG\r\n\x1a\n") {
+        // IHDR is the first chunk: length (4), type (4), then width and height, big-endian.
+        let ihdr = bytes.get(8..24)?;
+        if &ihdr[4..8] != b"IHDR" {
+            return None;
+        }
+        let be = |b: &[u8]| u32::from_be_bytes([b[0], b[1], b[2], b[3]]);
+        return Some((be(&ihdr[8..12]), be(&ihdr[12..16])));
+    }
+    tiff::decoder::Decoder::new(Cursor::new(bytes)).ok()?.dimensions().ok()
 }
 
 fn decode_png(bytes: &[u8], limits: &ReadLimits) -> Result<RawImage, String> {
@@ -1774,8 +1818,11 @@ mod tests {
         let path = dir.path().join("huge.png");
         fs::write(&path, huge_png_header(3000, 2000)).unwrap();
         let limits = ReadLimits { expected_size: Some((30, 20)), ..ReadLimits::default() };
-        let e = read_image_with(&path, &limits).unwrap_err().to_string();
-        assert!(e.contains("3000×2000") && e.contains("30×20"), "{e}");
+        let e = read_image_with(&path, &limits).unwrap_err();
+        assert!(
+            matches!(e, ImageError::UnexpectedSize { width: 3000, height: 2000, expected: (30, 20), .. }),
+            "{e}"
+        );
     }
 
     #[cfg(unix)]

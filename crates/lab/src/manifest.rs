@@ -124,9 +124,6 @@ pub fn read(path: &Path) -> Result<Manifest, ManifestError> {
             if image.is_empty() || mask.is_empty() {
                 return Err("empty image or mask path".into());
             }
-            if let Some(first) = seen.get(&image) {
-                return Err(format!("repeats the image of line {first} ({image}); each image once"));
-            }
             let distance_m = number("distance_m", "m")?;
             if distance_m <= 0.0 {
                 return Err(format!("distance_m = {distance_m} m must be positive"));
@@ -138,6 +135,9 @@ pub fn read(path: &Path) -> Result<Manifest, ManifestError> {
             let divergence_deg = number("divergence_deg", "deg")?;
             if !(divergence_deg > 0.0 && divergence_deg < 180.0) {
                 return Err(format!("divergence_deg = {divergence_deg} deg must lie in (0, 180)"));
+            }
+            if let Some(first) = seen.get(&image) {
+                return Err(format!("repeats the image of line {first} ({image}); each image once"));
             }
             seen.insert(image.clone(), line);
             Ok(Row {

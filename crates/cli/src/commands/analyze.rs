@@ -137,29 +137,38 @@ fn measure_row(
     let mask = uwllf_imageio::read_mask_with(&manifest.resolve(&row.mask), limits)
         .map_err(|e| anyhow::anyhow!("{e}"))?;
     let limits = uwllf_imageio::ReadLimits { expected_size: Some((mask.width, mask.height)), ..*limits };
-    let image = uwllf_imageio::read_image_with(&manifest.resolve(&row.image), &limits)
-        .map_err(|e| anyhow::anyhow!("{e}"))?;
+    let image =
+        uwllf_imageio::read_image_with(&manifest.resolve(&row.image), &limits).map_err(|e| match e {
+            uwllf_imageio::ImageError::UnexpectedSize { width, height, expected: (w, h), .. } => {
+                anyhow::anyhow!("{}: the mask is {w} × {h} px but the image {width} × {height} px", row.image)
+            }
+            e => anyhow::anyhow!("{e}"),
+        })?;
     measure(&image, &mask, opts).map_err(|e| anyhow::anyhow!("{}: {e}", row.image))
 }
 
 /// The rows of an earlier run's contrast.csv that are whole, by image.
 fn earlier(path: &Path, header: &[String]) -> Vec<(String, Vec<String>)> {
     let Ok(mut r) = csv::ReaderBuilder::new().flexible(true).from_path(path) else { return Vec::new() };
-    let same = r.headers().is_ok_and(|h| h.iter().eq(header.iter().map(String::as_str)));
+    let same = r
+        .headers()
+        .is_ok_and(|h| h.iter().map(output::unescape_formula).eq(header.iter().map(String::as_str)));
     if !same {
         return Vec::new();
     }
     r.records()
         .filter_map(Result::ok)
         .filter(|rec| rec.len() == header.len() && rec.get(header.len() - 1) == Some("true"))
-        .map(|rec| (rec.get(0).unwrap_or("").to_string(), rec.iter().map(String::from).collect()))
+        .map(|rec| {
+            let fields: Vec<String> = rec.iter().map(|f| output::unescape_formula(f).to_string()).collect();
+            (fields[0].clone(), fields)
+        })
         .collect()
 }
 
+/// One CSV line, formula cells escaped ([`output::csv_record`]).
 fn csv_line(fields: &[String]) -> String {
-    let mut w = csv::Writer::from_writer(Vec::new());
-    w.write_record(fields).expect("writing to memory");
-    String::from_utf8(w.into_inner().expect("flush to memory")).expect("UTF-8")
+    output::csv_record(fields)
 }
 
 /// Measures every row, appending to `contrast.csv` as it goes (resuming an earlier run), and
@@ -637,6 +646,17 @@ pub fn analyze(
         num(c_ref),
         if loaded.is_some() { " The model's prediction for the same rig is beside each measurement." } else { "" }
     ));
+    let nothing_detectable = summaries.iter().all(|s| s.detection_distance_m.is_none());
+    if nothing_detectable {
+        report.note(
+            &format!(
+                "nothing detectable: no configuration's contrast reaches C_th = {} at any measured distance{}",
+                num(c_th),
+                if summaries.is_empty() { " (no image was measured)" } else { "" }
+            ),
+            uwllf_report::NoteKind::Warning,
+        );
+    }
     report.heading("Per configuration");
     let body: Vec<Vec<String>> = summaries
         .iter()
@@ -679,9 +699,50 @@ pub fn analyze(
     }
     write("report.html", report.to_html().as_bytes())?;
 
-    let line = format!("{} analysed, {} failed", measured.len(), failures.len());
+    let line = format!(
+        "{} analysed, {} failed{}",
+        measured.len(),
+        failures.len(),
+        if nothing_detectable { "; nothing detectable" } else { "" }
+    );
     let text = match format {
-        Format::Json | Format::Csv => {
+        Format::Csv => {
+            // One row a configuration, the run's facts repeated on each.
+            let rows: Vec<serde_json::Value> = summaries
+                .iter()
+                .map(|c| {
+                    let mut v = serde_json::json!({
+                        "uwllf_version": env!("CARGO_PKG_VERSION"),
+                        "manifest": manifest_path.display().to_string(),
+                        "analysed": measured.len(),
+                        "failed": failures.len(),
+                        "output_dir": dir.display().to_string(),
+                    });
+                    if let (Some(o), Ok(serde_json::Value::Object(c))) =
+                        (v.as_object_mut(), serde_json::to_value(c))
+                    {
+                        o.extend(c);
+                    }
+                    v
+                })
+                .collect();
+            let mut text = String::new();
+            for (k, row) in rows.iter().enumerate() {
+                let csv = output::json_csv(row)?;
+                text.push_str(if k == 0 { &csv } else { csv.split_once('\n').map_or("", |(_, rest)| rest) });
+            }
+            if rows.is_empty() {
+                text = output::json_csv(&serde_json::json!({
+                    "uwllf_version": env!("CARGO_PKG_VERSION"),
+                    "manifest": manifest_path.display().to_string(),
+                    "analysed": measured.len(),
+                    "failed": failures.len(),
+                    "output_dir": dir.display().to_string(),
+                }))?;
+            }
+            text
+        }
+        Format::Json => {
             serde_json::to_string_pretty(&serde_json::json!({
                 "uwllf_version": env!("CARGO_PKG_VERSION"),
                 "manifest": manifest_path.display().to_string(),

@@ -230,7 +230,7 @@ pub fn run(a: &DesignArgs) -> anyhow::Result<ExitCode> {
     )?;
     staging.write("sweep.csv", sweep_csv(&region)?.as_bytes())?;
     if let Some(o) = &outcome {
-        let ranges = o.model.options().detection.ranges(f64::INFINITY);
+        let ranges = crate::figures::scan_ranges(&o.model);
         let curve: Vec<_> =
             o.model.curve(&ranges)?.iter().map(|e| EvaluationRecord::new(e, &o.model).csv_row()).collect();
         staging.write("range.csv", output::csv_text(&curve)?.as_bytes())?;

@@ -116,7 +116,8 @@ fn run_simulation(a: &SimulateArgs) -> anyhow::Result<Simulation> {
 fn simulate(a: &SimulateArgs) -> anyhow::Result<ExitCode> {
     let Simulation { rows, json, ok, .. } = run_simulation(a)?;
     let text = match a.format {
-        Format::Json | Format::Csv => serde_json::to_string_pretty(&json)? + "\n",
+        Format::Json => serde_json::to_string_pretty(&json)? + "\n",
+        Format::Csv => output::json_csv(&json)?,
         Format::Table => output::key_value_table(&rows),
     };
     output::emit(&text, None)?;

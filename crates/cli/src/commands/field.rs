@@ -114,7 +114,8 @@ pub fn run(a: &FieldArgs) -> anyhow::Result<ExitCode> {
         "warnings": model.warnings().iter().map(ToString::to_string).collect::<Vec<_>>(),
     });
     let text = match a.format {
-        Format::Json | Format::Csv => serde_json::to_string_pretty(&summary)? + "\n",
+        Format::Json => serde_json::to_string_pretty(&summary)? + "\n",
+        Format::Csv => output::json_csv(&serde_json::to_value(&summary)?)?,
         Format::Table => {
             super::print_warnings(&model.warnings().iter().map(ToString::to_string).collect::<Vec<_>>());
             output::key_value_table(&[

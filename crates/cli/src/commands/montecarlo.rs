@@ -190,10 +190,7 @@ fn line_of_sight(
                     v => v.to_string(),
                 })
                 .collect();
-            let mut w = csv::Writer::from_writer(vec![]);
-            w.write_record(&keys)?;
-            w.write_record(&row)?;
-            String::from_utf8(w.into_inner()?)?
+            output::csv_record(&keys) + &output::csv_record(&row)
         }
         Format::Table => {
             let pm = |e: Estimate| format!("{} ± {}", num(e.mean), num(e.stderr));
@@ -309,7 +306,8 @@ fn image(
     staging.write("summary.json", summary.as_bytes())?;
     let written = staging.commit()?;
     let text = match a.format {
-        Format::Json | Format::Csv => summary,
+        Format::Json => summary,
+        Format::Csv => output::json_csv(&out)?,
         Format::Table => {
             let reg = |name: &str| {
                 let r = &out["regions"][name];

@@ -68,7 +68,8 @@ pub fn run(a: &RenderArgs) -> anyhow::Result<ExitCode> {
         "render_seconds": seconds,
     });
     let text = match a.format {
-        Format::Json | Format::Csv => serde_json::to_string_pretty(&summary)? + "\n",
+        Format::Json => serde_json::to_string_pretty(&summary)? + "\n",
+        Format::Csv => output::json_csv(&serde_json::to_value(&summary)?)?,
         Format::Table => output::key_value_table(&[
             ("scenario".into(), loaded.resolved.name.clone()),
             ("target range".into(), format!("{} m", num(rs.board.centre_m.z))),

@@ -380,7 +380,7 @@ fn suite_csv(rows: &[SuiteRow]) -> anyhow::Result<String> {
             cell(r.mc_largest_path_share),
         ])?;
     }
-    Ok(String::from_utf8(w.into_inner()?)?)
+    crate::output::safe_csv(&String::from_utf8(w.into_inner()?)?)
 }
 
 fn detection_csv(done: &[Done]) -> anyhow::Result<String> {
@@ -418,7 +418,7 @@ fn detection_csv(done: &[Done]) -> anyhow::Result<String> {
         rec.extend(dd.models_m.iter().map(|x| o(*x)));
         w.write_record(&rec)?;
     }
-    Ok(String::from_utf8(w.into_inner()?)?)
+    crate::output::safe_csv(&String::from_utf8(w.into_inner()?)?)
 }
 
 fn errors_csv(failures: &[Failure]) -> anyhow::Result<String> {
@@ -427,7 +427,7 @@ fn errors_csv(failures: &[Failure]) -> anyhow::Result<String> {
     for f in failures {
         w.write_record([&f.scenario, &f.file, &f.error])?;
     }
-    Ok(String::from_utf8(w.into_inner()?)?)
+    crate::output::safe_csv(&String::from_utf8(w.into_inner()?)?)
 }
 
 /// Counts and worst errors of a set of points.
