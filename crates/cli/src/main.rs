@@ -11,6 +11,7 @@ mod lock;
 mod output;
 mod progress;
 mod record;
+mod resume;
 mod scenario;
 mod staging;
 

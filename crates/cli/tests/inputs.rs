@@ -68,19 +68,11 @@ const PLAN: &str = "distances_m = [1.0, 2.0]\nintensity_fractions = [1.0]\ndiver
 /// A two-image simulated run in `dir/run` (40 × 30 px), with extra arguments.
 fn simulate(dir: &Path, extra: &[&str]) -> std::process::Output {
     fs::write(dir.join("plan.toml"), PLAN).unwrap();
-    let mut args = vec![
-        "experiment",
-        "simulate",
-        "--plan",
-        "plan.toml",
-        "--resolution",
-        "40x30",
-        "-q",
-        "-o",
-        "run",
-        "--format",
-        "json",
-    ];
+    let mut args =
+        vec!["experiment", "simulate", "--plan", "plan.toml", "-q", "-o", "run", "--format", "json"];
+    if !extra.contains(&"--resolution") {
+        args.extend(["--resolution", "40x30"]);
+    }
     args.extend(extra);
     uwllf(dir, &args, None)
 }
@@ -159,8 +151,10 @@ fn simulate_resume_refuses_changed_options_and_starts_over_with_force() {
     let d = dir.path();
     assert_eq!(json(&simulate(d, &[]))["rendered"], 2);
     for (extra, flag, old, new) in [
-        (vec!["--seed", "2"], "--seed", "1", "2"),
-        (vec!["--resolution", "20x10"], "--resolution", "40x30", "20x10"),
+        (vec!["--seed", "2"], "--seed", "was 1", "now 2"),
+        (vec!["--samples", "2"], "--samples", "was 1", "now 2"),
+        (vec!["--bits", "8"], "--bits", "was 16", "now 8"),
+        (vec!["--resolution", "20x10"], "--resolution", "was 40x30", "now 20x10"),
     ] {
         let out = simulate(d, &extra);
         assert_eq!(out.status.code(), Some(2), "{extra:?}: {}", stderr(&out));

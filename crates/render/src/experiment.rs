@@ -4,8 +4,10 @@
 //! images out in.
 //!
 //! Deterministic: image `i` draws its noise from `splitmix64(seed ^ i)`, and the renderer and
-//! sensor give the same bytes whatever the thread count. Resumable: an item whose image and mask
-//! both exist is skipped (files are written atomically, so an existing file is complete).
+//! sensor give the same bytes whatever the thread count. Resumable: an item is complete, and
+//! skipped, only when the run recorded it in [`COMPLETED`] after its files were renamed into
+//! place and the image and mask still have the sizes recorded there (an image that exists but
+//! was cut short, or put there by something else, is rendered again).
 
 use std::fmt::Write as _;
 use std::path::Path;
@@ -20,6 +22,46 @@ use crate::pinhole::Pinhole;
 use crate::pool::Pool;
 use crate::render::{RenderScene, RenderSettings, render};
 use crate::sensor::{Sensor, splitmix64};
+
+/// The log of complete items in a run directory: one line an item, `index<TAB>image<TAB>image
+/// bytes<TAB>mask bytes`, appended after the item's files are all in place.
+pub const COMPLETED: &str = "completed.tsv";
+
+/// Removes what [`Experiment::run`] writes in `dir` (images, masks, the manifest, the errors
+/// and the log of complete items), to start a run over.
+pub fn clear_outputs(dir: &Path) -> Result<(), RenderError> {
+    let io = |path: &Path, e: std::io::Error| {
+        RenderError::Image(image_io::ImageError::Io { path: path.to_path_buf(), message: e.to_string() })
+    };
+    for sub in ["images", "masks"] {
+        let p = dir.join(sub);
+        match std::fs::remove_dir_all(&p) {
+            Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(io(&p, e)),
+            _ => {}
+        }
+    }
+    for file in ["manifest.csv", "errors.csv", COMPLETED] {
+        let p = dir.join(file);
+        match std::fs::remove_file(&p) {
+            Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(io(&p, e)),
+            _ => {}
+        }
+    }
+    Ok(())
+}
+
+/// The complete items `dir`'s log records: index → (image name, image bytes, mask bytes). A
+/// line cut short by an interruption is ignored.
+fn completed(dir: &Path) -> std::collections::HashMap<usize, (String, u64, u64)> {
+    let text = std::fs::read_to_string(dir.join(COMPLETED)).unwrap_or_default();
+    text.lines()
+        .filter_map(|l| {
+            let f: Vec<&str> = l.split('\t').collect();
+            let [i, name, image, mask] = f[..] else { return None };
+            Some((i.parse().ok()?, (name.to_string(), image.parse().ok()?, mask.parse().ok()?)))
+        })
+        .collect()
+}
 
 /// The most images a plan may have: 1 000 000, over 400 times the paper's Table 3 (2360).
 pub const MAX_PLAN_IMAGES: usize = 1_000_000;
@@ -240,14 +282,38 @@ impl Experiment {
         }
         let items = plan.items(seed);
         let mut summary = RunSummary::default();
+        let done = completed(dir);
+        let log_path = dir.join(COMPLETED);
+        let io = |e: std::io::Error| {
+            RenderError::Image(image_io::ImageError::Io { path: log_path.clone(), message: e.to_string() })
+        };
+        let mut log = std::fs::OpenOptions::new().create(true).append(true).open(&log_path).map_err(io)?;
+        let size = |name: String| {
+            std::fs::symlink_metadata(dir.join(name)).ok().filter(|m| m.is_file()).map(|m| m.len())
+        };
         for (k, item) in items.iter().enumerate() {
-            let complete =
-                dir.join(item.image_name(self.image_ext)).is_file() && dir.join(item.mask_name()).is_file();
+            let image = item.image_name(self.image_ext);
+            let complete = done.get(&item.index).is_some_and(|(name, image_bytes, mask_bytes)| {
+                *name == image
+                    && size(image.clone()) == Some(*image_bytes)
+                    && size(item.mask_name()) == Some(*mask_bytes)
+            });
             if complete {
                 summary.skipped += 1;
             } else {
                 match self.run_item(item, dir) {
-                    Ok(()) => summary.rendered += 1,
+                    Ok(()) => {
+                        summary.rendered += 1;
+                        let line = format!(
+                            "{}\t{image}\t{}\t{}\n",
+                            item.index,
+                            size(image.clone()).unwrap_or(0),
+                            size(item.mask_name()).unwrap_or(0)
+                        );
+                        std::io::Write::write_all(&mut log, line.as_bytes())
+                            .and_then(|()| std::io::Write::flush(&mut log))
+                            .map_err(io)?;
+                    }
                     Err(e) => summary.failed.push((*item, e.to_string())),
                 }
             }

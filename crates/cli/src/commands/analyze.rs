@@ -147,8 +147,23 @@ fn measure_row(
     measure(&image, &mask, opts).map_err(|e| anyhow::anyhow!("{}: {e}", row.image))
 }
 
-/// The rows of an earlier run's contrast.csv that are whole, by image.
-fn earlier(path: &Path, header: &[String]) -> Vec<(String, Vec<String>)> {
+/// The manifest's part of a contrast.csv row for `r`: an earlier measurement is reused only
+/// for a row that is the same in every column (image, mask, variables and the rest, e.g. a
+/// simulated image's seed), not just the same image path.
+fn manifest_fields(r: &Row) -> Vec<String> {
+    let mut fields = vec![
+        r.image.clone(),
+        r.mask.clone(),
+        r.distance_m.to_string(),
+        r.intensity_fraction.to_string(),
+        r.divergence_deg.to_string(),
+    ];
+    fields.extend(r.extra.iter().cloned());
+    fields
+}
+
+/// The rows of an earlier run's contrast.csv that are whole, by their manifest fields.
+fn earlier(path: &Path, header: &[String]) -> Vec<(Vec<String>, Vec<String>)> {
     let Ok(mut r) = csv::ReaderBuilder::new().flexible(true).from_path(path) else { return Vec::new() };
     let same = r
         .headers()
@@ -161,7 +176,7 @@ fn earlier(path: &Path, header: &[String]) -> Vec<(String, Vec<String>)> {
         .filter(|rec| rec.len() == header.len() && rec.get(header.len() - 1) == Some("true"))
         .map(|rec| {
             let fields: Vec<String> = rec.iter().map(|f| output::unescape_formula(f).to_string()).collect();
-            (fields[0].clone(), fields)
+            (fields[..header.len() - MEASURED.len()].to_vec(), fields)
         })
         .collect()
 }
@@ -198,7 +213,7 @@ pub fn measure_all(
         .append(true)
         .open(&path)
         .with_context(|| format!("opening {}", path.display()))?;
-    let done_map: HashMap<String, Vec<String>> = done.into_iter().collect();
+    let done_map: HashMap<Vec<String>, Vec<String>> = done.into_iter().collect();
 
     let scene_col = manifest.extra_columns.iter().position(|c| c == "scene_contrast");
     let scene_of = |extra: &[String]| -> Option<f64> {
@@ -213,9 +228,10 @@ pub fn measure_all(
         .collect();
     let mut measured = Vec::with_capacity(rows.len());
     let bar = Bar::new("images", quiet);
-    let todo: Vec<&Row> = rows.iter().copied().filter(|r| !done_map.contains_key(&r.image)).collect();
-    for r in rows.iter().filter(|r| done_map.contains_key(&r.image)) {
-        let f = &done_map[&r.image];
+    let todo: Vec<&Row> =
+        rows.iter().copied().filter(|r| !done_map.contains_key(&manifest_fields(r))).collect();
+    for r in rows.iter().filter(|r| done_map.contains_key(&manifest_fields(r))) {
+        let f = &done_map[&manifest_fields(r)];
         let c = |i: usize| {
             f.get(header.len() - MEASURED.len() + i).and_then(|v| v.parse::<f64>().ok()).unwrap_or(f64::NAN)
         };
@@ -245,14 +261,7 @@ pub fn measure_all(
         for (r, res) in chunk.iter().zip(results) {
             match res {
                 Ok(m) => {
-                    let mut fields = vec![
-                        r.image.clone(),
-                        r.mask.clone(),
-                        r.distance_m.to_string(),
-                        r.intensity_fraction.to_string(),
-                        r.divergence_deg.to_string(),
-                    ];
-                    fields.extend(r.extra.iter().cloned());
+                    let mut fields = manifest_fields(r);
                     fields.extend([
                         m.target.mean.to_string(),
                         m.target.std.to_string(),
@@ -589,6 +598,21 @@ pub fn analyze(
         );
     }
     let _lock = claim_in_place(dir, ANALYZE, force)?;
+    // The options that shape contrast.csv: a resume with others would mix two measurements.
+    let shaping = [
+        ("--black-level", m.black_level.to_string()),
+        ("--gamma", m.gamma.map_or("none".into(), |g| g.to_string())),
+        ("--channel", m.channel.clone()),
+        ("--ring-px", m.ring_px.to_string()),
+    ];
+    if crate::resume::check_and_record(dir, ANALYZE, &shaping, force)? == crate::resume::Resume::StartOver {
+        match std::fs::remove_file(dir.join("contrast.csv")) {
+            Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
+                return Err(e).with_context(|| format!("starting over in {}", dir.display()));
+            }
+            _ => {}
+        }
+    }
     let start = std::time::Instant::now();
     let limits = uwllf_imageio::ReadLimits::with_max_pixels(m.max_pixels);
     let (measured, failures) = measure_all(&manifest, &opts, &limits, dir, quiet)?;

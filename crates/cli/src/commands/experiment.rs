@@ -77,6 +77,12 @@ fn run_simulation(a: &SimulateArgs) -> anyhow::Result<Simulation> {
         image_ext: if a.tiff { "tif" } else { "png" },
     };
     let lock = claim_in_place(&a.output_dir, "experiment simulate", a.force.force)?;
+    let options = simulate_options(a, &loaded, &plan, &experiment);
+    let resume =
+        crate::resume::check_and_record(&a.output_dir, "experiment simulate", &options, a.force.force)?;
+    if resume == crate::resume::Resume::StartOver {
+        uwllf_render::experiment::clear_outputs(&a.output_dir)?;
+    }
     let bar = Bar::new("images", crate::progress::quiet());
     let start = std::time::Instant::now();
     let summary = experiment.run(&plan, a.imaging.seed, &a.output_dir, &bar)?;
@@ -111,6 +117,56 @@ fn run_simulation(a: &SimulateArgs) -> anyhow::Result<Simulation> {
         );
     }
     Ok(Simulation { rows, json, plan, ok: summary.failed.is_empty(), _lock: lock })
+}
+
+/// FNV-1a, 64 bits: a fingerprint of the resolved scenario that every uwllf computes alike.
+fn fingerprint(text: &str) -> String {
+    let h =
+        text.bytes().fold(0xcbf2_9ce4_8422_2325u64, |h, b| (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3));
+    format!("{h:016x}")
+}
+
+/// The options that shape a simulation's images, as a user would type them: a resume with
+/// any of them changed would mix two experiments.
+fn simulate_options(
+    a: &SimulateArgs,
+    loaded: &crate::scenario::Loaded,
+    plan: &Plan,
+    e: &Experiment,
+) -> Vec<(&'static str, String)> {
+    let scenario = crate::scenario::to_toml(&loaded.resolved.filled);
+    let i = &a.imaging;
+    let g = &i.geometry;
+    vec![
+        ("scenario", format!("{} (resolved, fingerprint {})", loaded.resolved.name, fingerprint(&scenario))),
+        (
+            "--plan",
+            format!(
+                "distances_m {:?}, intensity_fractions {:?}, divergences_deg {:?}",
+                plan.distances_m, plan.intensity_fractions, plan.divergences_deg
+            ),
+        ),
+        ("--seed", i.seed.to_string()),
+        ("--resolution", format!("{}x{}", e.settings.width, e.settings.height)),
+        ("--samples", i.samples.to_string()),
+        ("--exact", i.exact.to_string()),
+        ("--noise", format!("{:?}", i.noise).to_lowercase()),
+        ("--bits", i.bits.to_string()),
+        ("--exposure", format!("{:?}", i.exposure).to_lowercase()),
+        ("--cos4", i.cos4.to_string()),
+        ("--gain", i.gain.map_or("default".into(), |v| v.to_string())),
+        ("--forward-scatter", i.forward_scatter.map_or("off".into(), |v| v.to_string())),
+        ("--ring-px", i.ring_px.to_string()),
+        ("--tiff", a.tiff.to_string()),
+        ("--pattern", format!("{:?}", g.pattern).to_lowercase()),
+        ("--band-m", g.band_m.to_string()),
+        ("--board-width-m", format!("{:?}", g.board_width_m)),
+        ("--board-height-m", format!("{:?}", g.board_height_m)),
+        ("--tilt-deg", g.tilt_deg.to_string()),
+        ("--pool", g.pool.to_string()),
+        ("--pool-reflectance", g.pool_reflectance.to_string()),
+        ("--camera-from-wall-m", g.camera_from_wall_m.to_string()),
+    ]
 }
 
 fn simulate(a: &SimulateArgs) -> anyhow::Result<ExitCode> {
