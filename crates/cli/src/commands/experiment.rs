@@ -180,6 +180,49 @@ fn simulate(a: &SimulateArgs) -> anyhow::Result<ExitCode> {
     Ok(if ok { ExitCode::SUCCESS } else { ExitCode::from(2) })
 }
 
+/// The chance that the closed loop's noise check fails a correct analysis by chance: 0.27 %,
+/// what 3σ is for one image.
+const NOISE_ALPHA: f64 = 0.0027;
+
+/// `|deviation| / stderr`, with a zero standard error allowing only rounding (1e-9).
+fn z_score(deviation: f64, stderr: f64) -> f64 {
+    if stderr > 0.0 {
+        deviation.abs() / stderr
+    } else if deviation.abs() <= 1e-9 {
+        0.0
+    } else {
+        f64::INFINITY
+    }
+}
+
+/// The complementary error function, `erfc(x)` for `x >= 0`, to a relative 1.2e-7 (Numerical
+/// Recipes' Chebyshev fit).
+fn erfc(x: f64) -> f64 {
+    let t = 1.0 / (1.0 + 0.5 * x);
+    let poly = -x * x - 1.265_512_23
+        + t * (1.000_023_68
+            + t * (0.374_091_96
+                + t * (0.096_784_18
+                    + t * (-0.186_288_06
+                        + t * (0.278_868_07
+                            + t * (-1.135_203_98
+                                + t * (1.488_515_87 + t * (-0.822_152_23 + t * 0.170_872_77))))))));
+    t * poly.exp()
+}
+
+/// The `z` whose two-sided normal tail `P(|Z| > z)` is `alpha / n`: the per-image threshold of a
+/// family of `n` images held at the false-alarm rate `alpha` (Bonferroni). 3.0 for one image at
+/// 0.27 %.
+fn bonferroni_sigma(alpha: f64, n: usize) -> f64 {
+    let target = alpha / n as f64;
+    let (mut lo, mut hi) = (0.0f64, 40.0f64);
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if erfc(mid / std::f64::consts::SQRT_2) > target { lo = mid } else { hi = mid }
+    }
+    0.5 * (lo + hi)
+}
+
 /// Simulate, analyse with the same scenario, and hold each configuration's measured detection
 /// distance against the model's `detect`: they agree within one distance step of the plan. Where
 /// the images show no detection at all, they agree when the model's own detectable range also
@@ -224,6 +267,9 @@ fn closed_loop(a: &SimulateArgs) -> anyhow::Result<ExitCode> {
     let last = d.last().copied().unwrap_or(0.0);
     let mut rows = Vec::new();
     let mut all = true;
+    // (image, measured C, true C, |ΔC| / stderr) of every image with a known truth.
+    let mut deviations_sigma: Vec<(String, f64, f64, f64)> = Vec::new();
+    let mut reasons: Vec<String> = Vec::new();
     for s in summaries {
         let (m, p) = (s.detection_distance_m, s.model_detection_distance_m.map(|x| x.min(last)));
         // How closely the measured contrast follows the model's at the same distances, where
@@ -254,7 +300,21 @@ fn closed_loop(a: &SimulateArgs) -> anyhow::Result<ExitCode> {
             })
             .collect();
         let within_noise = judged.iter().filter(|&&ok| ok).count();
-        all &= within_noise == judged.len();
+        for x in &group {
+            if let Some(t) = x.scene_contrast {
+                deviations_sigma.push((
+                    format!(
+                        "{} m, {} %, {}°",
+                        crate::output::num(x.distance_m),
+                        crate::output::num(100.0 * x.intensity_fraction),
+                        crate::output::num(x.divergence_deg)
+                    ),
+                    x.contrast,
+                    t,
+                    z_score(x.contrast - t, x.contrast_stderr),
+                ));
+            }
+        }
         let agree = match (m, p) {
             (Some(m), Some(p)) => (m - p).abs() <= step + 1e-9,
             (None, Some(_)) => s.model_sampled_detection_distance_m.is_none(),
@@ -262,6 +322,17 @@ fn closed_loop(a: &SimulateArgs) -> anyhow::Result<ExitCode> {
             (Some(_), None) => false,
         };
         all &= agree;
+        if !agree {
+            reasons.push(format!(
+                "{} %, {}°: measured DD {} m against the model's {} m (at the plan's distances {} m), more than one step ({} m) apart",
+                crate::output::num(100.0 * s.intensity_fraction),
+                crate::output::num(s.divergence_deg),
+                crate::output::opt_num(m),
+                crate::output::opt_num(p),
+                crate::output::opt_num(s.model_sampled_detection_distance_m),
+                crate::output::num(step)
+            ));
+        }
         rows.push(vec![
             crate::output::num(100.0 * s.intensity_fraction),
             crate::output::num(s.divergence_deg),
@@ -272,6 +343,32 @@ fn closed_loop(a: &SimulateArgs) -> anyhow::Result<ExitCode> {
             format!("{within_noise}/{}", judged.len()),
             if agree { "yes".into() } else { "NO".into() },
         ]);
+    }
+    // The images against their truth, as one family: each image's |ΔC| / stderr against the
+    // two-sided normal threshold that keeps the chance of any false alarm among all N images at
+    // NOISE_ALPHA (Bonferroni), not 3σ for each (which fails by chance in a large run).
+    let n = deviations_sigma.len();
+    let threshold = bonferroni_sigma(NOISE_ALPHA, n.max(1));
+    let mut outside: Vec<&(String, f64, f64, f64)> =
+        deviations_sigma.iter().filter(|(_, _, _, z)| z.is_nan() || *z > threshold).collect();
+    outside.sort_by(|a, b| b.3.total_cmp(&a.3));
+    if !outside.is_empty() {
+        all = false;
+        let worst = outside[0];
+        reasons.push(format!(
+            "{} of {n} images differ from their noise-free scene contrast by more than {}σ (the threshold that \
+             keeps the false-alarm rate of all {n} at {} %); the worst, at {}: C = {} against {} ({}σ)",
+            outside.len(),
+            crate::output::num(threshold),
+            crate::output::num(100.0 * NOISE_ALPHA),
+            worst.0,
+            crate::output::num(worst.1),
+            crate::output::num(worst.2),
+            crate::output::num(worst.3)
+        ));
+    }
+    for r in &reasons {
+        eprintln!("closed loop fails: {r}");
     }
     let text = crate::output::column_table(
         &[
@@ -287,14 +384,36 @@ fn closed_loop(a: &SimulateArgs) -> anyhow::Result<ExitCode> {
         &rows,
     ) + &format!(
         "closed loop: {} of {} configurations agree within one distance step ({} m); report {}\n\
-         images_within_3_stderr: measured contrast against each image's noise-free scene contrast;\n\
+         images_within_3_stderr: measured contrast against each image's noise-free scene contrast\n\
+         (the loop fails only when an image lies beyond {}σ, the Bonferroni threshold for {} images);\n\
          median_contrast_deviation_%: the board's average against the model's on-axis point target\n\
          (a beam narrower than the board lights only part of it)\n",
         rows.iter().filter(|r| r[7] == "yes").count(),
         rows.len(),
         crate::output::num(step),
-        dir.join("report.html").display()
-    );
+        dir.join("report.html").display(),
+        crate::output::num(threshold),
+        n
+    ) + &reasons.iter().map(|r| format!("fails: {r}\n")).collect::<String>();
     output::emit(&text, None)?;
     Ok(if all { ExitCode::SUCCESS } else { ExitCode::from(1) })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_noise_threshold_holds_the_family_false_alarm_rate() {
+        assert!((bonferroni_sigma(NOISE_ALPHA, 1) - 3.0).abs() < 1e-3);
+        let t200 = bonferroni_sigma(NOISE_ALPHA, 200);
+        assert!((4.2..4.4).contains(&t200), "{t200}");
+        // One image of 200 at 3.2σ is what chance gives; the old all-within-3σ rule failed it.
+        let mut z = vec![0.7; 199];
+        z.push(3.2);
+        assert!(z.iter().any(|&z| z > 3.0) && z.iter().all(|&z| z <= t200));
+        assert_eq!(z_score(0.0, 0.0), 0.0);
+        assert_eq!(z_score(1.0, 0.0), f64::INFINITY);
+        assert!((z_score(-0.3, 0.1) - 3.0).abs() < 1e-12);
+    }
 }
