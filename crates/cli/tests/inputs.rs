@@ -280,6 +280,7 @@ fn every_command_honours_format_csv() {
         vec!["montecarlo", "--resolution", "4x3", "--samples", "2", "-o", "mc", "-q"],
         vec!["experiment", "simulate", "--plan", "plan.toml", "--resolution", "40x30", "-o", "run", "-q"],
         vec!["experiment", "analyze", "run/manifest.csv", "-o", "an", "-q"],
+        vec!["experiment", "loop", "--plan", "plan.toml", "--resolution", "40x30", "-o", "loop", "-q"],
     ];
     for mut args in cases {
         args.extend(["--format", "csv"]);

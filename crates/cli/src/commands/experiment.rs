@@ -370,33 +370,88 @@ fn closed_loop(a: &SimulateArgs) -> anyhow::Result<ExitCode> {
     for r in &reasons {
         eprintln!("closed loop fails: {r}");
     }
-    let text = crate::output::column_table(
-        &[
-            "intensity_%",
-            "divergence_deg",
-            "measured_dd_m",
-            "model_dd_m",
-            "model_at_plan_dd_m",
-            "median_contrast_deviation_%",
-            "images_within_3_stderr",
-            "dd_within_step",
-        ],
-        &rows,
-    ) + &format!(
-        "closed loop: {} of {} configurations agree within one distance step ({} m); report {}\n\
+    const COLUMNS: [&str; 8] = [
+        "intensity_%",
+        "divergence_deg",
+        "measured_dd_m",
+        "model_dd_m",
+        "model_at_plan_dd_m",
+        "median_contrast_deviation_%",
+        "images_within_3_stderr",
+        "dd_within_step",
+    ];
+    let records = || -> Vec<serde_json::Map<String, serde_json::Value>> {
+        rows.iter()
+            .map(|r| {
+                let mut o = serde_json::Map::new();
+                o.insert("uwllf_version".into(), env!("CARGO_PKG_VERSION").into());
+                for (k, v) in COLUMNS.iter().zip(r) {
+                    o.insert(k.to_string(), v.clone().into());
+                }
+                o.insert("agree".into(), all.into());
+                o
+            })
+            .collect()
+    };
+    let text = match a.format {
+        Format::Csv => {
+            let header: Vec<&str> = ["uwllf_version"].into_iter().chain(COLUMNS).chain(["agree"]).collect();
+            let mut text = output::csv_record(&header);
+            for r in records() {
+                let cells: Vec<String> = header
+                    .iter()
+                    .map(|k| match &r[*k] {
+                        serde_json::Value::String(s) => s.clone(),
+                        v => v.to_string(),
+                    })
+                    .collect();
+                text.push_str(&output::csv_record(&cells));
+            }
+            text
+        }
+        Format::Json => {
+            serde_json::to_string_pretty(&serde_json::json!({
+                "uwllf_version": env!("CARGO_PKG_VERSION"),
+                "agree": all,
+                "step_m": step,
+                "noise_threshold_sigma": threshold,
+                "images_judged": n,
+                "reasons": reasons,
+                "configurations": records(),
+                "report": dir.join("report.html").display().to_string(),
+            }))? + "\n"
+        }
+        Format::Table => table_text(&COLUMNS, &rows, step, &dir, threshold, n, &reasons),
+    };
+    output::emit(&text, None)?;
+    Ok(if all { ExitCode::SUCCESS } else { ExitCode::from(1) })
+}
+
+/// The closed loop's table and its explanation.
+fn table_text(
+    columns: &[&str],
+    rows: &[Vec<String>],
+    step: f64,
+    dir: &std::path::Path,
+    threshold: f64,
+    n: usize,
+    reasons: &[String],
+) -> String {
+    crate::output::column_table(columns, rows)
+        + &format!(
+            "closed loop: {} of {} configurations agree within one distance step ({} m); report {}\n\
          images_within_3_stderr: measured contrast against each image's noise-free scene contrast\n\
          (the loop fails only when an image lies beyond {}σ, the Bonferroni threshold for {} images);\n\
          median_contrast_deviation_%: the board's average against the model's on-axis point target\n\
          (a beam narrower than the board lights only part of it)\n",
-        rows.iter().filter(|r| r[7] == "yes").count(),
-        rows.len(),
-        crate::output::num(step),
-        dir.join("report.html").display(),
-        crate::output::num(threshold),
-        n
-    ) + &reasons.iter().map(|r| format!("fails: {r}\n")).collect::<String>();
-    output::emit(&text, None)?;
-    Ok(if all { ExitCode::SUCCESS } else { ExitCode::from(1) })
+            rows.iter().filter(|r| r[7] == "yes").count(),
+            rows.len(),
+            crate::output::num(step),
+            dir.join("report.html").display(),
+            crate::output::num(threshold),
+            n
+        )
+        + &reasons.iter().map(|r| format!("fails: {r}\n")).collect::<String>()
 }
 
 #[cfg(test)]
