@@ -126,31 +126,64 @@ fn options(m: &MeasureArgs) -> anyhow::Result<MeasureOptions> {
     Ok(MeasureOptions { channel, black_level: m.black_level, gamma: m.gamma, ring_px: m.ring_px })
 }
 
-fn measure_row(manifest: &Manifest, row: &Row, opts: &MeasureOptions) -> anyhow::Result<Measurement> {
+/// Measures one row: the mask first (8 bits a pixel), then the image, refused from its header
+/// unless it has the mask's size and at most `limits.max_pixels`.
+fn measure_row(
+    manifest: &Manifest,
+    row: &Row,
+    opts: &MeasureOptions,
+    limits: &uwllf_imageio::ReadLimits,
+) -> anyhow::Result<Measurement> {
+    let mask = uwllf_imageio::read_mask_with(&manifest.resolve(&row.mask), limits)
+        .map_err(|e| anyhow::anyhow!("{e}"))?;
+    let limits = uwllf_imageio::ReadLimits { expected_size: Some((mask.width, mask.height)), ..*limits };
     let image =
-        uwllf_imageio::read_image(&manifest.resolve(&row.image)).map_err(|e| anyhow::anyhow!("{e}"))?;
-    let mask = uwllf_imageio::read_mask(&manifest.resolve(&row.mask)).map_err(|e| anyhow::anyhow!("{e}"))?;
+        uwllf_imageio::read_image_with(&manifest.resolve(&row.image), &limits).map_err(|e| match e {
+            uwllf_imageio::ImageError::UnexpectedSize { width, height, expected: (w, h), .. } => {
+                anyhow::anyhow!("{}: the mask is {w} × {h} px but the image {width} × {height} px", row.image)
+            }
+            e => anyhow::anyhow!("{e}"),
+        })?;
     measure(&image, &mask, opts).map_err(|e| anyhow::anyhow!("{}: {e}", row.image))
 }
 
-/// The rows of an earlier run's contrast.csv that are whole, by image.
-fn earlier(path: &Path, header: &[String]) -> Vec<(String, Vec<String>)> {
+/// The manifest's part of a contrast.csv row for `r`: an earlier measurement is reused only
+/// for a row that is the same in every column (image, mask, variables and the rest, e.g. a
+/// simulated image's seed), not just the same image path.
+fn manifest_fields(r: &Row) -> Vec<String> {
+    let mut fields = vec![
+        r.image.clone(),
+        r.mask.clone(),
+        r.distance_m.to_string(),
+        r.intensity_fraction.to_string(),
+        r.divergence_deg.to_string(),
+    ];
+    fields.extend(r.extra.iter().cloned());
+    fields
+}
+
+/// The rows of an earlier run's contrast.csv that are whole, by their manifest fields.
+fn earlier(path: &Path, header: &[String]) -> Vec<(Vec<String>, Vec<String>)> {
     let Ok(mut r) = csv::ReaderBuilder::new().flexible(true).from_path(path) else { return Vec::new() };
-    let same = r.headers().is_ok_and(|h| h.iter().eq(header.iter().map(String::as_str)));
+    let same = r
+        .headers()
+        .is_ok_and(|h| h.iter().map(output::unescape_formula).eq(header.iter().map(String::as_str)));
     if !same {
         return Vec::new();
     }
     r.records()
         .filter_map(Result::ok)
         .filter(|rec| rec.len() == header.len() && rec.get(header.len() - 1) == Some("true"))
-        .map(|rec| (rec.get(0).unwrap_or("").to_string(), rec.iter().map(String::from).collect()))
+        .map(|rec| {
+            let fields: Vec<String> = rec.iter().map(|f| output::unescape_formula(f).to_string()).collect();
+            (fields[..header.len() - MEASURED.len()].to_vec(), fields)
+        })
         .collect()
 }
 
+/// One CSV line, formula cells escaped ([`output::csv_record`]).
 fn csv_line(fields: &[String]) -> String {
-    let mut w = csv::Writer::from_writer(Vec::new());
-    w.write_record(fields).expect("writing to memory");
-    String::from_utf8(w.into_inner().expect("flush to memory")).expect("UTF-8")
+    output::csv_record(fields)
 }
 
 /// Measures every row, appending to `contrast.csv` as it goes (resuming an earlier run), and
@@ -158,6 +191,7 @@ fn csv_line(fields: &[String]) -> String {
 pub fn measure_all(
     manifest: &Manifest,
     opts: &MeasureOptions,
+    limits: &uwllf_imageio::ReadLimits,
     dir: &Path,
     quiet: bool,
 ) -> anyhow::Result<(Vec<Measured>, Vec<Failure>)> {
@@ -179,7 +213,7 @@ pub fn measure_all(
         .append(true)
         .open(&path)
         .with_context(|| format!("opening {}", path.display()))?;
-    let done_map: HashMap<String, Vec<String>> = done.into_iter().collect();
+    let done_map: HashMap<Vec<String>, Vec<String>> = done.into_iter().collect();
 
     let scene_col = manifest.extra_columns.iter().position(|c| c == "scene_contrast");
     let scene_of = |extra: &[String]| -> Option<f64> {
@@ -194,9 +228,10 @@ pub fn measure_all(
         .collect();
     let mut measured = Vec::with_capacity(rows.len());
     let bar = Bar::new("images", quiet);
-    let todo: Vec<&Row> = rows.iter().copied().filter(|r| !done_map.contains_key(&r.image)).collect();
-    for r in rows.iter().filter(|r| done_map.contains_key(&r.image)) {
-        let f = &done_map[&r.image];
+    let todo: Vec<&Row> =
+        rows.iter().copied().filter(|r| !done_map.contains_key(&manifest_fields(r))).collect();
+    for r in rows.iter().filter(|r| done_map.contains_key(&manifest_fields(r))) {
+        let f = &done_map[&manifest_fields(r)];
         let c = |i: usize| {
             f.get(header.len() - MEASURED.len() + i).and_then(|v| v.parse::<f64>().ok()).unwrap_or(f64::NAN)
         };
@@ -221,19 +256,12 @@ pub fn measure_all(
     // Chunks measured in parallel, written in manifest order as each chunk completes.
     for chunk in todo.chunks(32) {
         let results: Vec<anyhow::Result<Measurement>> =
-            chunk.par_iter().map(|r| measure_row(manifest, r, opts)).collect();
+            chunk.par_iter().map(|r| measure_row(manifest, r, opts, limits)).collect();
         let mut out = String::new();
         for (r, res) in chunk.iter().zip(results) {
             match res {
                 Ok(m) => {
-                    let mut fields = vec![
-                        r.image.clone(),
-                        r.mask.clone(),
-                        r.distance_m.to_string(),
-                        r.intensity_fraction.to_string(),
-                        r.divergence_deg.to_string(),
-                    ];
-                    fields.extend(r.extra.iter().cloned());
+                    let mut fields = manifest_fields(r);
                     fields.extend([
                         m.target.mean.to_string(),
                         m.target.std.to_string(),
@@ -514,8 +542,15 @@ pub fn run(a: &AnalyzeArgs) -> anyhow::Result<ExitCode> {
         (None, true) => Some(crate::scenario::load(None)?),
         (None, false) => None,
     };
-    let done =
-        analyze(&a.manifest, &a.output_dir, loaded.as_ref(), &a.measure, a.quiet, a.format, a.force.force)?;
+    let done = analyze(
+        &a.manifest,
+        &a.output_dir,
+        loaded.as_ref(),
+        &a.measure,
+        crate::progress::quiet(),
+        a.format,
+        a.force.force,
+    )?;
     output::emit(&done.text, None)?;
     Ok(done.code)
 }
@@ -563,8 +598,24 @@ pub fn analyze(
         );
     }
     let _lock = claim_in_place(dir, ANALYZE, force)?;
+    // The options that shape contrast.csv: a resume with others would mix two measurements.
+    let shaping = [
+        ("--black-level", m.black_level.to_string()),
+        ("--gamma", m.gamma.map_or("none".into(), |g| g.to_string())),
+        ("--channel", m.channel.clone()),
+        ("--ring-px", m.ring_px.to_string()),
+    ];
+    if crate::resume::check_and_record(dir, ANALYZE, &shaping, force)? == crate::resume::Resume::StartOver {
+        match std::fs::remove_file(dir.join("contrast.csv")) {
+            Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
+                return Err(e).with_context(|| format!("starting over in {}", dir.display()));
+            }
+            _ => {}
+        }
+    }
     let start = std::time::Instant::now();
-    let (measured, failures) = measure_all(&manifest, &opts, dir, quiet)?;
+    let limits = uwllf_imageio::ReadLimits::with_max_pixels(m.max_pixels);
+    let (measured, failures) = measure_all(&manifest, &opts, &limits, dir, quiet)?;
     let seconds = start.elapsed().as_secs_f64();
 
     let mut errors = String::from("line,image,error\n");
@@ -619,6 +670,17 @@ pub fn analyze(
         num(c_ref),
         if loaded.is_some() { " The model's prediction for the same rig is beside each measurement." } else { "" }
     ));
+    let nothing_detectable = summaries.iter().all(|s| s.detection_distance_m.is_none());
+    if nothing_detectable {
+        report.note(
+            &format!(
+                "nothing detectable: no configuration's contrast reaches C_th = {} at any measured distance{}",
+                num(c_th),
+                if summaries.is_empty() { " (no image was measured)" } else { "" }
+            ),
+            uwllf_report::NoteKind::Warning,
+        );
+    }
     report.heading("Per configuration");
     let body: Vec<Vec<String>> = summaries
         .iter()
@@ -661,9 +723,50 @@ pub fn analyze(
     }
     write("report.html", report.to_html().as_bytes())?;
 
-    let line = format!("{} analysed, {} failed", measured.len(), failures.len());
+    let line = format!(
+        "{} analysed, {} failed{}",
+        measured.len(),
+        failures.len(),
+        if nothing_detectable { "; nothing detectable" } else { "" }
+    );
     let text = match format {
-        Format::Json | Format::Csv => {
+        Format::Csv => {
+            // One row a configuration, the run's facts repeated on each.
+            let rows: Vec<serde_json::Value> = summaries
+                .iter()
+                .map(|c| {
+                    let mut v = serde_json::json!({
+                        "uwllf_version": env!("CARGO_PKG_VERSION"),
+                        "manifest": manifest_path.display().to_string(),
+                        "analysed": measured.len(),
+                        "failed": failures.len(),
+                        "output_dir": dir.display().to_string(),
+                    });
+                    if let (Some(o), Ok(serde_json::Value::Object(c))) =
+                        (v.as_object_mut(), serde_json::to_value(c))
+                    {
+                        o.extend(c);
+                    }
+                    v
+                })
+                .collect();
+            let mut text = String::new();
+            for (k, row) in rows.iter().enumerate() {
+                let csv = output::json_csv(row)?;
+                text.push_str(if k == 0 { &csv } else { csv.split_once('\n').map_or("", |(_, rest)| rest) });
+            }
+            if rows.is_empty() {
+                text = output::json_csv(&serde_json::json!({
+                    "uwllf_version": env!("CARGO_PKG_VERSION"),
+                    "manifest": manifest_path.display().to_string(),
+                    "analysed": measured.len(),
+                    "failed": failures.len(),
+                    "output_dir": dir.display().to_string(),
+                }))?;
+            }
+            text
+        }
+        Format::Json => {
             serde_json::to_string_pretty(&serde_json::json!({
                 "uwllf_version": env!("CARGO_PKG_VERSION"),
                 "manifest": manifest_path.display().to_string(),

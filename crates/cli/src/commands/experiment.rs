@@ -32,7 +32,10 @@ fn plan(spec: &str) -> anyhow::Result<Plan> {
     let plan = if spec == "paper" {
         Plan::paper()
     } else {
-        let text = std::fs::read_to_string(spec).with_context(|| format!("reading the plan {spec}"))?;
+        // A plan is a few lists: 1 MiB is far more than any needs (the paper's is 300 bytes).
+        let bytes = uwllf_imageio::read_regular_file(std::path::Path::new(spec), 1 << 20)
+            .map_err(|e| anyhow::anyhow!("reading the plan: {e}"))?;
+        let text = String::from_utf8(bytes).with_context(|| format!("reading the plan {spec}"))?;
         let f: PlanFile = toml::from_str(&text).with_context(|| format!("reading the plan {spec}"))?;
         Plan {
             distances_m: f.distances_m,
@@ -74,7 +77,13 @@ fn run_simulation(a: &SimulateArgs) -> anyhow::Result<Simulation> {
         image_ext: if a.tiff { "tif" } else { "png" },
     };
     let lock = claim_in_place(&a.output_dir, "experiment simulate", a.force.force)?;
-    let bar = Bar::new("images", a.imaging.quiet);
+    let options = simulate_options(a, &loaded, &plan, &experiment);
+    let resume =
+        crate::resume::check_and_record(&a.output_dir, "experiment simulate", &options, a.force.force)?;
+    if resume == crate::resume::Resume::StartOver {
+        uwllf_render::experiment::clear_outputs(&a.output_dir)?;
+    }
+    let bar = Bar::new("images", crate::progress::quiet());
     let start = std::time::Instant::now();
     let summary = experiment.run(&plan, a.imaging.seed, &a.output_dir, &bar)?;
     bar.finish();
@@ -110,14 +119,108 @@ fn run_simulation(a: &SimulateArgs) -> anyhow::Result<Simulation> {
     Ok(Simulation { rows, json, plan, ok: summary.failed.is_empty(), _lock: lock })
 }
 
+/// FNV-1a, 64 bits: a fingerprint of the resolved scenario that every uwllf computes alike.
+fn fingerprint(text: &str) -> String {
+    let h =
+        text.bytes().fold(0xcbf2_9ce4_8422_2325u64, |h, b| (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3));
+    format!("{h:016x}")
+}
+
+/// The options that shape a simulation's images, as a user would type them: a resume with
+/// any of them changed would mix two experiments.
+fn simulate_options(
+    a: &SimulateArgs,
+    loaded: &crate::scenario::Loaded,
+    plan: &Plan,
+    e: &Experiment,
+) -> Vec<(&'static str, String)> {
+    let scenario = crate::scenario::to_toml(&loaded.resolved.filled);
+    let i = &a.imaging;
+    let g = &i.geometry;
+    vec![
+        ("scenario", format!("{} (resolved, fingerprint {})", loaded.resolved.name, fingerprint(&scenario))),
+        (
+            "--plan",
+            format!(
+                "distances_m {:?}, intensity_fractions {:?}, divergences_deg {:?}",
+                plan.distances_m, plan.intensity_fractions, plan.divergences_deg
+            ),
+        ),
+        ("--seed", i.seed.to_string()),
+        ("--resolution", format!("{}x{}", e.settings.width, e.settings.height)),
+        ("--samples", i.samples.to_string()),
+        ("--exact", i.exact.to_string()),
+        ("--noise", format!("{:?}", i.noise).to_lowercase()),
+        ("--bits", i.bits.to_string()),
+        ("--exposure", format!("{:?}", i.exposure).to_lowercase()),
+        ("--cos4", i.cos4.to_string()),
+        ("--gain", i.gain.map_or("default".into(), |v| v.to_string())),
+        ("--forward-scatter", i.forward_scatter.map_or("off".into(), |v| v.to_string())),
+        ("--ring-px", i.ring_px.to_string()),
+        ("--tiff", a.tiff.to_string()),
+        ("--pattern", format!("{:?}", g.pattern).to_lowercase()),
+        ("--band-m", g.band_m.to_string()),
+        ("--board-width-m", format!("{:?}", g.board_width_m)),
+        ("--board-height-m", format!("{:?}", g.board_height_m)),
+        ("--tilt-deg", g.tilt_deg.to_string()),
+        ("--pool", g.pool.to_string()),
+        ("--pool-reflectance", g.pool_reflectance.to_string()),
+        ("--camera-from-wall-m", g.camera_from_wall_m.to_string()),
+    ]
+}
+
 fn simulate(a: &SimulateArgs) -> anyhow::Result<ExitCode> {
     let Simulation { rows, json, ok, .. } = run_simulation(a)?;
     let text = match a.format {
-        Format::Json | Format::Csv => serde_json::to_string_pretty(&json)? + "\n",
+        Format::Json => serde_json::to_string_pretty(&json)? + "\n",
+        Format::Csv => output::json_csv(&json)?,
         Format::Table => output::key_value_table(&rows),
     };
     output::emit(&text, None)?;
     Ok(if ok { ExitCode::SUCCESS } else { ExitCode::from(2) })
+}
+
+/// The chance that the closed loop's noise check fails a correct analysis by chance: 0.27 %,
+/// what 3σ is for one image.
+const NOISE_ALPHA: f64 = 0.0027;
+
+/// `|deviation| / stderr`, with a zero standard error allowing only rounding (1e-9).
+fn z_score(deviation: f64, stderr: f64) -> f64 {
+    if stderr > 0.0 {
+        deviation.abs() / stderr
+    } else if deviation.abs() <= 1e-9 {
+        0.0
+    } else {
+        f64::INFINITY
+    }
+}
+
+/// The complementary error function, `erfc(x)` for `x >= 0`, to a relative 1.2e-7 (Numerical
+/// Recipes' Chebyshev fit).
+fn erfc(x: f64) -> f64 {
+    let t = 1.0 / (1.0 + 0.5 * x);
+    let poly = -x * x - 1.265_512_23
+        + t * (1.000_023_68
+            + t * (0.374_091_96
+                + t * (0.096_784_18
+                    + t * (-0.186_288_06
+                        + t * (0.278_868_07
+                            + t * (-1.135_203_98
+                                + t * (1.488_515_87 + t * (-0.822_152_23 + t * 0.170_872_77))))))));
+    t * poly.exp()
+}
+
+/// The `z` whose two-sided normal tail `P(|Z| > z)` is `alpha / n`: the per-image threshold of a
+/// family of `n` images held at the false-alarm rate `alpha` (Bonferroni). 3.0 for one image at
+/// 0.27 %.
+fn bonferroni_sigma(alpha: f64, n: usize) -> f64 {
+    let target = alpha / n as f64;
+    let (mut lo, mut hi) = (0.0f64, 40.0f64);
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if erfc(mid / std::f64::consts::SQRT_2) > target { lo = mid } else { hi = mid }
+    }
+    0.5 * (lo + hi)
 }
 
 /// Simulate, analyse with the same scenario, and hold each configuration's measured detection
@@ -142,13 +245,14 @@ fn closed_loop(a: &SimulateArgs) -> anyhow::Result<ExitCode> {
         c_ref_per_m: None,
         fig7_divergence_deg: 11.4,
         fig8_intensity: 1.0,
+        max_pixels: uwllf_imageio::DEFAULT_MAX_PIXELS,
     };
     let done = super::analyze::analyze(
         &a.output_dir.join("manifest.csv"),
         &dir,
         Some(&loaded),
         &measure,
-        a.imaging.quiet,
+        crate::progress::quiet(),
         Format::Json,
         a.force.force,
     )?;
@@ -163,6 +267,9 @@ fn closed_loop(a: &SimulateArgs) -> anyhow::Result<ExitCode> {
     let last = d.last().copied().unwrap_or(0.0);
     let mut rows = Vec::new();
     let mut all = true;
+    // (image, measured C, true C, |ΔC| / stderr) of every image with a known truth.
+    let mut deviations_sigma: Vec<(String, f64, f64, f64)> = Vec::new();
+    let mut reasons: Vec<String> = Vec::new();
     for s in summaries {
         let (m, p) = (s.detection_distance_m, s.model_detection_distance_m.map(|x| x.min(last)));
         // How closely the measured contrast follows the model's at the same distances, where
@@ -193,7 +300,21 @@ fn closed_loop(a: &SimulateArgs) -> anyhow::Result<ExitCode> {
             })
             .collect();
         let within_noise = judged.iter().filter(|&&ok| ok).count();
-        all &= within_noise == judged.len();
+        for x in &group {
+            if let Some(t) = x.scene_contrast {
+                deviations_sigma.push((
+                    format!(
+                        "{} m, {} %, {}°",
+                        crate::output::num(x.distance_m),
+                        crate::output::num(100.0 * x.intensity_fraction),
+                        crate::output::num(x.divergence_deg)
+                    ),
+                    x.contrast,
+                    t,
+                    z_score(x.contrast - t, x.contrast_stderr),
+                ));
+            }
+        }
         let agree = match (m, p) {
             (Some(m), Some(p)) => (m - p).abs() <= step + 1e-9,
             (None, Some(_)) => s.model_sampled_detection_distance_m.is_none(),
@@ -201,6 +322,17 @@ fn closed_loop(a: &SimulateArgs) -> anyhow::Result<ExitCode> {
             (Some(_), None) => false,
         };
         all &= agree;
+        if !agree {
+            reasons.push(format!(
+                "{} %, {}°: measured DD {} m against the model's {} m (at the plan's distances {} m), more than one step ({} m) apart",
+                crate::output::num(100.0 * s.intensity_fraction),
+                crate::output::num(s.divergence_deg),
+                crate::output::opt_num(m),
+                crate::output::opt_num(p),
+                crate::output::opt_num(s.model_sampled_detection_distance_m),
+                crate::output::num(step)
+            ));
+        }
         rows.push(vec![
             crate::output::num(100.0 * s.intensity_fraction),
             crate::output::num(s.divergence_deg),
@@ -212,28 +344,131 @@ fn closed_loop(a: &SimulateArgs) -> anyhow::Result<ExitCode> {
             if agree { "yes".into() } else { "NO".into() },
         ]);
     }
-    let text = crate::output::column_table(
-        &[
-            "intensity_%",
-            "divergence_deg",
-            "measured_dd_m",
-            "model_dd_m",
-            "model_at_plan_dd_m",
-            "median_contrast_deviation_%",
-            "images_within_3_stderr",
-            "dd_within_step",
-        ],
-        &rows,
-    ) + &format!(
-        "closed loop: {} of {} configurations agree within one distance step ({} m); report {}\n\
-         images_within_3_stderr: measured contrast against each image's noise-free scene contrast;\n\
-         median_contrast_deviation_%: the board's average against the model's on-axis point target\n\
-         (a beam narrower than the board lights only part of it)\n",
-        rows.iter().filter(|r| r[7] == "yes").count(),
-        rows.len(),
-        crate::output::num(step),
-        dir.join("report.html").display()
-    );
+    // The images against their truth, as one family: each image's |ΔC| / stderr against the
+    // two-sided normal threshold that keeps the chance of any false alarm among all N images at
+    // NOISE_ALPHA (Bonferroni), not 3σ for each (which fails by chance in a large run).
+    let n = deviations_sigma.len();
+    let threshold = bonferroni_sigma(NOISE_ALPHA, n.max(1));
+    let mut outside: Vec<&(String, f64, f64, f64)> =
+        deviations_sigma.iter().filter(|(_, _, _, z)| z.is_nan() || *z > threshold).collect();
+    outside.sort_by(|a, b| b.3.total_cmp(&a.3));
+    if !outside.is_empty() {
+        all = false;
+        let worst = outside[0];
+        reasons.push(format!(
+            "{} of {n} images differ from their noise-free scene contrast by more than {}σ (the threshold that \
+             keeps the false-alarm rate of all {n} at {} %); the worst, at {}: C = {} against {} ({}σ)",
+            outside.len(),
+            crate::output::num(threshold),
+            crate::output::num(100.0 * NOISE_ALPHA),
+            worst.0,
+            crate::output::num(worst.1),
+            crate::output::num(worst.2),
+            crate::output::num(worst.3)
+        ));
+    }
+    for r in &reasons {
+        eprintln!("closed loop fails: {r}");
+    }
+    const COLUMNS: [&str; 8] = [
+        "intensity_%",
+        "divergence_deg",
+        "measured_dd_m",
+        "model_dd_m",
+        "model_at_plan_dd_m",
+        "median_contrast_deviation_%",
+        "images_within_3_stderr",
+        "dd_within_step",
+    ];
+    let records = || -> Vec<serde_json::Map<String, serde_json::Value>> {
+        rows.iter()
+            .map(|r| {
+                let mut o = serde_json::Map::new();
+                o.insert("uwllf_version".into(), env!("CARGO_PKG_VERSION").into());
+                for (k, v) in COLUMNS.iter().zip(r) {
+                    o.insert(k.to_string(), v.clone().into());
+                }
+                o.insert("agree".into(), all.into());
+                o
+            })
+            .collect()
+    };
+    let text = match a.format {
+        Format::Csv => {
+            let header: Vec<&str> = ["uwllf_version"].into_iter().chain(COLUMNS).chain(["agree"]).collect();
+            let mut text = output::csv_record(&header);
+            for r in records() {
+                let cells: Vec<String> = header
+                    .iter()
+                    .map(|k| match &r[*k] {
+                        serde_json::Value::String(s) => s.clone(),
+                        v => v.to_string(),
+                    })
+                    .collect();
+                text.push_str(&output::csv_record(&cells));
+            }
+            text
+        }
+        Format::Json => {
+            serde_json::to_string_pretty(&serde_json::json!({
+                "uwllf_version": env!("CARGO_PKG_VERSION"),
+                "agree": all,
+                "step_m": step,
+                "noise_threshold_sigma": threshold,
+                "images_judged": n,
+                "reasons": reasons,
+                "configurations": records(),
+                "report": dir.join("report.html").display().to_string(),
+            }))? + "\n"
+        }
+        Format::Table => table_text(&COLUMNS, &rows, step, &dir, threshold, n, &reasons),
+    };
     output::emit(&text, None)?;
     Ok(if all { ExitCode::SUCCESS } else { ExitCode::from(1) })
+}
+
+/// The closed loop's table and its explanation.
+fn table_text(
+    columns: &[&str],
+    rows: &[Vec<String>],
+    step: f64,
+    dir: &std::path::Path,
+    threshold: f64,
+    n: usize,
+    reasons: &[String],
+) -> String {
+    crate::output::column_table(columns, rows)
+        + &format!(
+            "closed loop: {} of {} configurations agree within one distance step ({} m); report {}\n\
+         images_within_3_stderr: measured contrast against each image's noise-free scene contrast\n\
+         (the loop fails only when an image lies beyond {}σ, the Bonferroni threshold for {} images);\n\
+         median_contrast_deviation_%: the board's average against the model's on-axis point target\n\
+         (a beam narrower than the board lights only part of it)\n",
+            rows.iter().filter(|r| r[7] == "yes").count(),
+            rows.len(),
+            crate::output::num(step),
+            dir.join("report.html").display(),
+            crate::output::num(threshold),
+            n
+        )
+        + &reasons.iter().map(|r| format!("fails: {r}\n")).collect::<String>()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_noise_threshold_holds_the_family_false_alarm_rate() {
+        assert!((bonferroni_sigma(NOISE_ALPHA, 1) - 3.0).abs() < 1e-3);
+        let t200 = bonferroni_sigma(NOISE_ALPHA, 200);
+        assert!((4.2..4.4).contains(&t200), "{t200}");
+        // One image of 200 at 3.2σ is what chance gives; the old all-within-3σ rule failed it.
+        let mut z = vec![0.7; 199];
+        z.push(3.2);
+        assert!(z.iter().any(|&z| z > 3.0) && z.iter().all(|&z| z <= t200));
+        assert_eq!(z_score(0.0, 0.0), 0.0);
+        assert_eq!(z_score(1.0, 0.0), f64::INFINITY);
+        assert!((z_score(-0.3, 0.1) - 3.0).abs() < 1e-12);
+    }
 }

@@ -121,7 +121,7 @@ fn line_of_sight(
     luminance_to_illuminance: f64,
 ) -> anyhow::Result<ExitCode> {
     let estimator = super::transport::estimator(&a.transport)?;
-    let bar = Bar::new("montecarlo", a.quiet);
+    let bar = Bar::new("montecarlo", crate::progress::quiet());
     let start = Instant::now();
     let r = LineOfSightEstimate::run(
         mc,
@@ -190,10 +190,7 @@ fn line_of_sight(
                     v => v.to_string(),
                 })
                 .collect();
-            let mut w = csv::Writer::from_writer(vec![]);
-            w.write_record(&keys)?;
-            w.write_record(&row)?;
-            String::from_utf8(w.into_inner()?)?
+            output::csv_record(&keys) + &output::csv_record(&row)
         }
         Format::Table => {
             let pm = |e: Estimate| format!("{} ± {}", num(e.mean), num(e.stderr));
@@ -260,7 +257,7 @@ fn image(
     let dir = a.output.clone().unwrap_or_else(|| "montecarlo-out".into());
     let mut staging = Staging::begin(&dir, "montecarlo", a.force.force)?;
     let tracer = Tracer::new(mc, trace);
-    let bar = Bar::new("montecarlo", a.quiet);
+    let bar = Bar::new("montecarlo", crate::progress::quiet());
     let start = Instant::now();
     let rows = u64::from(pinhole.height);
     let img = render(&tracer, pinhole, samples, a.transport.seed, || bar.tick(rows));
@@ -309,7 +306,8 @@ fn image(
     staging.write("summary.json", summary.as_bytes())?;
     let written = staging.commit()?;
     let text = match a.format {
-        Format::Json | Format::Csv => summary,
+        Format::Json => summary,
+        Format::Csv => output::json_csv(&out)?,
         Format::Table => {
             let reg = |name: &str| {
                 let r = &out["regions"][name];

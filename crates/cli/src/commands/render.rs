@@ -27,7 +27,7 @@ pub fn run(a: &RenderArgs) -> anyhow::Result<ExitCode> {
     let model = uwllf_model::Model::new(scene, loaded.resolved.options).context("preparing the model")?;
     let model_eval = model.evaluate_range(model.scene().target.range_m())?;
     let rs = RenderScene::new(model, imaging.board, imaging.pool)?;
-    let bar = Bar::new("render", a.imaging.quiet);
+    let bar = Bar::new("render", crate::progress::quiet());
     let start = std::time::Instant::now();
     let image = render(&rs, &imaging.settings, &bar)?;
     let camera = &rs.model.scene().camera;
@@ -68,7 +68,8 @@ pub fn run(a: &RenderArgs) -> anyhow::Result<ExitCode> {
         "render_seconds": seconds,
     });
     let text = match a.format {
-        Format::Json | Format::Csv => serde_json::to_string_pretty(&summary)? + "\n",
+        Format::Json => serde_json::to_string_pretty(&summary)? + "\n",
+        Format::Csv => output::json_csv(&serde_json::to_value(&summary)?)?,
         Format::Table => output::key_value_table(&[
             ("scenario".into(), loaded.resolved.name.clone()),
             ("target range".into(), format!("{} m", num(rs.board.centre_m.z))),

@@ -227,7 +227,7 @@ pub fn run(a: &ValidateArgs) -> anyhow::Result<ExitCode> {
         })
         .collect();
     let total: u64 = checks.iter().map(Check::paths).sum();
-    let bar = Bar::new("suite", a.quiet);
+    let bar = Bar::new("suite", crate::progress::quiet());
     let start = Instant::now();
     let mut done = Vec::new();
     let mut offset = 0;
@@ -380,7 +380,7 @@ fn suite_csv(rows: &[SuiteRow]) -> anyhow::Result<String> {
             cell(r.mc_largest_path_share),
         ])?;
     }
-    Ok(String::from_utf8(w.into_inner()?)?)
+    crate::output::safe_csv(&String::from_utf8(w.into_inner()?)?)
 }
 
 fn detection_csv(done: &[Done]) -> anyhow::Result<String> {
@@ -418,7 +418,7 @@ fn detection_csv(done: &[Done]) -> anyhow::Result<String> {
         rec.extend(dd.models_m.iter().map(|x| o(*x)));
         w.write_record(&rec)?;
     }
-    Ok(String::from_utf8(w.into_inner()?)?)
+    crate::output::safe_csv(&String::from_utf8(w.into_inner()?)?)
 }
 
 fn errors_csv(failures: &[Failure]) -> anyhow::Result<String> {
@@ -427,7 +427,7 @@ fn errors_csv(failures: &[Failure]) -> anyhow::Result<String> {
     for f in failures {
         w.write_record([&f.scenario, &f.file, &f.error])?;
     }
-    Ok(String::from_utf8(w.into_inner()?)?)
+    crate::output::safe_csv(&String::from_utf8(w.into_inner()?)?)
 }
 
 /// Counts and worst errors of a set of points.
