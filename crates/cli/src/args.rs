@@ -439,7 +439,8 @@ pub struct MonteCarloArgs {
     #[arg(long, value_name = "M", allow_hyphen_values = true)]
     pub range_m: Option<f64>,
     /// Paths: on the line of sight in all (each of the two runs), or per pixel for the image;
-    /// default 1000000 on a line of sight, 64 per pixel.
+    /// default 1000000 on a line of sight, 64 per pixel. At most 1e9 on a line of sight, and
+    /// 1e9 paths for the whole image (pixels × samples): about an hour of tracing.
     #[arg(long, value_name = "S")]
     pub samples: Option<u64>,
     /// Image size, `WIDTHxHEIGHT` [px] (also the grid `--pixel` counts in).
@@ -472,14 +473,15 @@ pub struct ValidateArgs {
     /// Scenario file; the embedded default without one (not with --suite).
     pub scenario: Option<PathBuf>,
     /// Ranges to check, `FROM,TO,N` [m]; default 0.5 m to 1.2 × the design (target) range, 8 points.
-    #[arg(long, value_name = "FROM,TO,N", value_parser = parse_planes, allow_hyphen_values = true, conflicts_with = "ranges_al")]
+    #[arg(long, value_name = "FROM,TO,N", value_parser = parse_ranges_m, allow_hyphen_values = true, conflicts_with = "ranges_al")]
     pub ranges_m: Option<Planes>,
     /// Ranges to check, `FROM,TO,N` in AL of the scenario's `c_ref`; with --suite, for every
     /// scenario instead of the suite file's.
-    #[arg(long, value_name = "FROM,TO,N", value_parser = parse_planes, allow_hyphen_values = true)]
+    #[arg(long, value_name = "FROM,TO,N", value_parser = parse_ranges_al, allow_hyphen_values = true)]
     pub ranges_al: Option<Planes>,
     /// Paths per range and run (target and background); default 400 000, and 500 000 with
-    /// --suite (about 3 % standard error on the default scenario's background at 5.1 m).
+    /// --suite (about 3 % standard error on the default scenario's background at 5.1 m); at
+    /// most 1e8 (about an hour of tracing per range).
     #[arg(long, value_name = "S")]
     pub samples: Option<u64>,
     /// Run every scenario of the suite directory (--suite-dir) instead of one: suite.csv,
@@ -782,21 +784,35 @@ fn parse_pixel(s: &str) -> Result<(u32, u32), String> {
 pub struct Planes(pub Vec<f64>);
 
 fn parse_planes(s: &str) -> Result<Planes, String> {
+    parse_spaced(s, "planes", "metres")
+}
+
+fn parse_ranges_m(s: &str) -> Result<Planes, String> {
+    parse_spaced(s, "ranges", "metres")
+}
+
+fn parse_ranges_al(s: &str) -> Result<Planes, String> {
+    parse_spaced(s, "ranges", "AL")
+}
+
+/// `FROM,TO,N`: `N` evenly spaced values, of `what` (planes, ranges) in `unit`.
+fn parse_spaced(s: &str, what: &str, unit: &str) -> Result<Planes, String> {
     let parts: Vec<&str> = s.split(',').map(str::trim).collect();
     let [a, b, n] = parts[..] else { return Err(format!("expected FROM,TO,N, got `{s}`")) };
     let f = |t: &str| {
         t.parse::<f64>()
             .ok()
             .filter(|v| v.is_finite())
-            .ok_or_else(|| format!("`{t}` is not a finite number of metres"))
+            .ok_or_else(|| format!("`{t}` is not a finite number of {unit}"))
     };
     let (a, b) = (f(a)?, f(b)?);
-    let n: usize = n.parse().map_err(|_| format!("`{n}` is not a whole number of planes"))?;
+    let n: usize = n.parse().map_err(|_| format!("`{n}` is not a whole number of {what}"))?;
     if !(1..=256).contains(&n) {
-        return Err(format!("the number of planes must be 1 to 256, got {n}"));
+        return Err(format!("the number of {what} must be 1 to 256, got {n}"));
     }
+    let u = if unit == "metres" { "m" } else { unit };
     if n > 1 && b <= a {
-        return Err(format!("planes: {a} m to {b} m is not an increasing interval"));
+        return Err(format!("{what}: {a} {u} to {b} {u} is not an increasing interval"));
     }
     Ok(Planes((0..n).map(|i| if n == 1 { a } else { a + (b - a) * i as f64 / (n - 1) as f64 }).collect()))
 }

@@ -189,7 +189,7 @@ fn bad_design_input_exits_2() {
             "--coverage-width-m must be non-negative and finite, got -1 m",
         ),
         (vec!["design", "--units-per-array", "0"], "--units-per-array must be at least 1, got 0"),
-        (vec!["field", "--resolution", "1x512"], "field columns: 1 points"),
+        (vec!["field", "--resolution", "1x512"], "field columns: 1 point is fewer"),
         (vec!["field", "--z-m", "5,1"], "field z: 5 m to 1 m is not an increasing interval"),
     ] {
         let out = uwllf(dir.path(), &args);

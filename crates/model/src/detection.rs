@@ -88,8 +88,11 @@ impl DetectionSettings {
         if max <= near {
             return Err(Error::EmptyInterval { quantity: "detection scan", from_m: near, to_m: max });
         }
-        let count = ((max - near) / step).ceil() as u64 + 1;
-        if count > MAX_SCAN_POINTS {
+        // In floating point: a step of 5e-324 m gives a count no integer holds.
+        let count_f = ((max - near) / step).ceil() + 1.0;
+        if count_f > MAX_SCAN_POINTS as f64 {
+            // `as` saturates: an enormous count reads as u64::MAX.
+            let count = count_f as u64;
             return Err(Error::TooManyPoints { quantity: "detection scan", count, limit: MAX_SCAN_POINTS });
         }
         Ok(DetectionSettings { near_range_m: near, max_range_m: max, scan_step_m: step })

@@ -42,7 +42,7 @@ pub enum Error {
         backdrop_m: f64,
     },
     /// A range, step or threshold that must be positive and finite is not.
-    #[error("{quantity} must be positive and finite, got {value}{}", uwllf_optics::units::unit_suffix(unit))]
+    #[error("{quantity} {}", uwllf_optics::units::must_be("positive", *value, unit))]
     NotPositive {
         /// Name of the quantity.
         quantity: &'static str,
@@ -84,7 +84,7 @@ pub enum Error {
         previous_al: f64,
     },
     /// Too many points asked for.
-    #[error("{quantity}: {count} points is more than the limit of {limit}")]
+    #[error("{quantity}: {count} {} is more than the limit of {limit}", points(*count))]
     TooManyPoints {
         /// What was asked for.
         quantity: &'static str,
@@ -93,6 +93,21 @@ pub enum Error {
         /// The limit.
         limit: u64,
     },
+    /// Too few points asked for.
+    #[error("{quantity}: {count} {} is fewer than the least of {least}", points(*count))]
+    TooFewPoints {
+        /// What was asked for.
+        quantity: &'static str,
+        /// How many points.
+        count: u64,
+        /// The least allowed.
+        least: u64,
+    },
+}
+
+/// "point" or "points", for `count`.
+fn points(count: u64) -> &'static str {
+    if count == 1 { "point" } else { "points" }
 }
 
 pub(crate) fn positive(quantity: &'static str, value: f64, unit: &'static str) -> Result<f64, Error> {

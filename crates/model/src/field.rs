@@ -68,7 +68,10 @@ impl FieldGrid {
             return Err(Error::EmptyInterval { quantity: "field x", from_m: x0, to_m: x1 });
         }
         for (quantity, n) in [("field columns", nx), ("field rows", nz)] {
-            if !(2..=MAX_FIELD_SIDE).contains(&n) {
+            if n < 2 {
+                return Err(Error::TooFewPoints { quantity, count: n as u64, least: 2 });
+            }
+            if n > MAX_FIELD_SIDE {
                 return Err(Error::TooManyPoints { quantity, count: n as u64, limit: MAX_FIELD_SIDE as u64 });
             }
         }

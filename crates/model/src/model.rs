@@ -110,7 +110,12 @@ impl Model {
             .collect();
         let mut model = Model { scene, options, beams, axis_background: PerLevel::ZERO, warnings };
         let axis = model.line_of_sight(UnitVec3::Z)?;
-        model.axis_background = axis.background() + model.backdrop_luminance(UnitVec3::Z);
+        let background = axis.background() + model.backdrop_luminance(UnitVec3::Z);
+        let reached = axis.budget_reached();
+        model.axis_background = background;
+        if reached {
+            model.warnings.push(Warning::IntegrationBudget { rel_tol: model.options.rel_tol });
+        }
         Ok(model)
     }
 
@@ -326,7 +331,16 @@ impl Model {
         self.check_range(range_m, UnitVec3::Z)?;
         let axis = self.line_of_sight(UnitVec3::Z)?;
         let path = axis.luminance(0.0, range_m);
-        self.assemble(Vec3::new(0.0, 0.0, range_m), path, self.axis_background)
+        let e = self.assemble(Vec3::new(0.0, 0.0, range_m), path, self.axis_background)?;
+        Ok(self.noting_budget(e, axis.budget_reached()))
+    }
+
+    /// `e`, with a warning when an integral behind it stopped at the quadrature's budget.
+    fn noting_budget(&self, mut e: Evaluation, reached: bool) -> Evaluation {
+        if reached {
+            e.warnings.push(Warning::IntegrationBudget { rel_tol: self.options.rel_tol });
+        }
+        e
     }
 
     /// A small target facing the camera at an arbitrary point `A(x, y, z)` \[m\], seen along the
@@ -345,7 +359,8 @@ impl Model {
         self.check_range(range_m, direction)?;
         let los = self.line_of_sight(direction)?;
         let background = los.background() + self.backdrop_luminance(direction);
-        self.assemble(point_m, los.luminance(0.0, range_m), background)
+        let e = self.assemble(point_m, los.luminance(0.0, range_m), background)?;
+        Ok(self.noting_budget(e, los.budget_reached()))
     }
 
     /// The target on the axis at each of `ranges_m` (ascending) \[m\]. The path luminance is
@@ -361,16 +376,20 @@ impl Model {
                 });
             }
         }
-        let paths = self.cumulative_path(ranges_m)?;
+        let (paths, reached) = self.cumulative_path(ranges_m)?;
         ranges_m
             .par_iter()
             .zip(paths.par_iter())
-            .map(|(&r, &path)| self.assemble(Vec3::new(0.0, 0.0, r), path, self.axis_background))
+            .map(|(&r, &path)| {
+                let e = self.assemble(Vec3::new(0.0, 0.0, r), path, self.axis_background)?;
+                Ok(self.noting_budget(e, reached))
+            })
             .collect()
     }
 
-    /// `L(0, r_j)` on the axis for ascending `r_j`.
-    fn cumulative_path(&self, ranges_m: &[f64]) -> Result<Vec<PerLevel>, Error> {
+    /// `L(0, r_j)` on the axis for ascending `r_j`, and whether an integral stopped at the
+    /// quadrature's budget.
+    fn cumulative_path(&self, ranges_m: &[f64]) -> Result<(Vec<PerLevel>, bool), Error> {
         let axis = self.line_of_sight(UnitVec3::Z)?;
         let pieces: Vec<PerLevel> = (0..ranges_m.len())
             .into_par_iter()
@@ -380,13 +399,14 @@ impl Model {
             })
             .collect();
         let mut acc = PerLevel::ZERO;
-        Ok(pieces
+        let paths = pieces
             .into_iter()
             .map(|p| {
                 acc += p;
                 acc
             })
-            .collect())
+            .collect();
+        Ok((paths, axis.budget_reached()))
     }
 
     /// The detection scan of docs/model.md §7: detection distance, what limits it, and the depth of
@@ -396,7 +416,7 @@ impl Model {
         let limit = self.backdrop_range_along(UnitVec3::Z).map_or(f64::INFINITY, |b| b * (1.0 - 1e-9));
         let ranges = settings.ranges(limit);
         let axis = self.line_of_sight(UnitVec3::Z)?;
-        let paths = self.cumulative_path(&ranges)?;
+        let (paths, scan_budget_reached) = self.cumulative_path(&ranges)?;
         let scan: Vec<Evaluation> = ranges
             .par_iter()
             .zip(paths.par_iter())
@@ -485,6 +505,9 @@ impl Model {
         };
         if let Some(w) = scan.iter().flat_map(|e| e.warnings.iter()).next() {
             warnings.push(w.clone());
+        }
+        if scan_budget_reached || axis.budget_reached() {
+            warnings.push(Warning::IntegrationBudget { rel_tol: self.options.rel_tol });
         }
 
         let full_dof = intervals.len() == 1 && intervals[0].0 == ranges[0];

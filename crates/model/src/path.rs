@@ -21,6 +21,8 @@
 //! runs to infinity (or to a backdrop); that tail is integrated after the substitution
 //! `s = s_last − ln(u) / λ`, `u ∈ (0, 1]`, which makes the exponential decay a finite interval.
 
+use std::sync::atomic::{AtomicBool, Ordering};
+
 use smallvec::SmallVec;
 use uwllf_optics::{Phase, Ray, UnitVec3, Water};
 
@@ -29,7 +31,7 @@ use crate::per_level::PerLevel;
 use crate::quadrature;
 
 /// The integrand and its split points along one line of sight from the camera.
-#[derive(Debug, Clone)]
+#[derive(Debug)]
 pub struct LineOfSight<'a> {
     beams: &'a [Beam],
     water: &'a Water,
@@ -39,6 +41,22 @@ pub struct LineOfSight<'a> {
     /// Where the line of sight ends: a backdrop \[m\], or `None` for open water.
     end_m: Option<f64>,
     rel_tol: f64,
+    /// Set when an integral stopped at the quadrature's budget before meeting `rel_tol`.
+    budget_reached: AtomicBool,
+}
+
+impl Clone for LineOfSight<'_> {
+    fn clone(&self) -> Self {
+        LineOfSight {
+            beams: self.beams,
+            water: self.water,
+            direction: self.direction,
+            cuts: self.cuts.clone(),
+            end_m: self.end_m,
+            rel_tol: self.rel_tol,
+            budget_reached: AtomicBool::new(self.budget_reached()),
+        }
+    }
 }
 
 impl<'a> LineOfSight<'a> {
@@ -83,7 +101,21 @@ impl<'a> LineOfSight<'a> {
         }
         cuts.sort_by(f64::total_cmp);
         cuts.dedup();
-        LineOfSight { beams, water, direction, cuts, end_m, rel_tol }
+        LineOfSight { beams, water, direction, cuts, end_m, rel_tol, budget_reached: AtomicBool::new(false) }
+    }
+
+    /// Whether any integral along this line of sight so far stopped at the quadrature's
+    /// budget ([`quadrature::MAX_RULES`]) before meeting its tolerance.
+    pub fn budget_reached(&self) -> bool {
+        self.budget_reached.load(Ordering::Relaxed)
+    }
+
+    /// The integral's value, noting a budget reached.
+    fn noted(&self, i: quadrature::Integral) -> PerLevel {
+        if i.budget_reached {
+            self.budget_reached.store(true, Ordering::Relaxed);
+        }
+        i.value
     }
 
     /// The split points \[m\].
@@ -149,11 +181,11 @@ impl<'a> LineOfSight<'a> {
         // rel_tol of the sum so far: far pieces, orders of magnitude smaller, cost one rule.
         let floor = |t: &PerLevel| self.rel_tol * t.total();
         for &cut in self.cuts.iter().filter(|&&c| c > a && c < b) {
-            total += quadrature::integrate(&f, lo, cut, self.rel_tol, floor(&total));
+            total += self.noted(quadrature::integrate(&f, lo, cut, self.rel_tol, floor(&total)));
             lo = cut;
         }
         if b.is_finite() {
-            total += quadrature::integrate(&f, lo, b, self.rel_tol, floor(&total));
+            total += self.noted(quadrature::integrate(&f, lo, b, self.rel_tol, floor(&total)));
         } else {
             total += self.tail(lo, floor(&total));
         }
@@ -192,9 +224,9 @@ impl<'a> LineOfSight<'a> {
         };
         // The blocked share grows towards the target: split where it subtends 10°.
         let near = (r0 - radius_m / 0.176).clamp(0.0, r0);
-        let mut total = quadrature::integrate(&f, near, r0, 1e-4, 0.0);
+        let mut total = self.noted(quadrature::integrate(&f, near, r0, 1e-4, 0.0));
         if near > 0.0 {
-            total += quadrature::integrate(&f, 0.0, near, 1e-4, 1e-4 * total.total());
+            total += self.noted(quadrature::integrate(&f, 0.0, near, 1e-4, 1e-4 * total.total()));
         }
         total
     }
@@ -213,7 +245,7 @@ impl<'a> LineOfSight<'a> {
             let s = s0 - u.ln() / lambda;
             self.integrand(s) * (1.0 / (lambda * u))
         };
-        quadrature::integrate(&g, 0.0, 1.0, self.rel_tol, abs_floor)
+        self.noted(quadrature::integrate(&g, 0.0, 1.0, self.rel_tol, abs_floor))
     }
 }
 

@@ -75,31 +75,74 @@ pub fn gauss_kronrod_15(f: &impl Fn(f64) -> PerLevel, a: f64, b: f64) -> (PerLev
     (kronrod, err)
 }
 
+/// Most 15-point rules one call of [`integrate`] may spend (30 000 evaluations of the
+/// integrand). A smooth piece of the path integral needs a few dozen even at `rel_tol` 1e-12;
+/// the budget only ends a recursion that cannot converge (an integrand too peaked for the
+/// arithmetic, a tolerance below rounding), which [`Integral::budget_reached`] reports.
+pub const MAX_RULES: u32 = 2000;
+
+/// An integral and whether its error estimate was met.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Integral {
+    /// The estimate.
+    pub value: PerLevel,
+    /// The bisection used up [`MAX_RULES`] before the error estimate met the tolerance: the
+    /// value is the best estimate reached, less accurate than asked. (A piece that reaches
+    /// [`MAX_DEPTH`], 2^-40 of the interval, ends there unreported, as it always has.)
+    pub budget_reached: bool,
+}
+
 /// `∫_a^b f` to a relative accuracy `rel_tol` of the result (for non-negative `f`), with an
-/// absolute floor `abs_floor` below which no more bisection is spent.
-pub fn integrate(f: &impl Fn(f64) -> PerLevel, a: f64, b: f64, rel_tol: f64, abs_floor: f64) -> PerLevel {
+/// absolute floor `abs_floor` below which no more bisection is spent. The bisection is bounded
+/// by a depth ([`MAX_DEPTH`]) and a budget of rules ([`MAX_RULES`]): it always ends, and says
+/// when it ended before the tolerance was met.
+pub fn integrate(f: &impl Fn(f64) -> PerLevel, a: f64, b: f64, rel_tol: f64, abs_floor: f64) -> Integral {
     if b <= a {
-        return PerLevel::ZERO;
+        return Integral { value: PerLevel::ZERO, budget_reached: false };
     }
     let (first, err) = gauss_kronrod_15(f, a, b);
     let tol = (rel_tol * first.total().abs()).max(abs_floor);
     if err <= tol {
-        return first;
+        return Integral { value: first, budget_reached: false };
     }
-    refine(f, a, b, tol, MAX_DEPTH)
+    let mut budget = Budget { rules_left: MAX_RULES - 1, reached: false };
+    let value = refine(f, a, b, tol, MAX_DEPTH, &mut budget);
+    Integral { value, budget_reached: budget.reached }
 }
 
-fn refine(f: &impl Fn(f64) -> PerLevel, a: f64, b: f64, tol: f64, depth: u32) -> PerLevel {
+struct Budget {
+    rules_left: u32,
+    reached: bool,
+}
+
+fn refine(
+    f: &impl Fn(f64) -> PerLevel,
+    a: f64,
+    b: f64,
+    tol: f64,
+    depth: u32,
+    budget: &mut Budget,
+) -> PerLevel {
     let m = 0.5 * (a + b);
     let (left, el) = gauss_kronrod_15(f, a, m);
     let (right, er) = gauss_kronrod_15(f, m, b);
-    if el + er <= tol || depth == 0 {
+    budget.rules_left = budget.rules_left.saturating_sub(2);
+    if el + er <= tol {
+        return left + right;
+    }
+    // At depth 0 the piece is 2^-40 of the interval: a jump the cuts do not know ends there
+    // with an error far below the tolerance's meaning, as it always has (not reported).
+    if depth == 0 || !(m > a && m < b) {
+        return left + right;
+    }
+    if budget.rules_left < 2 {
+        budget.reached = true;
         return left + right;
     }
     // Spend the budget where the error is: a converged half keeps its estimate.
     let half_tol = 0.5 * tol;
-    let l = if el <= half_tol { left } else { refine(f, a, m, half_tol, depth - 1) };
-    let r = if er <= half_tol { right } else { refine(f, m, b, half_tol, depth - 1) };
+    let l = if el <= half_tol { left } else { refine(f, a, m, half_tol, depth - 1, budget) };
+    let r = if er <= half_tol { right } else { refine(f, m, b, half_tol, depth - 1, budget) };
     l + r
 }
 
@@ -121,7 +164,7 @@ mod tests {
     #[test]
     fn exponential_to_relative_tolerance() {
         // ∫_0^30 e^{-x} dx = 1 − e^{-30}.
-        let v = integrate(&scalar(|x| (-x).exp()), 0.0, 30.0, 1e-10, 0.0);
+        let v = integrate(&scalar(|x| (-x).exp()), 0.0, 30.0, 1e-10, 0.0).value;
         assert!((v.total() - (1.0 - (-30f64).exp())).abs() < 1e-10);
     }
 
@@ -130,11 +173,26 @@ mod tests {
         // A Lorentzian of width 1e-3: ∫_{-1}^{1} w / (x² + w²) dx = 2 atan(1 / w).
         let w = 1e-3;
         let v = integrate(&scalar(|x| w / (x * x + w * w)), -1.0, 1.0, 1e-9, 0.0);
+        assert!(!v.budget_reached);
+        let v = v.value;
         assert!((v.total() - 2.0 * (1.0 / w).atan()).abs() < 1e-8);
     }
 
     #[test]
     fn empty_interval_is_zero() {
-        assert_eq!(integrate(&scalar(|_| 1.0), 2.0, 1.0, 1e-9, 0.0), PerLevel::ZERO);
+        assert_eq!(integrate(&scalar(|_| 1.0), 2.0, 1.0, 1e-9, 0.0).value, PerLevel::ZERO);
+    }
+
+    #[test]
+    fn an_integral_that_cannot_converge_ends_and_says_so() {
+        // A tolerance far below rounding: without a budget the bisection runs to depth 40 on
+        // every branch (2^40 rules). It must end quickly and report the budget reached.
+        let start = std::time::Instant::now();
+        let v = integrate(&scalar(|x| (1e3 * x).sin().abs() + 1.0), 0.0, 1.0, 1e-300, 0.0);
+        assert!(v.budget_reached);
+        assert!(v.value.total().is_finite() && v.value.total() > 1.0);
+        assert!(start.elapsed().as_secs() < 5, "{:?}", start.elapsed());
+        // A converging one does not.
+        assert!(!integrate(&scalar(|x| x * x), 0.0, 1.0, 1e-9, 0.0).budget_reached);
     }
 }

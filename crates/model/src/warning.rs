@@ -35,6 +35,13 @@ pub enum Warning {
         /// End of the scan \[m\].
         max_range_m: f64,
     },
+    /// An integral of the path luminance stopped at the quadrature's budget (depth or
+    /// evaluations, [`crate::quadrature::MAX_RULES`]) before its error estimate met `rel_tol`:
+    /// the result is the best estimate reached, less accurate than asked.
+    IntegrationBudget {
+        /// The relative tolerance asked for.
+        rel_tol: f64,
+    },
 }
 
 impl fmt::Display for Warning {
@@ -54,6 +61,13 @@ impl fmt::Display for Warning {
                 f,
                 "the target is still detectable at the end of the scan ({max_range_m:.3} m): \
                  the detection distance is at least that; raise max_range"
+            ),
+            Warning::IntegrationBudget { rel_tol } => write!(
+                f,
+                "a path-luminance integral stopped at the quadrature's budget ({} rules) before its \
+                 error estimate met rel_tol = {rel_tol:e}: the result is less accurate than asked \
+                 (docs/model.md §6)",
+                crate::quadrature::MAX_RULES
             ),
             Warning::NeverDetectable { near_range_m, max_range_m } => write!(
                 f,

@@ -1,7 +1,6 @@
 //! Errors of the optics crate: each names the quantity, its value and its unit.
 
 use crate::phase::PhaseError;
-use crate::units::unit_suffix;
 
 /// A value that cannot describe a physical system.
 ///
@@ -11,7 +10,7 @@ use crate::units::unit_suffix;
 #[non_exhaustive]
 pub enum Error {
     /// A quantity that must be finite and strictly positive is not.
-    #[error("{quantity} must be positive and finite, got {value}{}", unit_suffix(unit))]
+    #[error("{quantity} {}", crate::units::must_be("positive", *value, unit))]
     NotPositive {
         /// Name of the quantity, as the API spells it (`c_per_m`).
         quantity: &'static str,
@@ -21,7 +20,7 @@ pub enum Error {
         unit: &'static str,
     },
     /// A quantity that must be finite and non-negative is not.
-    #[error("{quantity} must be non-negative and finite, got {value}{}", unit_suffix(unit))]
+    #[error("{quantity} {}", crate::units::must_be("non-negative", *value, unit))]
     Negative {
         /// Name of the quantity.
         quantity: &'static str,
@@ -31,7 +30,7 @@ pub enum Error {
         unit: &'static str,
     },
     /// A quantity lies outside its closed or open interval.
-    #[error("{quantity} must lie in {range}, got {value}{}", unit_suffix(unit))]
+    #[error("{quantity} {}", crate::units::must_lie_in(range, *value, unit))]
     OutOfRange {
         /// Name of the quantity.
         quantity: &'static str,

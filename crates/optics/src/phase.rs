@@ -190,8 +190,9 @@ pub enum PhaseError {
         /// Second angle \[deg\].
         second_deg: f64,
     },
-    /// A field of a text table that is not a number.
-    #[error("line {line}, field {field}: '{text}' is not a number")]
+    /// A field of a text table that is not a number. The message names the line and field,
+    /// never their text: a path that names the wrong file must not print its content.
+    #[error("line {line}, field {field} is not a number")]
     InvalidNumber {
         /// 1-based line number.
         line: usize,
@@ -211,7 +212,11 @@ pub enum PhaseError {
         found: usize,
     },
     /// A column asked for by name that the header does not have.
-    #[error("no column named '{column}' in the table header (columns: {})", .available.join(", "))]
+    #[error(
+        "no column named '{column}' in the table header (the header has {} columns; \
+         give the column's name as the file's first line spells it)",
+        .available.len()
+    )]
     UnknownColumn {
         /// The name asked for.
         column: String,

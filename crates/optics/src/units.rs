@@ -65,6 +65,25 @@ pub fn unit_suffix(unit: &str) -> String {
     if unit.is_empty() || unit == "1" { String::new() } else { format!(" {unit}") }
 }
 
+/// The end of a message about a value that must be `what` ("positive", "non-negative"):
+/// "must be positive and finite, got -1 1/m", or for NaN "must be a finite number, got NaN".
+pub fn must_be(what: &str, value: f64, unit: &str) -> String {
+    if value.is_nan() {
+        "must be a finite number, got NaN".to_string()
+    } else {
+        format!("must be {what} and finite, got {value}{}", unit_suffix(unit))
+    }
+}
+
+/// "must lie in [0, 1], got 2", or for NaN "must be a finite number, got NaN".
+pub fn must_lie_in(range: &str, value: f64, unit: &str) -> String {
+    if value.is_nan() {
+        "must be a finite number, got NaN".to_string()
+    } else {
+        format!("must lie in {range}, got {value}{}", unit_suffix(unit))
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

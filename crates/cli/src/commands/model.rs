@@ -26,6 +26,12 @@ pub fn run(a: &ModelArgs) -> anyhow::Result<ExitCode> {
         curve_text(&records, &loaded, a.common.format)?
     } else {
         let e = if let Some(p) = a.point {
+            let [x, y, z] = p;
+            anyhow::ensure!(
+                z.is_finite() && z > 0.0,
+                "--point {x},{y},{z}: the point must lie in front of the camera (z > 0 m); \
+                 the camera looks along +z"
+            );
             model.evaluate_point(Vec3::from_array(p))
         } else {
             let r = match (a.range_m, a.range_al) {

@@ -24,13 +24,20 @@ use crate::staging::Staging;
 const DEFAULT_LINE_SAMPLES: u64 = 1_000_000;
 /// Paths per pixel by default.
 const DEFAULT_PIXEL_SAMPLES: u64 = 64;
+/// Most paths on a line of sight (each of the two runs): a documented cap, about an hour.
+pub const MAX_LINE_SAMPLES: u64 = 1_000_000_000;
+/// Most paths for a whole image (pixels × samples a pixel): a documented cap, about an hour.
+pub const MAX_IMAGE_PATHS: u64 = 1_000_000_000;
 /// Most pixels a side.
 const MAX_SIDE_PX: usize = 8192;
 
 pub fn run(a: &MonteCarloArgs) -> anyhow::Result<ExitCode> {
     let mut loaded = crate::scenario::load(a.scenario.as_deref())?;
     if let Some(r) = a.range_m {
+        ensure!(!r.is_nan(), "--range-m must be a finite number, got NaN");
         ensure!(r.is_finite() && r > 0.0, "--range-m must be positive and finite, got {r} m");
+        let max = uwllf_model::model::MAX_RANGE_M;
+        ensure!(r <= max, "--range-m {r:e} m is beyond the model's limit of {max} m");
         let s = &mut loaded.resolved.scene;
         s.target = s.target.at_range(r).context("--range-m")?;
     }
@@ -50,6 +57,20 @@ pub fn run(a: &MonteCarloArgs) -> anyhow::Result<ExitCode> {
     }
     let samples = a.samples.unwrap_or(if line { DEFAULT_LINE_SAMPLES } else { DEFAULT_PIXEL_SAMPLES });
     ensure!(samples >= 2, "--samples must be at least 2 (a standard error needs two), got {samples}");
+    if line {
+        ensure!(
+            samples <= MAX_LINE_SAMPLES,
+            "--samples {samples} is more than the limit of {MAX_LINE_SAMPLES} paths on a line of sight \
+             (about an hour of tracing; the default {DEFAULT_LINE_SAMPLES} gives about 0.1 % standard error)"
+        );
+    } else {
+        let paths = samples.saturating_mul(w as u64 * h as u64);
+        ensure!(
+            paths <= MAX_IMAGE_PATHS,
+            "--samples {samples} a pixel over {w}x{h} px is {paths} paths, more than the limit of \
+             {MAX_IMAGE_PATHS} (about an hour of tracing); lower --samples or --resolution"
+        );
+    }
     let head = json!({
         "uwllf_version": env!("CARGO_PKG_VERSION"),
         "scenario_name": loaded.resolved.name,

@@ -35,6 +35,9 @@ pub(crate) const SIGMAS: f64 = 2.0;
 /// heavy-tailed there: its standard errors are themselves uncertain, so the model is not
 /// said to hold there, only to fail by more than the share allows.
 pub const TAIL_SHARE: f64 = 0.1;
+/// Most paths per range and run: a documented cap (about an hour of tracing per range).
+pub const MAX_SAMPLES: u64 = 100_000_000;
+
 /// Paths per range and run when `--samples` is not given: `validate` on one scenario.
 pub const DEFAULT_SAMPLES: u64 = 400_000;
 
@@ -395,6 +398,11 @@ impl Check<'_> {
             "--samples must be at least 2 (a standard error needs two), got {}",
             self.samples
         );
+        ensure!(
+            self.samples <= MAX_SAMPLES,
+            "--samples {} is more than the limit of {MAX_SAMPLES} paths per range and run",
+            self.samples
+        );
         let trace = settings(self.transport)?;
         let models =
             READINGS.iter().map(|r| r.model(scene, self.options)).collect::<anyhow::Result<Vec<_>>>()?;
@@ -502,6 +510,11 @@ pub fn run(a: &ValidateArgs) -> anyhow::Result<ExitCode> {
     };
     // Checks the arguments before anything is written.
     ensure!(samples >= 2, "--samples must be at least 2 (a standard error needs two), got {samples}");
+    ensure!(
+        samples <= MAX_SAMPLES,
+        "--samples {samples} is more than the limit of {MAX_SAMPLES} paths per range and run \
+         (about an hour of tracing per range)"
+    );
     settings(&a.transport)?;
     super::transport::estimator(&a.transport)?;
     surfaces(&a.geometry, &scene)?;

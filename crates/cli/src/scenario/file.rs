@@ -6,6 +6,30 @@
 
 use serde::{Deserialize, Serialize};
 
+/// Fixed-length arrays read exactly: serde's `[T; N]` takes the first `N` values of a longer
+/// TOML array and drops the rest, so `position_m = [1, 2, 3, 4, 5, 6]` would pass as
+/// `[1, 2, 3]`. These read the whole array and refuse any other length.
+mod exact {
+    use serde::de::{Deserialize, Deserializer, Error};
+
+    fn array<T, const N: usize, E: Error>(v: Vec<T>) -> Result<[T; N], E> {
+        let n = v.len();
+        v.try_into().map_err(|_| E::invalid_length(n, &format!("exactly {N} values").as_str()))
+    }
+
+    pub fn de<'de, D: Deserializer<'de>, T: Deserialize<'de>, const N: usize>(
+        d: D,
+    ) -> Result<[T; N], D::Error> {
+        array(Vec::<T>::deserialize(d)?)
+    }
+
+    pub fn opt<'de, D: Deserializer<'de>, T: Deserialize<'de>, const N: usize>(
+        d: D,
+    ) -> Result<Option<[T; N]>, D::Error> {
+        Option::<Vec<T>>::deserialize(d)?.map(array).transpose()
+    }
+}
+
 /// The schema this program reads and writes.
 pub const SCHEMA_VERSION: u32 = 1;
 
@@ -120,6 +144,7 @@ pub struct CameraSection {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub exposure_s: Option<f64>,
     /// `[width, height]` \[px\].
+    #[serde(deserialize_with = "exact::de")]
     pub resolution_px: [u32; 2],
     /// Diagonal field of view \[deg\] (or the sensor and lens).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -188,7 +213,7 @@ pub struct DetectionSection {
 #[serde(deny_unknown_fields)]
 pub struct LevelsSection {
     /// Upper bounds of LILF, HCLF, RDLF, PPLF \[AL\]; default `[3.5, 5.25, 7, 10]`.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(default, skip_serializing_if = "Option::is_none", deserialize_with = "exact::opt")]
     pub boundaries_al: Option<[f64; 4]>,
 }
 
@@ -232,12 +257,13 @@ pub struct SourceSection {
     /// `LILF`, `HCLF`, `RDLF`, `PPLF` (or `BLF`).
     pub level: String,
     /// `[x, y, z]` \[m\].
+    #[serde(deserialize_with = "exact::de")]
     pub position_m: [f64; 3],
     /// `[x, y, z]` \[m\] the beam is aimed at (or `aim_direction`; default the target).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(default, skip_serializing_if = "Option::is_none", deserialize_with = "exact::opt")]
     pub aim_point_m: Option<[f64; 3]>,
     /// `[x, y, z]` direction of the beam.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(default, skip_serializing_if = "Option::is_none", deserialize_with = "exact::opt")]
     pub aim_direction: Option<[f64; 3]>,
     /// Full divergence `φ` \[deg\] (or `divergence_rad`).
     #[serde(default, skip_serializing_if = "Option::is_none")]

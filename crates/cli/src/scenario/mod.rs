@@ -42,22 +42,31 @@ pub fn load(path: Option<&Path>) -> Result<Loaded, ScenarioError> {
             parse(&text, &origin, base)
         }
     }
+    .inspect(|loaded| {
+        for (key, message) in &loaded.resolved.warnings {
+            eprintln!("warning: {}: {key}: {}", loaded.origin, error::printable(message, MESSAGE_CHARS));
+        }
+    })
 }
+
+/// Most characters of a message about a scenario (a quoted value is cut short).
+const MESSAGE_CHARS: usize = 600;
 
 /// Parses and resolves scenario `text`; `origin` names it in errors, `base_dir` anchors
 /// relative paths inside it.
 pub fn parse(text: &str, origin: &str, base_dir: &Path) -> Result<Loaded, ScenarioError> {
+    let origin_text = error::printable(origin, MESSAGE_CHARS);
     let file: ScenarioFile = toml::from_str(text).map_err(|e| ScenarioError {
-        origin: origin.to_string(),
+        origin: origin_text.clone(),
         line: e.span().map(|s| error::line_of(text, s.start)),
-        key: None,
-        message: e.message().trim().to_string(),
+        key: e.span().and_then(|s| error::key_at(text, s.start)).map(|k| error::printable(&k, MESSAGE_CHARS)),
+        message: error::printable(e.message().trim(), MESSAGE_CHARS),
     })?;
     let resolved = resolve::resolve(&file, base_dir).map_err(|e| ScenarioError {
-        origin: origin.to_string(),
+        origin: origin_text.clone(),
         line: error::locate(text, &e.key),
         key: (!e.key.0.is_empty()).then(|| e.key.to_string()),
-        message: e.message,
+        message: error::printable(&e.message, MESSAGE_CHARS),
     })?;
     Ok(Loaded { origin: origin.to_string(), resolved })
 }

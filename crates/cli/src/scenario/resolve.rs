@@ -74,9 +74,152 @@ fn one_of<T: Copy>(
 fn positive(at: KeyPath, v: f64, unit: &str) -> Result<f64, KeyError> {
     if v.is_finite() && v > 0.0 {
         Ok(v)
+    } else if v.is_nan() {
+        Err(err(at, "must be a finite number, got NaN"))
     } else {
-        Err(err(at, format!("must be positive and finite, got {v} {unit}")))
+        Err(err(at, format!("must be positive and finite, got {}{}", g(v), suffix(unit))))
     }
+}
+
+/// The bounds every scenario number is held to; docs/scenario.md ("Bounds") gives the reason
+/// for each. Beyond them a value describes no water, lamp or camera, and the integrals behind
+/// the model lose their accuracy or their speed.
+pub mod bounds {
+    /// Beam attenuation `c` (and `c_ref`) [1/m]: from below pure water's own attenuation in
+    /// the visible to thicker than harbour mud.
+    pub const C_PER_M: (f64, f64) = (1e-3, 100.0);
+    /// Largest range (target, backdrop, scan, design) \[m\]: the model's own limit.
+    pub const RANGE_M: f64 = uwllf_model::model::MAX_RANGE_M;
+    /// Least range (the nearest scan range, the target) \[m\].
+    pub const MIN_RANGE_M: f64 = 1e-3;
+    /// Largest |x|, |y| or |z| of a source's position or aim point \[m\].
+    pub const POSITION_M: f64 = 1e3;
+    /// Target width and height \[m\].
+    pub const SIZE_M: (f64, f64) = (1e-3, 100.0);
+    /// A source's (one unit's) on-axis intensity, and the design's intensities \[cd\].
+    pub const INTENSITY_CD: f64 = 1e12;
+    /// Full divergence of a beam \[rad\]: [least, π).
+    pub const MIN_DIVERGENCE_RAD: f64 = 1e-4;
+    /// Co-located units of a source, units per array.
+    pub const UNITS: u32 = 10_000;
+    /// `rel_tol` of the path integrals.
+    pub const REL_TOL: (f64, f64) = (1e-12, 1e-3);
+    /// Characters of a name (scenario, source, design source, phase column).
+    pub const NAME_CHARS: usize = 256;
+    /// Characters of the description.
+    pub const DESCRIPTION_CHARS: usize = 4096;
+    /// Points of the detection scan.
+    pub const SCAN_POINTS: f64 = 1e6;
+    /// Exposure \[s\].
+    pub const EXPOSURE_S: (f64, f64) = (1e-9, 3600.0);
+    /// Camera sensitivity and the energy threshold \[lx\].
+    pub const ILLUMINANCE_LX: (f64, f64) = (1e-12, 1e6);
+    /// Contrast threshold.
+    pub const CONTRAST: (f64, f64) = (1e-6, 1e6);
+    /// Aperture ratio `D/f` (f-number 0.5 to 1000).
+    pub const APERTURE_RATIO: (f64, f64) = (1e-3, 2.0);
+    /// Pixels a side (the renderer's limit).
+    pub const RESOLUTION_PX: u32 = 8192;
+    /// Sensor diagonal \[mm\].
+    pub const SENSOR_MM: (f64, f64) = (0.1, 1000.0);
+    /// Focal length \[mm\].
+    pub const FOCAL_MM: (f64, f64) = (0.1, 10_000.0);
+    /// Largest |g| of Henyey–Greenstein.
+    pub const HG_G: f64 = 0.999;
+    /// Pulse width \[s\].
+    pub const PULSE_WIDTH_S: (f64, f64) = (1e-12, 3600.0);
+    /// Pulse rate \[Hz\].
+    pub const PULSE_RATE_HZ: (f64, f64) = (1e-6, 1e12);
+    /// Level boundaries \[AL\].
+    pub const LEVEL_AL: f64 = 1e3;
+    /// Lamp flux of the design's unit \[lm\].
+    pub const LAMP_FLUX_LM: f64 = 1e9;
+    /// Coverage width \[m\].
+    pub const COVERAGE_M: f64 = 1e3;
+}
+
+/// A number for a message: plain in [1e-3, 1e6), else in exponent form (`1e12`, `5e-324`).
+fn g(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() || (1e-3..1e6).contains(&v.abs()) {
+        format!("{v}")
+    } else {
+        format!("{v:e}")
+    }
+}
+
+fn suffix(unit: &str) -> String {
+    uwllf_optics::units::unit_suffix(unit)
+}
+
+/// `v` in the closed interval [`lo`, `hi`] of `unit`.
+fn within(at: KeyPath, v: f64, (lo, hi): (f64, f64), unit: &str) -> Result<f64, KeyError> {
+    if v.is_nan() {
+        Err(err(at, "must be a finite number, got NaN"))
+    } else if v >= lo && v <= hi {
+        Ok(v)
+    } else {
+        let u = suffix(unit);
+        Err(err(at, format!("must lie in [{}, {}]{u}, got {}{u}", g(lo), g(hi), g(v))))
+    }
+}
+
+/// A full divergence \[rad\] in [`bounds::MIN_DIVERGENCE_RAD`, π).
+fn divergence(at: KeyPath, rad: f64, given_deg: Option<f64>) -> Result<f64, KeyError> {
+    let lo = bounds::MIN_DIVERGENCE_RAD;
+    if rad.is_nan() {
+        return Err(err(at, "must be a finite number, got NaN"));
+    }
+    if rad >= lo && rad < std::f64::consts::PI {
+        return Ok(rad);
+    }
+    Err(err(
+        at,
+        match given_deg {
+            Some(deg) => {
+                format!("must lie in [{:.4}, 180) deg, got {} deg", lo.to_degrees(), g(deg))
+            }
+            None => format!("must lie in [{}, π) rad, got {} rad", g(lo), g(rad)),
+        },
+    ))
+}
+
+/// A point \[m\] within ±[`bounds::POSITION_M`] on each axis.
+fn point(at: KeyPath, p: [f64; 3]) -> Result<[f64; 3], KeyError> {
+    let max = bounds::POSITION_M;
+    if p.iter().all(|v| v.is_finite() && v.abs() <= max) {
+        Ok(p)
+    } else {
+        let [x, y, z] = p.map(g);
+        Err(err(at, format!("must lie within ±{max} m on each axis, got ({x}, {y}, {z}) m")))
+    }
+}
+
+/// A name: at most `max` characters and no control characters (names reach terminals,
+/// reports and file names); `allow_newlines` for free text.
+fn text(at: KeyPath, s: &str, max: usize, allow_newlines: bool) -> Result<(), KeyError> {
+    let n = s.chars().count();
+    if n > max {
+        return Err(err(at, format!("has {n} characters, more than the limit of {max}")));
+    }
+    if let Some((i, c)) =
+        s.chars().enumerate().find(|(_, c)| c.is_control() && !(allow_newlines && matches!(c, '\n' | '\t')))
+    {
+        return Err(err(
+            at,
+            format!(
+                "holds the control character U+{:04X} at character {}: names are printed to terminals and reports",
+                c as u32,
+                i + 1
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// A count in [`lo`, `hi`].
+fn count<T: Into<u64> + Copy>(at: KeyPath, v: T, lo: u64, hi: u64) -> Result<T, KeyError> {
+    let n: u64 = v.into();
+    if (lo..=hi).contains(&n) { Ok(v) } else { Err(err(at, format!("must lie in {lo} to {hi}, got {n}"))) }
 }
 
 fn open_deg(at: KeyPath, deg: f64, max_deg: f64) -> Result<f64, KeyError> {
@@ -105,6 +248,9 @@ pub struct Resolved {
     pub filled: ScenarioFile,
     /// The design method's settings.
     pub design: DesignSettings,
+    /// What is allowed but likely a mistake (a source behind the camera, aimed away from the
+    /// target): the key and the message.
+    pub warnings: Vec<(KeyPath, String)>,
 }
 
 /// The resolved `[design]` section.
@@ -146,6 +292,13 @@ pub fn resolve(file: &ScenarioFile, base_dir: &std::path::Path) -> Result<Resolv
         ));
     }
 
+    if let Some(n) = &file.name {
+        text(KeyPath::of(&["name"]), n, bounds::NAME_CHARS, false)?;
+    }
+    if let Some(d) = &file.description {
+        text(KeyPath::of(&["description"]), d, bounds::DESCRIPTION_CHARS, true)?;
+    }
+
     // [water]
     let at = KeyPath::of(&["water"]);
     let w = &file.water;
@@ -157,10 +310,43 @@ pub fn resolve(file: &ScenarioFile, base_dir: &std::path::Path) -> Result<Resolv
         }
         None => return Err(err(at, "missing `c_per_m` or `visibility_m`")),
     };
-    let c = positive(at.key(if w.c_per_m.is_some() { "c_per_m" } else { "visibility_m" }), c, "1/m")?;
-    let k = w.k_per_m.unwrap_or(c * uwllf_optics::water::DEFAULT_K_OVER_C);
+    let c = if w.c_per_m.is_some() {
+        within(at.key("c_per_m"), c, bounds::C_PER_M, "1/m")?
+    } else {
+        let (lo, hi) = bounds::C_PER_M;
+        let v = w.visibility_m.unwrap_or(f64::NAN);
+        let s = uwllf_optics::units::SECCHI_CONSTANT;
+        within(at.key("visibility_m"), v, (s / hi, s / lo), "m")?;
+        c
+    };
+    let k = match w.k_per_m {
+        None => c * uwllf_optics::water::DEFAULT_K_OVER_C,
+        Some(k) if k.is_nan() => return Err(err(at.key("k_per_m"), "must be a finite number, got NaN")),
+        Some(k) if k > 0.0 && k <= c => k,
+        Some(k) => {
+            return Err(err(
+                at.key("k_per_m"),
+                format!(
+                    "must lie in (0, c] = (0, {}] 1/m, got {} 1/m: light spread out of the beam is \
+                     attenuated no faster than the beam itself (docs/scenario.md)",
+                    g(c),
+                    g(k)
+                ),
+            ));
+        }
+    };
+    if !(w.albedo >= 0.0 && w.albedo < 1.0) {
+        return Err(err(
+            at.key("albedo"),
+            if w.albedo.is_nan() {
+                "must be a finite number, got NaN".to_string()
+            } else {
+                format!("must lie in [0, 1), got {}: every water absorbs some light", g(w.albedo))
+            },
+        ));
+    }
     let water = Water::new(c, k, w.albedo, phase).map_err(|e| lib(&at, e))?;
-    let c_ref = w.c_ref_per_m.unwrap_or(c);
+    let c_ref = within(at.key("c_ref_per_m"), w.c_ref_per_m.unwrap_or(c), bounds::C_PER_M, "1/m")?;
     let water = water.with_reference_attenuation(c_ref).map_err(|e| lib(&at, e))?;
     filled.water.k_per_m = Some(k);
     filled.water.c_ref_per_m = Some(c_ref);
@@ -170,8 +356,11 @@ pub fn resolve(file: &ScenarioFile, base_dir: &std::path::Path) -> Result<Resolv
     let cam = &file.camera;
     let aperture_ratio =
         match one_of(&at, ("aperture_ratio", cam.aperture_ratio), ("f_number", cam.f_number))? {
-            Some(Ok(r)) => r,
-            Some(Err(n)) => 1.0 / positive(at.key("f_number"), n, "")?,
+            Some(Ok(r)) => within(at.key("aperture_ratio"), r, bounds::APERTURE_RATIO, "")?,
+            Some(Err(n)) => {
+                let (lo, hi) = bounds::APERTURE_RATIO;
+                1.0 / within(at.key("f_number"), n, (1.0 / hi, 1.0 / lo), "")?
+            }
             None => return Err(err(at, "missing `aperture_ratio` (D/f) or `f_number`")),
         };
     let fov = match (cam.fov_diagonal_deg, cam.sensor_diagonal_mm, cam.focal_length_mm) {
@@ -190,8 +379,8 @@ pub fn resolve(file: &ScenarioFile, base_dir: &std::path::Path) -> Result<Resolv
             }
         },
         (None, Some(d), Some(f)) => FieldOfView::Lens {
-            sensor_diagonal_m: positive(at.key("sensor_diagonal_mm"), d, "mm")? * 1e-3,
-            focal_length_m: positive(at.key("focal_length_mm"), f, "mm")? * 1e-3,
+            sensor_diagonal_m: within(at.key("sensor_diagonal_mm"), d, bounds::SENSOR_MM, "mm")? * 1e-3,
+            focal_length_m: within(at.key("focal_length_mm"), f, bounds::FOCAL_MM, "mm")? * 1e-3,
         },
         _ => {
             return Err(err(
@@ -200,7 +389,12 @@ pub fn resolve(file: &ScenarioFile, base_dir: &std::path::Path) -> Result<Resolv
             ));
         }
     };
-    let exposure_s = cam.exposure_s.unwrap_or(DEFAULT_EXPOSURE_S);
+    let exposure_s =
+        within(at.key("exposure_s"), cam.exposure_s.unwrap_or(DEFAULT_EXPOSURE_S), bounds::EXPOSURE_S, "s")?;
+    within(at.key("sensitivity_lx"), cam.sensitivity_lx, bounds::ILLUMINANCE_LX, "lx")?;
+    for side in cam.resolution_px {
+        count(at.key("resolution_px"), side, 1, bounds::RESOLUTION_PX.into())?;
+    }
     let camera = Camera::new(
         cam.tau,
         aperture_ratio,
@@ -219,10 +413,15 @@ pub fn resolve(file: &ScenarioFile, base_dir: &std::path::Path) -> Result<Resolv
     let at = KeyPath::of(&["target"]);
     let t = &file.target;
     let range_m = match one_of(&at, ("range_m", t.range_m), ("range_al", t.range_al))? {
-        Some(Ok(m)) => m,
-        Some(Err(al)) => water.range_m(positive(at.key("range_al"), al, "AL")?),
+        Some(Ok(m)) => within(at.key("range_m"), m, (bounds::MIN_RANGE_M, bounds::RANGE_M), "m")?,
+        Some(Err(al)) => {
+            let m = water.range_m(positive(at.key("range_al"), al, "AL")?);
+            within(at.key("range_al"), m, (bounds::MIN_RANGE_M, bounds::RANGE_M), "m (as a range)")?
+        }
         None => return Err(err(at, "missing `range_m` or `range_al` (the design range)")),
     };
+    within(at.key("width_m"), t.width_m, bounds::SIZE_M, "m")?;
+    within(at.key("height_m"), t.height_m, bounds::SIZE_M, "m")?;
     let target = Target::new(t.reflectance, t.width_m, t.height_m, range_m).map_err(|e| {
         let mut k = lib(&at, e);
         if t.range_al.is_some() && k.key == at.key("range_m") {
@@ -237,8 +436,8 @@ pub fn resolve(file: &ScenarioFile, base_dir: &std::path::Path) -> Result<Resolv
     let contrast =
         file.thresholds.contrast.unwrap_or(uwllf_model::detection::EYE_CONTRAST_LIMIT * DEFAULT_MARGIN);
     let thresholds = Thresholds::new(
-        positive(at.key("energy_lx"), energy_lx, "lx")?,
-        positive(at.key("contrast"), contrast, "")?,
+        within(at.key("energy_lx"), energy_lx, bounds::ILLUMINANCE_LX, "lx")?,
+        within(at.key("contrast"), contrast, bounds::CONTRAST, "")?,
     )
     .map_err(|e| err(at.clone(), e.to_string()))?;
     filled.thresholds.energy_lx = Some(energy_lx);
@@ -247,16 +446,61 @@ pub fn resolve(file: &ScenarioFile, base_dir: &std::path::Path) -> Result<Resolv
     // [detection]
     let at = KeyPath::of(&["detection"]);
     let d = &file.detection;
-    let near = positive(at.key("near_range_m"), d.near_range_m.unwrap_or(DEFAULT_NEAR_RANGE_M), "m")?;
+    let ranges = (bounds::MIN_RANGE_M, bounds::RANGE_M);
+    let near = within(at.key("near_range_m"), d.near_range_m.unwrap_or(DEFAULT_NEAR_RANGE_M), ranges, "m")?;
+    let in_al = |key: &'static str, al: f64| -> Result<f64, KeyError> {
+        let m = water.range_m(positive(at.key(key), al, "AL")?);
+        if m > bounds::RANGE_M {
+            return Err(err(
+                at.key(key),
+                format!(
+                    "{} AL of c_ref is {} m, beyond the model's limit of {} m; give `max_range_m`",
+                    g(al),
+                    g(m),
+                    bounds::RANGE_M
+                ),
+            ));
+        }
+        Ok(m)
+    };
     let max = match one_of(&at, ("max_range_m", d.max_range_m), ("max_range_al", d.max_range_al))? {
-        Some(Ok(m)) => positive(at.key("max_range_m"), m, "m")?,
-        Some(Err(al)) => water.range_m(positive(at.key("max_range_al"), al, "AL")?),
+        Some(Ok(m)) => within(at.key("max_range_m"), m, ranges, "m")?,
+        Some(Err(al)) => in_al("max_range_al", al)?,
         None => {
             filled.detection.max_range_al = Some(DEFAULT_MAX_RANGE_AL);
-            water.range_m(DEFAULT_MAX_RANGE_AL)
+            in_al("max_range_al", DEFAULT_MAX_RANGE_AL)?
         }
     };
+    if max <= near {
+        return Err(err(
+            at.key(if d.max_range_al.is_some() || d.max_range_m.is_none() {
+                "max_range_al"
+            } else {
+                "max_range_m"
+            }),
+            format!(
+                "the scan from {} m to {} m is empty: the far end must lie beyond near_range_m",
+                g(near),
+                g(max)
+            ),
+        ));
+    }
     let step = positive(at.key("scan_step_m"), d.scan_step_m.unwrap_or(DEFAULT_SCAN_STEP_M), "m")?;
+    let points = ((max - near) / step).ceil() + 1.0;
+    if points > bounds::SCAN_POINTS {
+        return Err(err(
+            at.key("scan_step_m"),
+            format!(
+                "{} m gives {} scan points from {} m to {} m, more than the limit of {}; the step must be at least {} m",
+                g(step),
+                g(points),
+                g(near),
+                g(max),
+                bounds::SCAN_POINTS,
+                g((max - near) / (bounds::SCAN_POINTS - 1.0))
+            ),
+        ));
+    }
     let detection = DetectionSettings::new(near, max, step).map_err(|e| err(at.clone(), e.to_string()))?;
     filled.detection.near_range_m = Some(near);
     filled.detection.scan_step_m = Some(step);
@@ -264,6 +508,9 @@ pub fn resolve(file: &ScenarioFile, base_dir: &std::path::Path) -> Result<Resolv
     // [levels], [model]
     let levels = match file.levels.boundaries_al {
         Some(b) => {
+            for v in b {
+                within(KeyPath::of(&["levels", "boundaries_al"]), v, (0.0, bounds::LEVEL_AL), "AL")?;
+            }
             Levels::new(b).map_err(|e| err(KeyPath::of(&["levels", "boundaries_al"]), e.to_string()))?
         }
         None => Levels::default(),
@@ -289,9 +536,7 @@ pub fn resolve(file: &ScenarioFile, base_dir: &std::path::Path) -> Result<Resolv
         .map_err(|e: String| err(at.key("scattering"), e))?;
     filled.model.scattering = Some(scattering.name().to_string());
     let rel_tol = file.model.rel_tol.unwrap_or(uwllf_model::model::DEFAULT_REL_TOL);
-    if !(rel_tol.is_finite() && rel_tol > 0.0 && rel_tol < 1e-3) {
-        return Err(err(at.key("rel_tol"), format!("must lie in (0, 1e-3), got {rel_tol}")));
-    }
+    within(at.key("rel_tol"), rel_tol, bounds::REL_TOL, "")?;
     filled.model.spread = Some(spread.name().to_string());
     filled.model.rel_tol = Some(rel_tol);
 
@@ -301,8 +546,11 @@ pub fn resolve(file: &ScenarioFile, base_dir: &std::path::Path) -> Result<Resolv
         Some(b) => {
             let at = KeyPath::of(&["backdrop"]);
             let range = match one_of(&at, ("range_m", b.range_m), ("range_al", b.range_al))? {
-                Some(Ok(m)) => m,
-                Some(Err(al)) => water.range_m(positive(at.key("range_al"), al, "AL")?),
+                Some(Ok(m)) => within(at.key("range_m"), m, (bounds::MIN_RANGE_M, bounds::RANGE_M), "m")?,
+                Some(Err(al)) => {
+                    let m = water.range_m(positive(at.key("range_al"), al, "AL")?);
+                    within(at.key("range_al"), m, (bounds::MIN_RANGE_M, bounds::RANGE_M), "m (as a range)")?
+                }
                 None => return Err(err(at, "missing `range_m` or `range_al`")),
             };
             let reflectance = b.reflectance.unwrap_or(0.0);
@@ -324,13 +572,38 @@ pub fn resolve(file: &ScenarioFile, base_dir: &std::path::Path) -> Result<Resolv
         return Err(err(KeyPath::of(&["sources"]), "a scenario needs at least one [[sources]] entry"));
     }
     let mut sources = Vec::with_capacity(file.sources.len());
+    let mut warnings = Vec::new();
     for (i, s) in file.sources.iter().enumerate() {
         let at = KeyPath::of(&["sources"]).index(i);
+        if let Some(n) = &s.name {
+            text(at.key("name"), n, bounds::NAME_CHARS, false)?;
+        }
         let name = s.name.clone().unwrap_or_else(|| format!("source {}", i + 1));
+        let position = point(at.key("position_m"), s.position_m)?;
+        if !(s.intensity_cd > 0.0 && s.intensity_cd <= bounds::INTENSITY_CD) {
+            return Err(if s.intensity_cd.is_nan() {
+                err(at.key("intensity_cd"), "must be a finite number, got NaN")
+            } else {
+                err(
+                    at.key("intensity_cd"),
+                    format!("must lie in (0, {}] cd, got {} cd", g(bounds::INTENSITY_CD), g(s.intensity_cd)),
+                )
+            });
+        }
         let level: Level = s.level.parse().map_err(|m: String| err(at.key("level"), m))?;
         let aim = match one_of(&at, ("aim_point_m", s.aim_point_m), ("aim_direction", s.aim_direction))? {
-            Some(Ok(p)) => Aim::Point(vec3(p)),
-            Some(Err(d)) => Aim::Direction(vec3(d)),
+            Some(Ok(p)) => Aim::Point(vec3(point(at.key("aim_point_m"), p)?)),
+            Some(Err(d)) => {
+                let n = vec3(d).length();
+                if !(d.iter().all(|v| v.is_finite()) && n > 1e-9 && n < 1e9) {
+                    let [x, y, z] = d.map(g);
+                    return Err(err(
+                        at.key("aim_direction"),
+                        format!("must be a finite direction of length 1e-9 to 1e9, got ({x}, {y}, {z})"),
+                    ));
+                }
+                Aim::Direction(vec3(d))
+            }
             None => {
                 // docs/model.md §3: by default a source is aimed at the design point on the camera axis.
                 filled.sources[i].aim_point_m = Some([0.0, 0.0, range_m]);
@@ -339,8 +612,8 @@ pub fn resolve(file: &ScenarioFile, base_dir: &std::path::Path) -> Result<Resolv
         };
         let phi =
             match one_of(&at, ("divergence_deg", s.divergence_deg), ("divergence_rad", s.divergence_rad))? {
-                Some(Ok(deg)) => open_deg(at.key("divergence_deg"), deg, 180.0)?,
-                Some(Err(rad)) => rad,
+                Some(Ok(deg)) => divergence(at.key("divergence_deg"), deg.to_radians(), Some(deg))?,
+                Some(Err(rad)) => divergence(at.key("divergence_rad"), rad, None)?,
                 None => return Err(err(at, "missing `divergence_deg` or `divergence_rad`")),
             };
         if matches!(aim, Aim::Point(p) if p == vec3(s.position_m)) {
@@ -355,9 +628,11 @@ pub fn resolve(file: &ScenarioFile, base_dir: &std::path::Path) -> Result<Resolv
         }
         let mut source = LightSource::new(name.clone(), level, vec3(s.position_m), aim, phi, s.intensity_cd)
             .map_err(|e| lib(&at, e))?;
-        let units = s.units.unwrap_or(1);
+        let units = count(at.key("units"), s.units.unwrap_or(1), 1, bounds::UNITS.into())?;
         source = source.with_units(units).map_err(|e| lib(&at, e))?;
         if let Some(p) = &s.pulse {
+            within(at.key("pulse").key("width_s"), p.width_s, bounds::PULSE_WIDTH_S, "s")?;
+            within(at.key("pulse").key("rate_hz"), p.rate_hz, bounds::PULSE_RATE_HZ, "Hz")?;
             let synchronized = p.synchronized.unwrap_or(true);
             let pulse = Pulse::new(p.width_s, p.rate_hz, synchronized).map_err(|e| lib(&at, e))?;
             source = source.with_pulse(pulse);
@@ -365,6 +640,7 @@ pub fn resolve(file: &ScenarioFile, base_dir: &std::path::Path) -> Result<Resolv
                 fp.synchronized = Some(synchronized);
             }
         }
+        warnings.extend(source_warnings(&at, position, &source, range_m));
         filled.sources[i].name = Some(name);
         filled.sources[i].units = Some(units);
         sources.push(source);
@@ -379,9 +655,45 @@ pub fn resolve(file: &ScenarioFile, base_dir: &std::path::Path) -> Result<Resolv
         options,
         filled,
         design,
+        warnings,
     };
     check_geometry(&resolved)?;
     Ok(resolved)
+}
+
+/// Warnings about a source at `position` \[m\] for a target at `range_m` \[m\] on the axis.
+fn source_warnings(
+    at: &KeyPath,
+    position: [f64; 3],
+    source: &LightSource,
+    range_m: f64,
+) -> Vec<(KeyPath, String)> {
+    let mut out = Vec::new();
+    let [x, y, z] = position.map(g);
+    if position[2] < 0.0 {
+        out.push((
+            at.key("position_m"),
+            format!(
+                "({x}, {y}, {z}) m is behind the camera (z < 0): its light reaches the scene only past \
+                 the camera's plane; check the sign of z"
+            ),
+        ));
+    }
+    let to_target = Vec3::new(0.0, 0.0, range_m) - vec3(position);
+    let axis = source.aim_direction().get();
+    let cos = axis.dot(to_target) / to_target.length();
+    if cos <= 0.0 {
+        out.push((
+            at.clone(),
+            format!(
+                "the beam is aimed away from the target: its axis is {:.1} deg from the direction to the \
+                 target at {} m, so the target gets none of its direct light",
+                cos.clamp(-1.0, 1.0).acos().to_degrees(),
+                g(range_m)
+            ),
+        ));
+    }
+    out
 }
 
 /// The checks only the model can make: a line of sight through a source, a target at one.
@@ -409,14 +721,20 @@ fn resolve_phase(p: &PhaseSection, at: &KeyPath, base_dir: &std::path::Path) -> 
             Phase::Tabulated(Tabulated::petzold(w))
         }
         PhaseSection::Table { file, column } => {
+            if let Some(c) = column {
+                text(at.key("column"), c, bounds::NAME_CHARS, false)?;
+            }
             let path = base_dir.join(file);
             Phase::Tabulated(
                 Tabulated::from_file(&path, column.as_deref())
                     .map_err(|e| err(at.key("file"), e.to_string()))?,
             )
         }
-        PhaseSection::HenyeyGreenstein { g } => {
-            Phase::HenyeyGreenstein(HenyeyGreenstein::new(*g).map_err(|e| err(at.key("g"), e.to_string()))?)
+        PhaseSection::HenyeyGreenstein { g: asym } => {
+            within(at.key("g"), *asym, (-bounds::HG_G, bounds::HG_G), "")?;
+            Phase::HenyeyGreenstein(
+                HenyeyGreenstein::new(*asym).map_err(|e| err(at.key("g"), e.to_string()))?,
+            )
         }
         PhaseSection::FournierForand { n, junge_slope } => Phase::FournierForand(
             FournierForand::new(*n, *junge_slope).map_err(|e| err(at.clone(), e.to_string()))?,
@@ -435,13 +753,19 @@ fn resolve_design(
     let d = &file.design;
     let f = &mut filled.design;
     let range_m = match one_of(&at, ("range_m", d.range_m), ("range_al", d.range_al))? {
-        Some(Ok(m)) => positive(at.key("range_m"), m, "m")?,
-        Some(Err(al)) => water.range_m(positive(at.key("range_al"), al, "AL")?),
+        Some(Ok(m)) => within(at.key("range_m"), m, (bounds::MIN_RANGE_M, bounds::RANGE_M), "m")?,
+        Some(Err(al)) => {
+            let m = water.range_m(positive(at.key("range_al"), al, "AL")?);
+            within(at.key("range_al"), m, (bounds::MIN_RANGE_M, bounds::RANGE_M), "m (as a range)")?
+        }
         None => {
             f.range_m = Some(target.range_m());
             target.range_m()
         }
     };
+    if let Some(name) = &d.source {
+        text(at.key("source"), name, bounds::NAME_CHARS, false)?;
+    }
     let source_index = match &d.source {
         None => 0,
         Some(name) => sources.iter().position(|s| s.name() == name).ok_or_else(|| {
@@ -451,6 +775,40 @@ fn resolve_design(
     };
     f.source = Some(sources[source_index].name().to_string());
     let def = SweepBounds::default();
+    let intensity = (f64::MIN_POSITIVE, bounds::INTENSITY_CD);
+    for (key, v) in [
+        ("phi_min_rad", d.phi_min_rad),
+        ("phi_max_rad", d.phi_max_rad),
+        ("unit_divergence_rad", d.unit_divergence_rad),
+    ] {
+        if let Some(v) = v {
+            divergence(at.key(key), v, None)?;
+        }
+    }
+    for (key, v) in [("phi_steps", d.phi_steps), ("intensity_steps", d.intensity_steps)] {
+        if let Some(v) = v {
+            count(at.key(key), v as u64, 2, uwllf_design::sweep::MAX_STEPS as u64)?;
+        }
+    }
+    for (key, v) in [
+        ("intensity_min_cd", d.intensity_min_cd),
+        ("intensity_max_cd", d.intensity_max_cd),
+        ("intensity_budget_cd", d.intensity_budget_cd),
+        ("unit_intensity_cd", d.unit_intensity_cd),
+    ] {
+        if let Some(v) = v {
+            within(at.key(key), v, intensity, "cd")?;
+        }
+    }
+    if let Some(v) = d.lamp_flux_lm {
+        within(at.key("lamp_flux_lm"), v, (f64::MIN_POSITIVE, bounds::LAMP_FLUX_LM), "lm")?;
+    }
+    if let Some(v) = d.coverage_width_m {
+        within(at.key("coverage_width_m"), v, (0.0, bounds::COVERAGE_M), "m")?;
+    }
+    if let Some(v) = d.units_per_array {
+        count(at.key("units_per_array"), v, 1, bounds::UNITS.into())?;
+    }
     let bounds = SweepBounds {
         phi_min_rad: d.phi_min_rad.unwrap_or(def.phi_min_rad),
         phi_max_rad: d.phi_max_rad.unwrap_or(def.phi_max_rad),
