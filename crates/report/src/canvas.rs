@@ -407,20 +407,26 @@ impl<DB: DrawingBackend> Canvas<DB> {
     }
 
     /// `text`, cut and ended with "…" if it is wider than `width` pixels at `size` (allowing
-    /// the SVG font slack).
+    /// the SVG font slack): the longest such prefix, found by bisection on its length, so a
+    /// label of n characters costs O(n log n), not the O(n²) of dropping one at a time.
     fn shorten(&self, text: &str, size: f64, width: i32) -> String {
         let fits = |t: &str| self.text_size(t, size).0 as f64 * 1.15 <= width as f64;
         if fits(text) {
             return text.to_string();
         }
-        let mut chars: Vec<char> = text.chars().collect();
-        while chars.pop().is_some() {
-            let short = chars.iter().collect::<String>().trim_end().to_string() + "…";
-            if fits(&short) {
-                return short;
+        let chars: Vec<char> = text.chars().collect();
+        let short = |n: usize| chars[..n].iter().collect::<String>().trim_end().to_string() + "…";
+        // Invariant: the prefix of `lo` characters fits (or lo = 0), that of `hi` does not.
+        let (mut lo, mut hi) = (0, chars.len());
+        while hi - lo > 1 {
+            let mid = lo + (hi - lo) / 2;
+            if fits(&short(mid)) {
+                lo = mid;
+            } else {
+                hi = mid;
             }
         }
-        "…".to_string()
+        if lo == 0 { "…".to_string() } else { short(lo) }
     }
 
     /// Draws `entries` as a boxed legend whose top-left corner is at (`x`, `y`) image pixels.

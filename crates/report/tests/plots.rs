@@ -346,3 +346,19 @@ fn large_heat_map_svg_stays_compact() {
     assert!(svg.len() < 2_000_000, "{} bytes", svg.len());
     assert_eq!(png_size(&plot.to_png(800, 500).unwrap()), (800, 500));
 }
+
+/// A 20 000-character series name and title (issue 15: `field` took 40 s fitting one): the
+/// legend and title are cut with "…" in time linear in the length, not quadratic.
+#[test]
+fn a_very_long_label_is_shortened_quickly() {
+    let long = "lamp ".repeat(4_000);
+    let plot = Plot::from(LinePlot {
+        title: long.clone(),
+        series: vec![Series::new(long.clone(), vec![1.0, 2.0], vec![1.0, 2.0], Style::default())],
+        ..Default::default()
+    });
+    let start = std::time::Instant::now();
+    let svg = plot.to_svg(800, 500).unwrap();
+    assert!(start.elapsed().as_secs_f64() < 3.0, "{:?}", start.elapsed());
+    assert!(svg.contains('…') && !svg.contains(&long));
+}
