@@ -206,7 +206,7 @@ fn abusive_flags_exit_2_quickly() {
         (vec!["montecarlo", "--samples", "1000000000"], "--samples", ""),
         (vec!["validate", "--samples", "1000000000000", "-o", "v"], "--samples", ""),
         (vec!["model", "--point", "0,0,-1"], "--point", ""),
-        (vec!["model", "--point", "0,0,0"], "--point", ""),
+        (vec!["model", "--point", "1,0,-0.5"], "behind the camera", ""),
         (vec!["field", "--resolution", "1x5", "-o", "f"], "1 point is", "1 points"),
         (vec!["validate", "--ranges-m", "1,0,5", "-o", "v"], "--ranges-m", "planes"),
         (vec!["validate", "--ranges-m", "1,2,x", "-o", "v"], "ranges", "planes"),

@@ -69,7 +69,7 @@ pub fn unit_suffix(unit: &str) -> String {
 /// "must be positive and finite, got -1 1/m", or for NaN "must be a finite number, got NaN".
 pub fn must_be(what: &str, value: f64, unit: &str) -> String {
     if value.is_nan() {
-        "must be a finite number, got NaN".to_string()
+        format!("must be a finite number, got NaN{}", unit_suffix(unit))
     } else {
         format!("must be {what} and finite, got {value}{}", unit_suffix(unit))
     }
@@ -78,7 +78,7 @@ pub fn must_be(what: &str, value: f64, unit: &str) -> String {
 /// "must lie in [0, 1], got 2", or for NaN "must be a finite number, got NaN".
 pub fn must_lie_in(range: &str, value: f64, unit: &str) -> String {
     if value.is_nan() {
-        "must be a finite number, got NaN".to_string()
+        format!("must be a finite number, got NaN{}", unit_suffix(unit))
     } else {
         format!("must lie in {range}, got {value}{}", unit_suffix(unit))
     }

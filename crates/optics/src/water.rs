@@ -155,7 +155,7 @@ mod tests {
         let e = Water::new(-1.0, 0.5, 0.8, turbid()).unwrap_err();
         assert_eq!(e.to_string(), "c_per_m must be positive and finite, got -1 1/m");
         let e = Water::new(1.0, f64::NAN, 0.8, turbid()).unwrap_err();
-        assert_eq!(e.to_string(), "k_per_m must be a finite number, got NaN");
+        assert_eq!(e.to_string(), "k_per_m must be a finite number, got NaN 1/m");
         let e = Water::new(1.0, 0.5, 1.2, turbid()).unwrap_err();
         assert_eq!(e.to_string(), "albedo must lie in [0, 1], got 1.2");
     }

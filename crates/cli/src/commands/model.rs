@@ -28,9 +28,9 @@ pub fn run(a: &ModelArgs) -> anyhow::Result<ExitCode> {
         let e = if let Some(p) = a.point {
             let [x, y, z] = p;
             anyhow::ensure!(
-                z.is_finite() && z > 0.0,
-                "--point {x},{y},{z}: the point must lie in front of the camera (z > 0 m); \
-                 the camera looks along +z"
+                z >= 0.0,
+                "--point {x},{y},{z}: the point is behind the camera (z < 0 m); the camera looks \
+                 along +z, so give z >= 0"
             );
             model.evaluate_point(Vec3::from_array(p))
         } else {

@@ -75,7 +75,7 @@ fn positive(at: KeyPath, v: f64, unit: &str) -> Result<f64, KeyError> {
     if v.is_finite() && v > 0.0 {
         Ok(v)
     } else if v.is_nan() {
-        Err(err(at, "must be a finite number, got NaN"))
+        Err(nan(at, unit))
     } else {
         Err(err(at, format!("must be positive and finite, got {}{}", g(v), suffix(unit))))
     }
@@ -151,10 +151,15 @@ fn suffix(unit: &str) -> String {
     uwllf_optics::units::unit_suffix(unit)
 }
 
+/// A NaN where a number of `unit` belongs.
+fn nan(at: KeyPath, unit: &str) -> KeyError {
+    err(at, format!("must be a finite number, got NaN{}", suffix(unit)))
+}
+
 /// `v` in the closed interval [`lo`, `hi`] of `unit`.
 fn within(at: KeyPath, v: f64, (lo, hi): (f64, f64), unit: &str) -> Result<f64, KeyError> {
     if v.is_nan() {
-        Err(err(at, "must be a finite number, got NaN"))
+        Err(nan(at, unit))
     } else if v >= lo && v <= hi {
         Ok(v)
     } else {
@@ -167,7 +172,7 @@ fn within(at: KeyPath, v: f64, (lo, hi): (f64, f64), unit: &str) -> Result<f64, 
 fn divergence(at: KeyPath, rad: f64, given_deg: Option<f64>) -> Result<f64, KeyError> {
     let lo = bounds::MIN_DIVERGENCE_RAD;
     if rad.is_nan() {
-        return Err(err(at, "must be a finite number, got NaN"));
+        return Err(nan(at, if given_deg.is_some() { "deg" } else { "rad" }));
     }
     if rad >= lo && rad < std::f64::consts::PI {
         return Ok(rad);
@@ -321,7 +326,7 @@ pub fn resolve(file: &ScenarioFile, base_dir: &std::path::Path) -> Result<Resolv
     };
     let k = match w.k_per_m {
         None => c * uwllf_optics::water::DEFAULT_K_OVER_C,
-        Some(k) if k.is_nan() => return Err(err(at.key("k_per_m"), "must be a finite number, got NaN")),
+        Some(k) if k.is_nan() => return Err(nan(at.key("k_per_m"), "1/m")),
         Some(k) if k > 0.0 && k <= c => k,
         Some(k) => {
             return Err(err(
@@ -582,7 +587,7 @@ pub fn resolve(file: &ScenarioFile, base_dir: &std::path::Path) -> Result<Resolv
         let position = point(at.key("position_m"), s.position_m)?;
         if !(s.intensity_cd > 0.0 && s.intensity_cd <= bounds::INTENSITY_CD) {
             return Err(if s.intensity_cd.is_nan() {
-                err(at.key("intensity_cd"), "must be a finite number, got NaN")
+                nan(at.key("intensity_cd"), "cd")
             } else {
                 err(
                     at.key("intensity_cd"),
