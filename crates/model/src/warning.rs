@@ -44,6 +44,13 @@ pub enum Warning {
         /// End of the scan \[m\].
         max_range_m: f64,
     },
+    /// An integral of the path luminance stopped at the quadrature's budget (depth or
+    /// evaluations, [`crate::quadrature::MAX_RULES`]) before its error estimate met `rel_tol`:
+    /// the result is the best estimate reached, less accurate than asked.
+    IntegrationBudget {
+        /// The relative tolerance asked for.
+        rel_tol: f64,
+    },
 }
 
 impl fmt::Display for Warning {
@@ -67,6 +74,13 @@ impl fmt::Display for Warning {
             Warning::ScatteringTableRebuilt { path, reason } => write!(
                 f,
                 "the multiple-scattering table {path} could not be used ({reason}) and was rebuilt (docs/multiple-scattering.md §2)"
+            ),
+            Warning::IntegrationBudget { rel_tol } => write!(
+                f,
+                "a path-luminance integral stopped at the quadrature's budget ({} rules) before its \
+                 error estimate met rel_tol = {rel_tol:e}: the result is less accurate than asked \
+                 (docs/model.md §6)",
+                crate::quadrature::MAX_RULES
             ),
             Warning::NeverDetectable { near_range_m, max_range_m } => write!(
                 f,
