@@ -64,7 +64,21 @@ pub struct Choice {
 
 /// Chooses a point of `region` by `policy` under `coverage`; `None` when no point qualifies.
 pub fn choose(region: &FeasibleRegion, policy: Policy, coverage: Option<Coverage>) -> Option<Choice> {
-    let covered = |i: usize| coverage.is_none_or(|c| region.rows[i].beam_width_m >= c.min_width_m);
+    choose_buildable(region, policy, coverage, None)
+}
+
+/// [`choose`] among the divergences a lens unit of divergence `unit_divergence_rad` can build
+/// (`φ ≥ φ'`, the check of Eq. 10, docs/model.md §8), when one is given.
+pub fn choose_buildable(
+    region: &FeasibleRegion,
+    policy: Policy,
+    coverage: Option<Coverage>,
+    unit_divergence_rad: Option<f64>,
+) -> Option<Choice> {
+    let covered = |i: usize| {
+        coverage.is_none_or(|c| region.rows[i].beam_width_m >= c.min_width_m)
+            && unit_divergence_rad.is_none_or(|u| region.rows[i].phi_rad >= u)
+    };
     let t = &region.thresholds;
     let (i_lo, i_hi) = (region.bounds.intensity_min_cd, region.bounds.intensity_max_cd);
     // Scores compare lexicographically, least first.
@@ -86,7 +100,8 @@ pub fn choose(region: &FeasibleRegion, policy: Policy, coverage: Option<Coverage
                 let least = if deficit <= 0.0 {
                     i_lo
                 } else if e > 0.0 {
-                    (deficit / e).max(i_lo)
+                    // A hair above the least, so the rounding of E(I) never puts it under E_th.
+                    ((deficit / e) * (1.0 + 1e-9)).max(i_lo)
                 } else {
                     continue;
                 };

@@ -258,7 +258,8 @@ pub fn sweep(
         .map(|&phi| -> Result<(Row, Vec<Cell>, Vec<Response>), Error> {
             let model = problem.swept_model(phi)?;
             let design_per_cd = crate::problem::Response::from_evaluation(&model.evaluate_range(r_design)?);
-            let per_cd = problem.swept_responses(phi, &ranges)?;
+            let per_cd: Vec<Response> =
+                model.curve(&ranges)?.iter().map(crate::problem::Response::from_evaluation).collect();
             let cells = intensities
                 .iter()
                 .map(|&i| {

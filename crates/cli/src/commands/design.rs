@@ -4,7 +4,7 @@ use std::process::ExitCode;
 
 use anyhow::Context;
 use serde::Serialize;
-use uwllf_design::policy::choose;
+use uwllf_design::policy::choose_buildable;
 use uwllf_design::sweep::sweep;
 use uwllf_design::{
     Coverage, DesignProblem, FeasibleRegion, Policy, SourceDesign, SweepBounds, Unit, design_source,
@@ -198,7 +198,12 @@ pub fn run(a: &DesignArgs) -> anyhow::Result<ExitCode> {
     bar.finish();
     let (mode, point) = match (a.phi_rad, a.intensity_cd) {
         (Some(phi), Some(i)) => (Mode::Verified, Some((phi, i))),
-        _ => (Mode::Chosen, choose(&region, s.policy, s.coverage).map(|c| (c.phi_rad, c.intensity_cd))),
+        _ => (
+            Mode::Chosen,
+            // Among the divergences the scenario's lens unit can build (Eq. 10's check).
+            choose_buildable(&region, s.policy, s.coverage, s.unit.map(|u| u.divergence_rad))
+                .map(|c| (c.phi_rad, c.intensity_cd)),
+        ),
     };
     let outcome = point.map(|(phi, i)| Outcome::new(&problem, phi, i)).transpose()?;
     let paper = Outcome::new(&problem, PAPER_POINT.0, PAPER_POINT.1).ok();

@@ -536,7 +536,7 @@ pub fn resolve(file: &ScenarioFile, base_dir: &std::path::Path) -> Result<Resolv
         .model
         .scattering
         .as_deref()
-        .unwrap_or("duntley")
+        .unwrap_or("multiple")
         .parse()
         .map_err(|e: String| err(at.key("scattering"), e))?;
     filled.model.scattering = Some(scattering.name().to_string());
