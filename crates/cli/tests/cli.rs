@@ -189,7 +189,7 @@ fn model_without_arguments_prints_the_design_case() {
 #[test]
 fn model_json_at_the_design_range() {
     let dir = TempDir::new().unwrap();
-    let r = run_ok(dir.path(), &["model", "--format", "json"]);
+    let r = run_ok(dir.path(), &["model", "--scattering", "duntley", "--format", "json"]);
     let v = json(&r.stdout);
     assert!(v.is_object());
     for key in [
@@ -227,7 +227,10 @@ fn model_json_at_the_design_range() {
 fn model_range_al_is_range_m_times_c_ref() {
     let dir = TempDir::new().unwrap();
     let al = json(&run_ok(dir.path(), &["model", "--range-al", "7.293", "--format", "json"]).stdout);
-    let m = json(&run_ok(dir.path(), &["model", "--range-m", "5.1", "--format", "json"]).stdout);
+    let m = json(
+        &run_ok(dir.path(), &["model", "--scattering", "duntley", "--range-m", "5.1", "--format", "json"])
+            .stdout,
+    );
     assert_rel(num(&al, "range_m"), DESIGN_RANGE_M, 1e-12, "range_m from --range-al");
     assert_rel(num(&al, "contrast"), num(&m, "contrast"), 1e-9, "contrast");
     assert_rel(num(&al, "e_rsum_lx"), num(&m, "e_rsum_lx"), 1e-9, "e_rsum_lx");
@@ -238,7 +241,10 @@ fn model_range_al_is_range_m_times_c_ref() {
 fn model_point_on_the_axis_equals_the_range() {
     let dir = TempDir::new().unwrap();
     let p = json(&run_ok(dir.path(), &["model", "--point", "0,0,5.1", "--format", "json"]).stdout);
-    let m = json(&run_ok(dir.path(), &["model", "--range-m", "5.1", "--format", "json"]).stdout);
+    let m = json(
+        &run_ok(dir.path(), &["model", "--scattering", "duntley", "--range-m", "5.1", "--format", "json"])
+            .stdout,
+    );
     assert_rel(num(&p, "contrast"), num(&m, "contrast"), 1e-9, "contrast");
     assert_rel(num(&p, "e_rsum_lx"), num(&m, "e_rsum_lx"), 1e-9, "e_rsum_lx");
     assert_eq!(p["point_m"], serde_json::json!([0.0, 0.0, 5.1]));
@@ -259,7 +265,7 @@ fn model_off_axis_point() {
 #[test]
 fn model_csv_single_row() {
     let dir = TempDir::new().unwrap();
-    let r = run_ok(dir.path(), &["model", "--format", "csv"]);
+    let r = run_ok(dir.path(), &["model", "--scattering", "duntley", "--format", "csv"]);
     let mut reader = csv::Reader::from_reader(r.stdout.as_bytes());
     let header = reader.headers().unwrap().clone();
     let rows: Vec<csv::StringRecord> = reader.records().map(Result::unwrap).collect();
@@ -276,7 +282,19 @@ fn model_csv_single_row() {
 #[test]
 fn curve_csv_has_59_rows() {
     let dir = TempDir::new().unwrap();
-    let args = ["model", "--from-m", "0.2", "--to-m", "6", "--step-m", "0.1", "--format", "csv"];
+    let args = [
+        "model",
+        "--scattering",
+        "duntley",
+        "--from-m",
+        "0.2",
+        "--to-m",
+        "6",
+        "--step-m",
+        "0.1",
+        "--format",
+        "csv",
+    ];
     let r = run_ok(dir.path(), &args);
     let mut reader = csv::Reader::from_reader(r.stdout.as_bytes());
     let header = reader.headers().unwrap().clone();
@@ -288,7 +306,10 @@ fn curve_csv_has_59_rows() {
     assert_rel(ranges[0], 0.2, 1e-12, "first range");
     assert_rel(ranges[58], 6.0, 1e-12, "last range");
     let row = rows.iter().find(|row| (row[range].parse::<f64>().unwrap() - 5.1).abs() < 1e-9).expect("5.1 m");
-    let single = json(&run_ok(dir.path(), &["model", "--range-m", "5.1", "--format", "json"]).stdout);
+    let single = json(
+        &run_ok(dir.path(), &["model", "--scattering", "duntley", "--range-m", "5.1", "--format", "json"])
+            .stdout,
+    );
     assert_rel(row[contrast].parse().unwrap(), num(&single, "contrast"), 1e-9, "5.1 m contrast");
 }
 
@@ -297,7 +318,19 @@ fn curve_csv_has_59_rows() {
 #[test]
 fn curve_json_lines() {
     let dir = TempDir::new().unwrap();
-    let args = ["model", "--from-m", "0.2", "--to-m", "6", "--step-m", "0.1", "--format", "json"];
+    let args = [
+        "model",
+        "--scattering",
+        "duntley",
+        "--from-m",
+        "0.2",
+        "--to-m",
+        "6",
+        "--step-m",
+        "0.1",
+        "--format",
+        "json",
+    ];
     let r = run_ok(dir.path(), &args);
     let lines: Vec<Value> = r.stdout.lines().map(json).collect();
     assert_eq!(lines.len(), 59);
@@ -307,7 +340,10 @@ fn curve_json_lines() {
         assert!(num(v, "contrast").is_finite());
     }
     let at = lines.iter().find(|v| (num(v, "range_m") - 5.1).abs() < 1e-9).expect("a 5.1 m line");
-    let single = json(&run_ok(dir.path(), &["model", "--range-m", "5.1", "--format", "json"]).stdout);
+    let single = json(
+        &run_ok(dir.path(), &["model", "--scattering", "duntley", "--range-m", "5.1", "--format", "json"])
+            .stdout,
+    );
     assert_rel(num(at, "contrast"), num(&single, "contrast"), 1e-9, "5.1 m contrast");
     assert_rel(num(at, "e_rsum_lx"), num(&single, "e_rsum_lx"), 1e-9, "5.1 m e_rsum_lx");
 }
@@ -327,7 +363,7 @@ fn curve_table() {
 #[test]
 fn detect_default_json() {
     let dir = TempDir::new().unwrap();
-    let v = json(&run_ok(dir.path(), &["detect", "--format", "json"]).stdout);
+    let v = json(&run_ok(dir.path(), &["detect", "--scattering", "duntley", "--format", "json"]).stdout);
     for key in [
         "uwllf_version",
         "scenario",
@@ -359,8 +395,11 @@ fn detect_default_json() {
 #[test]
 fn detect_cone_spread() {
     let dir = TempDir::new().unwrap();
-    let hemi = json(&run_ok(dir.path(), &["detect", "--format", "json"]).stdout);
-    let cone = json(&run_ok(dir.path(), &["detect", "--spread", "cone", "--format", "json"]).stdout);
+    let hemi = json(&run_ok(dir.path(), &["detect", "--scattering", "duntley", "--format", "json"]).stdout);
+    let cone = json(
+        &run_ok(dir.path(), &["detect", "--scattering", "duntley", "--spread", "cone", "--format", "json"])
+            .stdout,
+    );
     assert_eq!(cone["spread"], "cone");
     assert_eq!(cone["scenario"]["model"]["spread"], "cone");
     assert_eq!(cone["limited_by"], "energy");
@@ -390,7 +429,7 @@ fn every_example_runs_in_every_format() {
         let p = path.to_str().unwrap();
         for cmd in ["model", "detect"] {
             for format in ["table", "json", "csv"] {
-                let r = run_ok(dir.path(), &[cmd, p, "--format", format]);
+                let r = run_ok(dir.path(), &[cmd, p, "--format", format, "--scattering", "duntley"]);
                 assert!(!r.stdout.is_empty());
                 if format == "json" {
                     let v = json(&r.stdout);
@@ -405,8 +444,40 @@ fn every_example_runs_in_every_format() {
                     assert!(r.stderr.contains("warning:") && r.stderr.contains("clamped"), "{}", r.stderr);
                 }
             }
+            // The default, the multiple-scattering model, knows no Duntley factor to clamp.
+            let v = json(&run_ok(dir.path(), &[cmd, p, "--format", "json"]).stdout);
+            assert_eq!(v["scattering"], "multiple", "{cmd} {p}");
+            assert_eq!(v["scenario"]["model"]["scattering"], "multiple", "{cmd} {p}");
+            let clamped =
+                v["warnings"].as_array().unwrap().iter().any(|w| w.as_str().unwrap().contains("clamped"));
+            assert!(!clamped, "{cmd} {p}: {}", v["warnings"]);
         }
     }
+}
+
+/// `--scattering` and `[model] scattering`: the model each result names, a bad name refused with
+/// the key, and `--spread` under `multiple` said to be ignored (docs/multiple-scattering.md §1).
+#[test]
+fn the_scattering_model_is_chosen_and_named() {
+    let dir = TempDir::new().unwrap();
+    for (args, expected) in
+        [(&["model"][..], "multiple"), (&["model", "--scattering", "duntley"][..], "duntley")]
+    {
+        let mut a = args.to_vec();
+        a.extend(["--format", "json"]);
+        let v = json(&run_ok(dir.path(), &a).stdout);
+        assert_eq!(v["scattering"], expected);
+        assert!(v["contrast"].as_f64().unwrap().is_finite());
+    }
+    let r = run_ok(dir.path(), &["model", "--spread", "cone"]);
+    assert!(r.stderr.contains("--spread applies to the duntley model only"), "{}", r.stderr);
+    let bad = dir.path().join("bad.toml");
+    std::fs::write(&bad, "schema_version = 1\n[model]\nscattering = \"many\"\n").unwrap();
+    let out =
+        std::process::Command::new(env!("CARGO_BIN_EXE_uwllf")).arg("model").arg(&bad).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("model.scattering") && err.contains("many"), "{err}");
 }
 
 // --- 4. scenario show / check -----------------------------------------------------------------

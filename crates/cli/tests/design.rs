@@ -26,6 +26,8 @@ fn paper_case_comes_out_exactly() {
         dir.path(),
         &[
             "design",
+            "--scattering",
+            "duntley",
             "--phi-rad",
             "0.14",
             "--intensity-cd",

@@ -101,7 +101,7 @@ pub fn choose_buildable(
                     i_lo
                 } else if e > 0.0 {
                     // A hair above the least, so the rounding of E(I) never puts it under E_th.
-                    ((deficit / e) * (1.0 + 1e-9)).max(i_lo)
+                    ((deficit / e) * (1.0 + 1e-12)).max(i_lo)
                 } else {
                     continue;
                 };

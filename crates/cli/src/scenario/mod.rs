@@ -83,15 +83,20 @@ mod tests {
     #[test]
     fn embedded_default_is_the_papers_design_case() {
         // The file and the library's `paper::design_case` describe one rig (Table 2, Eq. 8–9).
+        // Scenario files default to the multiple-scattering model; the library's default
+        // options are the paper's (docs/multiple-scattering.md §1).
         let loaded = load(None).unwrap();
         let file = loaded.resolved.model().unwrap().evaluate_range(5.10).unwrap();
-        let lib =
-            uwllf_model::Model::new(uwllf_optics::paper::design_case(), uwllf_model::ModelOptions::default())
-                .unwrap()
-                .evaluate_range(5.10)
-                .unwrap();
+        let options = uwllf_model::ModelOptions {
+            scattering: uwllf_model::Scattering::Multiple,
+            ..uwllf_model::ModelOptions::default()
+        };
+        let lib = uwllf_model::Model::new(uwllf_optics::paper::design_case(), options)
+            .unwrap()
+            .evaluate_range(5.10)
+            .unwrap();
         assert!((file.e_rsum_lx() / lib.e_rsum_lx() - 1.0).abs() < 1e-12);
         assert!((file.contrast.unwrap() - lib.contrast.unwrap()).abs() < 1e-12);
-        assert_eq!(loaded.resolved.options, uwllf_model::ModelOptions::default());
+        assert_eq!(loaded.resolved.options, options);
     }
 }
