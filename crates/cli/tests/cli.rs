@@ -226,7 +226,10 @@ fn model_json_at_the_design_range() {
 #[test]
 fn model_range_al_is_range_m_times_c_ref() {
     let dir = TempDir::new().unwrap();
-    let al = json(&run_ok(dir.path(), &["model", "--range-al", "7.293", "--format", "json"]).stdout);
+    let al = json(
+        &run_ok(dir.path(), &["model", "--scattering", "duntley", "--range-al", "7.293", "--format", "json"])
+            .stdout,
+    );
     let m = json(
         &run_ok(dir.path(), &["model", "--scattering", "duntley", "--range-m", "5.1", "--format", "json"])
             .stdout,
@@ -240,7 +243,10 @@ fn model_range_al_is_range_m_times_c_ref() {
 #[test]
 fn model_point_on_the_axis_equals_the_range() {
     let dir = TempDir::new().unwrap();
-    let p = json(&run_ok(dir.path(), &["model", "--point", "0,0,5.1", "--format", "json"]).stdout);
+    let p = json(
+        &run_ok(dir.path(), &["model", "--scattering", "duntley", "--point", "0,0,5.1", "--format", "json"])
+            .stdout,
+    );
     let m = json(
         &run_ok(dir.path(), &["model", "--scattering", "duntley", "--range-m", "5.1", "--format", "json"])
             .stdout,
@@ -472,7 +478,9 @@ fn the_scattering_model_is_chosen_and_named() {
     let r = run_ok(dir.path(), &["model", "--spread", "cone"]);
     assert!(r.stderr.contains("--spread applies to the duntley model only"), "{}", r.stderr);
     let bad = dir.path().join("bad.toml");
-    std::fs::write(&bad, "schema_version = 1\n[model]\nscattering = \"many\"\n").unwrap();
+    let shown = String::from_utf8(run_ok(dir.path(), &["scenario", "show"]).stdout.into_bytes()).unwrap();
+    assert!(shown.contains("scattering = \"multiple\""), "{shown}");
+    std::fs::write(&bad, shown.replace("scattering = \"multiple\"", "scattering = \"many\"")).unwrap();
     let out =
         std::process::Command::new(env!("CARGO_BIN_EXE_uwllf")).arg("model").arg(&bad).output().unwrap();
     assert_eq!(out.status.code(), Some(2));

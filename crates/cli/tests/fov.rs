@@ -29,6 +29,8 @@ fn uwllf(dir: &Path, args: &[&str]) -> Output {
 fn render_strips(dir: &Path, out: &str, range_m: &str, extra: &[&str]) {
     let mut args = vec![
         "render",
+        "--scattering",
+        "duntley",
         "--range-m",
         range_m,
         "--pattern",

@@ -70,6 +70,8 @@ fn simulate(dir: &Path, extra: &[&str]) -> std::process::Output {
     fs::write(dir.join("plan.toml"), PLAN).unwrap();
     let mut args =
         vec!["experiment", "simulate", "--plan", "plan.toml", "-q", "-o", "run", "--format", "json"];
+    // The paper's model: these tests are about the files, and their numbers were set with it.
+    args.extend(["--scattering", "duntley"]);
     if !extra.contains(&"--resolution") {
         args.extend(["--resolution", "40x30"]);
     }

@@ -117,6 +117,35 @@ fn bad_montecarlo_input_exits_2_and_leaves_nothing() {
     );
 }
 
+/// The multiple-scattering model's verdict on the default scenario at a reduced but unbiased
+/// Monte Carlo effort (every scattering order): its background, 1.40 cd/m², is within 10 % of the
+/// Monte Carlo's (1.35 ± 0.05 at 1e6 paths), so it never fails; Duntley's hemisphere reading
+/// (3.95) always does (docs/multiple-scattering.md §6).
+#[test]
+fn validate_finds_the_multiple_scattering_background_and_duntley_s_apart() {
+    let dir = TempDir::new().unwrap();
+    let args = ["validate", "--ranges-m", "3,5.1,2", "--samples", "40000", "-o", "v", "-q"];
+    let out = uwllf(dir.path(), &args, None);
+    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: Value = serde_json::from_slice(&fs::read(dir.path().join("v/validation.json")).unwrap()).unwrap();
+    let finding = |reading: &str| {
+        v["findings"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|f| f["reading"] == reading && f["quantity"] == "background")
+            .unwrap_or_else(|| panic!("no background finding for {reading}: {}", v["findings"]))
+            .clone()
+    };
+    for row in v["rows"].as_array().unwrap() {
+        let model = row["model"]["multiple"]["background_luminance_cd_m2"].as_f64().unwrap();
+        assert!((model / 1.40 - 1.0).abs() < 0.02, "{row}");
+    }
+    let (m, h) = (finding("multiple"), finding("duntley-hemisphere"));
+    assert!(m["fails_at_m"].as_array().unwrap().is_empty(), "{m}");
+    assert_eq!(h["fails_at_m"].as_array().unwrap().len(), 2, "{h}");
+}
+
 #[test]
 fn validate_writes_the_comparison() {
     let dir = TempDir::new().unwrap();
@@ -134,7 +163,8 @@ fn validate_writes_the_comparison() {
     assert!(
         (rows[1]["model"]["duntley-hemisphere"]["contrast"].as_f64().unwrap() - 0.139579429).abs() < 1e-6
     );
-    assert!(v["findings"].as_array().unwrap().len() == 10);
+    // 5 quantities × 3 readings (multiple, duntley-hemisphere, duntley-cone).
+    assert!(v["findings"].as_array().unwrap().len() == 15);
     let csv = fs::read_to_string(dir.path().join("v/validation.csv")).unwrap();
     assert_eq!(csv.lines().count(), 3);
     assert!(csv.starts_with("range_m,range_al,mc_e_rsum_lx,mc_e_rsum_lx_stderr"));
@@ -216,8 +246,8 @@ fn the_suite_writes_a_row_per_point_with_verdicts() {
         ]
     );
     let rows: Vec<csv::StringRecord> = r.records().map(Result::unwrap).collect();
-    // 2 ranges × 5 quantities × 2 readings.
-    assert_eq!(rows.len(), 20);
+    // 2 ranges × 5 quantities × 3 readings.
+    assert_eq!(rows.len(), 30);
     let col = |name: &str| header.iter().position(|h| h == name).unwrap();
     for row in &rows {
         assert!(["holds", "fails", "undecided"].contains(&&row[col("verdict")]), "{row:?}");
@@ -237,6 +267,7 @@ fn the_suite_writes_a_row_per_point_with_verdicts() {
         let model: f64 = row[col("model")].parse().unwrap();
         assert!((model - 3.95).abs() < 0.05, "{row:?}");
     }
+
     let v: Value = serde_json::from_slice(&fs::read(dir.path().join("s/suite.json")).unwrap()).unwrap();
     assert_eq!(v["scenarios"].as_array().unwrap().len(), 1);
     assert!(v["errors"].as_array().unwrap().is_empty());
@@ -286,7 +317,7 @@ fn a_bad_scenario_in_the_suite_is_recorded_and_the_rest_goes_on() {
     assert_eq!(errors.lines().count(), 3, "{errors}");
     assert!(errors.contains("bad") && errors.contains("missing"), "{errors}");
     let rows = fs::read_to_string(dir.path().join("s/suite.csv")).unwrap();
-    assert_eq!(rows.lines().count(), 1 + 10, "the good scenario's 10 points: {rows}");
+    assert_eq!(rows.lines().count(), 1 + 15, "the good scenario's 15 points: {rows}");
     let html = fs::read_to_string(dir.path().join("s/report.html")).unwrap();
     assert!(html.contains("bad.toml") && html.contains("missing.toml"));
 }

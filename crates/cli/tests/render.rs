@@ -21,6 +21,8 @@ fn render_writes_image_mask_and_radiance() {
         dir.path(),
         &[
             "render",
+            "--scattering",
+            "duntley",
             "--range-m",
             "3",
             "-o",

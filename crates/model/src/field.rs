@@ -166,8 +166,12 @@ impl Model {
         }
     }
 
-    fn point_from(&self, a: Vec3, path: f64, background: f64) -> Option<FieldPoint> {
+    /// The field point at `a` from its path luminance and background; `open_path` says the path
+    /// was integrated without a target (the polar method's shared rays), so the target's shadow
+    /// under the multiple-scattering model is still to come off (docs/multiple-scattering.md §3).
+    fn point_from(&self, a: Vec3, path: f64, background: f64, open_path: bool) -> Option<FieldPoint> {
         let (received, target) = self.surface_luminance(a, self.scene().target.reflectance()).ok()?;
+        let path = if open_path { path - self.target_shadow(a).map_or(0.0, |s| s.total()) } else { path };
         let range_al = self.scene().water.range_al(a.length());
         Some(FieldPoint {
             e_tsum_lx: received.sum_lx(),
@@ -188,7 +192,12 @@ impl Model {
                 let row = (0..nx)
                     .map(|ix| {
                         let e = self.evaluate_point(grid.point(ix, iz)).ok()?;
-                        self.point_from(e.point_m, e.path_luminance.total(), e.background_luminance.total())
+                        self.point_from(
+                            e.point_m,
+                            e.path_luminance.total(),
+                            e.background_luminance.total(),
+                            false,
+                        )
                     })
                     .collect();
                 progress
@@ -277,7 +286,7 @@ impl Model {
                 if !(path.is_finite() && background.is_finite()) {
                     return None;
                 }
-                self.point_from(a, path, background)
+                self.point_from(a, path, background, true)
             })
             .collect();
         Ok(Field {

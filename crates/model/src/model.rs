@@ -302,6 +302,18 @@ impl Model {
         Ok(())
     }
 
+    /// Under the multiple-scattering model, the part of the path in front of a target at `point`
+    /// that the target hides (docs/multiple-scattering.md §3); `None` under Duntley's model, or
+    /// where the line of sight cannot be taken (through a source).
+    pub(crate) fn target_shadow(&self, point: Vec3) -> Option<PerLevel> {
+        let target = self.target_return.as_ref()?;
+        let direction = UnitVec3::new("point_m", point).ok()?;
+        Some(
+            LineOfSight::bare(&self.beams, &self.scene.water, direction)
+                .target_shadow(point.length(), target),
+        )
+    }
+
     /// Assembles an evaluation from the target point, its path luminance and the background.
     fn assemble(
         &self,
@@ -311,11 +323,8 @@ impl Model {
     ) -> Result<Evaluation, Error> {
         let range_m = point.length();
         let (received, target_luminance) = self.surface_luminance(point, self.scene.target.reflectance())?;
-        let path_luminance = match &self.target_return {
-            Some(target) => {
-                let direction = UnitVec3::new("point_m", point)?;
-                path_luminance - self.line_of_sight(direction)?.target_shadow(range_m, target)
-            }
+        let path_luminance = match self.target_shadow(point) {
+            Some(shadow) => path_luminance - shadow,
             None => path_luminance,
         };
         let range_al = self.scene.water.range_al(range_m);

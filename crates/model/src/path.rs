@@ -30,8 +30,11 @@ use crate::beam_spread::Beam;
 use crate::per_level::PerLevel;
 use crate::quadrature;
 
+/// Unused by the fixed rule of the shadow; a bare line of sight's nominal accuracy.
+const DEFAULT_SHADOW_TOL: f64 = 1e-4;
+
 /// Simpson steps of the target's shadow (even).
-const SHADOW_STEPS: usize = 48;
+const SHADOW_STEPS: usize = 16;
 
 /// The integrand and its split points along one line of sight from the camera.
 #[derive(Debug)]
@@ -119,6 +122,20 @@ impl<'a> LineOfSight<'a> {
             self.budget_reached.store(true, Ordering::Relaxed);
         }
         i.value
+    }
+
+    /// The line of sight without its split points: enough for [`LineOfSight::target_shadow`],
+    /// which integrates by a fixed rule.
+    pub fn bare(beams: &'a [Beam], water: &'a Water, direction: UnitVec3) -> Self {
+        LineOfSight {
+            beams,
+            water,
+            direction,
+            cuts: SmallVec::new(),
+            end_m: None,
+            rel_tol: DEFAULT_SHADOW_TOL,
+            budget_reached: AtomicBool::new(false),
+        }
     }
 
     /// The split points \[m\].

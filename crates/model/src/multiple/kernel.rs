@@ -50,7 +50,14 @@ pub struct SpreadKernel {
     mid_rad: Vec<f64>,
     /// `mass[n − 1][k]`: share of `n`-fold scattered light in bin `k`.
     mass: Vec<Vec<f64>>,
+    /// `cumulative[i][k]`: the share, unscattered included, within bin `k`'s upper edge at
+    /// `n̄ = i · MEAN_STEP` (precomputed so a look-up allocates nothing).
+    cumulative: Vec<Vec<f64>>,
 }
+
+/// Spacing of the precomputed means `n̄`, and their number: `n̄` from 0 to 64.
+const MEAN_STEP: f64 = 0.125;
+const MEANS: usize = 513;
 
 impl SpreadKernel {
     /// The kernel of `phase`, built on first use and shared by the process after.
@@ -103,7 +110,27 @@ impl SpreadKernel {
                 counts.iter().map(|c| c / SAMPLES_PER_ORDER as f64).collect()
             })
             .collect();
-        SpreadKernel { forward_fraction: sampler.forward_fraction, upper_rad, mid_rad, mass }
+        let mut kernel = SpreadKernel {
+            forward_fraction: sampler.forward_fraction,
+            upper_rad,
+            mid_rad,
+            mass,
+            cumulative: Vec::new(),
+        };
+        kernel.cumulative = (0..MEANS)
+            .map(|i| {
+                let mean = i as f64 * MEAN_STEP;
+                let mut c = vec![0.0; kernel.bins()];
+                kernel.mix(mean, &mut c);
+                let mut acc = (-mean).exp();
+                for m in c.iter_mut() {
+                    acc += *m;
+                    *m = acc;
+                }
+                c
+            })
+            .collect();
+        kernel
     }
 
     /// The share `F_f` of scattering at angles below [`FORWARD_CUT_RAD`].
@@ -147,16 +174,18 @@ impl SpreadKernel {
         self.spread_at(mean_events).within(radius_rad)
     }
 
-    /// The spread after `n̄` mean forward events, for many look-ups.
+    /// The spread after `n̄` mean forward events, for many look-ups (interpolated linearly in
+    /// `n̄` between precomputed means 0.125 apart; past 64, the last).
     pub fn spread_at(&self, mean_events: f64) -> Spread<'_> {
-        let mut cumulative = vec![0.0; self.bins()];
-        self.mix(mean_events, &mut cumulative);
-        let mut acc = (-mean_events.max(0.0)).exp();
-        for m in cumulative.iter_mut() {
-            acc += *m;
-            *m = acc;
+        let x = (mean_events.max(0.0) / MEAN_STEP).min((MEANS - 1) as f64);
+        let i = (x as usize).min(MEANS - 2);
+        Spread {
+            unscattered: (-mean_events.max(0.0)).exp(),
+            lo: &self.cumulative[i],
+            hi: &self.cumulative[i + 1],
+            f: x - i as f64,
+            upper_rad: &self.upper_rad,
         }
-        Spread { unscattered: (-mean_events.max(0.0)).exp(), cumulative, upper_rad: &self.upper_rad }
     }
 }
 
@@ -165,8 +194,11 @@ impl SpreadKernel {
 #[derive(Debug, Clone)]
 pub struct Spread<'a> {
     unscattered: f64,
-    /// The share within each bin's upper edge, unscattered included.
-    cumulative: Vec<f64>,
+    /// The share within each bin's upper edge, unscattered included, at the precomputed means
+    /// below and above, and the fraction between them.
+    lo: &'a [f64],
+    hi: &'a [f64],
+    f: f64,
     upper_rad: &'a [f64],
 }
 
@@ -182,13 +214,16 @@ impl Spread<'_> {
             return self.unscattered;
         }
         let k = self.upper_rad.partition_point(|&u| u <= radius_rad);
-        if k >= self.cumulative.len() {
-            return self.cumulative[self.cumulative.len() - 1].min(1.0);
-        }
-        let (lower, below) =
-            if k == 0 { (0.0, self.unscattered) } else { (self.upper_rad[k - 1], self.cumulative[k - 1]) };
-        let f = (radius_rad - lower) / (self.upper_rad[k] - lower);
-        (below + f * (self.cumulative[k] - below)).min(1.0)
+        let at = |cumulative: &[f64]| {
+            if k >= cumulative.len() {
+                return cumulative[cumulative.len() - 1];
+            }
+            let (lower, below) =
+                if k == 0 { (0.0, self.unscattered) } else { (self.upper_rad[k - 1], cumulative[k - 1]) };
+            let t = (radius_rad - lower) / (self.upper_rad[k] - lower);
+            below + t * (cumulative[k] - below)
+        };
+        ((1.0 - self.f) * at(self.lo) + self.f * at(self.hi)).clamp(self.unscattered.min(1.0), 1.0)
     }
 }
 

@@ -137,6 +137,20 @@ impl TargetReturn {
     }
 }
 
+/// Whether the target's luminance at its corners and edge midpoints is within 2 % of its
+/// centre's, in every level.
+fn evenly_lit(
+    luminance_at: &impl Fn(f64, f64) -> PerLevel,
+    half_w_m: f64,
+    half_h_m: f64,
+    centre: PerLevel,
+) -> bool {
+    let c = centre.total();
+    [(-1.0, -1.0), (-1.0, 0.0), (-1.0, 1.0), (0.0, -1.0), (0.0, 1.0), (1.0, -1.0), (1.0, 0.0), (1.0, 1.0)]
+        .iter()
+        .all(|&(i, j)| (luminance_at(i * half_w_m, j * half_h_m).total() - c).abs() <= 0.02 * c)
+}
+
 /// Points across the target (each way) at which the return's blur is summed.
 const RETURN_GRID: usize = 11;
 
@@ -164,7 +178,14 @@ pub fn target_return(
     let spread = (-(c_per_m - b_forward_per_m) * range_m).exp();
     let centre = luminance_at(0.0, 0.0);
     let mut total = centre * (-mean).exp();
-    if mean > 0.0 {
+    if mean > 0.0 && evenly_lit(&luminance_at, half_w_m, half_h_m, centre) {
+        // The whole target as bright as its centre: the scattered share within the disc of its
+        // area is all there is to add (most of a field's points; the grid below is 13 times
+        // the work).
+        let spread_here = kernel.spread_at(mean);
+        let radius = (4.0 * half_w_m * half_h_m / std::f64::consts::PI).sqrt() / range_m;
+        total += centre * (spread_here.within(radius) - spread_here.unscattered());
+    } else if mean > 0.0 {
         let (dx, dy) = (2.0 * half_w_m / RETURN_GRID as f64, 2.0 * half_h_m / RETURN_GRID as f64);
         // The centre cell: the scattered share within its equal-area radius.
         let inner = (dx * dy / std::f64::consts::PI).sqrt() / range_m;
