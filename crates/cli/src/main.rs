@@ -4,20 +4,10 @@
 //! Exit codes: 0 success; 1 the run worked but a requirement failed; 2 bad input or a
 //! runtime error. Results go to stdout, messages to stderr.
 
-mod args;
-mod commands;
-mod figures;
-mod lock;
-mod output;
-mod progress;
-mod record;
-mod resume;
-mod scenario;
-mod staging;
-
 use std::process::ExitCode;
 
 use clap::Parser;
+use uwllf::{args, commands, progress};
 
 fn main() -> ExitCode {
     let cli = args::Cli::parse();

@@ -803,6 +803,11 @@ pub fn read_image(path: &Path) -> Result<Decoded, ImageError> {
 /// [`read_image`] within `limits`.
 pub fn read_image_with(path: &Path, limits: &ReadLimits) -> Result<Decoded, ImageError> {
     let raw = read_raw(path, limits)?;
+    decoded(path, raw)
+}
+
+/// The samples of `raw` as `f64`.
+fn decoded(path: &Path, raw: RawImage) -> Result<Decoded, ImageError> {
     let bit_depth = raw.bit_depth();
     let samples = match raw.samples {
         RawSamples::U8(v) => v.into_iter().map(f64::from).collect(),
@@ -823,6 +828,11 @@ pub fn read_mask(path: &Path) -> Result<Gray<u8>, ImageError> {
 /// [`read_mask`] within `limits`.
 pub fn read_mask_with(path: &Path, limits: &ReadLimits) -> Result<Gray<u8>, ImageError> {
     let raw = read_raw(path, limits)?;
+    mask_of(path, raw)
+}
+
+/// The first channel of `raw`, which must have 8-bit samples.
+fn mask_of(path: &Path, raw: RawImage) -> Result<Gray<u8>, ImageError> {
     let RawSamples::U8(samples) = raw.samples else {
         return Err(format_error(path, "a label mask must have 8-bit samples, found 16-bit"));
     };
@@ -834,10 +844,32 @@ pub fn read_mask_with(path: &Path, limits: &ReadLimits) -> Result<Gray<u8>, Imag
     Gray::from_vec(raw.width, raw.height, data).map_err(|e| format_error(path, e.to_string()))
 }
 
+/// [`read_image_with`] on a file's bytes already in memory; `path` only names it in errors.
+pub fn decode_image(path: &Path, bytes: &[u8], limits: &ReadLimits) -> Result<Decoded, ImageError> {
+    let raw = raw_from_bytes(path, bytes, limits)?;
+    decoded(path, raw)
+}
+
+/// [`read_mask_with`] on a file's bytes already in memory; `path` only names it in errors.
+pub fn decode_mask(path: &Path, bytes: &[u8], limits: &ReadLimits) -> Result<Gray<u8>, ImageError> {
+    let raw = raw_from_bytes(path, bytes, limits)?;
+    mask_of(path, raw)
+}
+
+/// [`read_npy_f64`] on a file's bytes already in memory; `path` only names it in errors.
+pub fn decode_npy_f64(path: &Path, bytes: &[u8]) -> Result<Gray<f64>, ImageError> {
+    npy::decode(bytes).map_err(|m| format_error(path, m))
+}
+
 /// Reads and decodes a PNG or TIFF, checking that the sample count matches the size.
 fn read_raw(path: &Path, limits: &ReadLimits) -> Result<RawImage, ImageError> {
     let bytes = read_regular_file(path, limits.max_file_bytes)?;
-    let raw = read_raw_bytes(path, &bytes, limits)?;
+    raw_from_bytes(path, &bytes, limits)
+}
+
+/// Decodes a PNG or TIFF in memory, checking the sample count and the expected size.
+fn raw_from_bytes(path: &Path, bytes: &[u8], limits: &ReadLimits) -> Result<RawImage, ImageError> {
+    let raw = read_raw_bytes(path, bytes, limits)?;
     if let Some(expected) = limits.expected_size
         && (raw.width, raw.height) != expected
     {

@@ -76,7 +76,14 @@ pub fn read(path: &Path) -> Result<Manifest, ManifestError> {
     let fail = |message: String| ManifestError { path: path.to_path_buf(), message };
     let bytes = uwllf_imageio::read_regular_file(path, uwllf_imageio::MAX_TEXT_BYTES)
         .map_err(|e| fail(format!("cannot read the manifest: {}", io_reason(&e))))?;
-    let mut reader = csv::ReaderBuilder::new().flexible(true).trim(csv::Trim::All).from_reader(&bytes[..]);
+    parse(path, &bytes)
+}
+
+/// Reads a manifest from its bytes, as [`read`] does; `path` names it in errors and its
+/// directory anchors the image and mask paths (nothing is read from it).
+pub fn parse(path: &Path, bytes: &[u8]) -> Result<Manifest, ManifestError> {
+    let fail = |message: String| ManifestError { path: path.to_path_buf(), message };
+    let mut reader = csv::ReaderBuilder::new().flexible(true).trim(csv::Trim::All).from_reader(bytes);
     let mut seen: std::collections::HashMap<String, usize> = std::collections::HashMap::new();
     let header: Vec<String> = reader
         .headers()
