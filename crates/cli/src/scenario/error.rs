@@ -112,7 +112,11 @@ pub fn locate(text: &str, path: &KeyPath) -> Option<usize> {
 /// `toml_edit`'s spans when the text parses, else from the line itself and the table header
 /// above it.
 pub fn key_at(text: &str, offset: usize) -> Option<String> {
-    if let Ok(doc) = toml_edit::Document::parse(text) {
+    // toml_edit's parser panics on some malformed documents ("setting a key should set a
+    // prefix", toml_edit 0.25.21; found by fuzzing): it only sees text that toml parses.
+    if toml::from_str::<toml::Table>(text).is_ok()
+        && let Ok(doc) = toml_edit::Document::parse(text)
+    {
         let mut path = Vec::new();
         if descend(doc.as_item(), offset, &mut path) && !path.is_empty() {
             return Some(join(&path));

@@ -81,6 +81,15 @@ mod tests {
     use super::*;
 
     #[test]
+    fn fuzz_crash_toml_edit_prefix_is_an_error() {
+        // Found by `fuzz/` (scenario target): toml_edit's parser, asked for the key of the
+        // syntax error, panicked with "setting a key should set a prefix".
+        let text = format!("#\na = {{{}\nti }}\n[n", ".".repeat(80));
+        let err = parse(&text, "fuzz.toml", Path::new(".")).unwrap_err();
+        assert_eq!(err.line, Some(3), "{err}");
+    }
+
+    #[test]
     fn embedded_default_is_the_papers_design_case() {
         // The file and the library's `paper::design_case` describe one rig (Table 2, Eq. 8–9).
         let loaded = load(None).unwrap();
