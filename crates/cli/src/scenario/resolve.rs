@@ -713,7 +713,10 @@ fn check_geometry(r: &Resolved) -> Result<(), KeyError> {
         uwllf_model::Error::TargetAtSource { .. } => err(KeyPath::of(&["target", "range_m"]), e.to_string()),
         other => err(KeyPath::default(), other.to_string()),
     };
-    let model = r.model().map_err(at_model_error)?;
+    // The geometry does not depend on the scattering model: check it with the paper's, which
+    // needs no table (resolving stays instant in a water never seen before).
+    let options = uwllf_model::ModelOptions { scattering: uwllf_model::Scattering::Duntley, ..r.options };
+    let model = uwllf_model::Model::new(r.scene.clone(), options).map_err(at_model_error)?;
     model.evaluate_range(r.scene.target.range_m()).map_err(at_model_error)?;
     Ok(())
 }

@@ -52,6 +52,11 @@ pub const SHADOW_CAPS_RAD: [f64; 3] =
 /// Photons traced.
 const PHOTONS: usize = 300_000;
 const BATCH: usize = 10_000;
+/// Collisions (tallied ones) a table may cost: in water that hardly absorbs, photons make
+/// thousands and fewer are traced (at least [`MIN_BATCHES`] batches), so a build stays within
+/// seconds whatever the albedo.
+const COLLISION_BUDGET: u64 = 40_000_000;
+const MIN_BATCHES: usize = 4;
 /// Weight below which Russian roulette plays (survival 1 in 10).
 const ROULETTE_BELOW: f64 = 1e-3;
 /// The response tables' grid in `γ` and in the azimuth between two directions.
@@ -163,7 +168,17 @@ impl PencilField {
             let x = (cos_psi.clamp(-1.0, 1.0).acos() / std::f64::consts::PI).sqrt();
             ((x * PSI_CELLS as f64) as usize).min(PSI_CELLS - 1)
         };
-        let batches = (photons / BATCH).max(1);
+        // A pilot batch counts the collisions a photon makes in this water: in water that
+        // hardly absorbs, photons wander long, so fewer are traced to keep the build bounded.
+        let mut pilot = ChaCha8Rng::seed_from_u64(SEED);
+        pilot.set_stream(0);
+        let mut pilot_collisions = 0u64;
+        for _ in 0..BATCH {
+            trace_photon(&mut pilot, &sampler, albedo, |_, _, _, _| pilot_collisions += 1);
+        }
+        let per_batch = pilot_collisions.max(1);
+        let affordable = (COLLISION_BUDGET / per_batch).max(1) as usize;
+        let batches = (photons / BATCH).clamp(1, affordable.max(MIN_BATCHES));
         let photons = batches * BATCH;
         let (emission, planar, shadow) = (0..batches)
             .into_par_iter()
@@ -174,45 +189,18 @@ impl PencilField {
                 let mut planar = vec![0.0; cells];
                 let mut shadow = vec![0.0; 3 * cells];
                 for _ in 0..BATCH {
-                    let mut pos = [0.0f64; 3];
-                    let mut dir = [0.0, 0.0, 1.0];
-                    let mut w = 1.0;
-                    let mut first = true;
-                    loop {
-                        let step = -(1.0 - rng.random::<f64>()).ln();
-                        for a in 0..3 {
-                            pos[a] += step * dir[a];
-                        }
-                        let tau = (pos[0] * pos[0] + pos[1] * pos[1] + pos[2] * pos[2]).sqrt();
-                        if tau >= MAX_OPTICAL_DISTANCE {
-                            break;
-                        }
-                        if !first {
-                            let (cos_gamma, phi) = local_angles(pos, tau, dir);
-                            let base = (tau_cell(tau) * PSI_CELLS + psi_cell(pos[2] / tau)) * DIRECTIONS;
-                            response.tally(
-                                cos_gamma,
-                                phi,
-                                (albedo * w, w),
-                                &mut emission[base..base + DIRECTIONS],
-                                &mut planar[base..base + DIRECTIONS],
-                                &mut shadow[3 * base..3 * (base + DIRECTIONS)],
-                            );
-                        }
-                        first = false;
-                        w *= albedo;
-                        if w < ROULETTE_BELOW {
-                            if rng.random::<f64>() >= 0.1 {
-                                break;
-                            }
-                            w *= 10.0;
-                        }
-                        dir = turn(
-                            dir,
-                            sampler.sample(rng.random()),
-                            std::f64::consts::TAU * rng.random::<f64>(),
+                    trace_photon(&mut rng, &sampler, albedo, |pos, tau, dir, w| {
+                        let (cos_gamma, phi) = local_angles(pos, tau, dir);
+                        let base = (tau_cell(tau) * PSI_CELLS + psi_cell(pos[2] / tau)) * DIRECTIONS;
+                        response.tally(
+                            cos_gamma,
+                            phi,
+                            (albedo * w, w),
+                            &mut emission[base..base + DIRECTIONS],
+                            &mut planar[base..base + DIRECTIONS],
+                            &mut shadow[3 * base..3 * (base + DIRECTIONS)],
                         );
-                    }
+                    });
                 }
                 (emission, planar, shadow)
             })
@@ -419,6 +407,43 @@ impl Response {
                 }
             }
         }
+    }
+}
+
+/// Traces one photon of the pencil from the origin along `+z` to [`MAX_OPTICAL_DISTANCE`] or
+/// its end by roulette, calling `collide(pos, τ, dir, w)` at every collision after the first
+/// (with the weight and direction it arrives with).
+fn trace_photon(
+    rng: &mut ChaCha8Rng,
+    sampler: &AngleSampler,
+    albedo: f64,
+    mut collide: impl FnMut([f64; 3], f64, [f64; 3], f64),
+) {
+    let mut pos = [0.0f64; 3];
+    let mut dir = [0.0, 0.0, 1.0];
+    let mut w = 1.0;
+    let mut first = true;
+    loop {
+        let step = -(1.0 - rng.random::<f64>()).ln();
+        for a in 0..3 {
+            pos[a] += step * dir[a];
+        }
+        let tau = (pos[0] * pos[0] + pos[1] * pos[1] + pos[2] * pos[2]).sqrt();
+        if tau >= MAX_OPTICAL_DISTANCE {
+            return;
+        }
+        if !first {
+            collide(pos, tau, dir, w);
+        }
+        first = false;
+        w *= albedo;
+        if w < ROULETTE_BELOW {
+            if rng.random::<f64>() >= 0.1 {
+                return;
+            }
+            w *= 10.0;
+        }
+        dir = turn(dir, sampler.sample(rng.random()), std::f64::consts::TAU * rng.random::<f64>());
     }
 }
 
