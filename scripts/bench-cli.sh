@@ -25,7 +25,16 @@ time_it() {
 }
 
 echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs); runs: $n (median)"
-time_it "uwllf design (default: 256 x 256 sweep, report, plots)" "$bin" design -q -o d
-time_it "uwllf design --no-field" "$bin" design -q --no-field -o d2
-time_it "uwllf field multi-level.toml (512 x 512, CSV, maps)" "$bin" field -q "$OLDPWD/scenarios/multi-level.toml" -o f
-time_it "uwllf detect (default)" "$bin" detect
+# The multiple-scattering model's tables of the waters used, built once into a scratch cache
+# (its cost is timed apart), so the medians below are of cached runs, as a user's are.
+export UWLLF_CACHE_DIR="$work/cache"
+time_it_once() { local label=$1; shift; n_saved=$n; n=1; time_it "$label" "$@"; n=$n_saved; }
+time_it_once "first multiple-scattering run in a new water (table built)" "$bin" model
+"$bin" model "$OLDPWD/scenarios/multi-level.toml" > /dev/null
+for m in multiple duntley; do
+  time_it "[$m] uwllf design (default: 256 x 256 sweep, report, plots)" "$bin" design -q --scattering $m -o d-$m
+  time_it "[$m] uwllf design --no-field" "$bin" design -q --no-field --scattering $m -o d2-$m
+  time_it "[$m] uwllf field multi-level.toml (512 x 512, CSV, maps)" "$bin" field -q --scattering $m "$OLDPWD/scenarios/multi-level.toml" -o f-$m
+  time_it "[$m] uwllf field (default, 512 x 512)" "$bin" field -q --scattering $m -o f0-$m
+  time_it "[$m] uwllf detect (default)" "$bin" detect --scattering $m
+done

@@ -188,19 +188,32 @@ impl Model {
         Ok(los)
     }
 
+    /// Each prepared source with `d = p − position` and `l = |d|`, refusing a point at a source
+    /// (`range_m` is the target's range, for the message).
+    fn from_sources(&self, p: Vec3, range_m: f64) -> Result<Vec<(&Beam, Vec3, f64)>, Error> {
+        self.scene
+            .sources
+            .iter()
+            .zip(&self.beams)
+            .map(|(source, beam)| {
+                let d = p - beam.position_m;
+                let l = d.length();
+                if l < AT_SOURCE_M {
+                    return Err(Error::TargetAtSource {
+                        source_name: source.name().to_string(),
+                        range_m,
+                        distance_m: l,
+                    });
+                }
+                Ok((beam, d, l))
+            })
+            .collect()
+    }
+
     /// `E_src` per level \[lx\] at `p`, refusing a point at a source.
     fn source_irradiance(&self, p: Vec3) -> Result<PerLevel, Error> {
         let mut e = PerLevel::ZERO;
-        for (source, beam) in self.scene.sources.iter().zip(&self.beams) {
-            let d = p - beam.position_m;
-            let l = d.length();
-            if l < AT_SOURCE_M {
-                return Err(Error::TargetAtSource {
-                    source_name: source.name().to_string(),
-                    range_m: p.length(),
-                    distance_m: l,
-                });
-            }
+        for (beam, d, l) in self.from_sources(p, p.length())? {
             e.add_to(beam.level, beam.irradiance_at(d, l));
         }
         Ok(e)
@@ -238,16 +251,7 @@ impl Model {
         let irradiance = |q: Vec3| -> Result<(PerLevel, PerLevel), Error> {
             let mut core = PerLevel::ZERO;
             let mut all = PerLevel::ZERO;
-            for (source, beam) in self.scene.sources.iter().zip(&self.beams) {
-                let d = q - beam.position_m;
-                let l = d.length();
-                if l < AT_SOURCE_M {
-                    return Err(Error::TargetAtSource {
-                        source_name: source.name().to_string(),
-                        range_m: r,
-                        distance_m: l,
-                    });
-                }
+            for (beam, d, l) in self.from_sources(q, r)? {
                 // The unscattered beam, by the cosine of its incidence on a face towards the camera.
                 let direct = beam.irradiance_at(d, l) * (-d.dot(facing) / l).max(0.0);
                 core.add_to(beam.level, direct);

@@ -227,19 +227,6 @@ impl Spread<'_> {
     }
 }
 
-/// The share of a circle of radius `w` about a point at distance `u` from the centre of a
-/// disc of radius `alpha` that lies inside the disc (all angles \[rad\]).
-#[inline]
-pub fn arc_inside(w: f64, u: f64, alpha: f64) -> f64 {
-    if w + u <= alpha {
-        1.0
-    } else if w >= u + alpha || u >= w + alpha {
-        0.0
-    } else {
-        ((u * u + w * w - alpha * alpha) / (2.0 * u * w)).clamp(-1.0, 1.0).acos() / std::f64::consts::PI
-    }
-}
-
 /// Draws scattering angles below `max_rad` from a phase function, by its tabulated inverse
 /// CDF (logarithmic in the angle, so a forward peak is resolved).
 pub(crate) struct AngleSampler {
@@ -309,14 +296,5 @@ mod tests {
         let c = FORWARD_CUT_RAD.cos();
         let exact = (1.0 - g * g) / (2.0 * g) * (1.0 / (1.0 - g) - 1.0 / (1.0 + g * g - 2.0 * g * c).sqrt());
         assert!((k.forward_fraction() / exact - 1.0).abs() < 1e-4, "{} vs {exact}", k.forward_fraction());
-    }
-
-    #[test]
-    fn arc_inside_limits() {
-        assert_eq!(arc_inside(0.1, 0.0, 0.2), 1.0);
-        assert_eq!(arc_inside(0.3, 0.0, 0.2), 0.0);
-        assert_eq!(arc_inside(0.05, 0.5, 0.2), 0.0);
-        // A circle through the disc's centre, of the disc's radius: a third of it is inside.
-        assert!((arc_inside(0.2, 0.2, 0.2) - 1.0 / 3.0).abs() < 1e-12);
     }
 }
