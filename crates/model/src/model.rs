@@ -190,7 +190,7 @@ impl Model {
 
     /// Each prepared source with `d = p − position` and `l = |d|`, refusing a point at a source
     /// (`range_m` is the target's range, for the message).
-    fn from_sources(&self, p: Vec3, range_m: f64) -> Result<Vec<(&Beam, Vec3, f64)>, Error> {
+    fn sources_to(&self, p: Vec3, range_m: f64) -> Result<Vec<(&Beam, Vec3, f64)>, Error> {
         self.scene
             .sources
             .iter()
@@ -213,7 +213,7 @@ impl Model {
     /// `E_src` per level \[lx\] at `p`, refusing a point at a source.
     fn source_irradiance(&self, p: Vec3) -> Result<PerLevel, Error> {
         let mut e = PerLevel::ZERO;
-        for (beam, d, l) in self.from_sources(p, p.length())? {
+        for (beam, d, l) in self.sources_to(p, p.length())? {
             e.add_to(beam.level, beam.irradiance_at(d, l));
         }
         Ok(e)
@@ -251,7 +251,7 @@ impl Model {
         let irradiance = |q: Vec3| -> Result<(PerLevel, PerLevel), Error> {
             let mut core = PerLevel::ZERO;
             let mut all = PerLevel::ZERO;
-            for (beam, d, l) in self.from_sources(q, r)? {
+            for (beam, d, l) in self.sources_to(q, r)? {
                 // The unscattered beam, by the cosine of its incidence on a face towards the camera.
                 let direct = beam.irradiance_at(d, l) * (-d.dot(facing) / l).max(0.0);
                 core.add_to(beam.level, direct);
