@@ -43,6 +43,10 @@ pub struct ModelOptions {
     pub detection: DetectionSettings,
     /// Relative accuracy of the path integrals.
     pub rel_tol: f64,
+    /// Under Duntley's model, light on a surface by the cosine of its incidence (as the Monte
+    /// Carlo's board and the multiple-scattering model take it); off by default, the paper's
+    /// Eq. 3 (docs/model.md §5). The multiple-scattering model always uses the cosine.
+    pub board_cosine: bool,
 }
 
 impl Default for ModelOptions {
@@ -56,6 +60,7 @@ impl Default for ModelOptions {
             thresholds: Thresholds::default(),
             detection: DetectionSettings::new(0.2, 15.0 / 1.43, 0.01).expect("valid defaults"),
             rel_tol: DEFAULT_REL_TOL,
+            board_cosine: false,
         }
     }
 }
@@ -210,11 +215,15 @@ impl Model {
             .collect()
     }
 
-    /// `E_src` per level \[lx\] at `p`, refusing a point at a source.
+    /// `E_src` per level \[lx\] at `p`, refusing a point at a source; with
+    /// [`ModelOptions::board_cosine`], on a face towards the camera by the cosine of each
+    /// source's incidence.
     fn source_irradiance(&self, p: Vec3) -> Result<PerLevel, Error> {
         let mut e = PerLevel::ZERO;
+        let view = p.normalize_or_zero();
         for (beam, d, l) in self.sources_to(p, p.length())? {
-            e.add_to(beam.level, beam.irradiance_at(d, l));
+            let cosine = if self.options.board_cosine { (d.dot(view) / l).max(0.0) } else { 1.0 };
+            e.add_to(beam.level, beam.irradiance_at(d, l) * cosine);
         }
         Ok(e)
     }

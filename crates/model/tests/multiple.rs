@@ -108,3 +108,19 @@ proptest! {
         prop_assert!((ca - cb).abs() <= 1e-9 * ca.abs().max(1e-3), "C at {r} m: {ca} vs {cb}");
     }
 }
+
+#[test]
+fn duntley_can_take_the_board_as_the_monte_carlo_does() {
+    // The paper's Eq. 3 lights the board with E_src whatever the incidence; with board_cosine it
+    // takes the cosine, as the Monte Carlo and the multiple-scattering model do: the design
+    // case's source at 1.35 m off the axis meets the board at 5.10 m at cos ι = 5.10 / l.
+    let scene = design_case(common::ALBEDO);
+    let paper = Model::new(scene.clone(), ModelOptions::default()).unwrap();
+    let cosine =
+        Model::new(scene.clone(), ModelOptions { board_cosine: true, ..ModelOptions::default() }).unwrap();
+    let r = paper::DESIGN_RANGE_M;
+    let (a, b) = (paper.evaluate_range(r).unwrap(), cosine.evaluate_range(r).unwrap());
+    let l = (Vec3::new(0.0, 0.0, r) - scene.sources[0].position_m()).length();
+    assert_rel(b.e_rsum_lx() / a.e_rsum_lx(), r / l, 1e-12, "E_Rsum by the cosine");
+    assert_eq!(a.background_luminance.total(), b.background_luminance.total());
+}

@@ -230,6 +230,10 @@ pub struct ModelSection {
     /// Relative accuracy of the path integrals; default 1e-9.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub rel_tol: Option<f64>,
+    /// Under `duntley`, light on the board by the cosine of its incidence; default false (the
+    /// paper's Eq. 3).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub board_cosine: Option<bool>,
 }
 
 /// `[backdrop]`.
