@@ -106,10 +106,10 @@ impl Model {
             })
             .collect();
         // The multiple-scattering model interpolates tables, so its integrands have kinks the
-        // cuts do not know; 1e-7 is still far below the model's own accuracy.
+        // cuts do not know; 1e-6 is still far below the model's own accuracy.
         let mut options = options;
         if options.scattering == Scattering::Multiple {
-            options.rel_tol = options.rel_tol.max(1e-7);
+            options.rel_tol = options.rel_tol.max(1e-6);
         }
         // Duntley's F(φ) only matters to Duntley's model.
         let duntley = options.scattering == Scattering::Duntley;
