@@ -557,6 +557,10 @@ pub struct RenderArgs {
     /// `multiple` (the project's, checked by Monte Carlo); overrides `model.scattering`.
     #[arg(long, value_enum)]
     pub scattering: Option<ScatteringArg>,
+    /// Overwrite existing outputs that uwllf did not write (an image or mask without uwllf's
+    /// Software mark, any existing `--radiance` file).
+    #[command(flatten)]
+    pub force: ForceArg,
     #[command(flatten)]
     pub imaging: ImagingArgs,
 }

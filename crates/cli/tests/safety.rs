@@ -125,6 +125,46 @@ fn colliding_render_outputs_are_refused() {
     assert_eq!(names(dir.path()), ["sub"], "nothing written");
 }
 
+/// `render` onto someone else's image, mask or radiance file is refused and the file kept;
+/// its own images (their uwllf Software mark) are replaced on a rerun; `--force` replaces
+/// anything.
+#[test]
+fn render_keeps_images_it_did_not_write() {
+    let dir = TempDir::new().unwrap();
+    let d = dir.path();
+    let render = |extra: &[&str]| {
+        let mut a = vec!["render", "-q", "--scattering", "duntley", "--resolution", "32x24"];
+        a.extend_from_slice(extra);
+        uwllf(d, &a, None)
+    };
+    for (name, args) in [
+        ("photo.png", vec!["-o", "photo.png"]),
+        ("photo.tif", vec!["-o", "photo.tif"]),
+        ("mask.png", vec!["-o", "own.png", "--mask", "mask.png"]),
+        ("lum.npy", vec!["-o", "own.png", "--radiance", "lum.npy"]),
+    ] {
+        fs::write(d.join(name), b"precious").unwrap();
+        let out = render(&args);
+        assert_eq!(out.status.code(), Some(2), "{name}: {}", stderr(&out));
+        assert!(
+            stderr(&out).contains("not written by uwllf") && stderr(&out).contains("--force"),
+            "{}",
+            stderr(&out)
+        );
+        assert_eq!(fs::read(d.join(name)).unwrap(), b"precious", "{name} kept");
+    }
+    // Its own outputs, again and again.
+    for _ in 0..2 {
+        for args in [&["-o", "own.png", "--mask", "own-mask.png"][..], &["-o", "own.tif"][..]] {
+            let out = render(args);
+            assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+        }
+    }
+    let out = render(&["-o", "photo.png", "--force"]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    assert_ne!(fs::read(d.join("photo.png")).unwrap(), b"precious");
+}
+
 /// `-o FILE`: a file uwllf did not write is refused without `--force`; uwllf's own JSON is
 /// replaced.
 #[test]

@@ -405,6 +405,8 @@ fn encode_png(width: u32, height: u32, depth: png::BitDepth, raw: &[u8]) -> Resu
     encoder.set_compression(png::Compression::Fast);
     encoder.set_filter(png::FilterType::Sub);
     encoder.set_adaptive_filter(png::AdaptiveFilterType::NonAdaptive);
+    // The maker's mark, by which uwllf knows a file it may overwrite ([`written_by_uwllf`]).
+    encoder.add_text_chunk("Software".into(), SOFTWARE.into()).map_err(err)?;
     let mut writer = encoder.write_header().map_err(err)?;
     writer.write_image_data(raw).map_err(err)?;
     writer.finish().map_err(err)?;
@@ -413,7 +415,7 @@ fn encode_png(width: u32, height: u32, depth: png::BitDepth, raw: &[u8]) -> Resu
 
 /// Encodes a 16-bit grey TIFF into bytes: little-endian, uncompressed strips, one image.
 ///
-/// Deterministic (no date or software tags). Errors: [`ImageError::Size`] when the data length
+/// Deterministic (no date; the Software tag is [`SOFTWARE`]). Errors: [`ImageError::Size`] when the data length
 /// does not match the size, [`ImageError::Encode`] for an empty image or one too large for
 /// classic TIFF (4 GiB).
 pub fn encode_tiff16(img: &Gray<u16>) -> Result<Vec<u8>, ImageError> {
@@ -421,8 +423,46 @@ pub fn encode_tiff16(img: &Gray<u16>) -> Result<Vec<u8>, ImageError> {
     let err = |e: tiff::TiffError| ImageError::Encode { format: "TIFF", message: e.to_string() };
     let mut out = Cursor::new(Vec::with_capacity(img.data.len() * 2 + 1024));
     let mut encoder = tiff::encoder::TiffEncoder::new(&mut out).map_err(err)?;
-    encoder.write_image::<tiff::encoder::colortype::Gray16>(img.width, img.height, &img.data).map_err(err)?;
+    let mut image =
+        encoder.new_image::<tiff::encoder::colortype::Gray16>(img.width, img.height).map_err(err)?;
+    image.encoder().write_tag(tiff::tags::Tag::Software, SOFTWARE).map_err(err)?;
+    image.write_data(&img.data).map_err(err)?;
     Ok(out.into_inner())
+}
+
+/// The Software text of the PNG and TIFF files uwllf writes.
+pub const SOFTWARE: &str = "uwllf";
+
+/// Whether `bytes` (a file's first bytes, 64 KiB are plenty) are a PNG or TIFF that uwllf
+/// wrote: its Software text or tag is [`SOFTWARE`]. Used to refuse overwriting anyone else's
+/// image without `--force`.
+pub fn written_by_uwllf(bytes: &[u8]) -> bool {
+    const PNG_SIGNATURE: &[u8] = b"\x89PNG\r\n\x1a\n";
+    if let Some(mut rest) = bytes.strip_prefix(PNG_SIGNATURE) {
+        // Chunks: length (4, big-endian), type (4), data, CRC (4); the text comes before IDAT.
+        while rest.len() >= 8 {
+            let len = u32::from_be_bytes([rest[0], rest[1], rest[2], rest[3]]) as usize;
+            let (kind, data) = (&rest[4..8], &rest[8..]);
+            if kind == b"IDAT" || data.len() < len {
+                return false;
+            }
+            if kind == b"tEXt" && data[..len] == *format!("Software\0{SOFTWARE}").as_bytes() {
+                return true;
+            }
+            rest = data.get(len + 4..).unwrap_or(&[]);
+        }
+        return false;
+    }
+    if bytes.starts_with(b"II*\0") || bytes.starts_with(b"MM\0*") {
+        let mut decoder = match tiff::decoder::Decoder::new(Cursor::new(bytes)) {
+            Ok(d) => d,
+            Err(_) => return false,
+        };
+        return decoder
+            .get_tag_ascii_string(tiff::tags::Tag::Software)
+            .is_ok_and(|s| s.trim_end_matches('\0') == SOFTWARE);
+    }
+    false
 }
 
 /// Length of the fixed part of a `.npy` v1.0 preamble: magic (6), version (2), header length (2).

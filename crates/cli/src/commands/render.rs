@@ -11,11 +11,36 @@ use crate::args::RenderArgs;
 use crate::output::{self, Format, num, opt_num};
 use crate::progress::Bar;
 
+/// Refuses to overwrite an existing file at `path` that uwllf did not write: an image or mask is
+/// uwllf's when it carries its Software mark (`image_io::written_by_uwllf`); `.npy` and `.exr`
+/// files carry none, so an existing one needs `--force`.
+fn refuse_foreign(flag: &str, path: &std::path::Path) -> anyhow::Result<()> {
+    use std::io::Read;
+    let Ok(meta) = std::fs::symlink_metadata(path) else { return Ok(()) };
+    let mut head = Vec::new();
+    let ours = flag != "--radiance"
+        && meta.is_file()
+        && std::fs::File::open(path).and_then(|f| f.take(1 << 16).read_to_end(&mut head)).is_ok()
+        && image_io::written_by_uwllf(&head);
+    anyhow::ensure!(
+        ours,
+        "{flag} {}: the file exists and was not written by uwllf render (no uwllf Software mark); \
+         choose another name, or --force to replace it",
+        path.display()
+    );
+    Ok(())
+}
+
 pub fn run(a: &RenderArgs) -> anyhow::Result<ExitCode> {
     let mut outputs = vec![("-o", a.output.as_path())];
     outputs.extend(a.mask.as_deref().map(|m| ("--mask", m)));
     outputs.extend(a.radiance.as_deref().map(|r| ("--radiance", r)));
     output::check_distinct(&outputs)?;
+    if !a.force.force {
+        for (flag, path) in &outputs {
+            refuse_foreign(flag, path)?;
+        }
+    }
     let (mut loaded, _) = super::load_with(a.scenario.as_deref(), a.spread, a.scattering)?;
     if let Some(r) = a.range_m {
         anyhow::ensure!(r.is_finite() && r > 0.0, "--range-m must be positive and finite, got {r} m");
