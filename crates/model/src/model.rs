@@ -242,10 +242,11 @@ impl Model {
         Ok((received, luminance))
     }
 
-    /// [`Model::surface_luminance`] under the multiple-scattering model: a surface facing the
-    /// camera at `p`, lit by each lamp's core and halo (with the cosine of their incidence) and
-    /// its wide-angle light; its luminance reaches the camera through
-    /// [`return_transmittance`] over the target's angular radius (docs/multiple-scattering.md §4).
+    /// [`Model::surface_luminance`] under the multiple-scattering model: a target facing the
+    /// camera at `p`, lit by each lamp's unscattered cone (by the cosine of its incidence) and
+    /// its scattered light on the face (docs/multiple-scattering.md §3); the camera sees its
+    /// centre through [`TargetReturn::luminance`], the forward-scattered light of the whole
+    /// target included (§4).
     fn surface_luminance_multiple(
         &self,
         p: Vec3,
