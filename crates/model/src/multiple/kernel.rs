@@ -46,8 +46,6 @@ pub struct SpreadKernel {
     forward_fraction: f64,
     /// Upper edge of each bin \[rad\] (bin 0 is `[0, W_MIN_RAD)`).
     upper_rad: Vec<f64>,
-    /// A representative angle of each bin \[rad\].
-    mid_rad: Vec<f64>,
     /// `mass[n − 1][k]`: share of `n`-fold scattered light in bin `k`.
     mass: Vec<Vec<f64>>,
     /// `cumulative[i][k]`: the share, unscattered included, within bin `k`'s upper edge at
@@ -78,14 +76,11 @@ impl SpreadKernel {
     pub fn build(phase: &Phase) -> SpreadKernel {
         let sampler = AngleSampler::new(phase, FORWARD_CUT_RAD);
         let mut upper_rad = Vec::with_capacity(W_BINS + 1);
-        let mut mid_rad = Vec::with_capacity(W_BINS + 1);
         upper_rad.push(W_MIN_RAD);
-        mid_rad.push(0.5 * W_MIN_RAD);
         let ratio = (W_MAX_RAD / W_MIN_RAD).powf(1.0 / W_BINS as f64);
         for k in 1..=W_BINS {
             let lo = W_MIN_RAD * ratio.powi(k as i32 - 1);
             upper_rad.push(lo * ratio);
-            mid_rad.push(lo * ratio.sqrt());
         }
         let log_ratio = ratio.ln();
         let bin = |w: f64| -> usize {
@@ -113,7 +108,6 @@ impl SpreadKernel {
         let mut kernel = SpreadKernel {
             forward_fraction: sampler.forward_fraction,
             upper_rad,
-            mid_rad,
             mass,
             cumulative: Vec::new(),
         };
@@ -160,12 +154,7 @@ impl SpreadKernel {
 
     /// Number of bins of [`SpreadKernel::mix`].
     pub fn bins(&self) -> usize {
-        self.mid_rad.len()
-    }
-
-    /// The representative angle of each bin \[rad\].
-    pub fn mid_rad(&self) -> &[f64] {
-        &self.mid_rad
+        self.upper_rad.len()
     }
 
     /// The share of light, unscattered included, that appears within `radius_rad` of its
