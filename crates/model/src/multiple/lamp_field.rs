@@ -11,22 +11,30 @@
 //!
 //! with `ψ'` the angle between the point's direction and `ω₀` (the angle `χ` to the radial
 //! direction does not depend on `ω₀`) and `a` the share of the circle at `ψ'` about the point's
-//! direction that lies inside the cone (spherical trigonometry, [`cap_share`]). The sum is
-//! done once per lamp for every cell; a point interpolates trilinearly in `(ln τ, ψ, χ)`.
+//! direction that lies inside the cone (spherical trigonometry, [`cap_share`]). The azimuth does
+//! depend on `ω₀`: each pencil's table is in the frame of its own plane through `r̂`, turned by
+//! the angle `β` of `ω₀` about `r̂` from the plane through the aim, so a cell's share is the
+//! pencil's field averaged over `φ − β` along the arc `|β| ≤ π a` ([`add_arc`]). The sum is
+//! done once per lamp for every cell; a point interpolates in `(ln τ, ψ, χ, φ)`.
 //! Physical units: the tables are per unit power in optical units, so the emission at a
 //! point is `c³ j` \[cd/m³ per cd of the lamp\] and the planar irradiance `c² e` \[lx/cd\].
 
 use std::sync::Arc;
 
+use rayon::prelude::*;
 use uwllf_optics::{Cone, Vec3};
 
 use super::green::{
-    CHI_NODES, DIRECTIONS, PHI_NODES, PSI_CELLS, PencilField, SHADOW_CAPS_RAD, TAU_CELLS, chi_node_rad,
-    phi_node_rad,
+    CHI_NODES, DIRECTIONS, PHI_NODES, PencilField, SHADOW_CAPS_RAD, TAU_CELLS, chi_node_rad, phi_node_rad,
 };
 
 /// Sub-angles per pencil cell in the sum over the cone.
 const SUBSTEPS: usize = 8;
+/// Steps of the arc integral per azimuth-node spacing.
+const ARC_STEPS_PER_NODE: usize = 8;
+
+/// `map[m][n]`: the weight of the pencil's azimuth node `n` in the lamp's node `m`.
+type AzimuthMap = [[f64; PHI_NODES]; PHI_NODES];
 /// Extra angles about the cone's edge in the lamp's table, over `[0, 2α]`.
 const EDGE_NODES: usize = 12;
 
@@ -61,42 +69,63 @@ impl LampField {
         psi_rad.extend((1..=EDGE_NODES).map(|m| 2.0 * alpha * m as f64 / EDGE_NODES as f64));
         psi_rad.sort_by(f64::total_cmp);
         psi_rad.dedup_by(|a, b| (*a - *b).abs() < 1e-12);
-        // The cone's weight on each pencil cell, for every angle of the table.
-        let weights: Vec<[f64; PSI_CELLS]> = psi_rad
+        // The cone's weight on each pencil cell, for every angle of the table: a map from the
+        // pencil's azimuth nodes to the lamp's (the pencils of one cell lie on an arc about r̂,
+        // each with its own plane through r̂, so the lamp's field at azimuth φ is the pencil's
+        // averaged over φ − β along the arc).
+        let weights: Vec<Vec<(usize, AzimuthMap)>> = psi_rad
             .iter()
             .map(|&psi| {
-                let mut w = [0.0; PSI_CELLS];
-                for (j, cell) in edges.windows(2).enumerate() {
-                    let h = (cell[1] - cell[0]) / SUBSTEPS as f64;
-                    w[j] = (0..SUBSTEPS)
-                        .map(|s| {
+                edges
+                    .windows(2)
+                    .enumerate()
+                    .filter_map(|(j, cell)| {
+                        let h = (cell[1] - cell[0]) / SUBSTEPS as f64;
+                        let mut map = [[0.0; PHI_NODES]; PHI_NODES];
+                        for s in 0..SUBSTEPS {
                             let p = cell[0] + (s as f64 + 0.5) * h;
-                            std::f64::consts::TAU * p.sin() * cap_share(p, psi, alpha) * h
-                        })
-                        .sum();
-                }
-                w
+                            let half_arc = std::f64::consts::PI * cap_share(p, psi, alpha);
+                            if half_arc > 0.0 {
+                                add_arc(&mut map, p.sin() * h, half_arc);
+                            }
+                        }
+                        map.iter().flatten().any(|&w| w > 0.0).then_some((j, map))
+                    })
+                    .collect()
             })
             .collect();
         let n_psi = psi_rad.len();
-        let mut emission = vec![0.0; TAU_CELLS * n_psi * DIRECTIONS];
-        let mut planar = vec![0.0; TAU_CELLS * n_psi * DIRECTIONS];
-        let mut shadow = vec![0.0; 3 * TAU_CELLS * n_psi * DIRECTIONS];
-        for i in 0..TAU_CELLS {
-            for (j, w) in weights.iter().enumerate() {
-                let at = (i * n_psi + j) * DIRECTIONS;
-                for (jp, wj) in w.iter().enumerate().filter(|(_, wj)| **wj > 0.0) {
-                    let (e, p, sh) = (pencil.emission(i, jp), pencil.planar(i, jp), pencil.shadow(i, jp));
-                    for n in 0..DIRECTIONS {
-                        emission[at + n] += wj * e[n];
-                        planar[at + n] += wj * p[n];
-                    }
-                    for (o, v) in shadow[3 * at..3 * (at + DIRECTIONS)].iter_mut().zip(sh) {
-                        *o += wj * v;
+        let cell_len = n_psi * DIRECTIONS;
+        let mut emission = vec![0.0; TAU_CELLS * cell_len];
+        let mut planar = vec![0.0; TAU_CELLS * cell_len];
+        let mut shadow = vec![0.0; 3 * TAU_CELLS * cell_len];
+        emission
+            .par_chunks_mut(cell_len)
+            .zip(planar.par_chunks_mut(cell_len))
+            .zip(shadow.par_chunks_mut(3 * cell_len))
+            .enumerate()
+            .for_each(|(i, ((emission, planar), shadow))| {
+                for (j, cells) in weights.iter().enumerate() {
+                    let at = j * DIRECTIONS;
+                    for (jp, map) in cells {
+                        let (e, p, sh) =
+                            (pencil.emission(i, *jp), pencil.planar(i, *jp), pencil.shadow(i, *jp));
+                        for k in 0..CHI_NODES {
+                            let row = k * PHI_NODES;
+                            for (m, weights) in map.iter().enumerate() {
+                                let n = at + row + m;
+                                for (mi, &w) in weights.iter().enumerate().filter(|(_, w)| **w != 0.0) {
+                                    emission[n] += w * e[row + mi];
+                                    planar[n] += w * p[row + mi];
+                                    for c in 0..3 {
+                                        shadow[3 * n + c] += w * sh[3 * (row + mi) + c];
+                                    }
+                                }
+                            }
+                        }
                     }
                 }
-            }
-        }
+            });
         let tau = pencil.tau_edges();
         let ln_tau = tau.windows(2).map(|w| (0.5 * (w[0] + w[1])).ln()).collect();
         let max_tau = tau[tau.len() - 1];
@@ -196,6 +225,27 @@ fn bracket(nodes: &[f64], x: f64) -> (usize, f64) {
     (i, (x - nodes[i]) / (nodes[i + 1] - nodes[i]))
 }
 
+/// Adds `weight · ∫ f(φ_m − β) dβ` over `|β| ≤ half_arc` to `map[m]`, for `f` the linear
+/// interpolation between azimuth nodes (even in φ and 2π-periodic, as the pencil's table is),
+/// as weights on `f`'s nodes. A full circle (`half_arc = π`) gives every node the same row:
+/// the pencils all round r̂ make a field that does not depend on the azimuth.
+fn add_arc(map: &mut AzimuthMap, weight: f64, half_arc: f64) {
+    let spacing = phi_node_rad(1);
+    let steps = ((2.0 * half_arc / spacing).ceil() as usize * ARC_STEPS_PER_NODE).max(2);
+    let db = 2.0 * half_arc / steps as f64;
+    for (m, row) in map.iter_mut().enumerate() {
+        for s in 0..steps {
+            let beta = -half_arc + (s as f64 + 0.5) * db;
+            // Folded into [0, π]: the table is even in the azimuth.
+            let phi = (phi_node_rad(m) - beta).rem_euclid(std::f64::consts::TAU);
+            let phi = if phi > std::f64::consts::PI { std::f64::consts::TAU - phi } else { phi };
+            let (n, f) = node(phi / spacing, PHI_NODES);
+            row[n] += weight * db * (1.0 - f);
+            row[n + 1] += weight * db * f;
+        }
+    }
+}
+
 /// The share of the circle of directions at angle `w` about a direction at angle `psi` from a
 /// cone's axis that lies inside the cone of half-angle `alpha` (all \[rad\], on the sphere).
 #[inline]
@@ -212,7 +262,31 @@ pub fn cap_share(w: f64, psi: f64, alpha: f64) -> f64 {
 
 #[cfg(test)]
 mod tests {
-    use super::cap_share;
+    use super::{PHI_NODES, add_arc, cap_share, phi_node_rad};
+
+    #[test]
+    fn an_arc_keeps_its_weight_and_a_full_circle_forgets_the_azimuth() {
+        let mut map = [[0.0; PHI_NODES]; PHI_NODES];
+        add_arc(&mut map, 0.5, 0.3);
+        for row in &map {
+            let sum: f64 = row.iter().sum();
+            assert!((sum - 0.5 * 0.6).abs() < 1e-12, "{sum}");
+        }
+        let mut full = [[0.0; PHI_NODES]; PHI_NODES];
+        add_arc(&mut full, 1.0, std::f64::consts::PI);
+        for row in &full {
+            for (a, b) in row.iter().zip(&full[0]) {
+                assert!((a - b).abs() < 1e-12, "{row:?} vs {:?}", full[0]);
+            }
+        }
+        // The end nodes stand for half a spacing each: the circle's mean of a linear interpolant.
+        let spacing = phi_node_rad(1);
+        assert!((full[0][0] - spacing).abs() < 1e-12 && (full[0][3] - 2.0 * spacing).abs() < 1e-12);
+        // A narrow arc centred on a node leaves the azimuth where it was.
+        let mut narrow = [[0.0; PHI_NODES]; PHI_NODES];
+        add_arc(&mut narrow, 1.0, 0.01);
+        assert!(narrow[3][3] > 0.0198 && narrow[3][2] < 2e-4, "{:?}", narrow[3]);
+    }
 
     #[test]
     fn cap_share_integrates_to_the_cone() {
