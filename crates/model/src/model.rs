@@ -76,6 +76,47 @@ pub struct Model {
     warnings: Vec<Warning>,
     /// The target's return under the multiple-scattering model (docs/multiple-scattering.md §4).
     target_return: Option<TargetReturn>,
+    /// The axis's path luminance accumulated at build, under the multiple-scattering model.
+    axis_path: Option<AxisPath>,
+}
+
+/// Segments of [`AxisPath`] over the detection scan's reach.
+const AXIS_SEGMENTS: usize = 256;
+
+/// `L(0, s_k)` on the axis at `s_k = k · step_m`, so that `L(0, r)` is one short integral from
+/// the node below `r`. The multiple-scattering model's integrand interpolates tables and needs
+/// thousands of evaluations for `L(0, r)` at once; a segment needs a few dozen.
+#[derive(Debug, Clone)]
+struct AxisPath {
+    step_m: f64,
+    cumulative: Vec<PerLevel>,
+    budget_reached: bool,
+}
+
+impl AxisPath {
+    fn new(axis: &LineOfSight<'_>, reach_m: f64) -> Self {
+        let step_m = reach_m / AXIS_SEGMENTS as f64;
+        let pieces: Vec<PerLevel> = (0..AXIS_SEGMENTS)
+            .into_par_iter()
+            .map(|k| axis.luminance(k as f64 * step_m, (k + 1) as f64 * step_m))
+            .collect();
+        let mut cumulative = Vec::with_capacity(AXIS_SEGMENTS + 1);
+        let mut acc = PerLevel::ZERO;
+        cumulative.push(acc);
+        for p in pieces {
+            acc += p;
+            cumulative.push(acc);
+        }
+        AxisPath { step_m, cumulative, budget_reached: axis.budget_reached() }
+    }
+
+    /// `L(0, r)`, and whether an integral behind it stopped at the quadrature's budget.
+    fn luminance(&self, axis: &LineOfSight<'_>, range_m: f64) -> (PerLevel, bool) {
+        let k = ((range_m / self.step_m) as usize).min(AXIS_SEGMENTS);
+        let from = k as f64 * self.step_m;
+        let path = self.cumulative[k] + axis.luminance(from, range_m);
+        (path, self.budget_reached || axis.budget_reached())
+    }
 }
 
 impl Model {
@@ -129,12 +170,26 @@ impl Model {
         }
         let target_return = (options.scattering == Scattering::Multiple && scene.water.scatters())
             .then(|| TargetReturn::new(&scene.water, &scene.target));
-        let mut model =
-            Model { scene, options, beams, axis_background: PerLevel::ZERO, warnings, target_return };
+        let mut model = Model {
+            scene,
+            options,
+            beams,
+            axis_background: PerLevel::ZERO,
+            warnings,
+            target_return,
+            axis_path: None,
+        };
         let axis = model.line_of_sight(UnitVec3::Z)?;
         let background = axis.background() + model.backdrop_luminance(UnitVec3::Z);
-        let reached = axis.budget_reached();
+        let reach_m = model
+            .options
+            .detection
+            .max_range_m()
+            .min(model.backdrop_range_along(UnitVec3::Z).unwrap_or(f64::INFINITY));
+        let axis_path = model.target_return.is_some().then(|| AxisPath::new(&axis, reach_m));
+        let reached = axis.budget_reached() || axis_path.as_ref().is_some_and(|a| a.budget_reached);
         model.axis_background = background;
+        model.axis_path = axis_path;
         if reached {
             model.warnings.push(Warning::IntegrationBudget { rel_tol: model.options.rel_tol });
         }
@@ -376,9 +431,12 @@ impl Model {
     pub fn evaluate_range(&self, range_m: f64) -> Result<Evaluation, Error> {
         self.check_range(range_m, UnitVec3::Z)?;
         let axis = self.line_of_sight(UnitVec3::Z)?;
-        let path = axis.luminance(0.0, range_m);
+        let (path, reached) = match &self.axis_path {
+            Some(table) => table.luminance(&axis, range_m),
+            None => (axis.luminance(0.0, range_m), false),
+        };
         let e = self.assemble(Vec3::new(0.0, 0.0, range_m), path, self.axis_background)?;
-        Ok(self.noting_budget(e, axis.budget_reached()))
+        Ok(self.noting_budget(e, reached || axis.budget_reached()))
     }
 
     /// `e`, with a warning when an integral behind it stopped at the quadrature's budget.

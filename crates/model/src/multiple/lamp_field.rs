@@ -25,18 +25,124 @@ use rayon::prelude::*;
 use uwllf_optics::{Cone, Vec3};
 
 use super::green::{
-    CHI_NODES, DIRECTIONS, PHI_NODES, PencilField, SHADOW_CAPS_RAD, TAU_CELLS, chi_node_rad, phi_node_rad,
+    CHI_NODES, DIRECTIONS, PHI_NODES, PSI_CELLS, PencilField, SHADOW_CAPS_RAD, TAU_CELLS, chi_node_rad,
+    phi_node_rad,
 };
 
 /// Sub-angles per pencil cell in the sum over the cone.
 const SUBSTEPS: usize = 8;
 /// Steps of the arc integral per azimuth-node spacing.
 const ARC_STEPS_PER_NODE: usize = 8;
+/// Extra angles about the cone's edge in the lamp's table, over `[0, 2α]`.
+const EDGE_NODES: usize = 12;
 
 /// `map[m][n]`: the weight of the pencil's azimuth node `n` in the lamp's node `m`.
 type AzimuthMap = [[f64; PHI_NODES]; PHI_NODES];
-/// Extra angles about the cone's edge in the lamp's table, over `[0, 2α]`.
-const EDGE_NODES: usize = 12;
+
+/// A pencil cell's weight in one angle of a lamp's table.
+enum CellWeight {
+    /// Every pencil of the cell's circles about r̂ is in the cone: the weight of the whole
+    /// circle, whose field does not depend on the azimuth (the pencil's mean over it).
+    Circle(f64),
+    /// Some circles only in part: the non-zero entries `(m, n, weight)` of the map of
+    /// [`add_arc`] (a narrow arc reaches only the nodes beside each row's own).
+    Arc(Vec<(usize, usize, f64)>),
+}
+
+impl CellWeight {
+    /// The weight of a cell from its map.
+    fn arc(map: &AzimuthMap) -> Self {
+        let entries = (0..PHI_NODES)
+            .flat_map(|m| (0..PHI_NODES).map(move |n| (m, n)))
+            .filter(|&(m, n)| map[m][n] != 0.0)
+            .map(|(m, n)| (m, n, map[m][n]))
+            .collect();
+        CellWeight::Arc(entries)
+    }
+
+    /// Adds the weighted pencil cell `from` to the lamp's `to`.
+    #[inline]
+    fn add(&self, from: &Azimuthal, to: &mut Azimuthal) {
+        match self {
+            CellWeight::Circle(w) => {
+                // 2π times the mean over φ of the linear interpolant: trapezoid weights.
+                let node = w * phi_node_rad(1);
+                let mut mean = [0.0; Azimuthal::ROW];
+                for m in 0..PHI_NODES {
+                    let wm = if m == 0 || m == PHI_NODES - 1 { node } else { 2.0 * node };
+                    for (a, b) in mean.iter_mut().zip(from.row(m)) {
+                        *a += wm * b;
+                    }
+                }
+                for m in 0..PHI_NODES {
+                    for (a, b) in to.row_mut(m).iter_mut().zip(&mean) {
+                        *a += b;
+                    }
+                }
+            }
+            CellWeight::Arc(entries) => {
+                for &(m, n, w) in entries {
+                    for (a, b) in to.row_mut(m).iter_mut().zip(from.row(n)) {
+                        *a += w * b;
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// One cell's values for every direction node, azimuth-major: row `m` holds, for every `χ`
+/// node, the emission, the planar irradiance and the three shadow caps. Turning a pencil's
+/// azimuths into a lamp's is then a sum of whole rows.
+#[derive(Clone)]
+struct Azimuthal([f64; Azimuthal::ROW * PHI_NODES]);
+
+impl Azimuthal {
+    /// Values per azimuth: 5 quantities at each `χ` node.
+    const ROW: usize = 5 * CHI_NODES;
+    const ZERO: Azimuthal = Azimuthal([0.0; Azimuthal::ROW * PHI_NODES]);
+
+    fn row(&self, m: usize) -> &[f64] {
+        &self.0[m * Self::ROW..(m + 1) * Self::ROW]
+    }
+
+    fn row_mut(&mut self, m: usize) -> &mut [f64] {
+        &mut self.0[m * Self::ROW..(m + 1) * Self::ROW]
+    }
+
+    /// Pencil cell `(i, j)`.
+    fn of_pencil(pencil: &PencilField, i: usize, j: usize) -> Self {
+        let (e, p, sh) = (pencil.emission(i, j), pencil.planar(i, j), pencil.shadow(i, j));
+        let mut out = Azimuthal::ZERO;
+        for m in 0..PHI_NODES {
+            let row = out.row_mut(m);
+            for k in 0..CHI_NODES {
+                let n = k * PHI_NODES + m;
+                row[k] = e[n];
+                row[CHI_NODES + k] = p[n];
+                for c in 0..3 {
+                    row[(2 + c) * CHI_NODES + k] = sh[3 * n + c];
+                }
+            }
+        }
+        out
+    }
+
+    /// Writes the values into a lamp's tables, in the pencil's layout.
+    fn store(&self, emission: &mut [f64], planar: &mut [f64], shadow: &mut [f64]) {
+        for m in 0..PHI_NODES {
+            let row = self.row(m);
+            for k in 0..CHI_NODES {
+                let n = k * PHI_NODES + m;
+                emission[n] = row[k];
+                planar[n] = row[CHI_NODES + k];
+                for c in 0..3 {
+                    shadow[3 * n + c] = row[(2 + c) * CHI_NODES + k];
+                }
+            }
+        }
+    }
+}
 
 /// A lamp's scattered light, tabulated over `(τ, ψ, χ)` (see the module docs).
 #[derive(Debug, Clone, PartialEq)]
@@ -73,7 +179,7 @@ impl LampField {
         // pencil's azimuth nodes to the lamp's (the pencils of one cell lie on an arc about r̂,
         // each with its own plane through r̂, so the lamp's field at azimuth φ is the pencil's
         // averaged over φ − β along the arc).
-        let weights: Vec<Vec<(usize, AzimuthMap)>> = psi_rad
+        let weights: Vec<Vec<(usize, CellWeight)>> = psi_rad
             .iter()
             .map(|&psi| {
                 edges
@@ -81,15 +187,27 @@ impl LampField {
                     .enumerate()
                     .filter_map(|(j, cell)| {
                         let h = (cell[1] - cell[0]) / SUBSTEPS as f64;
-                        let mut map = [[0.0; PHI_NODES]; PHI_NODES];
+                        let (mut full, mut map, mut partial) = (0.0, [[0.0; PHI_NODES]; PHI_NODES], false);
                         for s in 0..SUBSTEPS {
                             let p = cell[0] + (s as f64 + 0.5) * h;
-                            let half_arc = std::f64::consts::PI * cap_share(p, psi, alpha);
-                            if half_arc > 0.0 {
-                                add_arc(&mut map, p.sin() * h, half_arc);
+                            let share = cap_share(p, psi, alpha);
+                            if share >= 1.0 {
+                                full += p.sin() * h;
+                            } else if share > 0.0 {
+                                add_arc(&mut map, p.sin() * h, std::f64::consts::PI * share);
+                                partial = true;
                             }
                         }
-                        map.iter().flatten().any(|&w| w > 0.0).then_some((j, map))
+                        match (partial, full > 0.0) {
+                            (false, false) => None,
+                            (false, true) => Some((j, CellWeight::Circle(full))),
+                            (true, _) => {
+                                if full > 0.0 {
+                                    add_arc(&mut map, full, std::f64::consts::PI);
+                                }
+                                Some((j, CellWeight::arc(&map)))
+                            }
+                        }
                     })
                     .collect()
             })
@@ -105,25 +223,21 @@ impl LampField {
             .zip(shadow.par_chunks_mut(3 * cell_len))
             .enumerate()
             .for_each(|(i, ((emission, planar), shadow))| {
-                for (j, cells) in weights.iter().enumerate() {
-                    let at = j * DIRECTIONS;
-                    for (jp, map) in cells {
-                        let (e, p, sh) =
-                            (pencil.emission(i, *jp), pencil.planar(i, *jp), pencil.shadow(i, *jp));
-                        for k in 0..CHI_NODES {
-                            let row = k * PHI_NODES;
-                            for (m, weights) in map.iter().enumerate() {
-                                let n = at + row + m;
-                                for (mi, &w) in weights.iter().enumerate().filter(|(_, w)| **w != 0.0) {
-                                    emission[n] += w * e[row + mi];
-                                    planar[n] += w * p[row + mi];
-                                    for c in 0..3 {
-                                        shadow[3 * n + c] += w * sh[3 * (row + mi) + c];
-                                    }
-                                }
-                            }
-                        }
+                // This radius's pencil cells, azimuth-major (see `Azimuthal`).
+                let cells: Vec<Azimuthal> =
+                    (0..PSI_CELLS).map(|jp| Azimuthal::of_pencil(pencil, i, jp)).collect();
+                let mut lamp = Azimuthal::ZERO;
+                for (j, weights) in weights.iter().enumerate() {
+                    lamp.0.fill(0.0);
+                    for (jp, weight) in weights {
+                        weight.add(&cells[*jp], &mut lamp);
                     }
+                    let at = j * DIRECTIONS;
+                    lamp.store(
+                        &mut emission[at..at + DIRECTIONS],
+                        &mut planar[at..at + DIRECTIONS],
+                        &mut shadow[3 * at..3 * (at + DIRECTIONS)],
+                    );
                 }
             });
         let tau = pencil.tau_edges();
@@ -262,7 +376,7 @@ pub fn cap_share(w: f64, psi: f64, alpha: f64) -> f64 {
 
 #[cfg(test)]
 mod tests {
-    use super::{PHI_NODES, add_arc, cap_share, phi_node_rad};
+    use super::{Azimuthal, CellWeight, PHI_NODES, add_arc, cap_share, phi_node_rad};
 
     #[test]
     fn an_arc_keeps_its_weight_and_a_full_circle_forgets_the_azimuth() {
@@ -286,6 +400,22 @@ mod tests {
         let mut narrow = [[0.0; PHI_NODES]; PHI_NODES];
         add_arc(&mut narrow, 1.0, 0.01);
         assert!(narrow[3][3] > 0.0198 && narrow[3][2] < 2e-4, "{:?}", narrow[3]);
+    }
+
+    #[test]
+    fn a_whole_circle_adds_what_its_arc_map_adds() {
+        let mut from = Azimuthal::ZERO;
+        for (i, v) in from.0.iter_mut().enumerate() {
+            *v = ((i * 7919) % 97) as f64 / 97.0;
+        }
+        let mut map = [[0.0; PHI_NODES]; PHI_NODES];
+        add_arc(&mut map, 0.3, std::f64::consts::PI);
+        let (mut a, mut b) = (Azimuthal::ZERO, Azimuthal::ZERO);
+        CellWeight::Circle(0.3).add(&from, &mut a);
+        CellWeight::arc(&map).add(&from, &mut b);
+        for (x, y) in a.0.iter().zip(&b.0) {
+            assert!((x - y).abs() < 1e-12 * x.abs().max(1.0), "{x} vs {y}");
+        }
     }
 
     #[test]
