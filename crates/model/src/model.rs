@@ -312,33 +312,44 @@ impl Model {
         let facing = -away;
         let water = &self.scene.water;
         let c = water.c_per_m();
-        // Irradiance at a point of the target's face: (unscattered, all) per level.
-        let irradiance = |q: Vec3| -> Result<(PerLevel, PerLevel), Error> {
-            let mut core = PerLevel::ZERO;
-            let mut all = PerLevel::ZERO;
-            for (beam, d, l) in self.sources_to(q, r)? {
-                // The unscattered beam, by the cosine of its incidence on a face towards the camera.
-                let direct = beam.irradiance_at(d, l) * (-d.dot(facing) / l).max(0.0);
-                core.add_to(beam.level, direct);
-                let scattered =
-                    beam.multiple.as_ref().map_or(0.0, |m| beam.intensity_cd * m.planar_per_cd(d, l, facing));
-                all.add_to(beam.level, direct + scattered);
+        // The unscattered beams at a point of the target's face, by the cosine of their
+        // incidence on a face towards the camera, and the lamps' scattered light there, per
+        // level; nothing at a point at a source (the centre is checked below).
+        let direct_at = |q: Vec3| -> PerLevel {
+            let mut out = PerLevel::ZERO;
+            for beam in &self.beams {
+                let d = q - beam.position_m;
+                let l = d.length();
+                if l >= AT_SOURCE_M {
+                    out.add_to(beam.level, beam.irradiance_at(d, l) * (-d.dot(facing) / l).max(0.0));
+                }
             }
-            Ok((core, all))
+            out
         };
-        let (core, _) = irradiance(p)?;
+        let scattered_at = |q: Vec3| -> PerLevel {
+            let mut out = PerLevel::ZERO;
+            for beam in &self.beams {
+                let d = q - beam.position_m;
+                let l = d.length();
+                if let Some(m) = beam.multiple.as_ref().filter(|_| l >= AT_SOURCE_M) {
+                    out.add_to(beam.level, beam.intensity_cd * m.planar_per_cd(d, l, facing));
+                }
+            }
+            out
+        };
+        self.sources_to(p, r)?;
         let camera = &self.scene.camera;
         let factor = rho * camera.tau() * camera.aperture_ratio() * camera.aperture_ratio() / 4.0;
-        let direct = core * ((-c * r).exp() * factor);
+        let direct = direct_at(p) * ((-c * r).exp() * factor);
         let total = match &self.target_return {
             Some(target) => {
                 // The target's plane: e1 horizontal, e2 up for a target on the axis.
                 let e1 = Vec3::Y.cross(away).try_normalize().unwrap_or(Vec3::X);
                 let e2 = away.cross(e1);
                 // Irradiance, not luminance: ρ/π and the camera's factor are common to all points.
-                let at =
-                    |x: f64, y: f64| irradiance(p + e1 * x + e2 * y).map_or(PerLevel::ZERO, |(_, all)| all);
-                target.luminance(r, at) * factor
+                let on_face = |x: f64, y: f64| p + e1 * x + e2 * y;
+                target.luminance(r, |x, y| direct_at(on_face(x, y)), |x, y| scattered_at(on_face(x, y)))
+                    * factor
             }
             None => direct,
         };

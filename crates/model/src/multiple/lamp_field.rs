@@ -261,10 +261,11 @@ impl LampField {
     pub fn emission_within_per_cd(&self, d: Vec3, l: f64, out: Vec3, cap_rad: f64) -> f64 {
         let caps = [0.0, SHADOW_CAPS_RAD[0], SHADOW_CAPS_RAD[1], SHADOW_CAPS_RAD[2], std::f64::consts::PI];
         let (c, f) = bracket(&caps, cap_rad);
+        let Some(at) = self.locate(d, l, out) else { return 0.0 };
         let level = |c: usize| match c {
             0 => 0.0,
-            4 => self.lookup(&self.emission, 1, 0, d, l, out),
-            c => self.lookup(&self.shadow, 3, c - 1, d, l, out),
+            4 => self.read(&self.emission, 1, 0, &at),
+            c => self.read(&self.shadow, 3, c - 1, &at),
         };
         let c3 = self.c * self.c * self.c;
         c3 * ((1.0 - f) * level(c) + if f > 0.0 { f * level(c + 1) } else { 0.0 })
@@ -280,11 +281,17 @@ impl LampField {
     /// Interpolates `table`, whose entries per direction node are `stride` long, at entry
     /// `offset` of each.
     fn lookup(&self, table: &[f64], stride: usize, offset: usize, d: Vec3, l: f64, towards: Vec3) -> f64 {
+        self.locate(d, l, towards).map_or(0.0, |at| self.read(table, stride, offset, &at))
+    }
+
+    /// Where `(d, l, towards)` falls in the tables (`None` beyond the last radial cell).
+    #[inline]
+    fn locate(&self, d: Vec3, l: f64, towards: Vec3) -> Option<Located> {
         let tau = self.c * l;
         if tau >= self.max_tau {
-            return 0.0;
+            return None;
         }
-        let (i, fi) = bracket(&self.ln_tau, tau.ln());
+        let (i, fi) = bracket_geometric(&self.ln_tau, tau.ln());
         let axis = self.cone.axis.get();
         let cos_psi = (d.dot(axis) / l).clamp(-1.0, 1.0);
         let (j, fj) = bracket(&self.psi_rad, cos_psi.acos());
@@ -298,6 +305,13 @@ impl LampField {
         let phi = towards.dot(r.cross(e2)).atan2(towards.dot(e2)).abs();
         let (k, fk) = node(chi / chi_node_rad(1), CHI_NODES);
         let (m, fm) = node(phi / phi_node_rad(1), PHI_NODES);
+        Some(Located { i, fi, j, fj, k, fk, m, fm })
+    }
+
+    /// The interpolated value of `table` (entries `stride` long, entry `offset`) at `at`.
+    #[inline]
+    fn read(&self, table: &[f64], stride: usize, offset: usize, at: &Located) -> f64 {
+        let Located { i, fi, j, fj, k, fk, m, fm } = *at;
         let n_psi = self.psi_rad.len();
         let mut v = 0.0;
         for (di, wi) in [(0, 1.0 - fi), (1, fi)] {
@@ -315,6 +329,20 @@ impl LampField {
         }
         v
     }
+}
+
+/// A point's cells and fractions in a lamp's tables: `(τ, ψ)` cells `i`, `j` and the direction
+/// nodes `k` (`χ`) and `m` (`φ`), each with the fraction towards the next.
+#[derive(Debug, Clone, Copy)]
+struct Located {
+    i: usize,
+    fi: f64,
+    j: usize,
+    fj: f64,
+    k: usize,
+    fk: f64,
+    m: usize,
+    fm: f64,
 }
 
 /// The node below `x` (in node units) and the fraction towards the next, of `n` nodes.
@@ -360,6 +388,26 @@ fn add_arc(map: &mut AzimuthMap, weight: f64, half_arc: f64) {
     }
 }
 
+/// [`bracket`] for nodes evenly spaced after the first two (the radial cells' centres, in
+/// `ln τ`): the cell is computed from the spacing and then checked, so any nodes give the
+/// same answer as the search.
+#[inline]
+fn bracket_geometric(nodes: &[f64], x: f64) -> (usize, f64) {
+    let n = nodes.len();
+    if n < 4 || x <= nodes[1] || x >= nodes[n - 1] {
+        return bracket(nodes, x);
+    }
+    let step = nodes[2] - nodes[1];
+    let mut i = (1 + ((x - nodes[1]) / step) as usize).min(n - 2);
+    while i > 0 && nodes[i] > x {
+        i -= 1;
+    }
+    while i + 2 < n && nodes[i + 1] <= x {
+        i += 1;
+    }
+    (i, (x - nodes[i]) / (nodes[i + 1] - nodes[i]))
+}
+
 /// The share of the circle of directions at angle `w` about a direction at angle `psi` from a
 /// cone's axis that lies inside the cone of half-angle `alpha` (all \[rad\], on the sphere).
 #[inline]
@@ -376,7 +424,9 @@ pub fn cap_share(w: f64, psi: f64, alpha: f64) -> f64 {
 
 #[cfg(test)]
 mod tests {
-    use super::{Azimuthal, CellWeight, PHI_NODES, add_arc, cap_share, phi_node_rad};
+    use super::{
+        Azimuthal, CellWeight, PHI_NODES, add_arc, bracket, bracket_geometric, cap_share, phi_node_rad,
+    };
 
     #[test]
     fn an_arc_keeps_its_weight_and_a_full_circle_forgets_the_azimuth() {
@@ -415,6 +465,16 @@ mod tests {
         CellWeight::arc(&map).add(&from, &mut b);
         for (x, y) in a.0.iter().zip(&b.0) {
             assert!((x - y).abs() < 1e-12 * x.abs().max(1.0), "{x} vs {y}");
+        }
+    }
+
+    #[test]
+    fn the_geometric_bracket_agrees_with_the_search() {
+        let mut nodes = vec![-3.0];
+        nodes.extend((0..40).map(|i| -1.0 + 0.173 * i as f64 + if i == 7 { 1e-3 } else { 0.0 }));
+        for k in 0..5000 {
+            let x = -4.0 + 12.0 * k as f64 / 5000.0;
+            assert_eq!(bracket_geometric(&nodes, x), bracket(&nodes, x), "x = {x}");
         }
     }
 

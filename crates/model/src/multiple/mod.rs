@@ -124,31 +124,31 @@ impl TargetReturn {
     }
 
     /// The luminance the camera sees at the target's centre at `range_m`, from its own
-    /// luminance (or anything proportional to it) `luminance_at(x, y)` ([`target_return`]).
-    pub fn luminance(&self, range_m: f64, luminance_at: impl Fn(f64, f64) -> PerLevel) -> PerLevel {
+    /// luminance (or anything proportional to it) in two parts, `direct_at(x, y)` and
+    /// `scattered_at(x, y)` ([`target_return`]).
+    pub fn luminance(
+        &self,
+        range_m: f64,
+        direct_at: impl Fn(f64, f64) -> PerLevel,
+        scattered_at: impl Fn(f64, f64) -> PerLevel,
+    ) -> PerLevel {
         target_return(
             &self.kernel,
             self.c,
             self.b_forward,
             range_m,
             (self.half_w_m, self.half_h_m),
-            luminance_at,
+            direct_at,
+            scattered_at,
         )
     }
 }
 
 /// Whether the target's luminance at its corners and edge midpoints is within 2 % of its
-/// centre's, in every level.
-fn evenly_lit(
-    luminance_at: &impl Fn(f64, f64) -> PerLevel,
-    half_w_m: f64,
-    half_h_m: f64,
-    centre: PerLevel,
-) -> bool {
-    let c = centre.total();
-    [(-1.0, -1.0), (-1.0, 0.0), (-1.0, 1.0), (0.0, -1.0), (0.0, 1.0), (1.0, -1.0), (1.0, 0.0), (1.0, 1.0)]
-        .iter()
-        .all(|&(i, j)| (luminance_at(i * half_w_m, j * half_h_m).total() - c).abs() <= 0.02 * c)
+/// centre's, in every level: `luminance[i][j]` at `(i − 1, j − 1)` half-widths.
+fn evenly_lit(luminance: &[[PerLevel; 3]; 3]) -> bool {
+    let c = luminance[1][1].total();
+    luminance.iter().flatten().all(|l| (l.total() - c).abs() <= 0.02 * c)
 }
 
 /// Points across the target (each way) at which the return's blur is summed.
@@ -156,12 +156,13 @@ const RETURN_GRID: usize = 11;
 
 /// The luminance \[cd/m²\] the camera sees at the centre of a rectangular target
 /// `2 half_w × 2 half_h` \[m\] at `range_m` \[m\] whose own luminance at `(x, y)` (from its
-/// centre, in its plane) is `luminance_at(x, y)`: the unscattered centre plus the light from
-/// every part of the target that forward scattering brings into the centre's line of sight
-/// (docs/multiple-scattering.md §4). By reciprocity the weights are the spread of a ray from the
-/// camera to the target's plane, [`SpreadKernel`] at `n̄ = b_f r`; a ray that lands beside the
-/// target brings none of its light. The target is cut into a grid of cells; each takes the
-/// kernel's share of the angles it spans (the centre cell, the share within its own radius).
+/// centre, in its plane) is `direct_at(x, y) + scattered_at(x, y)`: the unscattered centre plus
+/// the light from every part of the target that forward scattering brings into the centre's
+/// line of sight (docs/multiple-scattering.md §4). By reciprocity the weights are the spread
+/// of a ray from the camera to the target's plane, [`SpreadKernel`] at `n̄ = b_f r`; a ray that
+/// lands beside the target brings none of its light. The target is cut into a grid of cells;
+/// each takes the kernel's share of the angles it spans (the centre cell, the share within its
+/// own radius).
 ///
 /// ```text
 /// L_T = e^{−(c − b_f) r} · [e^{−n̄} L(0) + Σ_cells P(u ∈ cell) · L(cell)]
@@ -172,16 +173,24 @@ pub fn target_return(
     b_forward_per_m: f64,
     range_m: f64,
     (half_w_m, half_h_m): (f64, f64),
-    luminance_at: impl Fn(f64, f64) -> PerLevel,
+    direct_at: impl Fn(f64, f64) -> PerLevel,
+    scattered_at: impl Fn(f64, f64) -> PerLevel,
 ) -> PerLevel {
     let mean = b_forward_per_m * range_m;
     let spread = (-(c_per_m - b_forward_per_m) * range_m).exp();
-    let centre = luminance_at(0.0, 0.0);
+    // The corners, edge midpoints and centre first: an evenly lit target needs no more.
+    let luminance_at = |x: f64, y: f64| direct_at(x, y) + scattered_at(x, y);
+    let mut coarse = [[PerLevel::ZERO; 3]; 3];
+    for (i, row) in coarse.iter_mut().enumerate() {
+        for (j, l) in row.iter_mut().enumerate() {
+            *l = luminance_at((i as f64 - 1.0) * half_w_m, (j as f64 - 1.0) * half_h_m);
+        }
+    }
+    let centre = coarse[1][1];
     let mut total = centre * (-mean).exp();
-    if mean > 0.0 && evenly_lit(&luminance_at, half_w_m, half_h_m, centre) {
+    if mean > 0.0 && evenly_lit(&coarse) {
         // The whole target as bright as its centre: the scattered share within the disc of its
-        // area is all there is to add (most of a field's points; the grid below is 13 times
-        // the work).
+        // area is all there is to add.
         let spread_here = kernel.spread_at(mean);
         let radius = (4.0 * half_w_m * half_h_m / std::f64::consts::PI).sqrt() / range_m;
         total += centre * (spread_here.within(radius) - spread_here.unscattered());
@@ -194,25 +203,35 @@ pub fn target_return(
         let inner_share = within(inner);
         total += centre * inner_share;
         // Every other cell: the kernel's density at its centre times its solid angle, scaled so
-        // the cells of one ring of the grid hold what the kernel puts there.
-        let half = RETURN_GRID as i64 / 2;
+        // the cells of one ring of the grid hold what the kernel puts there. The share depends
+        // on |i| and |j| only.
+        let half = RETURN_GRID / 2;
+        let share = |i: usize, j: usize| -> f64 {
+            let (x, y) = (i as f64 * dx, j as f64 * dy);
+            let w = x.hypot(y) / range_m;
+            // P(w − h/2 < |u| < w + h/2) spread over the annulus, times the cell's share of it.
+            let h = dx.min(dy) / range_m;
+            let lo = (w - 0.5 * h).max(inner);
+            let hi = w + 0.5 * h;
+            let annulus = std::f64::consts::PI * (hi * hi - lo * lo);
+            if annulus <= 0.0 {
+                return 0.0;
+            }
+            (within(hi) - within(lo)).max(0.0) * (dx * dy / (range_m * range_m)) / annulus
+        };
+        let mut shares = [[0.0; RETURN_GRID / 2 + 1]; RETURN_GRID / 2 + 1];
+        for (i, row) in shares.iter_mut().enumerate() {
+            for (j, s) in row.iter_mut().enumerate() {
+                *s = if i == 0 && j == 0 { 0.0 } else { share(i, j) };
+            }
+        }
+        let half = half as i64;
         for i in -half..=half {
             for j in -half..=half {
-                if i == 0 && j == 0 {
-                    continue;
+                let s = shares[i.unsigned_abs() as usize][j.unsigned_abs() as usize];
+                if s > 0.0 {
+                    total += luminance_at(i as f64 * dx, j as f64 * dy) * s;
                 }
-                let (x, y) = (i as f64 * dx, j as f64 * dy);
-                let w = x.hypot(y) / range_m;
-                // P(w − h/2 < |u| < w + h/2) spread over the annulus, times the cell's share of it.
-                let h = dx.min(dy) / range_m;
-                let lo = (w - 0.5 * h).max(inner);
-                let hi = w + 0.5 * h;
-                let annulus = std::f64::consts::PI * (hi * hi - lo * lo);
-                if annulus <= 0.0 {
-                    continue;
-                }
-                let share = (within(hi) - within(lo)).max(0.0) * (dx * dy / (range_m * range_m)) / annulus;
-                total += luminance_at(x, y) * share;
             }
         }
     }
