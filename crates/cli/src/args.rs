@@ -581,9 +581,12 @@ pub enum ExperimentCommand {
 /// How images are read and measured (`experiment analyze`).
 #[derive(Debug, Args)]
 pub struct MeasureArgs {
-    /// Camera black level to subtract [DN].
-    #[arg(long, value_name = "DN", default_value_t = 1024.0)]
-    pub black_level: f64,
+    /// Camera black level to subtract [DN], for every image. Without it each image takes the
+    /// manifest's `black_level_dn` column, else (an image uwllf wrote) uwllf's sensor's (1024 DN
+    /// at 16 bits, 4 DN at 8), else 0 DN with a warning. A black level at or above the image's
+    /// largest value (255 DN at 8 bits) fails that row.
+    #[arg(long, value_name = "DN")]
+    pub black_level: Option<f64>,
     /// Undo this gamma before measuring (images stored gamma-encoded).
     #[arg(long, value_name = "GAMMA")]
     pub gamma: Option<f64>,

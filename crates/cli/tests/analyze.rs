@@ -64,8 +64,8 @@ fn analysis_of_a_simulated_run_with_the_model_beside_it() {
     let an = dir.path().join("an");
     let contrast = fs::read_to_string(an.join("contrast.csv")).unwrap();
     assert_eq!(contrast.lines().count(), 29);
-    // Extra manifest columns pass through: seed, exposure_s, dn_per_lx.
-    assert!(contrast.lines().next().unwrap().starts_with("image,mask,distance_m,intensity_fraction,divergence_deg,seed,exposure_s,dn_per_lx,scene_contrast,target_mean"));
+    // Extra manifest columns pass through: seed, exposure_s, dn_per_lx, scene_contrast, black_level_dn.
+    assert!(contrast.lines().next().unwrap().starts_with("image,mask,distance_m,intensity_fraction,divergence_deg,seed,exposure_s,dn_per_lx,scene_contrast,black_level_dn,target_mean"));
     for f in [
         "summary.csv",
         "summary.json",
@@ -203,19 +203,10 @@ fn tiff_and_8_bit_images_are_analysed_alike() {
     sim("png16", &[]);
     sim("tif16", &["--tiff"]);
     sim("png8", &["--bits", "8"]);
-    let contrasts = |run: &str, black: &str| -> Vec<f64> {
+    let contrasts = |run: &str| -> Vec<f64> {
         let out = uwllf(
             dir.path(),
-            &[
-                "experiment",
-                "analyze",
-                &format!("{run}/manifest.csv"),
-                "-o",
-                &format!("{run}-an"),
-                "--black-level",
-                black,
-                "-q",
-            ],
+            &["experiment", "analyze", &format!("{run}/manifest.csv"), "-o", &format!("{run}-an"), "-q"],
         );
         assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
         let text = fs::read_to_string(dir.path().join(format!("{run}-an/contrast.csv"))).unwrap();
@@ -223,9 +214,138 @@ fn tiff_and_8_bit_images_are_analysed_alike() {
         let col = header.iter().position(|h| *h == "contrast").unwrap();
         text.lines().skip(1).map(|l| l.split(',').nth(col).unwrap().parse().unwrap()).collect()
     };
-    let (a, b, c) = (contrasts("png16", "1024"), contrasts("tif16", "1024"), contrasts("png8", "4"));
+    // No --black-level: each manifest's black_level_dn column (1024 DN at 16 bits, 4 at 8).
+    let (a, b, c) = (contrasts("png16"), contrasts("tif16"), contrasts("png8"));
     assert_eq!(a, b, "TIFF and PNG hold the same 16-bit samples");
     for (x, y) in a.iter().zip(&c) {
         assert!((x - y).abs() <= 0.02 * x.abs().max(0.5), "{x} vs {y}");
+    }
+}
+
+/// An 8-bit grey PNG as a camera would write it: uwllf's encoding without its Software mark.
+fn camera_png8(width: u32, height: u32, data: Vec<u8>) -> Vec<u8> {
+    let png = uwllf_imageio::encode_png8(&uwllf_imageio::Gray { width, height, data }).unwrap();
+    let (mut out, mut rest) = (png[..8].to_vec(), &png[8..]);
+    while rest.len() >= 12 {
+        let len = u32::from_be_bytes([rest[0], rest[1], rest[2], rest[3]]) as usize;
+        let (chunk, tail) = rest.split_at(12 + len);
+        if &chunk[4..8] != b"tEXt" {
+            out.extend_from_slice(chunk);
+        }
+        rest = tail;
+    }
+    assert!(!uwllf_imageio::written_by_uwllf(&out));
+    out
+}
+
+/// A camera's 8-bit images, target 200 DN and background 100 DN, with `columns` after the
+/// manifest's required five and one line of values for each image (`cam-1.png`, …).
+fn camera_run(dir: &Path, columns: &str, values: &[&str]) {
+    let (w, h) = (20, 10);
+    let mask: Vec<u8> = (0..w * h).map(|i| if (i % w) < 10 { 255 } else { 128 }).collect();
+    let image: Vec<u8> = mask.iter().map(|&m| if m == 255 { 200 } else { 100 }).collect();
+    fs::write(
+        dir.join("mask.png"),
+        uwllf_imageio::encode_png8(&uwllf_imageio::Gray { width: w, height: h, data: mask }).unwrap(),
+    )
+    .unwrap();
+    let mut manifest = format!("image,mask,distance_m,intensity_fraction,divergence_deg{columns}\n");
+    for (k, v) in values.iter().enumerate() {
+        fs::write(dir.join(format!("cam-{}.png", k + 1)), camera_png8(w, h, image.clone())).unwrap();
+        manifest.push_str(&format!("cam-{}.png,mask.png,{},1,7.6{v}\n", k + 1, k + 1));
+    }
+    fs::write(dir.join("manifest.csv"), manifest).unwrap();
+}
+
+/// The contrasts of contrast.csv's rows.
+fn contrast_column(path: &Path, column: &str) -> Vec<String> {
+    let text = fs::read_to_string(path).unwrap();
+    let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+    let col = header.iter().position(|h| *h == column).unwrap();
+    text.lines().skip(1).map(|l| l.split(',').nth(col).unwrap().to_string()).collect()
+}
+
+#[test]
+fn an_8_bit_camera_image_with_no_black_level_is_measured_at_0_dn_with_a_warning() {
+    let dir = TempDir::new().unwrap();
+    camera_run(dir.path(), "", &[""]);
+    let out = uwllf(dir.path(), &["experiment", "analyze", "manifest.csv", "-o", "an", "-q"]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(0), "{stderr}");
+    assert!(stderr.contains("warning: 1 image not written by uwllf names no black level"), "{stderr}");
+    assert!(stderr.contains("assumed 0 DN (the first: line 2, cam-1.png)"), "{stderr}");
+    // (200 − 0) / (100 − 0) − 1 = 1.
+    let c = dir.path().join("an/contrast.csv");
+    assert_eq!(contrast_column(&c, "contrast"), ["1"]);
+    assert_eq!(contrast_column(&c, "black_level_from"), ["assumed"]);
+    assert!(fs::read_to_string(dir.path().join("an/report.html")).unwrap().contains("assumed 0 DN"));
+}
+
+#[test]
+fn the_manifest_black_level_is_taken_and_one_beyond_the_bit_depth_fails_its_row() {
+    let dir = TempDir::new().unwrap();
+    camera_run(dir.path(), ",black_level_dn", &[",50", ",1024", ","]);
+    let out = uwllf(dir.path(), &["experiment", "analyze", "manifest.csv", "-o", "an", "-q"]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("2 analysed, 1 failed"), "{stderr}");
+    let c = dir.path().join("an/contrast.csv");
+    // (200 − 50) / (100 − 50) − 1 = 2 from the manifest; the empty cell assumes 0 DN.
+    assert_eq!(contrast_column(&c, "contrast"), ["2", "1"]);
+    assert_eq!(contrast_column(&c, "black_level_from"), ["black_level_dn", "assumed"]);
+    assert!(stderr.contains("assumed 0 DN (the first: line 4, cam-3.png)"), "{stderr}");
+    let errors = fs::read_to_string(dir.path().join("an/errors.csv")).unwrap();
+    assert!(
+        errors.contains("3,cam-2.png,\"cam-2.png: the black level 1024 DN is at or above 255 DN, the largest value of a 8-bit image")
+            || errors.contains("3,cam-2.png,cam-2.png: the black level 1024 DN is at or above 255 DN"),
+        "{errors}"
+    );
+    assert!(errors.contains("(the black level from black_level_dn)"), "{errors}");
+    // --black-level is taken for every image over the manifest's column.
+    let out = uwllf(
+        dir.path(),
+        &["experiment", "analyze", "manifest.csv", "-o", "an2", "-q", "--black-level", "20"],
+    );
+    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
+    let c = contrast_column(&dir.path().join("an2/contrast.csv"), "contrast");
+    assert_eq!(c.len(), 3);
+    for v in c {
+        assert!((v.parse::<f64>().unwrap() - 180.0 / 80.0 + 1.0).abs() < 1e-12, "{v}");
+    }
+}
+
+#[test]
+fn a_batch_in_which_every_row_failed_writes_errors_csv_and_exits_2() {
+    let dir = TempDir::new().unwrap();
+    camera_run(dir.path(), "", &["", ""]);
+    for format in ["table", "json", "csv"] {
+        let out_dir = format!("an-{format}");
+        let out = uwllf(
+            dir.path(),
+            &[
+                "experiment",
+                "analyze",
+                "manifest.csv",
+                "-o",
+                &out_dir,
+                "-q",
+                "--black-level",
+                "1024",
+                "--format",
+                format,
+            ],
+        );
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{stderr}");
+        assert!(stderr.contains("0 analysed, 2 failed"), "{stderr}");
+        assert!(!stderr.contains("nothing to plot"), "{stderr}");
+        let errors = fs::read_to_string(dir.path().join(&out_dir).join("errors.csv")).unwrap();
+        assert_eq!(errors.lines().count(), 3, "{errors}");
+        assert!(
+            errors.contains("the black level 1024 DN is at or above 255 DN")
+                && errors.contains("(the black level from --black-level)"),
+            "{errors}"
+        );
+        assert!(dir.path().join(&out_dir).join("report.html").is_file());
     }
 }

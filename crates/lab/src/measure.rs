@@ -97,6 +97,18 @@ pub enum MeasureError {
         /// The mean.
         mean: f64,
     },
+    /// The black level leaves the image no range: at or above its largest value.
+    #[error(
+        "the black level {black_level_dn} DN is at or above {max_dn} DN, the largest value of a {bit_depth}-bit image: nothing would be left to measure"
+    )]
+    BlackLevelOutOfRange {
+        /// The black level [DN].
+        black_level_dn: f64,
+        /// The image's largest value [DN].
+        max_dn: f64,
+        /// Its bits per sample.
+        bit_depth: u8,
+    },
     /// The channel does not exist or an option is invalid.
     #[error("{0}")]
     Options(String),
@@ -118,6 +130,13 @@ pub fn measure(image: &Decoded, mask: &Gray<u8>, opts: &MeasureOptions) -> Resul
         Channel::Index(c) => image.channel(c).map_err(|e| MeasureError::Options(e.to_string()))?,
     };
     let max = image.max_value();
+    if opts.black_level >= max {
+        return Err(MeasureError::BlackLevelOutOfRange {
+            black_level_dn: opts.black_level,
+            max_dn: max,
+            bit_depth: image.bit_depth,
+        });
+    }
     let ringed;
     let mask = if mask.data.contains(&BACKGROUND) {
         mask
@@ -222,6 +241,11 @@ mod tests {
         assert!(matches!(
             measure(&img, &small, &MeasureOptions::default()),
             Err(MeasureError::SizeMismatch { .. })
+        ));
+        let dark = MeasureOptions { black_level: 1024.0, ..Default::default() };
+        assert!(matches!(
+            measure(&img, &Gray { width: 2, height: 2, data: vec![255, 255, 128, 128] }, &dark),
+            Err(MeasureError::BlackLevelOutOfRange { bit_depth: 8, .. })
         ));
         let none = Gray { width: 2, height: 2, data: vec![0, 0, 128, 128] };
         assert!(matches!(

@@ -23,6 +23,16 @@ pub enum RenderError {
     /// An impossible geometry, in words with the numbers.
     #[error("impossible geometry: {0}")]
     Geometry(String),
+    /// A manifest row the analysis would refuse (never for a validated plan).
+    #[error("the manifest's line {line} ({image}): {message}")]
+    Manifest {
+        /// 1-based line.
+        line: usize,
+        /// Its image.
+        image: String,
+        /// What is wrong.
+        message: String,
+    },
     /// A setting out of range.
     #[error("{quantity} must lie in {range}, got {value}{}", uwllf_optics::units::unit_suffix(unit))]
     OutOfRange {

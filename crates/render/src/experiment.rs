@@ -12,6 +12,7 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
+use uwllf_lab::manifest::{BLACK_LEVEL, Manifest};
 use uwllf_model::{Model, ModelOptions, Progress};
 use uwllf_optics::{Scene, Vec3};
 
@@ -62,6 +63,11 @@ fn completed(dir: &Path) -> std::collections::HashMap<usize, (String, u64, u64)>
         })
         .collect()
 }
+
+/// The manifest's columns after the required five: the image's noise seed, its exposure
+/// time [s], the DN a lux of image-plane illuminance gives, its noise-free scene contrast, and
+/// the sensor's black level [DN].
+pub const MANIFEST_COLUMNS: [&str; 5] = ["seed", "exposure_s", "dn_per_lx", "scene_contrast", BLACK_LEVEL];
 
 /// The most images a plan may have: 1 000 000, over 400 times the paper's Table 3 (2360).
 pub const MAX_PLAN_IMAGES: usize = 1_000_000;
@@ -320,11 +326,10 @@ impl Experiment {
             progress.advance(k + 1, items.len());
         }
         // The manifest: the columns the analysis needs, then the seed, the exposure (a
-        // calibrated camera's `dn_per_lx` turns DN into received illuminance, docs/model.md §7's energy)
-        // and the truth of the image: the contrast of its noise-free scene luminance.
-        let mut manifest = String::from(
-            "image,mask,distance_m,intensity_fraction,divergence_deg,seed,exposure_s,dn_per_lx,scene_contrast\n",
-        );
+        // calibrated camera's `dn_per_lx` turns DN into received illuminance, docs/model.md §7's
+        // energy), the truth of the image (the contrast of its noise-free scene luminance) and
+        // the sensor's black level.
+        let mut manifest = Manifest::new(dir.to_path_buf(), &MANIFEST_COLUMNS);
         for item in &items {
             if summary.failed.iter().any(|(f, _)| f.index == item.index) {
                 continue;
@@ -337,21 +342,24 @@ impl Experiment {
                     .unwrap_or("")
                     .to_string()
             };
-            writeln!(
-                manifest,
-                "{},{},{},{},{},{},{},{},{}",
-                item.image_name(self.image_ext),
-                item.mask_name(),
-                item.distance_m,
-                item.intensity_fraction,
-                item.divergence_deg,
-                item.seed,
-                value("exposure_s"),
-                value("dn_per_lx"),
-                value("scene_contrast"),
-            )
-            .expect("writing to a String");
+            manifest
+                .push(
+                    &item.image_name(self.image_ext),
+                    &item.mask_name(),
+                    item.distance_m,
+                    item.intensity_fraction,
+                    item.divergence_deg,
+                    vec![
+                        item.seed.to_string(),
+                        value("exposure_s"),
+                        value("dn_per_lx"),
+                        value("scene_contrast"),
+                        self.sensor.black_level_dn.to_string(),
+                    ],
+                )
+                .map_err(|e| RenderError::Manifest { line: e.line, image: e.image, message: e.message })?;
         }
+        let manifest = manifest.to_csv();
         image_io::write_atomic(&dir.join("manifest.csv"), manifest.as_bytes())?;
         if !summary.failed.is_empty() {
             let mut errors = String::from("index,distance_m,intensity_fraction,divergence_deg,error\n");

@@ -58,6 +58,13 @@ pub struct Sensor {
     pub noise: bool,
 }
 
+/// The black level uwllf's sensor gives an image of `bits` bits per sample [DN]: 1024 at 16
+/// bits ([`Sensor::default`]), 4 at 8 bits. An analysis of a uwllf image whose manifest names
+/// no black level takes this one.
+pub fn default_black_level_dn(bits: u8) -> f64 {
+    if bits == 8 { 4.0 } else { 1024.0 }
+}
+
 impl Default for Sensor {
     /// A 16-bit sensor: 20 000 e⁻ full well, 5 e⁻ read noise, black level 1024 DN,
     /// 2e6 e⁻/(lx·s), auto exposure to 80 % of full well, no `cos⁴`, noise on.
@@ -66,7 +73,7 @@ impl Default for Sensor {
             bits: 16,
             full_well_e: 20_000.0,
             read_noise_e: 5.0,
-            black_level_dn: 1024.0,
+            black_level_dn: default_black_level_dn(16),
             responsivity_e_per_lx_s: 2e6,
             gain_dn_per_e: None,
             exposure: Exposure::Auto { fraction: 0.8 },

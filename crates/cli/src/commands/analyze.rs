@@ -28,7 +28,7 @@ use crate::scenario::Loaded;
 /// The columns of contrast.csv after the manifest's own.
 /// The last column, `complete = true`, marks a row written whole: a run cut off mid-write can
 /// leave a last line whose final field is short, and only a row ending in this is kept.
-const MEASURED: [&str; 12] = [
+const MEASURED: [&str; 14] = [
     "target_mean",
     "target_std",
     "target_pixels",
@@ -40,8 +40,39 @@ const MEASURED: [&str; 12] = [
     "saturated",
     "saturated_pixels",
     "received_lx",
+    "black_level_dn",
+    "black_level_from",
     "complete",
 ];
+
+/// The black level taken for an image that names none and that uwllf did not write [DN]: 0,
+/// a camera whose output has its offset removed already (said in a warning, as it may not be).
+pub const ASSUMED_BLACK_LEVEL_DN: f64 = 0.0;
+
+/// Where an image's black level came from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum BlackLevelFrom {
+    /// `--black-level`.
+    Flag,
+    /// The manifest's `black_level_dn` column.
+    Manifest,
+    /// uwllf's sensor at the image's bit depth (a uwllf image of a manifest without the column).
+    Uwllf,
+    /// [`ASSUMED_BLACK_LEVEL_DN`]: nothing named one.
+    Assumed,
+}
+
+impl BlackLevelFrom {
+    /// Its name in contrast.csv's `black_level_from` column.
+    pub fn name(self) -> &'static str {
+        match self {
+            BlackLevelFrom::Flag => "--black-level",
+            BlackLevelFrom::Manifest => "black_level_dn",
+            BlackLevelFrom::Uwllf => "uwllf sensor",
+            BlackLevelFrom::Assumed => "assumed",
+        }
+    }
+}
 
 /// One measured image.
 #[derive(Debug, Clone)]
@@ -108,11 +139,9 @@ pub struct ConfigSummary {
 }
 
 fn options(m: &MeasureArgs) -> anyhow::Result<MeasureOptions> {
-    anyhow::ensure!(
-        m.black_level.is_finite() && m.black_level >= 0.0,
-        "--black-level must be non-negative, got {} DN",
-        m.black_level
-    );
+    if let Some(b) = m.black_level {
+        anyhow::ensure!(b.is_finite() && b >= 0.0, "--black-level must be non-negative, got {b} DN");
+    }
     if let Some(g) = m.gamma {
         anyhow::ensure!(g.is_finite() && g > 0.0, "--gamma must be positive, got {g}");
     }
@@ -123,7 +152,29 @@ fn options(m: &MeasureArgs) -> anyhow::Result<MeasureOptions> {
                 .map_err(|_| anyhow::anyhow!("--channel must be `luminance` or 0, 1, 2, 3, got `{c}`"))?,
         ),
     };
-    Ok(MeasureOptions { channel, black_level: m.black_level, gamma: m.gamma, ring_px: m.ring_px })
+    // The black level is each row's (`measure_row`).
+    Ok(MeasureOptions { channel, black_level: 0.0, gamma: m.gamma, ring_px: m.ring_px })
+}
+
+/// The black level of `row`'s image [DN] and where it came from: `--black-level`, else the
+/// manifest's `black_level_dn`, else uwllf's sensor's for an image uwllf wrote (its Software
+/// mark), else [`ASSUMED_BLACK_LEVEL_DN`].
+fn black_level(flag: Option<f64>, row: &Row, bytes: &[u8], bit_depth: u8) -> (f64, BlackLevelFrom) {
+    match (flag, row.black_level_dn) {
+        (Some(b), _) => (b, BlackLevelFrom::Flag),
+        (None, Some(b)) => (b, BlackLevelFrom::Manifest),
+        (None, None) if uwllf_imageio::written_by_uwllf(bytes) => {
+            (uwllf_render::sensor::default_black_level_dn(bit_depth), BlackLevelFrom::Uwllf)
+        }
+        (None, None) => (ASSUMED_BLACK_LEVEL_DN, BlackLevelFrom::Assumed),
+    }
+}
+
+/// One row measured, with the black level it took.
+struct RowMeasurement {
+    measurement: Measurement,
+    black_level_dn: f64,
+    black_level_from: BlackLevelFrom,
 }
 
 /// Measures one row: the mask first (8 bits a pixel), then the image, refused from its header
@@ -132,19 +183,30 @@ fn measure_row(
     manifest: &Manifest,
     row: &Row,
     opts: &MeasureOptions,
+    flag_black_level: Option<f64>,
     limits: &uwllf_imageio::ReadLimits,
-) -> anyhow::Result<Measurement> {
+) -> anyhow::Result<RowMeasurement> {
     let mask = uwllf_imageio::read_mask_with(&manifest.resolve(&row.mask), limits)
         .map_err(|e| anyhow::anyhow!("{e}"))?;
     let limits = uwllf_imageio::ReadLimits { expected_size: Some((mask.width, mask.height)), ..*limits };
-    let image =
-        uwllf_imageio::read_image_with(&manifest.resolve(&row.image), &limits).map_err(|e| match e {
-            uwllf_imageio::ImageError::UnexpectedSize { width, height, expected: (w, h), .. } => {
-                anyhow::anyhow!("{}: the mask is {w} × {h} px but the image {width} × {height} px", row.image)
-            }
-            e => anyhow::anyhow!("{e}"),
-        })?;
-    measure(&image, &mask, opts).map_err(|e| anyhow::anyhow!("{}: {e}", row.image))
+    let path = manifest.resolve(&row.image);
+    let bytes =
+        uwllf_imageio::read_regular_file(&path, limits.max_file_bytes).map_err(|e| anyhow::anyhow!("{e}"))?;
+    let image = uwllf_imageio::decode_image(&path, &bytes, &limits).map_err(|e| match e {
+        uwllf_imageio::ImageError::UnexpectedSize { width, height, expected: (w, h), .. } => {
+            anyhow::anyhow!("{}: the mask is {w} × {h} px but the image {width} × {height} px", row.image)
+        }
+        e => anyhow::anyhow!("{e}"),
+    })?;
+    let (black_level_dn, black_level_from) = black_level(flag_black_level, row, &bytes, image.bit_depth);
+    let opts = MeasureOptions { black_level: black_level_dn, ..*opts };
+    let measurement = measure(&image, &mask, &opts).map_err(|e| match e {
+        uwllf_lab::measure::MeasureError::BlackLevelOutOfRange { .. } => {
+            anyhow::anyhow!("{}: {e} (the black level from {})", row.image, black_level_from.name())
+        }
+        e => anyhow::anyhow!("{}: {e}", row.image),
+    })?;
+    Ok(RowMeasurement { measurement, black_level_dn, black_level_from })
 }
 
 /// The manifest's part of a contrast.csv row for `r`: an earlier measurement is reused only
@@ -186,15 +248,27 @@ fn csv_line(fields: &[String]) -> String {
     output::csv_record(fields)
 }
 
+/// What [`measure_all`] found.
+pub struct Measurements {
+    /// The rows measured.
+    pub measured: Vec<Measured>,
+    /// The rows that could not be.
+    pub failures: Vec<Failure>,
+    /// The rows whose black level was assumed ([`BlackLevelFrom::Assumed`]): (line, image).
+    pub assumed_black_level: Vec<(usize, String)>,
+}
+
 /// Measures every row, appending to `contrast.csv` as it goes (resuming an earlier run), and
-/// returns the measurements and the failures `(line, image, error)`.
+/// returns the measurements, the failures `(line, image, error)` and the rows whose black
+/// level was assumed.
 pub fn measure_all(
     manifest: &Manifest,
     opts: &MeasureOptions,
+    flag_black_level: Option<f64>,
     limits: &uwllf_imageio::ReadLimits,
     dir: &Path,
     quiet: bool,
-) -> anyhow::Result<(Vec<Measured>, Vec<Failure>)> {
+) -> anyhow::Result<Measurements> {
     let mut header: Vec<String> = manifest::REQUIRED
         .iter()
         .map(|s| s.to_string())
@@ -227,14 +301,17 @@ pub fn measure_all(
         .map(|e| Failure { line: e.line, image: e.image.clone(), message: e.message.clone() })
         .collect();
     let mut measured = Vec::with_capacity(rows.len());
+    let mut assumed_black_level = Vec::new();
     let bar = Bar::new("images", quiet);
     let todo: Vec<&Row> =
         rows.iter().copied().filter(|r| !done_map.contains_key(&manifest_fields(r))).collect();
     for r in rows.iter().filter(|r| done_map.contains_key(&manifest_fields(r))) {
         let f = &done_map[&manifest_fields(r)];
-        let c = |i: usize| {
-            f.get(header.len() - MEASURED.len() + i).and_then(|v| v.parse::<f64>().ok()).unwrap_or(f64::NAN)
-        };
+        let text = |i: usize| f.get(header.len() - MEASURED.len() + i).map_or("", String::as_str);
+        let c = |i: usize| text(i).parse::<f64>().unwrap_or(f64::NAN);
+        if text(12) == BlackLevelFrom::Assumed.name() {
+            assumed_black_level.push((r.line, r.image.clone()));
+        }
         measured.push(Measured {
             distance_m: r.distance_m,
             intensity_fraction: r.intensity_fraction,
@@ -255,12 +332,15 @@ pub fn measure_all(
     };
     // Chunks measured in parallel, written in manifest order as each chunk completes.
     for chunk in todo.chunks(32) {
-        let results: Vec<anyhow::Result<Measurement>> =
-            chunk.par_iter().map(|r| measure_row(manifest, r, opts, limits)).collect();
+        let results: Vec<anyhow::Result<RowMeasurement>> =
+            chunk.par_iter().map(|r| measure_row(manifest, r, opts, flag_black_level, limits)).collect();
         let mut out = String::new();
         for (r, res) in chunk.iter().zip(results) {
             match res {
-                Ok(m) => {
+                Ok(RowMeasurement { measurement: m, black_level_dn, black_level_from }) => {
+                    if black_level_from == BlackLevelFrom::Assumed {
+                        assumed_black_level.push((r.line, r.image.clone()));
+                    }
                     let mut fields = manifest_fields(r);
                     fields.extend([
                         m.target.mean.to_string(),
@@ -274,6 +354,8 @@ pub fn measure_all(
                         m.saturated.to_string(),
                         (m.target.saturated + m.background.saturated).to_string(),
                         received(r, &m).map_or(String::new(), |v| v.to_string()),
+                        black_level_dn.to_string(),
+                        black_level_from.name().to_string(),
                         "true".to_string(),
                     ]);
                     out.push_str(&csv_line(&fields));
@@ -300,7 +382,8 @@ pub fn measure_all(
     }
     bar.finish();
     failures.sort_by_key(|f| f.line);
-    Ok((measured, failures))
+    assumed_black_level.sort();
+    Ok(Measurements { measured, failures, assumed_black_level })
 }
 
 /// Groups `measured` by (intensity, divergence), each sorted by distance.
@@ -600,7 +683,7 @@ pub fn analyze(
     let _lock = claim_in_place(dir, ANALYZE, force)?;
     // The options that shape contrast.csv: a resume with others would mix two measurements.
     let shaping = [
-        ("--black-level", m.black_level.to_string()),
+        ("--black-level", m.black_level.map_or("each image's".into(), |b| b.to_string())),
         ("--gamma", m.gamma.map_or("none".into(), |g| g.to_string())),
         ("--channel", m.channel.clone()),
         ("--ring-px", m.ring_px.to_string()),
@@ -615,7 +698,22 @@ pub fn analyze(
     }
     let start = std::time::Instant::now();
     let limits = uwllf_imageio::ReadLimits::with_max_pixels(m.max_pixels);
-    let (measured, failures) = measure_all(&manifest, &opts, &limits, dir, quiet)?;
+    let Measurements { measured, failures, assumed_black_level } =
+        measure_all(&manifest, &opts, m.black_level, &limits, dir, quiet)?;
+    let black_level_warning = (!assumed_black_level.is_empty()).then(|| {
+        let (line, image) = &assumed_black_level[0];
+        format!(
+            "{} image{} not written by uwllf name{} no black level (no --black-level, no black_level_dn column): \
+             assumed {} DN (the first: line {line}, {image}); give --black-level or a black_level_dn column if the camera has one",
+            assumed_black_level.len(),
+            if assumed_black_level.len() == 1 { "" } else { "s" },
+            if assumed_black_level.len() == 1 { "s" } else { "" },
+            num(ASSUMED_BLACK_LEVEL_DN)
+        )
+    });
+    if let Some(w) = &black_level_warning {
+        eprintln!("warning: {w}");
+    }
     let seconds = start.elapsed().as_secs_f64();
 
     let mut errors = String::from("line,image,error\n");
@@ -656,16 +754,24 @@ pub fn analyze(
     }
     write("summary.csv", csv_out.as_bytes())?;
     write("summary.json", (serde_json::to_string_pretty(&summaries)? + "\n").as_bytes())?;
-    let figures = figures(&measured, &summaries, c_th, c_ref, loaded, m)?;
+    // No image measured leaves nothing to draw: the report and errors.csv say why.
+    let figures = if measured.is_empty() {
+        Vec::new()
+    } else {
+        figures(&measured, &summaries, c_th, c_ref, loaded, m)?
+    };
     let mut report = Report::new("uwllf experiment analyze");
     report.paragraph(&format!(
         "{} images of {} analysed ({} failed) from {}; contrast C = (mean target − mean background) / mean background \
-         after the black level {} DN (docs/model.md §9); C_th = {}, AL of c_ref = {} /m.{}",
+         after the black level {} (docs/model.md §9; contrast.csv gives each image's); C_th = {}, AL of c_ref = {} /m.{}",
         measured.len(),
         manifest.rows.len(),
         failures.len(),
         manifest_path.display(),
-        num(m.black_level),
+        m.black_level.map_or(
+            "of the manifest's black_level_dn column, else of uwllf's sensor for a uwllf image".into(),
+            |b| format!("{} DN (--black-level)", num(b))
+        ),
         num(c_th),
         num(c_ref),
         if loaded.is_some() { " The model's prediction for the same rig is beside each measurement." } else { "" }
@@ -679,6 +785,15 @@ pub fn analyze(
                 if summaries.is_empty() { " (no image was measured)" } else { "" }
             ),
             uwllf_report::NoteKind::Warning,
+        );
+    }
+    if let Some(w) = &black_level_warning {
+        report.note(w, uwllf_report::NoteKind::Warning);
+    }
+    if measured.is_empty() {
+        report.note(
+            "no image was measured: no figures (errors.csv says why each row failed)",
+            uwllf_report::NoteKind::Failure,
         );
     }
     report.heading("Per configuration");
@@ -712,7 +827,9 @@ pub fn analyze(
         report
             .note(&format!("line {} ({}): {}", f.line, f.image, f.message), uwllf_report::NoteKind::Failure);
     }
-    report.heading("Figures");
+    if !figures.is_empty() {
+        report.heading("Figures");
+    }
     for f in &figures {
         write(&format!("plots/{}.svg", f.name), f.svg.as_bytes()).or_else(|_| {
             std::fs::create_dir_all(dir.join("plots"))?;
@@ -774,6 +891,7 @@ pub fn analyze(
                 "failed": failures.len(),
                 "seconds": seconds,
                 "output_dir": dir.display().to_string(),
+                "warnings": black_level_warning.iter().collect::<Vec<_>>(),
                 "configurations": summaries,
             }))? + "\n"
         }

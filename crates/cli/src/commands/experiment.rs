@@ -236,7 +236,8 @@ fn closed_loop(a: &SimulateArgs) -> anyhow::Result<ExitCode> {
     let loaded = crate::scenario::load(a.scenario.as_deref())?;
     let dir = a.output_dir.join("analysis");
     let measure = crate::args::MeasureArgs {
-        black_level: if a.imaging.bits == 8 { 4.0 } else { 1024.0 },
+        // The manifest's black_level_dn column: the sensor's.
+        black_level: None,
         gamma: None,
         channel: "luminance".into(),
         ring_px: a.imaging.ring_px,

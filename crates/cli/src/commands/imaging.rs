@@ -55,9 +55,7 @@ pub fn imaging(a: &ImagingArgs, scene: &Scene) -> anyhow::Result<Imaging> {
         },
         ..Sensor::default()
     };
-    if a.bits == 8 {
-        sensor.black_level_dn = 4.0;
-    }
+    sensor.black_level_dn = uwllf_render::sensor::default_black_level_dn(a.bits);
     let sensor = sensor.validated()?;
     Ok(Imaging { settings, board, pool, sensor })
 }
