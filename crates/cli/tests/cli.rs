@@ -540,6 +540,45 @@ fn scenario_show_embedded_default() {
     assert_eq!(t["sources"][0]["units"].as_integer(), Some(1));
 }
 
+/// `scenarios/paper-pool.toml` is the paper's pool rig (Sections II-C and III, Eq. 10,
+/// Table 2): it loads, resolves to what the paper states, and the model runs on it.
+#[test]
+fn the_paper_pool_scenario_loads_and_resolves() {
+    let dir = TempDir::new().unwrap();
+    let file = scenarios_dir().join("paper-pool.toml");
+    let p = file.to_str().unwrap();
+    let check = run_ok(dir.path(), &["scenario", "check", p]).stdout;
+    assert!(check.contains("valid") && check.contains("2 source(s)"), "{check}");
+    let t: toml::Table = toml::from_str(&run_ok(dir.path(), &["scenario", "show", p]).stdout).unwrap();
+    let sources = t["sources"].as_array().unwrap();
+    let mut total_cd = 0.0;
+    for (s, x) in sources.iter().zip([1.35, -1.35]) {
+        // Eq. 10: each array 4 BLLS of 3.28e4 cd at 0.135 rad; S0 = 1.35 m (Table 2).
+        assert_eq!(s["divergence_rad"].as_float(), Some(0.135));
+        let units = s["units"].as_integer().unwrap() as f64;
+        assert_eq!(units, 4.0);
+        total_cd += units * s["intensity_cd"].as_float().unwrap();
+        let pos: Vec<f64> =
+            s["position_m"].as_array().unwrap().iter().map(|v| v.as_float().unwrap()).collect();
+        assert_eq!(pos, [x, 0.0, 0.0]);
+        // Table 2: l = 5.28 m from each array to the board at r = 5.10 m.
+        let aim = s["aim_point_m"].as_array().unwrap()[2].as_float().unwrap();
+        assert!((x.hypot(aim) - 5.28).abs() < 0.005, "l = {}", x.hypot(aim));
+    }
+    // Eq. 10: I_n = 8 × 3.28e4 cd = 2.62e5 cd.
+    assert!((total_cd - 2.624e5).abs() < 1.0, "{total_cd}");
+    let target = &t["target"];
+    assert_eq!((target["width_m"].as_float(), target["height_m"].as_float()), (Some(0.54), Some(0.45)));
+    let camera = &t["camera"];
+    assert_eq!(camera["tau"].as_float(), Some(0.9));
+    assert!((camera["aperture_ratio"].as_float().unwrap() - 1.0 / 1.4).abs() < 1e-12);
+    assert_eq!(t["water"]["c_ref_per_m"].as_float(), Some(1.43));
+    let model: serde_json::Value =
+        serde_json::from_str(&run_ok(dir.path(), &["model", p, "--format", "json"]).stdout).unwrap();
+    let c = model["contrast"].as_f64().unwrap();
+    assert!(c.is_finite() && c > 0.1, "the design point is detectable: C = {c}");
+}
+
 /// Req. 4: `scenario check` prints a one-line summary and exits 0 for a valid file.
 #[test]
 fn scenario_check_valid_file() {

@@ -230,16 +230,44 @@ pub struct RunSummary {
     pub failed: Vec<(Item, String)>,
 }
 
+/// `scene` as one configuration of a plan lights it: the designed source (`source_index`)
+/// and every source identical to it — the same level, unit intensity, units, divergence and
+/// pulse, such as the paper's two arrays of Eq. 10 — at `fraction` of their unit intensity
+/// and with the full divergence `divergence_rad`. The paper's stops and neutral attenuators
+/// (Section III) go on every lamp of the rig, not on one array.
+pub fn configured_scene(
+    scene: &Scene,
+    source_index: usize,
+    fraction: f64,
+    divergence_rad: f64,
+) -> Result<Scene, uwllf_optics::Error> {
+    let mut scene = scene.clone();
+    let designed = scene.sources[source_index].clone();
+    let alike = |s: &uwllf_optics::LightSource| {
+        s.level() == designed.level()
+            && s.unit_intensity_cd() == designed.unit_intensity_cd()
+            && s.units() == designed.units()
+            && s.divergence_rad() == designed.divergence_rad()
+            && s.pulse() == designed.pulse()
+    };
+    for s in scene.sources.iter_mut().filter(|s| alike(s)) {
+        *s = s
+            .with_unit_intensity_cd(s.unit_intensity_cd() * fraction)?
+            .with_divergence_rad(divergence_rad)?;
+    }
+    Ok(scene)
+}
+
 impl Experiment {
     /// The render scene of `item`.
     pub fn scene_of(&self, item: &Item) -> Result<RenderScene, RenderError> {
-        let mut scene = self.scene.clone();
-        let s = &scene.sources[self.source_index];
-        let resized = s
-            .with_unit_intensity_cd(s.unit_intensity_cd() * item.intensity_fraction)
-            .and_then(|s| s.with_divergence_rad(item.divergence_deg.to_radians()))
-            .map_err(|e| RenderError::Geometry(e.to_string()))?;
-        scene.sources[self.source_index] = resized;
+        let mut scene = configured_scene(
+            &self.scene,
+            self.source_index,
+            item.intensity_fraction,
+            item.divergence_deg.to_radians(),
+        )
+        .map_err(|e| RenderError::Geometry(e.to_string()))?;
         scene.target =
             scene.target.at_range(item.distance_m).map_err(|e| RenderError::Geometry(e.to_string()))?;
         let model = Model::new(scene, self.options)?;
@@ -381,6 +409,23 @@ impl Experiment {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_configuration_lights_every_lamp_identical_to_the_designed_one() {
+        use uwllf_optics::paper;
+        // The paper's two arrays (Eq. 10) and a third, different lamp.
+        let array = paper::source(0.135, 3.28e4).with_units(4).unwrap();
+        let other = paper::source(0.3, 1e3);
+        let scene =
+            paper::scene_with(paper::water(paper::ALBEDO), vec![array.clone(), array.clone(), other.clone()]);
+        let lit = configured_scene(&scene, 0, 0.215, 7.6f64.to_radians()).unwrap();
+        for s in &lit.sources[..2] {
+            assert_eq!(s.unit_intensity_cd(), 3.28e4 * 0.215);
+            assert_eq!(s.divergence_rad(), 7.6f64.to_radians());
+            assert_eq!(s.units(), 4);
+        }
+        assert_eq!(lit.sources[2], other);
+    }
 
     #[test]
     fn paper_plan_has_2360_items() {

@@ -399,15 +399,17 @@ pub fn configurations(measured: &[Measured]) -> BTreeMap<(u64, u64), Vec<&Measur
     groups
 }
 
-/// The model of `loaded`'s rig with its designed source at `fraction` and `divergence_deg`.
+/// The model of `loaded`'s rig in one configuration of the plan: its designed source, and the
+/// sources identical to it, at `fraction` and `divergence_deg`, as the simulator lights it
+/// ([`uwllf_render::experiment::configured_scene`]).
 pub fn model_for(loaded: &Loaded, fraction: f64, divergence_deg: f64) -> anyhow::Result<Model> {
     let r = &loaded.resolved;
-    let mut scene = r.scene.clone();
-    let i = r.design.source_index;
-    let s = &scene.sources[i];
-    scene.sources[i] = s
-        .with_unit_intensity_cd(s.unit_intensity_cd() * fraction)
-        .and_then(|s| s.with_divergence_rad(divergence_deg.to_radians()))?;
+    let scene = uwllf_render::experiment::configured_scene(
+        &r.scene,
+        r.design.source_index,
+        fraction,
+        divergence_deg.to_radians(),
+    )?;
     Ok(Model::new(scene, r.options)?)
 }
 
