@@ -64,8 +64,8 @@ fn analysis_of_a_simulated_run_with_the_model_beside_it() {
     let an = dir.path().join("an");
     let contrast = fs::read_to_string(an.join("contrast.csv")).unwrap();
     assert_eq!(contrast.lines().count(), 29);
-    // Extra manifest columns pass through: seed, exposure_s, dn_per_lx, scene_contrast, black_level_dn.
-    assert!(contrast.lines().next().unwrap().starts_with("image,mask,distance_m,intensity_fraction,divergence_deg,seed,exposure_s,dn_per_lx,scene_contrast,black_level_dn,target_mean"));
+    // Extra manifest columns pass through: seed, exposure_s, dn_per_lx, scene_contrast, black_level_dn, background_image.
+    assert!(contrast.lines().next().unwrap().starts_with("image,mask,distance_m,intensity_fraction,divergence_deg,seed,exposure_s,dn_per_lx,scene_contrast,black_level_dn,background_image,target_mean"));
     for f in [
         "summary.csv",
         "summary.json",
@@ -348,4 +348,88 @@ fn a_batch_in_which_every_row_failed_writes_errors_csv_and_exits_2() {
         );
         assert!(dir.path().join(&out_dir).join("report.html").is_file());
     }
+}
+
+/// Simulates a near-range plan into `dir/near`: at 0.2 and 0.3 m the board fills the frame
+/// (no ring), at 1.5 m it does not.
+fn simulate_near(dir: &Path) {
+    fs::write(
+        dir.join("near.toml"),
+        "distances_m = [0.2, 0.3, 1.5]\nintensity_fractions = [1.0]\ndivergences_deg = [7.6]\n",
+    )
+    .unwrap();
+    let out = uwllf(
+        dir,
+        &["experiment", "simulate", "--plan", "near.toml", "-o", "near", "--resolution", "40x30", "-q"],
+    );
+    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
+}
+
+#[test]
+fn a_board_that_fills_the_frame_is_measured_against_its_background_frame() {
+    let dir = TempDir::new().unwrap();
+    simulate_near(dir.path());
+    let manifest = fs::read_to_string(dir.path().join("near/manifest.csv")).unwrap();
+    let backgrounds = contrast_column(&dir.path().join("near/manifest.csv"), "background_image");
+    assert!(backgrounds[0].starts_with("images/bg-0000_") && backgrounds[1].starts_with("images/bg-0001_"));
+    assert_eq!(backgrounds[2], "", "a ring at 1.5 m: no background frame\n{manifest}");
+    let out = uwllf(dir.path(), &["experiment", "analyze", "near/manifest.csv", "-o", "an", "-q"]);
+    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
+    let c = dir.path().join("an/contrast.csv");
+    let column =
+        |name: &str| -> Vec<f64> { contrast_column(&c, name).iter().map(|v| v.parse().unwrap()).collect() };
+    let (measured, stderr, truth) = (column("contrast"), column("contrast_stderr"), column("scene_contrast"));
+    assert_eq!(contrast_column(&c, "background_from"), ["background_image", "background_image", "ring"]);
+    // The truth is the scene's contrast computed the same way, on the noise-free luminance of
+    // the image and of its background frame (the renderer's `contrast_against`, which is the
+    // model's Eq. 7 on the axis to 1e-5: crates/render/tests/render.rs). The measurement
+    // differs from it by the sensor's noise alone: within 3 of its standard errors (a 0.27 %
+    // chance each of failing a correct analysis; the seeds are fixed, so it holds or fails
+    // for good).
+    for k in 0..3 {
+        assert!(
+            (measured[k] - truth[k]).abs() <= 3.0 * stderr[k],
+            "row {k}: C = {} ± {} against the scene's {}",
+            measured[k],
+            stderr[k],
+            truth[k]
+        );
+    }
+    // The paper's near area: a dark board before bright water (Figure 5(d)).
+    assert!(truth[0] < 0.0 && truth[1] < 0.0, "{truth:?}");
+}
+
+#[test]
+fn a_missing_or_foreign_background_frame_fails_its_row_and_the_rest_goes_on() {
+    let dir = TempDir::new().unwrap();
+    simulate_near(dir.path());
+    let near = dir.path().join("near");
+    let text = fs::read_to_string(near.join("manifest.csv")).unwrap();
+    let mut lines: Vec<String> = text.lines().map(String::from).collect();
+    // Line 2: a background image that is not there; line 3: one of another size.
+    lines[1] = lines[1].replacen("images/bg-", "images/missing-bg-", 1);
+    let small = uwllf_imageio::Gray { width: 8, height: 6, data: vec![2000u16; 48] };
+    fs::write(near.join("images/small-bg.png"), uwllf_imageio::encode_png16(&small).unwrap()).unwrap();
+    let bg = contrast_column(&near.join("manifest.csv"), "background_image")[1].clone();
+    lines[2] = lines[2].replacen(&bg, "images/small-bg.png", 1);
+    fs::write(near.join("bad.csv"), lines.join("\n") + "\n").unwrap();
+    let out = uwllf(dir.path(), &["experiment", "analyze", "near/bad.csv", "-o", "an", "-q"]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("1 analysed, 2 failed"), "{stderr}");
+    let errors = fs::read_to_string(dir.path().join("an/errors.csv")).unwrap();
+    let rows: Vec<&str> = errors.lines().collect();
+    assert_eq!(rows.len(), 3, "{errors}");
+    assert!(
+        rows[1].starts_with("2,images/img-0000_")
+            && rows[1].contains("its background image images/missing-bg-0000_"),
+        "{errors}"
+    );
+    assert!(
+        rows[2].starts_with("3,images/img-0001_")
+            && rows[2].contains(
+                "its background image images/small-bg.png is 8 × 6 px but the image and mask 40 × 30 px"
+            ),
+        "{errors}"
+    );
 }

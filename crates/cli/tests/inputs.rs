@@ -198,7 +198,7 @@ fn analyze_resume_refuses_a_changed_black_level() {
     let out = analyze(&["--black-level", "10"]);
     assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
     let e = stderr(&out);
-    assert!(e.contains("--black-level") && e.contains("1024") && e.contains("10"), "{e}");
+    assert!(e.contains("--black-level was unset (each image's own) and is now 10"), "{e}");
     let out = analyze(&["--black-level", "10", "--force"]);
     assert_ne!(out.status.code(), Some(2), "{}", stderr(&out));
     let contrast = fs::read_to_string(d.join("an/contrast.csv")).unwrap();

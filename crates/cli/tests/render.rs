@@ -132,7 +132,7 @@ fn experiment_is_resumable_and_deterministic() {
     let mut lines = manifest.lines();
     assert_eq!(
         lines.next().unwrap(),
-        "image,mask,distance_m,intensity_fraction,divergence_deg,seed,exposure_s,dn_per_lx,scene_contrast"
+        "image,mask,distance_m,intensity_fraction,divergence_deg,seed,exposure_s,dn_per_lx,scene_contrast,black_level_dn,background_image"
     );
     let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
     assert_eq!(rows.len(), 12);

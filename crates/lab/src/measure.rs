@@ -5,7 +5,11 @@
 //! ```
 //!
 //! after subtracting the camera's black level and, if the image carries a gamma, linearising.
-//! Its standard error follows from the two means' standard errors,
+//! The background is the frame's own unoccluded region around the target (the mask's ring) or,
+//! where the board fills the frame and there is none, a background frame: the same
+//! configuration photographed without the board, over the target's own pixels — the lines of
+//! sight the board hides, Eq. 7's `L_B`, as the paper measured near the camera (Figure 5(d);
+//! docs/model.md §9). Its standard error follows from the two means' standard errors,
 //! `σ_C² = σ_T² / (n_T B²) + T² σ_B² / (n_B B⁴)`.
 
 use serde::Serialize;
@@ -67,12 +71,32 @@ pub struct Measurement {
     pub contrast_stderr: f64,
     /// Either region has saturated pixels.
     pub saturated: bool,
+    /// The background was measured on a background frame, not on the image's ring.
+    pub background_frame: bool,
 }
 
 /// Why an image cannot be measured.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum MeasureError {
+    /// The background frame differs from the image in size or bit depth.
+    #[error(
+        "the background frame is {background_w} × {background_h} px of {background_bits} bits but the image {image_w} × {image_h} px of {image_bits} bits"
+    )]
+    BackgroundMismatch {
+        /// Image width.
+        image_w: u32,
+        /// Image height.
+        image_h: u32,
+        /// Image bits per sample.
+        image_bits: u8,
+        /// Background frame width.
+        background_w: u32,
+        /// Background frame height.
+        background_h: u32,
+        /// Its bits per sample.
+        background_bits: u8,
+    },
     /// Image and mask differ in size.
     #[error("the mask is {mask_w} × {mask_h} px but the image {image_w} × {image_h} px")]
     SizeMismatch {
@@ -117,6 +141,18 @@ pub enum MeasureError {
 /// Measures `image` under `mask` (255 target, 128 background; a mask with no 128 is a
 /// target-only mask and gets a ring of `ring_px`).
 pub fn measure(image: &Decoded, mask: &Gray<u8>, opts: &MeasureOptions) -> Result<Measurement, MeasureError> {
+    measure_with_background(image, mask, None, opts)
+}
+
+/// [`measure`], with `background`, the background frame, measured over the target's pixels
+/// where the mask leaves no background region (the board fills the frame); a mask with one
+/// uses it, and the frame is not consulted.
+pub fn measure_with_background(
+    image: &Decoded,
+    mask: &Gray<u8>,
+    background: Option<&Decoded>,
+    opts: &MeasureOptions,
+) -> Result<Measurement, MeasureError> {
     if (image.width, image.height) != (mask.width, mask.height) {
         return Err(MeasureError::SizeMismatch {
             image_w: image.width,
@@ -125,10 +161,23 @@ pub fn measure(image: &Decoded, mask: &Gray<u8>, opts: &MeasureOptions) -> Resul
             mask_h: mask.height,
         });
     }
-    let values = match opts.channel {
-        Channel::Luminance => image.luminance(),
-        Channel::Index(c) => image.channel(c).map_err(|e| MeasureError::Options(e.to_string()))?,
+    if let Some(b) = background
+        && (b.width, b.height, b.bit_depth) != (image.width, image.height, image.bit_depth)
+    {
+        return Err(MeasureError::BackgroundMismatch {
+            image_w: image.width,
+            image_h: image.height,
+            image_bits: image.bit_depth,
+            background_w: b.width,
+            background_h: b.height,
+            background_bits: b.bit_depth,
+        });
+    }
+    let values_of = |image: &Decoded| match opts.channel {
+        Channel::Luminance => Ok(image.luminance()),
+        Channel::Index(c) => image.channel(c).map_err(|e| MeasureError::Options(e.to_string())),
     };
+    let values = values_of(image)?;
     let max = image.max_value();
     if opts.black_level >= max {
         return Err(MeasureError::BlackLevelOutOfRange {
@@ -153,7 +202,7 @@ pub fn measure(image: &Decoded, mask: &Gray<u8>, opts: &MeasureOptions) -> Resul
             _ => v,
         }
     };
-    let region = |label: u8| -> RegionStats {
+    let region = |values: &Gray<f64>, label: u8| -> RegionStats {
         let (mut n, mut sum, mut sum2, mut sat) = (0usize, 0.0, 0.0, 0usize);
         for (&v, &m) in values.data.iter().zip(&mask.data) {
             if m == label {
@@ -170,9 +219,14 @@ pub fn measure(image: &Decoded, mask: &Gray<u8>, opts: &MeasureOptions) -> Resul
         let var = if n > 1 { ((sum2 - n as f64 * mean * mean) / (n - 1) as f64).max(0.0) } else { 0.0 };
         RegionStats { mean, std: var.sqrt(), pixels: n, saturated: sat }
     };
-    let (t, b) = (region(TARGET), region(BACKGROUND));
+    let t = region(&values, TARGET);
     if t.pixels == 0 {
         return Err(MeasureError::EmptyRegion { region: "target" });
+    }
+    let mut b = region(&values, BACKGROUND);
+    let background_frame = b.pixels == 0 && background.is_some();
+    if let Some(frame) = background.filter(|_| background_frame) {
+        b = region(&values_of(frame)?, TARGET);
     }
     if b.pixels == 0 {
         return Err(MeasureError::EmptyRegion { region: "background" });
@@ -190,6 +244,7 @@ pub fn measure(image: &Decoded, mask: &Gray<u8>, opts: &MeasureOptions) -> Resul
         contrast,
         contrast_stderr: stderr,
         saturated: t.saturated + b.saturated > 0,
+        background_frame,
     })
 }
 
@@ -232,6 +287,36 @@ mod tests {
         let mask = Gray { width: 2, height: 1, data: vec![255, 128] };
         let m = measure(&img, &mask, &MeasureOptions { gamma: Some(2.2), ..Default::default() }).unwrap();
         assert!((m.contrast - (2f64.powf(2.2) - 1.0)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_board_that_fills_the_frame_is_measured_against_its_background_frame() {
+        // Target 60 and 80 DN after a black level of 10; the background frame 110 and 130 DN
+        // on the same pixels: T = 60, B = 110 ⇒ C = −0.4545…; σ_T = σ_B = 14.142.
+        let img = grey(vec![60.0, 80.0], 2, 1, 8);
+        let frame = grey(vec![110.0, 130.0], 2, 1, 8);
+        let mask = Gray { width: 2, height: 1, data: vec![255, 255] };
+        let opts = MeasureOptions { black_level: 10.0, ring_px: 0, ..Default::default() };
+        assert!(matches!(
+            measure(&img, &mask, &opts),
+            Err(MeasureError::EmptyRegion { region: "background" })
+        ));
+        let m = measure_with_background(&img, &mask, Some(&frame), &opts).unwrap();
+        assert!(m.background_frame);
+        assert!((m.contrast - (60.0 - 110.0) / 110.0).abs() < 1e-12);
+        let (t, b, var) = (60.0f64, 110.0f64, 200.0 / 2.0);
+        let stderr = (var / (b * b) + t * t * var / b.powi(4)).sqrt();
+        assert!((m.contrast_stderr - stderr).abs() < 1e-12);
+        // A ring, where there is one, is the background: the frame is not consulted.
+        let ringed = Gray { width: 2, height: 1, data: vec![255, 128] };
+        let r = measure_with_background(&img, &ringed, Some(&frame), &opts).unwrap();
+        assert!(!r.background_frame && (r.contrast - (50.0 - 70.0) / 70.0).abs() < 1e-12);
+        let other = grey(vec![1.0; 3], 3, 1, 8);
+        let e = measure_with_background(&img, &mask, Some(&other), &opts).unwrap_err().to_string();
+        assert!(
+            e.contains("the background frame is 3 × 1 px of 8 bits but the image 2 × 1 px of 8 bits"),
+            "{e}"
+        );
     }
 
     #[test]

@@ -1,18 +1,20 @@
 //! The simulated pool experiment (paper Section III, Table 3; docs/model.md §9): every (distance,
 //! intensity, divergence) of a plan rendered, exposed, and written with its mask and a
 //! manifest — the layout the image-analysis stage reads, and the one a lab lays its own pool
-//! images out in.
+//! images out in. Where the board fills the frame (no background ring), the image comes with
+//! its background frame: the same configuration without the board, the paper's near-range
+//! background (Eq. 7's `L_B`; docs/model.md §9).
 //!
 //! Deterministic: image `i` draws its noise from `splitmix64(seed ^ i)`, and the renderer and
 //! sensor give the same bytes whatever the thread count. Resumable: an item is complete, and
 //! skipped, only when the run recorded it in [`COMPLETED`] after its files were renamed into
-//! place and the image and mask still have the sizes recorded there (an image that exists but
-//! was cut short, or put there by something else, is rendered again).
+//! place and the image, mask and background frame still have the sizes recorded there (an
+//! image that exists but was cut short, or put there by something else, is rendered again).
 
 use std::fmt::Write as _;
 use std::path::Path;
 
-use uwllf_lab::manifest::{BLACK_LEVEL, Manifest};
+use uwllf_lab::manifest::{BACKGROUND_IMAGE, BLACK_LEVEL, Manifest};
 use uwllf_model::{Model, ModelOptions, Progress};
 use uwllf_optics::{Scene, Vec3};
 
@@ -25,7 +27,8 @@ use crate::render::{RenderScene, RenderSettings, render};
 use crate::sensor::{Sensor, splitmix64};
 
 /// The log of complete items in a run directory: one line an item, `index<TAB>image<TAB>image
-/// bytes<TAB>mask bytes`, appended after the item's files are all in place.
+/// bytes<TAB>mask bytes<TAB>background frame bytes` (`-` for none), appended after the item's
+/// files are all in place.
 pub const COMPLETED: &str = "completed.tsv";
 
 /// Removes what [`Experiment::run`] writes in `dir` (images, masks, the manifest, the errors
@@ -51,23 +54,47 @@ pub fn clear_outputs(dir: &Path) -> Result<(), RenderError> {
     Ok(())
 }
 
-/// The complete items `dir`'s log records: index → (image name, image bytes, mask bytes). A
-/// line cut short by an interruption is ignored.
-fn completed(dir: &Path) -> std::collections::HashMap<usize, (String, u64, u64)> {
+/// One complete item as the log records it.
+struct Completed {
+    image: String,
+    image_bytes: u64,
+    mask_bytes: u64,
+    /// The background frame's bytes, for an item that has one.
+    background_bytes: Option<u64>,
+}
+
+/// The complete items `dir`'s log records, by index. A line cut short by an interruption (or
+/// of an older layout) is ignored, and its item made again.
+fn completed(dir: &Path) -> std::collections::HashMap<usize, Completed> {
     let text = std::fs::read_to_string(dir.join(COMPLETED)).unwrap_or_default();
     text.lines()
         .filter_map(|l| {
             let f: Vec<&str> = l.split('\t').collect();
-            let [i, name, image, mask] = f[..] else { return None };
-            Some((i.parse().ok()?, (name.to_string(), image.parse().ok()?, mask.parse().ok()?)))
+            let [i, name, image, mask, background] = f[..] else { return None };
+            let background_bytes = match background {
+                "-" => None,
+                b => Some(b.parse().ok()?),
+            };
+            let item = Completed {
+                image: name.to_string(),
+                image_bytes: image.parse().ok()?,
+                mask_bytes: mask.parse().ok()?,
+                background_bytes,
+            };
+            Some((i.parse().ok()?, item))
         })
         .collect()
 }
 
+/// The key of a background frame's noise stream, mixed into its image's seed.
+const BACKGROUND_STREAM: u64 = 0x6267_2d66_7261_6d65; // "bg-frame"
+
 /// The manifest's columns after the required five: the image's noise seed, its exposure
-/// time [s], the DN a lux of image-plane illuminance gives, its noise-free scene contrast, and
-/// the sensor's black level [DN].
-pub const MANIFEST_COLUMNS: [&str; 5] = ["seed", "exposure_s", "dn_per_lx", "scene_contrast", BLACK_LEVEL];
+/// time [s], the DN a lux of image-plane illuminance gives, its noise-free scene contrast (against
+/// the background frame where there is one), the sensor's black level [DN], and the background
+/// frame of an image whose board fills the frame (empty where the mask has a ring).
+pub const MANIFEST_COLUMNS: [&str; 6] =
+    ["seed", "exposure_s", "dn_per_lx", "scene_contrast", BLACK_LEVEL, BACKGROUND_IMAGE];
 
 /// The most images a plan may have: 1 000 000, over 400 times the paper's Table 3 (2360).
 pub const MAX_PLAN_IMAGES: usize = 1_000_000;
@@ -188,6 +215,11 @@ impl Item {
         format!("images/img-{:04}_{}.exposure", self.index, self.stem())
     }
 
+    /// The background frame's file name: the same configuration without the board.
+    pub fn background_name(&self, ext: &str) -> String {
+        format!("images/bg-{:04}_{}.{ext}", self.index, self.stem())
+    }
+
     /// The mask's file name.
     pub fn mask_name(&self) -> String {
         format!("masks/mask-{:04}_{}.png", self.index, self.stem())
@@ -275,28 +307,52 @@ impl Experiment {
         RenderScene::new(model, board, self.pool)
     }
 
-    /// Renders, exposes and writes `item` into `dir`.
+    /// Renders, exposes and writes `item` into `dir`. Where the board fills the frame (its
+    /// mask has no background ring), the background frame too: the same configuration without
+    /// the board, exposed with the image for the same time (the shorter of the two that auto
+    /// exposure would give each, so neither clips), with noise of its own.
     pub fn run_item(&self, item: &Item, dir: &Path) -> Result<(), RenderError> {
         let scene = self.scene_of(item)?;
         let image = render(&scene, &self.settings, &uwllf_model::Silent)?;
+        let background = if image.mask.data.contains(&image_io::mask::BACKGROUND) {
+            None
+        } else {
+            Some(render(&scene.clone().without_board(), &self.settings, &uwllf_model::Silent)?)
+        };
         let camera = &scene.model.scene().camera;
         let pinhole = Pinhole::new(camera, self.settings.width, self.settings.height);
-        let frame = self.sensor.expose(&image.luminance, camera, &pinhole, item.seed);
-        // Mask and exposure record first: an item is complete when its image exists, and the
-        // image comes last.
+        let exposure_s = {
+            let own = self.sensor.exposure_time_s(&image.luminance, camera, &pinhole);
+            background
+                .as_ref()
+                .map_or(own, |b| own.min(self.sensor.exposure_time_s(&b.luminance, camera, &pinhole)))
+        };
+        let frame = self.sensor.expose_for(&image.luminance, camera, &pinhole, item.seed, exposure_s);
+        let encode = |dn: &image_io::Gray<u16>| match self.image_ext {
+            "tif" => image_io::encode_tiff16(dn),
+            _ => image_io::encode_png16(dn),
+        };
+        // Mask, background frame and exposure record first: an item is complete when its image
+        // exists, and the image comes last.
         image_io::write_atomic(&dir.join(item.mask_name()), &image_io::encode_png8(&image.mask)?)?;
+        let scene_contrast = match &background {
+            None => image.mask_contrast(),
+            Some(b) => {
+                let seed = splitmix64(item.seed ^ BACKGROUND_STREAM);
+                let bg = self.sensor.expose_for(&b.luminance, camera, &pinhole, seed, exposure_s);
+                image_io::write_atomic(&dir.join(item.background_name(self.image_ext)), &encode(&bg.dn)?)?;
+                image.contrast_against(b)
+            }
+        };
         let dn_per_lx = frame.exposure_s * self.sensor.responsivity_e_per_lx_s * frame.gain_dn_per_e;
-        let scene_contrast = image.mask_contrast().map_or(String::new(), |c| c.to_string());
         let record = format!(
-            "exposure_s={}\ndn_per_lx={dn_per_lx}\nscene_contrast={scene_contrast}\n",
-            frame.exposure_s
+            "exposure_s={}\ndn_per_lx={dn_per_lx}\nscene_contrast={}\nbackground_image={}\n",
+            frame.exposure_s,
+            scene_contrast.map_or(String::new(), |c| c.to_string()),
+            if background.is_some() { item.background_name(self.image_ext) } else { String::new() }
         );
         image_io::write_atomic(&dir.join(item.record_name()), record.as_bytes())?;
-        let bytes = match self.image_ext {
-            "tif" => image_io::encode_tiff16(&frame.dn)?,
-            _ => image_io::encode_png16(&frame.dn)?,
-        };
-        image_io::write_atomic(&dir.join(item.image_name(self.image_ext)), &bytes)?;
+        image_io::write_atomic(&dir.join(item.image_name(self.image_ext)), &encode(&frame.dn)?)?;
         Ok(())
     }
 
@@ -327,10 +383,12 @@ impl Experiment {
         };
         for (k, item) in items.iter().enumerate() {
             let image = item.image_name(self.image_ext);
-            let complete = done.get(&item.index).is_some_and(|(name, image_bytes, mask_bytes)| {
-                *name == image
-                    && size(image.clone()) == Some(*image_bytes)
-                    && size(item.mask_name()) == Some(*mask_bytes)
+            let background = item.background_name(self.image_ext);
+            let complete = done.get(&item.index).is_some_and(|c| {
+                c.image == image
+                    && size(image.clone()) == Some(c.image_bytes)
+                    && size(item.mask_name()) == Some(c.mask_bytes)
+                    && c.background_bytes.is_none_or(|b| size(background.clone()) == Some(b))
             });
             if complete {
                 summary.skipped += 1;
@@ -339,10 +397,11 @@ impl Experiment {
                     Ok(()) => {
                         summary.rendered += 1;
                         let line = format!(
-                            "{}\t{image}\t{}\t{}\n",
+                            "{}\t{image}\t{}\t{}\t{}\n",
                             item.index,
                             size(image.clone()).unwrap_or(0),
-                            size(item.mask_name()).unwrap_or(0)
+                            size(item.mask_name()).unwrap_or(0),
+                            size(background.clone()).map_or("-".into(), |b| b.to_string())
                         );
                         std::io::Write::write_all(&mut log, line.as_bytes())
                             .and_then(|()| std::io::Write::flush(&mut log))
@@ -383,6 +442,7 @@ impl Experiment {
                         value("dn_per_lx"),
                         value("scene_contrast"),
                         self.sensor.black_level_dn.to_string(),
+                        value("background_image"),
                     ],
                 )
                 .map_err(|e| RenderError::Manifest { line: e.line, image: e.image, message: e.message })?;

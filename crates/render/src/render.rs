@@ -96,9 +96,20 @@ pub struct RenderScene {
     pub board: Board,
     /// The pool's walls and floor, if any.
     pub pool: Option<Pool>,
+    /// Whether the board is in the water; `false` ([`RenderScene::without_board`]) renders
+    /// the background frame.
+    pub board_in_water: bool,
 }
 
 impl RenderScene {
+    /// The same rig and water with the board taken out: the background frame, what the camera
+    /// sees along each line of sight with no target, the `L_B` of Eq. 7 (docs/model.md §6, §9).
+    /// Its mask has no target.
+    pub fn without_board(mut self) -> Self {
+        self.board_in_water = false;
+        self
+    }
+
     /// Checks the geometry: the board in front of the camera and facing it, the camera not on
     /// it, the camera, board and sources inside the pool.
     pub fn new(model: Model, board: Board, pool: Option<Pool>) -> Result<Self, RenderError> {
@@ -135,7 +146,7 @@ impl RenderScene {
                 }
             }
         }
-        Ok(RenderScene { model, board, pool })
+        Ok(RenderScene { model, board, pool, board_in_water: true })
     }
 }
 
@@ -156,18 +167,35 @@ impl SceneImage {
     /// `(mean_T − mean_B) / mean_B` of the scene luminance under the mask: the contrast the
     /// image holds before any sensor (`None` without target or background pixels).
     pub fn mask_contrast(&self) -> Option<f64> {
-        let mean = |label: u8| {
-            let (mut sum, mut n) = (0.0, 0usize);
-            for (l, m) in self.luminance.data.iter().zip(&self.mask.data) {
-                if *m == label {
-                    sum += l;
-                    n += 1;
-                }
-            }
-            (n > 0).then(|| sum / n as f64)
-        };
-        let (t, b) = (mean(crate::image_io::mask::TARGET)?, mean(crate::image_io::mask::BACKGROUND)?);
+        let t = self.mean_under(crate::image_io::mask::TARGET)?;
+        let b = self.mean_under(crate::image_io::mask::BACKGROUND)?;
         (b > 0.0).then(|| (t - b) / b)
+    }
+
+    /// The contrast against a background frame ([`RenderScene::without_board`]):
+    /// `(mean_T − mean_T') / mean_T'` with `mean_T'` the background frame's luminance over the
+    /// same target pixels, the lines of sight the board hides (`None` without target pixels or
+    /// for frames of other sizes).
+    pub fn contrast_against(&self, background: &SceneImage) -> Option<f64> {
+        if (background.luminance.width, background.luminance.height) != (self.mask.width, self.mask.height) {
+            return None;
+        }
+        let behind = SceneImage { mask: self.mask.clone(), ..background.clone() };
+        let t = self.mean_under(crate::image_io::mask::TARGET)?;
+        let b = behind.mean_under(crate::image_io::mask::TARGET)?;
+        (b > 0.0).then(|| (t - b) / b)
+    }
+
+    /// The mean scene luminance over the pixels the mask labels `label`.
+    fn mean_under(&self, label: u8) -> Option<f64> {
+        let (mut sum, mut n) = (0.0, 0usize);
+        for (l, m) in self.luminance.data.iter().zip(&self.mask.data) {
+            if *m == label {
+                sum += l;
+                n += 1;
+            }
+        }
+        (n > 0).then(|| sum / n as f64)
     }
 }
 
@@ -191,7 +219,8 @@ fn trace(scene: &RenderScene, dir: UnitVec3) -> Hit {
             PoolHit::Surface(t) => Hit { distance_m: t, reflectance: 0.0, target: false },
         };
     }
-    if let Some(b) = scene.board.hit(&ray)
+    if scene.board_in_water
+        && let Some(b) = scene.board.hit(&ray)
         && b.distance_m < hit.distance_m
     {
         hit = Hit { distance_m: b.distance_m, reflectance: b.reflectance, target: true };

@@ -137,11 +137,18 @@ impl Sensor {
         f64::from((1u32 << self.bits) - 1)
     }
 
-    /// Exposes `luminance` [cd/m²] on `camera` seen through `pinhole`, with noise from `seed`.
+    /// Exposes `luminance` [cd/m²] on `camera` seen through `pinhole`, with noise from `seed`,
+    /// for the exposure time [`Sensor::exposure_time_s`] chooses.
     pub fn expose(&self, luminance: &Gray<f64>, camera: &Camera, pinhole: &Pinhole, seed: u64) -> Frame {
-        let (w, h) = (luminance.width, luminance.height);
+        let exposure_s = self.exposure_time_s(luminance, camera, pinhole);
+        self.expose_for(luminance, camera, pinhole, seed, exposure_s)
+    }
+
+    /// The image-plane illuminance [lx] of each pixel.
+    fn illuminance(&self, luminance: &Gray<f64>, camera: &Camera, pinhole: &Pinhole) -> Vec<f64> {
+        let w = luminance.width;
         let k = camera.luminance_to_illuminance();
-        let illuminance: Vec<f64> = (0..(w * h) as usize)
+        (0..luminance.data.len())
             .map(|i| {
                 let l = luminance.data[i];
                 if self.cos4 {
@@ -152,11 +159,19 @@ impl Sensor {
                     k * l
                 }
             })
-            .collect();
-        let exposure_s = match self.exposure {
+            .collect()
+    }
+
+    /// The exposure time [s] of `luminance`: the camera's ([`Exposure::Fixed`]), or the one
+    /// that brings its 99.9th percentile pixel to the fraction of the full well
+    /// ([`Exposure::Auto`]). Two frames that must be compared (an image and its background
+    /// frame) take the shorter of their two and [`Sensor::expose_for`].
+    pub fn exposure_time_s(&self, luminance: &Gray<f64>, camera: &Camera, pinhole: &Pinhole) -> f64 {
+        match self.exposure {
             Exposure::Fixed => camera.exposure_s(),
             Exposure::Auto { fraction } => {
-                let mut sorted: Vec<f64> = illuminance.iter().copied().filter(|v| *v > 0.0).collect();
+                let illuminance = self.illuminance(luminance, camera, pinhole);
+                let mut sorted: Vec<f64> = illuminance.into_iter().filter(|v| *v > 0.0).collect();
                 if sorted.is_empty() {
                     camera.exposure_s()
                 } else {
@@ -165,7 +180,20 @@ impl Sensor {
                     fraction * self.full_well_e / (*p * self.responsivity_e_per_lx_s)
                 }
             }
-        };
+        }
+    }
+
+    /// [`Sensor::expose`] for the exposure time `exposure_s` [s].
+    pub fn expose_for(
+        &self,
+        luminance: &Gray<f64>,
+        camera: &Camera,
+        pinhole: &Pinhole,
+        seed: u64,
+        exposure_s: f64,
+    ) -> Frame {
+        let (w, h) = (luminance.width, luminance.height);
+        let illuminance = self.illuminance(luminance, camera, pinhole);
         let max = self.max_dn();
         let gain = self.gain_dn_per_e.unwrap_or((max - self.black_level_dn) / self.full_well_e);
         let read = Normal::new(0.0, self.read_noise_e.max(1e-300)).expect("finite σ");

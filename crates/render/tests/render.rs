@@ -175,3 +175,24 @@ fn forward_scatter_blurs_only_the_scattered_share() {
     };
     assert!(outside_edge(&blurred) > outside_edge(&sharp));
 }
+
+#[test]
+fn a_board_that_fills_the_frame_against_its_background_frame_is_the_models_contrast() {
+    // A 1 × 1 frame: its one ray is the optical axis, the board fills it (no ring), and the
+    // background frame — the same rig without the board — sees the open water behind it. Their
+    // contrast is Eq. 7's, (L_T + L(0, r0) − L_B) / L_B, the model's at that range: the
+    // renderer's surface and path terms are the model's to 1e-6 (the_axis_pixel_is_the_model),
+    // and the model's background ends at its scan's far end, 15 AL (10.5 m), beyond which
+    // exp(−c · 10.5 m) = 6e-7 of the light is left: 1e-5 holds both.
+    for r in [0.2, 0.4] {
+        let sc = scene(r);
+        let settings = RenderSettings { path: PathMethod::Exact, ..RenderSettings::new(1, 1) };
+        let img = render(&sc, &settings, &Silent).unwrap();
+        let bg = render(&sc.clone().without_board(), &settings, &Silent).unwrap();
+        assert_eq!((img.mask.data[0], bg.mask.data[0]), (255, 0));
+        assert_eq!(img.mask_contrast(), None, "no ring: the frame alone gives no contrast");
+        let c = img.contrast_against(&bg).unwrap();
+        let model = sc.model.evaluate_range(r).unwrap().contrast.unwrap();
+        assert!((c / model - 1.0).abs() < 1e-5, "{r} m: {c} against the model's {model}");
+    }
+}

@@ -12,7 +12,7 @@ use rayon::prelude::*;
 use serde::Serialize;
 use uwllf_lab::curve::{CurveAnalysis, CurvePoint, analyse};
 use uwllf_lab::manifest::{self, Manifest, Row};
-use uwllf_lab::measure::{Channel, MeasureOptions, Measurement, measure};
+use uwllf_lab::measure::{Channel, MeasureOptions, Measurement, measure_with_background};
 use uwllf_model::Model;
 use uwllf_report::{LinePlot, Plot, Report, Series, SeriesKind, Style};
 
@@ -28,7 +28,7 @@ use crate::scenario::Loaded;
 /// The columns of contrast.csv after the manifest's own.
 /// The last column, `complete = true`, marks a row written whole: a run cut off mid-write can
 /// leave a last line whose final field is short, and only a row ending in this is kept.
-const MEASURED: [&str; 14] = [
+const MEASURED: [&str; 15] = [
     "target_mean",
     "target_std",
     "target_pixels",
@@ -42,6 +42,7 @@ const MEASURED: [&str; 14] = [
     "received_lx",
     "black_level_dn",
     "black_level_from",
+    "background_from",
     "complete",
 ];
 
@@ -198,12 +199,39 @@ fn measure_row(
         }
         e => anyhow::anyhow!("{e}"),
     })?;
+    // The background frame of an image whose board fills the frame (docs/model.md §9): read
+    // whenever the row names one, so a missing or foreign one fails its row.
+    let background = match &row.background_image {
+        None => None,
+        Some(name) => {
+            let path = manifest.resolve(name);
+            let frame = uwllf_imageio::read_image_with(&path, &limits).map_err(|e| match e {
+                uwllf_imageio::ImageError::UnexpectedSize { width, height, expected: (w, h), .. } => {
+                    anyhow::anyhow!(
+                        "{}: its background image {name} is {width} × {height} px but the image and mask {w} × {h} px",
+                        row.image
+                    )
+                }
+                e => anyhow::anyhow!("{}: its background image {name}: {e}", row.image),
+            })?;
+            Some(frame)
+        }
+    };
     let (black_level_dn, black_level_from) = black_level(flag_black_level, row, &bytes, image.bit_depth);
     let opts = MeasureOptions { black_level: black_level_dn, ..*opts };
-    let measurement = measure(&image, &mask, &opts).map_err(|e| match e {
+    let measurement = measure_with_background(&image, &mask, background.as_ref(), &opts).map_err(|e| match e {
         uwllf_lab::measure::MeasureError::BlackLevelOutOfRange { .. } => {
             anyhow::anyhow!("{}: {e} (the black level from {})", row.image, black_level_from.name())
         }
+        uwllf_lab::measure::MeasureError::EmptyRegion { region: "background" } => anyhow::anyhow!(
+            "{}: {e}, and the row names no background_image (a frame of the same configuration without the board)",
+            row.image
+        ),
+        uwllf_lab::measure::MeasureError::BackgroundMismatch { .. } => anyhow::anyhow!(
+            "{}: {e} ({})",
+            row.image,
+            row.background_image.as_deref().unwrap_or_default()
+        ),
         e => anyhow::anyhow!("{}: {e}", row.image),
     })?;
     Ok(RowMeasurement { measurement, black_level_dn, black_level_from })
@@ -356,6 +384,7 @@ pub fn measure_all(
                         received(r, &m).map_or(String::new(), |v| v.to_string()),
                         black_level_dn.to_string(),
                         black_level_from.name().to_string(),
+                        if m.background_frame { "background_image" } else { "ring" }.to_string(),
                         "true".to_string(),
                     ]);
                     out.push_str(&csv_line(&fields));
@@ -685,7 +714,7 @@ pub fn analyze(
     let _lock = claim_in_place(dir, ANALYZE, force)?;
     // The options that shape contrast.csv: a resume with others would mix two measurements.
     let shaping = [
-        ("--black-level", m.black_level.map_or("each image's".into(), |b| b.to_string())),
+        ("--black-level", m.black_level.map_or("unset (each image's own)".into(), |b| b.to_string())),
         ("--gamma", m.gamma.map_or("none".into(), |g| g.to_string())),
         ("--channel", m.channel.clone()),
         ("--ring-px", m.ring_px.to_string()),
