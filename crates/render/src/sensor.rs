@@ -58,6 +58,13 @@ pub struct Sensor {
     pub noise: bool,
 }
 
+/// The black level uwllf's sensor gives an image of `bits` bits per sample [DN]: 1024 at 16
+/// bits ([`Sensor::default`]), 4 at 8 bits. An analysis of a uwllf image whose manifest names
+/// no black level takes this one.
+pub fn default_black_level_dn(bits: u8) -> f64 {
+    if bits == 8 { 4.0 } else { 1024.0 }
+}
+
 impl Default for Sensor {
     /// A 16-bit sensor: 20 000 e⁻ full well, 5 e⁻ read noise, black level 1024 DN,
     /// 2e6 e⁻/(lx·s), auto exposure to 80 % of full well, no `cos⁴`, noise on.
@@ -66,7 +73,7 @@ impl Default for Sensor {
             bits: 16,
             full_well_e: 20_000.0,
             read_noise_e: 5.0,
-            black_level_dn: 1024.0,
+            black_level_dn: default_black_level_dn(16),
             responsivity_e_per_lx_s: 2e6,
             gain_dn_per_e: None,
             exposure: Exposure::Auto { fraction: 0.8 },
@@ -130,11 +137,18 @@ impl Sensor {
         f64::from((1u32 << self.bits) - 1)
     }
 
-    /// Exposes `luminance` [cd/m²] on `camera` seen through `pinhole`, with noise from `seed`.
+    /// Exposes `luminance` [cd/m²] on `camera` seen through `pinhole`, with noise from `seed`,
+    /// for the exposure time [`Sensor::exposure_time_s`] chooses.
     pub fn expose(&self, luminance: &Gray<f64>, camera: &Camera, pinhole: &Pinhole, seed: u64) -> Frame {
-        let (w, h) = (luminance.width, luminance.height);
+        let exposure_s = self.exposure_time_s(luminance, camera, pinhole);
+        self.expose_for(luminance, camera, pinhole, seed, exposure_s)
+    }
+
+    /// The image-plane illuminance [lx] of each pixel.
+    fn illuminance(&self, luminance: &Gray<f64>, camera: &Camera, pinhole: &Pinhole) -> Vec<f64> {
+        let w = luminance.width;
         let k = camera.luminance_to_illuminance();
-        let illuminance: Vec<f64> = (0..(w * h) as usize)
+        (0..luminance.data.len())
             .map(|i| {
                 let l = luminance.data[i];
                 if self.cos4 {
@@ -145,11 +159,19 @@ impl Sensor {
                     k * l
                 }
             })
-            .collect();
-        let exposure_s = match self.exposure {
+            .collect()
+    }
+
+    /// The exposure time [s] of `luminance`: the camera's ([`Exposure::Fixed`]), or the one
+    /// that brings its 99.9th percentile pixel to the fraction of the full well
+    /// ([`Exposure::Auto`]). Two frames that must be compared (an image and its background
+    /// frame) take the shorter of their two and [`Sensor::expose_for`].
+    pub fn exposure_time_s(&self, luminance: &Gray<f64>, camera: &Camera, pinhole: &Pinhole) -> f64 {
+        match self.exposure {
             Exposure::Fixed => camera.exposure_s(),
             Exposure::Auto { fraction } => {
-                let mut sorted: Vec<f64> = illuminance.iter().copied().filter(|v| *v > 0.0).collect();
+                let illuminance = self.illuminance(luminance, camera, pinhole);
+                let mut sorted: Vec<f64> = illuminance.into_iter().filter(|v| *v > 0.0).collect();
                 if sorted.is_empty() {
                     camera.exposure_s()
                 } else {
@@ -158,7 +180,20 @@ impl Sensor {
                     fraction * self.full_well_e / (*p * self.responsivity_e_per_lx_s)
                 }
             }
-        };
+        }
+    }
+
+    /// [`Sensor::expose`] for the exposure time `exposure_s` [s].
+    pub fn expose_for(
+        &self,
+        luminance: &Gray<f64>,
+        camera: &Camera,
+        pinhole: &Pinhole,
+        seed: u64,
+        exposure_s: f64,
+    ) -> Frame {
+        let (w, h) = (luminance.width, luminance.height);
+        let illuminance = self.illuminance(luminance, camera, pinhole);
         let max = self.max_dn();
         let gain = self.gain_dn_per_e.unwrap_or((max - self.black_level_dn) / self.full_well_e);
         let read = Normal::new(0.0, self.read_noise_e.max(1e-300)).expect("finite σ");
