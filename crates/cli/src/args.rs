@@ -233,6 +233,14 @@ pub struct DesignArgs {
     /// Least beam width at the design point [m]; default the target's diagonal; 0 for none.
     #[arg(long, value_name = "M")]
     pub coverage_width_m: Option<f64>,
+    /// The design must meet X times the energy threshold E_th at the design range (a factor,
+    /// in (0, 1e6]); default the scenario's `design.energy_margin` (1: none).
+    #[arg(long, value_name = "X")]
+    pub energy_margin: Option<f64>,
+    /// The design must meet Y times the contrast threshold C_th at the design range (a
+    /// factor, in (0, 1e6]); default the scenario's `design.contrast_margin` (1: none).
+    #[arg(long, value_name = "Y")]
+    pub contrast_margin: Option<f64>,
     /// Lens light source unit: intensity [cd] (with --unit-divergence-rad).
     #[arg(long, value_name = "CD")]
     pub unit_intensity_cd: Option<f64>,

@@ -191,6 +191,22 @@ fn bad_design_input_exits_2() {
             "--coverage-width-m must be non-negative and finite, got -1 m",
         ),
         (vec!["design", "--units-per-array", "0"], "--units-per-array must be at least 1, got 0"),
+        (
+            vec!["design", "--energy-margin", "0"],
+            "--energy-margin must be a factor in (0, 1e6] on E_th, got 0 × E_th",
+        ),
+        (
+            vec!["design", "--energy-margin=-2"],
+            "--energy-margin must be a factor in (0, 1e6] on E_th, got -2 × E_th",
+        ),
+        (
+            vec!["design", "--contrast-margin", "NaN"],
+            "--contrast-margin must be a factor in (0, 1e6] on C_th, got NaN × C_th",
+        ),
+        (
+            vec!["design", "--contrast-margin", "inf"],
+            "--contrast-margin must be a factor in (0, 1e6] on C_th, got inf × C_th",
+        ),
         (vec!["field", "--resolution", "1x512"], "field columns: 1 point is fewer"),
         (vec!["field", "--z-m", "5,1"], "field z: 5 m to 1 m is not an increasing interval"),
     ] {
@@ -220,6 +236,55 @@ fn design_section_errors_name_the_key() {
     assert_eq!(out.status.code(), Some(2));
     assert!(
         stderr.contains("bad.toml:") && stderr.contains("design.policy") && stderr.contains("cheapest"),
+        "{stderr}"
+    );
+}
+
+/// Margins: the choice meets `X · E_th` and `Y · C_th`, and the summary says what it achieved
+/// against what was required; a scenario's `[design]` gives the same as the flags, and a bad
+/// margin there names its key.
+#[test]
+fn margins_are_met_and_reported() {
+    let dir = TempDir::new().unwrap();
+    let small = ["--scattering", "duntley", "--no-field", "--phi-steps", "32", "--intensity-steps", "32"];
+    let run = |extra: &[&str], out: &str| {
+        let mut args = vec!["design", "-q", "--format", "json", "-o", out];
+        args.extend(small);
+        args.extend(extra);
+        let o = uwllf(dir.path(), &args);
+        assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+        json(&o)
+    };
+    let j = run(&["--energy-margin", "2", "--contrast-margin", "1.005"], "flags");
+    // min-flux sits on the energy requirement: E_Rsum = 2 × 0.005 lx.
+    assert!((j["energy_margin"].as_f64().unwrap() - 2.0).abs() < 1e-9, "{}", j["energy_margin"]);
+    assert!((j["e_rsum_lx"].as_f64().unwrap() - 0.01).abs() < 1e-11);
+    assert!(j["contrast_margin"].as_f64().unwrap() >= 1.005);
+    assert_eq!(
+        (j["energy_margin_required"].as_f64(), j["contrast_margin_required"].as_f64()),
+        (Some(2.0), Some(1.005))
+    );
+    let summary = fs::read_to_string(dir.path().join("flags/summary.json")).unwrap();
+    assert!(summary.contains("\"energy_margin_required\": 2.0"));
+    let html = fs::read_to_string(dir.path().join("flags/report.html")).unwrap();
+    assert!(html.contains("required ×2"), "the report prints the margins");
+
+    let text = fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/default.toml"))
+        .unwrap()
+        .replace("units_per_array = 4", "units_per_array = 4\nenergy_margin = 2\ncontrast_margin = 1.005");
+    fs::write(dir.path().join("m.toml"), &text).unwrap();
+    let from_file = run(&["m.toml"], "file");
+    for key in ["phi_a_rad", "i_a_cd", "energy_margin", "contrast_margin", "energy_margin_required"] {
+        assert_eq!(from_file[key], j[key], "{key}");
+    }
+    fs::write(dir.path().join("bad.toml"), text.replace("energy_margin = 2", "energy_margin = -0.5"))
+        .unwrap();
+    let out = uwllf(dir.path(), &["design", "bad.toml"]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        stderr.contains("bad.toml:")
+            && stderr.contains("design.energy_margin: must be a factor in (0, 1e6] on E_th, got -0.5 × E_th"),
         "{stderr}"
     );
 }

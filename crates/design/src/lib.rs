@@ -5,8 +5,8 @@
 //!    `φ` and intensity `I`. `E_Rsum` is affine in `I` (linear for a lone source) and, for a
 //!    lone source, `C` does not depend on `I` — the [`problem`] exploits both: one model
 //!    evaluation per `φ` serves every `I`.
-//! 3. [`sweep`] `φ` and `I` over bounds, keep the feasible region, and let a [`policy`] choose
-//!    the point (`φ_A`, `I_A`).
+//! 3. [`sweep`] `φ` and `I` over bounds, keep the feasible region (the thresholds times the
+//!    design's [`margin`]s), and let a [`policy`] choose the point (`φ_A`, `I_A`).
 //! 4. Split `I_A` over lens light sources in arrays ([`light_source`], Eq. 10).
 //!
 //! Algorithms return data and report progress through a [`Progress`] observer; they never
@@ -15,12 +15,14 @@
 
 pub mod error;
 pub mod light_source;
+pub mod margin;
 pub mod policy;
 pub mod problem;
 pub mod sweep;
 
 pub use error::Error;
 pub use light_source::{SourceDesign, Unit, design_source};
+pub use margin::Margins;
 pub use policy::{Choice, Coverage, Policy};
 pub use problem::{DesignProblem, Response};
 pub use sweep::{Cell, FeasibleRegion, SweepBounds};

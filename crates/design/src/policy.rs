@@ -79,7 +79,7 @@ pub fn choose_buildable(
         coverage.is_none_or(|c| region.rows[i].beam_width_m >= c.min_width_m)
             && unit_divergence_rad.is_none_or(|u| region.rows[i].phi_rad >= u)
     };
-    let t = &region.thresholds;
+    let t = &region.required;
     let (i_lo, i_hi) = (region.bounds.intensity_min_cd, region.bounds.intensity_max_cd);
     // Scores compare lexicographically, least first.
     let mut best: Option<((f64, f64), Choice)> = None;

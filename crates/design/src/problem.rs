@@ -9,6 +9,7 @@ use uwllf_model::{Evaluation, Model, ModelOptions};
 use uwllf_optics::{LightSource, Scene, Vec3};
 
 use crate::error::{Error, positive};
+use crate::margin::Margins;
 
 /// The luminous quantities at one range that Eq. 7 combines, for 1 cd of the swept source or
 /// for the fixed sources.
@@ -63,6 +64,8 @@ pub struct DesignProblem {
     source_index: usize,
     design_range_m: f64,
     fixed: Option<Model>,
+    margins: Margins,
+    required: uwllf_model::Thresholds,
 }
 
 impl DesignProblem {
@@ -82,10 +85,36 @@ impl DesignProblem {
         fixed_scene.sources.remove(source_index);
         let fixed =
             if fixed_scene.sources.is_empty() { None } else { Some(Model::new(fixed_scene, options)?) };
-        let problem = DesignProblem { scene, options, source_index, design_range_m, fixed };
+        let required = options.thresholds;
+        let problem = DesignProblem {
+            scene,
+            options,
+            source_index,
+            design_range_m,
+            fixed,
+            margins: Margins::default(),
+            required,
+        };
         // Refuse a geometry the model cannot evaluate now, not in the middle of a sweep.
         problem.swept_model(problem.swept_source().divergence_rad())?.evaluate_range(design_range_m)?;
         Ok(problem)
+    }
+
+    /// The problem with the design required to meet `margins` times the thresholds.
+    pub fn with_margins(self, margins: Margins) -> Result<Self, Error> {
+        let required = margins.required(&self.options.thresholds)?;
+        Ok(DesignProblem { margins, required, ..self })
+    }
+
+    /// The margins on the thresholds.
+    pub fn margins(&self) -> Margins {
+        self.margins
+    }
+
+    /// What the design must meet at the design range: `X · E_th` and `Y · C_th` (the model's
+    /// own thresholds, which define the detection distance, times the [`Margins`]).
+    pub fn required_thresholds(&self) -> uwllf_model::Thresholds {
+        self.required
     }
 
     /// The scene as given.

@@ -4,7 +4,8 @@
 //! One model of the swept source per `φ` (at 1 cd, along the design range and the whole
 //! detection scan) serves every `I` of that row: the model is affine in `I` (see
 //! [`crate::problem`]). Each cell then gets the received illuminance and contrast at the
-//! design range, whether both thresholds hold, and its detection distance — the largest scanned
+//! design range, whether both hold with the design's margins (`X · E_th`, `Y · C_th`,
+//! [`crate::margin`]), and its detection distance (by the thresholds alone) — the largest scanned
 //! range where both hold, the crossing interpolated linearly between scan points (the chosen
 //! design is then re-detected exactly by the model).
 
@@ -124,9 +125,9 @@ pub struct Cell {
     pub e_rsum_lx: f64,
     /// `C` at the design range (`None` when undefined).
     pub contrast: Option<f64>,
-    /// `E_Rsum >= E_th` at the design range.
+    /// `E_Rsum >= X · E_th` at the design range (`X` the energy margin).
     pub energy_ok: bool,
-    /// `|C| >= C_th` at the design range.
+    /// `|C| >= Y · C_th` at the design range (`Y` the contrast margin).
     pub contrast_ok: bool,
     /// Detection distance [m] (`None`: not detectable anywhere in the scan).
     pub detection_distance_m: Option<f64>,
@@ -154,8 +155,10 @@ pub struct FeasibleRegion {
     pub cells: Vec<Cell>,
     /// The fixed sources' response at the design range.
     pub fixed_design: Response,
-    /// The thresholds applied.
+    /// The model's thresholds: they define the detection distance.
     pub thresholds: Thresholds,
+    /// What a cell must meet at the design range: the thresholds times the margins.
+    pub required: Thresholds,
     /// The detection scan's ranges [m].
     pub scan_ranges_m: Vec<f64>,
     /// The fixed sources' response along the scan.
@@ -245,6 +248,7 @@ pub fn sweep(
     let phis = bounds.phis_rad();
     let intensities = bounds.intensities_cd();
     let t = problem.options().thresholds;
+    let required = problem.required_thresholds();
     let limit = problem.scene().backdrop.map_or(f64::INFINITY, |b| b.range_m() * (1.0 - 1e-9));
     let ranges = problem.options().detection.ranges(limit);
     let r_design = problem.design_range_m();
@@ -264,10 +268,10 @@ pub fn sweep(
                 .iter()
                 .map(|&i| {
                     let r = design_per_cd.at(i, &fixed_design);
-                    let (_, energy_ok) = margin(&r, &t);
+                    let (_, energy_ok) = margin(&r, &required);
                     let contrast = r.contrast();
                     let contrast_ok = match contrast {
-                        Some(c) => c.abs() >= t.contrast(),
+                        Some(c) => c.abs() >= required.contrast(),
                         None => r.target_luminance > 0.0,
                     };
                     let (dd, limited_by) = detection_distance(&ranges, &per_cd, &fixed, i, &t);
@@ -305,6 +309,7 @@ pub fn sweep(
         cells,
         fixed_design,
         thresholds: t,
+        required,
         scan_ranges_m: ranges,
         scan_fixed: fixed,
         scan_per_cd,

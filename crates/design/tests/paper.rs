@@ -104,3 +104,28 @@ fn min_intensity_and_max_range_policies() {
     // Nothing under a budget below the least feasible intensity.
     assert!(choose(&region, Policy::MaxRange { budget_cd: least.intensity_cd * 0.5 }, None).is_none());
 }
+
+#[test]
+fn an_energy_margin_scales_the_least_intensity() {
+    // A lone source: E_Rsum is linear in I and C does not depend on it (docs/model.md §8), so
+    // min-intensity with ×2 on E_th picks the same divergence at exactly twice the intensity,
+    // and every cell that meets ×2 meets ×1 (the detection distance stays the threshold's).
+    // A floor low enough that the least intensity is never clamped to it.
+    let bounds =
+        SweepBounds { phi_steps: 24, intensity_steps: 16, intensity_min_cd: 1.0, ..SweepBounds::default() };
+    let plain = sweep(&paper_problem(), bounds, &Silent).unwrap();
+    let margins = uwllf_design::Margins::new(2.0, 1.0).unwrap();
+    let doubled = sweep(&paper_problem().with_margins(margins).unwrap(), bounds, &Silent).unwrap();
+    assert!((doubled.required.energy_lx() - 0.01).abs() < 1e-15);
+    let (a, b) = (
+        choose(&plain, Policy::MinIntensity, None).unwrap(),
+        choose(&doubled, Policy::MinIntensity, None).unwrap(),
+    );
+    assert_eq!(a.row, b.row);
+    assert!((b.intensity_cd / a.intensity_cd - 2.0).abs() < 1e-9, "{} {}", a.intensity_cd, b.intensity_cd);
+    for (p, d) in plain.cells.iter().zip(&doubled.cells) {
+        assert!(!d.feasible() || p.feasible());
+        assert_eq!(p.detection_distance_m, d.detection_distance_m);
+    }
+    assert!(doubled.feasible_count() < plain.feasible_count());
+}

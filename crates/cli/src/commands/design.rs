@@ -65,6 +65,16 @@ impl Outcome {
     pub fn contrast_margin(&self) -> Option<f64> {
         self.at_design.contrast.map(|c| c.abs() / self.model.options().thresholds.contrast())
     }
+
+    /// Detectable at the design range with `margins` on both thresholds (within the rounding
+    /// of the policy's least intensity; an undefined contrast is judged on energy alone, as
+    /// the model does).
+    pub fn meets(&self, margins: uwllf_design::Margins) -> bool {
+        const ROUNDING: f64 = 1.0 - 1e-9;
+        self.at_design.detectable
+            && self.energy_margin() >= margins.energy() * ROUNDING
+            && self.contrast_margin().is_none_or(|m| m >= margins.contrast() * ROUNDING)
+    }
 }
 
 /// The summary: `summary.json` and `--format json`.
@@ -89,6 +99,8 @@ struct Summary<'a> {
     contrast: Option<f64>,
     energy_margin: Option<f64>,
     contrast_margin: Option<f64>,
+    energy_margin_required: f64,
+    contrast_margin_required: f64,
     detection_distance_m: Option<f64>,
     detection_distance_al: Option<f64>,
     limited_by: Option<&'static str>,
@@ -157,6 +169,17 @@ fn settings(a: &DesignArgs, s: &DesignSettings) -> anyhow::Result<DesignSettings
         );
         s.coverage = (w > 0.0).then_some(Coverage { min_width_m: w });
     }
+    let margin = |flag: &str, v: Option<f64>, default: f64, of: &str| -> anyhow::Result<f64> {
+        match v {
+            None => Ok(default),
+            Some(v) if v.is_finite() && v > 0.0 && v <= uwllf_design::margin::MAX_MARGIN => Ok(v),
+            Some(v) => anyhow::bail!("{flag} must be a factor in (0, 1e6] on {of}, got {v} × {of}"),
+        }
+    };
+    s.margins = uwllf_design::Margins::new(
+        margin("--energy-margin", a.energy_margin, s.margins.energy(), "E_th")?,
+        margin("--contrast-margin", a.contrast_margin, s.margins.contrast(), "C_th")?,
+    )?;
     if let Some(n) = a.units_per_array {
         anyhow::ensure!(n > 0, "--units-per-array must be at least 1, got 0");
         s.units_per_array = n;
@@ -189,6 +212,7 @@ pub fn run(a: &DesignArgs) -> anyhow::Result<ExitCode> {
     }
     let r = &loaded.resolved;
     let problem = DesignProblem::new(r.scene.clone(), r.options, s.source_index, s.range_m)
+        .and_then(|p| p.with_margins(s.margins))
         .context("setting up the design problem")?;
     let mut staging = Staging::begin(&a.output_dir, "design", a.force.force)?;
 
@@ -223,7 +247,7 @@ pub fn run(a: &DesignArgs) -> anyhow::Result<ExitCode> {
         (Some(_), None) => true,
         (None, _) => false,
     };
-    let point_feasible = outcome.as_ref().is_some_and(|o| o.at_design.detectable);
+    let point_feasible = outcome.as_ref().is_some_and(|o| o.meets(s.margins));
     let feasible = point_feasible && coverage_ok && source.is_none_or(|d| d.feasible());
     let infeasible_because = explain(&region, outcome.as_ref(), &s, &problem, coverage_ok, source.as_ref());
 
@@ -299,6 +323,8 @@ pub fn run(a: &DesignArgs) -> anyhow::Result<ExitCode> {
         contrast: outcome.as_ref().and_then(|o| o.at_design.contrast),
         energy_margin: outcome.as_ref().map(Outcome::energy_margin),
         contrast_margin: outcome.as_ref().and_then(Outcome::contrast_margin),
+        energy_margin_required: s.margins.energy(),
+        contrast_margin_required: s.margins.contrast(),
         detection_distance_m: outcome.as_ref().and_then(|o| o.detection.detection_distance_m),
         detection_distance_al: outcome.as_ref().and_then(|o| o.detection.detection_distance_al),
         limited_by: outcome.as_ref().map(|o| o.detection.limited_by.name()),
@@ -320,7 +346,7 @@ pub fn run(a: &DesignArgs) -> anyhow::Result<ExitCode> {
         paper_point: PaperPoint {
             phi_rad: PAPER_POINT.0,
             intensity_cd: PAPER_POINT.1,
-            feasible: paper.as_ref().is_some_and(|p| p.at_design.detectable),
+            feasible: paper.as_ref().is_some_and(|p| p.meets(s.margins)),
             contrast: paper.as_ref().and_then(|p| p.at_design.contrast),
             e_rsum_lx: paper.as_ref().map_or(0.0, |p| p.at_design.e_rsum_lx()),
             detection_distance_m: paper.as_ref().and_then(|p| p.detection.detection_distance_m),
@@ -384,11 +410,21 @@ fn summary_rows(s: &Summary) -> Vec<(String, String)> {
         rows.push(("I_A".into(), format!("{} cd (flux {} lm)", num(i), opt_num(s.flux_lm))));
         rows.push((
             "E_Rsum at design".into(),
-            format!("{} lx (margin ×{})", opt_num(s.e_rsum_lx), opt_num(s.energy_margin)),
+            format!(
+                "{} lx (margin ×{}, required ×{})",
+                opt_num(s.e_rsum_lx),
+                opt_num(s.energy_margin),
+                num(s.energy_margin_required)
+            ),
         ));
         rows.push((
             "C at design".into(),
-            format!("{} (margin ×{})", opt_num(s.contrast), opt_num(s.contrast_margin)),
+            format!(
+                "{} (margin ×{}, required ×{})",
+                opt_num(s.contrast),
+                opt_num(s.contrast_margin),
+                num(s.contrast_margin_required)
+            ),
         ));
         rows.push((
             "beam width at design".into(),
@@ -454,26 +490,27 @@ fn explain(
     coverage_ok: bool,
     source: Option<&SourceDesign>,
 ) -> Vec<String> {
-    let t = &region.thresholds;
+    let t = &region.required;
+    let (e_th, c_th) = required_labels(s.margins, t);
     let mut why = Vec::new();
     match outcome {
         Some(o) => {
-            if !o.at_design.energy_ok {
+            let r_design = num(problem.design_range_m());
+            let e = o.at_design.e_rsum_lx();
+            if !(o.at_design.energy_ok && o.energy_margin() >= s.margins.energy() * (1.0 - 1e-9)) {
                 why.push(format!(
-                    "energy: E_Rsum = {} lx at {} m, {:.1} % below E_th = {} lx",
-                    num(o.at_design.e_rsum_lx()),
-                    num(problem.design_range_m()),
-                    100.0 * (1.0 - o.energy_margin()),
-                    num(t.energy_lx())
+                    "energy: E_Rsum = {} lx at {r_design} m, {:.1} % below {e_th}",
+                    num(e),
+                    100.0 * (1.0 - e / t.energy_lx()),
                 ));
             }
-            if !o.at_design.contrast_ok {
+            let c_short = o.contrast_margin().is_some_and(|m| m < s.margins.contrast() * (1.0 - 1e-9));
+            if !o.at_design.contrast_ok || c_short {
+                let c = o.at_design.contrast.map(f64::abs);
                 why.push(format!(
-                    "contrast: |C| = {} at {} m, {:.1} % below C_th = {}",
-                    o.at_design.contrast.map_or("undefined".into(), |c| num(c.abs())),
-                    num(problem.design_range_m()),
-                    100.0 * (1.0 - o.contrast_margin().unwrap_or(0.0)),
-                    num(t.contrast())
+                    "contrast: |C| = {} at {r_design} m, {:.1} % below {c_th}",
+                    c.map_or("undefined".into(), num),
+                    100.0 * (1.0 - c.unwrap_or(0.0) / t.contrast()),
                 ));
             }
             if !coverage_ok && let Some(c) = s.coverage {
@@ -505,18 +542,16 @@ fn explain(
             let best_c = region.cells.iter().filter_map(|c| c.contrast.map(f64::abs)).fold(0.0, f64::max);
             if best_e < t.energy_lx() {
                 why.push(format!(
-                    "energy: the most any swept point receives is {} lx, {:.1} % below E_th = {} lx (raise --intensity-max-cd)",
+                    "energy: the most any swept point receives is {} lx, {:.1} % below {e_th} (raise --intensity-max-cd)",
                     num(best_e),
                     100.0 * (1.0 - best_e / t.energy_lx()),
-                    num(t.energy_lx())
                 ));
             }
             if best_c < t.contrast() {
                 why.push(format!(
-                    "contrast: the best |C| of any swept point is {}, {:.1} % below C_th = {}",
+                    "contrast: the best |C| of any swept point is {}, {:.1} % below {c_th}",
                     num(best_c),
                     100.0 * (1.0 - best_c / t.contrast()),
-                    num(t.contrast())
                 ));
             }
             if why.is_empty() {
@@ -536,6 +571,16 @@ fn explain(
         }
     }
     why
+}
+
+/// How the required thresholds read in a message: `E_th = 0.005 lx` without a margin,
+/// `2 × E_th = 0.01 lx` with one.
+fn required_labels(m: uwllf_design::Margins, t: &uwllf_model::Thresholds) -> (String, String) {
+    let times = |x: f64| if x == 1.0 { String::new() } else { format!("{} × ", num(x)) };
+    (
+        format!("{}E_th = {} lx", times(m.energy()), num(t.energy_lx())),
+        format!("{}C_th = {}", times(m.contrast()), num(t.contrast())),
+    )
 }
 
 fn sweep_csv(region: &FeasibleRegion) -> anyhow::Result<String> {

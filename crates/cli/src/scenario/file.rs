@@ -353,4 +353,10 @@ pub struct DesignSection {
     /// Units per array; default 1.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub units_per_array: Option<u32>,
+    /// The design must meet this factor times `E_th`; default 1.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub energy_margin: Option<f64>,
+    /// The design must meet this factor times `C_th`; default 1.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub contrast_margin: Option<f64>,
 }

@@ -10,7 +10,7 @@ use uwllf_optics::{
 
 use super::error::KeyPath;
 use super::file::{PhaseSection, SCHEMA_VERSION, ScenarioFile};
-use uwllf_design::{Coverage, Policy, SweepBounds, Unit};
+use uwllf_design::{Coverage, Margins, Policy, SweepBounds, Unit};
 
 /// Default exposure \[s\]: 25 frames a second.
 pub const DEFAULT_EXPOSURE_S: f64 = 0.04;
@@ -275,6 +275,8 @@ pub struct DesignSettings {
     pub unit: Option<Unit>,
     /// Units per array.
     pub units_per_array: u32,
+    /// Margins on the thresholds the design must meet.
+    pub margins: Margins,
 }
 
 impl Resolved {
@@ -881,5 +883,19 @@ fn resolve_design(
         return Err(err(at.key("units_per_array"), "must be at least 1, got 0"));
     }
     f.units_per_array = Some(units_per_array);
-    Ok(DesignSettings { range_m, source_index, bounds, policy, coverage, unit, units_per_array })
+    let margin = |key: &'static str, v: Option<f64>, of: &str| match v {
+        None => Ok(1.0),
+        Some(v) if v.is_finite() && v > 0.0 && v <= uwllf_design::margin::MAX_MARGIN => Ok(v),
+        Some(v) => {
+            Err(err(at.key(key), format!("must be a factor in (0, 1e6] on {of}, got {} × {of}", g(v))))
+        }
+    };
+    let margins = Margins::new(
+        margin("energy_margin", d.energy_margin, "E_th")?,
+        margin("contrast_margin", d.contrast_margin, "C_th")?,
+    )
+    .map_err(|e| err(at.clone(), e.to_string()))?;
+    f.energy_margin = Some(margins.energy());
+    f.contrast_margin = Some(margins.contrast());
+    Ok(DesignSettings { range_m, source_index, bounds, policy, coverage, unit, units_per_array, margins })
 }
