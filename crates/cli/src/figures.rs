@@ -446,8 +446,9 @@ pub struct DesignReport<'a> {
     pub warnings: &'a [String],
     /// The detection scan of the design.
     pub detection: Option<&'a DetectionRecord>,
-    /// The light source in arrays (Eq. 10).
-    pub source: Option<&'a SourceDesign>,
+    /// The light source in arrays (Eq. 10): as the scenario's `units_per_array` makes it, and
+    /// the smallest build that meets the need.
+    pub source: Option<(&'a SourceDesign, &'a SourceDesign)>,
     /// The design point's per-level breakdown at the design range.
     pub per_level: Option<&'a std::collections::BTreeMap<&'static str, crate::record::LevelRecord>>,
     /// The scenario's name.
@@ -475,29 +476,39 @@ pub fn design_report(d: &DesignReport, figures: &[Figure]) -> String {
     }
     r.heading("Result");
     r.key_values(rows);
-    if let Some(d) = source {
+    if let Some((given, smallest)) = source {
         r.heading("Light source (Eq. 10)");
-        r.table(
-            &[
-                "unit I' [cd]",
-                "unit φ' [rad]",
-                "units per array",
-                "units N",
-                "arrays",
-                "I_n [cd]",
-                "φ' <= φ_A",
-                "I_n >= I_A",
-            ],
-            &[vec![
+        let row = |what: &str, d: &SourceDesign| {
+            vec![
+                what.to_string(),
                 num(d.unit.intensity_cd),
                 num(d.unit.divergence_rad),
                 d.units_per_array.to_string(),
                 d.units.to_string(),
                 d.arrays.to_string(),
                 num(d.total_intensity_cd),
+                format!("×{}", num(d.excess_ratio())),
                 d.divergence_ok.to_string(),
                 d.intensity_ok.to_string(),
-            ]],
+            ]
+        };
+        r.table(
+            &[
+                "build",
+                "unit I' [cd]",
+                "unit φ' [rad]",
+                "units per array",
+                "units N",
+                "arrays",
+                "I_n [cd]",
+                "I_n / I_A",
+                "φ' <= φ_A",
+                "I_n >= I_A",
+            ],
+            &[
+                row("as the scenario's units_per_array makes it", given),
+                row("smallest that meets I_A", smallest),
+            ],
         );
     }
     if let Some(levels) = per_level {

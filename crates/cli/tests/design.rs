@@ -18,31 +18,31 @@ fn json(out: &std::process::Output) -> Value {
         .unwrap_or_else(|e| panic!("{e}: {}", String::from_utf8_lossy(&out.stdout)))
 }
 
+/// The paper's point verified and split over its BLLS units, 4 to an array (Eq. 8–10).
+const PAPER_ARGS: &[&str] = &[
+    "design",
+    "--scattering",
+    "duntley",
+    "--phi-rad",
+    "0.14",
+    "--intensity-cd",
+    "2.24e5",
+    "--unit-intensity-cd",
+    "3.28e4",
+    "--unit-divergence-rad",
+    "0.135",
+    "--units-per-array",
+    "4",
+    "--no-field",
+    "--format",
+    "json",
+];
+
 /// The check: the paper's point verified and split over its BLLS units (Eq. 8–10).
 #[test]
 fn paper_case_comes_out_exactly() {
     let dir = TempDir::new().unwrap();
-    let out = uwllf(
-        dir.path(),
-        &[
-            "design",
-            "--scattering",
-            "duntley",
-            "--phi-rad",
-            "0.14",
-            "--intensity-cd",
-            "2.24e5",
-            "--unit-intensity-cd",
-            "3.28e4",
-            "--unit-divergence-rad",
-            "0.135",
-            "--units-per-array",
-            "4",
-            "--no-field",
-            "--format",
-            "json",
-        ],
-    );
+    let out = uwllf(dir.path(), PAPER_ARGS);
     assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
     let j = json(&out);
     // Paper Eq. (10): ⌈2.24e5 / 3.28e4⌉ = 7 → 2 arrays of 4 = 8 units, I_n = 2.624e5 cd.
@@ -68,6 +68,31 @@ fn paper_case_comes_out_exactly() {
     // Margins: E_Rsum / E_th = 0.19895 / 0.005, |C| / C_th = 0.139579 / 0.1.
     assert!((j["energy_margin"].as_f64().unwrap() - 39.7895).abs() < 1e-3);
     assert!((j["contrast_margin"].as_f64().unwrap() - 1.39579).abs() < 1e-4);
+    // How far the build exceeds the need: 2.624e5 / 2.24e5 = 1.171 43; 7 units are the least,
+    // and 2 equal arrays of at most 4 hold them as 2 × 4 again.
+    assert!((j["i_n_over_i_a"].as_f64().unwrap() - 2.624e5 / 2.24e5).abs() < 1e-12);
+    let fit = &j["smallest_source"];
+    assert_eq!(
+        (fit["units"].as_u64(), fit["arrays"].as_u64(), fit["units_per_array"].as_u64()),
+        (Some(8), Some(2), Some(4))
+    );
+    assert_eq!(fit["detection_distance_m"], j["built_source_detection_distance_m"]);
+
+    // 1.6e5 cd needs ⌈4.88⌉ = 5 units: arrays of 4 give 8 (×1.64), the fit 2 arrays of 3 = 6
+    // units, I_n = 1.968e5 cd (×1.23), detected no farther than the larger build.
+    let args: Vec<&str> = PAPER_ARGS.iter().map(|a| if *a == "2.24e5" { "1.6e5" } else { a }).collect();
+    let j = json(&uwllf(dir.path(), &args));
+    assert!((j["i_n_over_i_a"].as_f64().unwrap() - 8.0 * 3.28e4 / 1.6e5).abs() < 1e-12);
+    let fit = &j["smallest_source"];
+    assert_eq!(
+        (fit["units"].as_u64(), fit["arrays"].as_u64(), fit["units_per_array"].as_u64()),
+        (Some(6), Some(2), Some(3))
+    );
+    assert!((fit["i_n_over_i_a"].as_f64().unwrap() - 1.23).abs() < 1e-12);
+    assert!(
+        fit["detection_distance_m"].as_f64().unwrap()
+            <= j["built_source_detection_distance_m"].as_f64().unwrap()
+    );
 }
 
 /// `uwllf design` with no arguments: the whole method on the embedded default, a report whose

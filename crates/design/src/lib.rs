@@ -21,7 +21,7 @@ pub mod problem;
 pub mod sweep;
 
 pub use error::Error;
-pub use light_source::{SourceDesign, Unit, design_source};
+pub use light_source::{SourceDesign, Unit, design_source, smallest_source};
 pub use margin::Margins;
 pub use policy::{Choice, Coverage, Policy};
 pub use problem::{DesignProblem, Response};

@@ -4,7 +4,9 @@
 //! Given a unit of intensity `I'` and divergence `φ'` (or a lamp of flux `Φ` behind a lens of
 //! efficiency `η`, `I' = η Φ / Ω(φ')`, `Ω(φ) = 2π (1 − cos(φ/2))`) and the units per array, the
 //! number of units is `N = ⌈I_A / I'⌉` rounded up to whole arrays, and the tested total is
-//! `I_n = N · I'` (Eq. 10). The design holds when `φ' <= φ_A` and `I_n >= I_A`.
+//! `I_n = N · I'` (Eq. 10). The design holds when `φ' <= φ_A` and `I_n >= I_A`; `I_n / I_A`
+//! says how far the build exceeds the need. [`smallest_source`] fits the build to the need:
+//! the least `N`, in the fewest equal arrays no larger than the given size.
 
 use crate::error::{Error, positive};
 
@@ -71,6 +73,8 @@ pub struct SourceDesign {
     pub arrays: u32,
     /// Tested total intensity `I_n = N · I'` [cd].
     pub total_intensity_cd: f64,
+    /// The need `I_A` [cd].
+    pub needed_intensity_cd: f64,
     /// `φ' <= φ_A`: the unit's beam is no wider than the design's.
     pub divergence_ok: bool,
     /// `I_n >= I_A`.
@@ -81,6 +85,11 @@ impl SourceDesign {
     /// Both checks hold.
     pub fn feasible(&self) -> bool {
         self.divergence_ok && self.intensity_ok
+    }
+
+    /// `I_n / I_A`: how many times the need the build delivers.
+    pub fn excess_ratio(&self) -> f64 {
+        self.total_intensity_cd / self.needed_intensity_cd
     }
 }
 
@@ -112,6 +121,41 @@ pub fn design_source(
     let needed = (i_a / unit.intensity_cd).ceil();
     let per = f64::from(units_per_array);
     let arrays = (needed / per).ceil().max(1.0);
+    build(phi_a, i_a, unit, per, arrays)
+}
+
+/// The smallest build of `unit`s that meets `I_A` [cd] at `φ_A` [rad]: the least number of
+/// units `⌈I_A / I'⌉`, in the fewest equal arrays of at most `max_units_per_array`, each as
+/// small as that allows (Eq. 10 fitted to the need rather than to a given array size).
+///
+/// ```
+/// use uwllf_design::light_source::{Unit, design_source, smallest_source};
+/// let unit = Unit::new(3.28e4, 0.135).unwrap();
+/// // 1.6e5 cd needs ⌈4.88⌉ = 5 units: arrays of 4 make it 2 arrays = 8 units (×1.64 the
+/// // need); the smallest fit is 2 arrays of 3 = 6 units, I_n = 1.968e5 cd (×1.23).
+/// let given = design_source(0.14, 1.6e5, unit, 4).unwrap();
+/// let fit = smallest_source(0.14, 1.6e5, unit, 4).unwrap();
+/// assert_eq!((given.units, fit.units, fit.arrays, fit.units_per_array), (8, 6, 2, 3));
+/// assert!((fit.excess_ratio() - 1.23).abs() < 1e-12 && fit.feasible());
+/// ```
+pub fn smallest_source(
+    phi_a_rad: f64,
+    i_a_cd: f64,
+    unit: Unit,
+    max_units_per_array: u32,
+) -> Result<SourceDesign, Error> {
+    let phi_a = divergence("phi_a_rad", phi_a_rad)?;
+    let i_a = positive("i_a_cd", i_a_cd, "cd")?;
+    if max_units_per_array == 0 {
+        return Err(Error::NotPositive { quantity: "units_per_array", value: 0.0, unit: "1" });
+    }
+    let needed = (i_a / unit.intensity_cd).ceil().max(1.0);
+    let arrays = (needed / f64::from(max_units_per_array)).ceil();
+    build(phi_a, i_a, unit, (needed / arrays).ceil(), arrays)
+}
+
+/// `arrays` arrays of `per` units each.
+fn build(phi_a: f64, i_a: f64, unit: Unit, per: f64, arrays: f64) -> Result<SourceDesign, Error> {
     if arrays * per > MAX_UNITS {
         return Err(Error::TooManyUnits { units: arrays * per, max: MAX_UNITS });
     }
@@ -119,10 +163,11 @@ pub fn design_source(
     let total = f64::from(units) * unit.intensity_cd;
     Ok(SourceDesign {
         unit,
-        units_per_array,
+        units_per_array: per as u32,
         units,
         arrays: arrays as u32,
         total_intensity_cd: total,
+        needed_intensity_cd: i_a,
         divergence_ok: unit.divergence_rad <= phi_a,
         intensity_ok: total >= i_a,
     })
@@ -146,6 +191,26 @@ mod tests {
         // 8 × 3.28e4 = 2.624e5 exactly: 8 units, 2 arrays.
         let d = design_source(0.14, 2.624e5, Unit::new(3.28e4, 0.135).unwrap(), 4).unwrap();
         assert_eq!((d.units, d.arrays), (8, 2));
+    }
+
+    #[test]
+    fn the_smallest_fit_never_has_more_units_than_the_given_arrays() {
+        let unit = Unit::new(3.28e4, 0.135).unwrap();
+        for i_a in [1.0, 3.28e4, 3.29e4, 1.6e5, 2.24e5, 1e6, 3.3e6] {
+            for per in [1, 3, 4, 7] {
+                let given = design_source(0.14, i_a, unit, per).unwrap();
+                let fit = smallest_source(0.14, i_a, unit, per).unwrap();
+                let least = (i_a / unit.intensity_cd).ceil().max(1.0) as u32;
+                assert!(fit.intensity_ok && fit.units >= least && fit.units <= given.units, "{i_a} {per}");
+                assert!(fit.units_per_array <= per && fit.arrays <= given.arrays);
+                // Equal arrays: within one unit per array of the least.
+                assert!(fit.units - least < fit.arrays, "{i_a} {per}: {fit:?}");
+            }
+        }
+        // The default design's need of 1103 cd: one unit, ×29.7 the need.
+        let fit = smallest_source(0.136, 1103.0, unit, 4).unwrap();
+        assert_eq!((fit.units, fit.arrays), (1, 1));
+        assert!((fit.excess_ratio() - 3.28e4 / 1103.0).abs() < 1e-12);
     }
 
     #[test]

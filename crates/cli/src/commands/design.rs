@@ -8,6 +8,7 @@ use uwllf_design::policy::choose_buildable;
 use uwllf_design::sweep::sweep;
 use uwllf_design::{
     Coverage, DesignProblem, FeasibleRegion, Policy, SourceDesign, SweepBounds, Unit, design_source,
+    smallest_source,
 };
 use uwllf_model::{Detection, Evaluation, Model};
 
@@ -112,7 +113,9 @@ struct Summary<'a> {
     unit_intensity_cd: Option<f64>,
     unit_divergence_rad: Option<f64>,
     i_n_cd: Option<f64>,
+    i_n_over_i_a: Option<f64>,
     built_source_detection_distance_m: Option<f64>,
+    smallest_source: Option<SmallestSource>,
     feasible_points: Option<usize>,
     sweep_points: Option<usize>,
     infeasible_because: Vec<String>,
@@ -121,6 +124,17 @@ struct Summary<'a> {
     output_dir: String,
     files: Vec<String>,
     warnings: Vec<String>,
+}
+
+/// The smallest build of the lens unit that meets `I_A` (Eq. 10 fitted to the need).
+#[derive(Serialize, Clone, Copy)]
+struct SmallestSource {
+    units: u32,
+    arrays: u32,
+    units_per_array: u32,
+    i_n_cd: f64,
+    i_n_over_i_a: f64,
+    detection_distance_m: Option<f64>,
 }
 
 #[derive(Serialize)]
@@ -241,6 +255,28 @@ pub fn run(a: &DesignArgs) -> anyhow::Result<ExitCode> {
         Some(d) => Some(Outcome::new(&problem, d.unit.divergence_rad, d.total_intensity_cd)?),
         None => None,
     };
+    // Eq. 10 fitted to the need: the least units, in the fewest arrays no larger than the given.
+    let smallest = match (&outcome, s.unit) {
+        (Some(o), Some(unit)) => Some(smallest_source(o.phi_rad, o.intensity_cd, unit, s.units_per_array)?),
+        _ => None,
+    };
+    let smallest_record = match (smallest, &built) {
+        (Some(d), Some(b)) => Some(SmallestSource {
+            units: d.units,
+            arrays: d.arrays,
+            units_per_array: d.units_per_array,
+            i_n_cd: d.total_intensity_cd,
+            i_n_over_i_a: d.excess_ratio(),
+            detection_distance_m: if source.is_some_and(|g| g.units == d.units) {
+                b.detection.detection_distance_m
+            } else {
+                Outcome::new(&problem, d.unit.divergence_rad, d.total_intensity_cd)?
+                    .detection
+                    .detection_distance_m
+            },
+        }),
+        _ => None,
+    };
 
     let coverage_ok = match (&outcome, s.coverage) {
         (Some(o), Some(c)) => o.beam_width_m >= c.min_width_m,
@@ -338,7 +374,9 @@ pub fn run(a: &DesignArgs) -> anyhow::Result<ExitCode> {
         unit_intensity_cd: source.map(|d| d.unit.intensity_cd),
         unit_divergence_rad: source.map(|d| d.unit.divergence_rad),
         i_n_cd: source.map(|d| d.total_intensity_cd),
+        i_n_over_i_a: source.map(|d| d.excess_ratio()),
         built_source_detection_distance_m: built.as_ref().and_then(|b| b.detection.detection_distance_m),
+        smallest_source: smallest_record,
         feasible_points: Some(region.feasible_count()),
         sweep_points: Some(region.cells.len()),
         infeasible_because: infeasible_because.clone(),
@@ -363,7 +401,7 @@ pub fn run(a: &DesignArgs) -> anyhow::Result<ExitCode> {
             infeasible: &infeasible_because,
             warnings: &summary.warnings,
             detection: detection_record.as_ref(),
-            source: source.as_ref(),
+            source: source.as_ref().zip(smallest.as_ref()),
             per_level: summary.per_level.as_ref(),
             scenario_name: &loaded.resolved.name,
         },
@@ -454,14 +492,37 @@ fn summary_rows(s: &Summary) -> Vec<(String, String)> {
         rows.push((
             "light source (Eq. 10)".into(),
             format!(
-                "{n} units of {} cd at {} rad in {arrays} arrays: I_n = {} cd ({})",
+                "{n} units of {} cd at {} rad in {arrays} arrays: I_n = {} cd = ×{} the need ({})",
                 opt_num(s.unit_intensity_cd),
                 opt_num(s.unit_divergence_rad),
                 num(i_n),
+                opt_num(s.i_n_over_i_a),
                 if s.source_feasible == Some(true) { "φ' <= φ_A and I_n >= I_A" } else { "checks fail" }
             ),
         ));
         rows.push(("built source DD".into(), format!("{} m", opt_num(s.built_source_detection_distance_m))));
+        if let (Some(f), Some(unit_cd), Some(i_a)) = (s.smallest_source, s.unit_intensity_cd, s.i_a_cd) {
+            let mut text = format!(
+                "{} unit{} in {} array{} of {}: I_n = {} cd = ×{} the need, DD {} m",
+                f.units,
+                if f.units == 1 { "" } else { "s" },
+                f.arrays,
+                if f.arrays == 1 { "" } else { "s" },
+                f.units_per_array,
+                num(f.i_n_cd),
+                num(f.i_n_over_i_a),
+                opt_num(f.detection_distance_m)
+            );
+            if f.units == 1 && f.i_n_over_i_a > 2.0 {
+                text += &format!(
+                    "; one unit of {} cd alone is ×{} the need: a unit of {} cd would fit it",
+                    num(unit_cd),
+                    num(f.i_n_over_i_a),
+                    num(i_a)
+                );
+            }
+            rows.push(("smallest source that fits".into(), text));
+        }
     }
     if let (Some(f), Some(n)) = (s.feasible_points, s.sweep_points) {
         rows.push(("sweep".into(), format!("{f} of {n} (φ, I) points meet both thresholds")));
