@@ -14,8 +14,9 @@ fn uwllf(dir: &Path, args: &[&str]) -> std::process::Output {
 }
 
 fn json(out: &std::process::Output) -> Value {
-    serde_json::from_slice(&out.stdout)
-        .unwrap_or_else(|e| panic!("{e}: {}", String::from_utf8_lossy(&out.stdout)))
+    serde_json::from_slice(&out.stdout).unwrap_or_else(|e| {
+        panic!("{e}: {} {}", String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr))
+    })
 }
 
 /// The paper's point verified and split over its BLLS units, 4 to an array (Eq. 8–10).
@@ -311,6 +312,60 @@ fn margins_are_met_and_reported() {
         stderr.contains("bad.toml:")
             && stderr.contains("design.energy_margin: must be a factor in (0, 1e6] on E_th, got -0.5 × E_th"),
         "{stderr}"
+    );
+}
+
+/// The design's edges: a choice on a sweep bound, one step from a failing point, and (under
+/// Duntley's model) a divergence near `F(φ) = 0` are warned about in the JSON, the table and
+/// the report.
+#[test]
+fn edges_of_the_design_are_warned_about() {
+    let dir = TempDir::new().unwrap();
+    let run_with = |model: &str, steps: [&str; 2], extra: &[&str], out: &str| {
+        let mut args = vec!["design", "-q", "--scattering", model, "--no-field", "-o", out];
+        args.extend(["--phi-steps", steps[0], "--intensity-steps", steps[1]]);
+        args.extend(extra);
+        uwllf(dir.path(), &args)
+    };
+    let run = |extra: &[&str], out: &str| run_with("duntley", ["48", "32"], extra, out);
+    let o = run(&["--format", "json"], "plain");
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    let j = json(&o);
+    let edges: Vec<&str> = j["edges"].as_array().unwrap().iter().map(|e| e.as_str().unwrap()).collect();
+    // min-flux sits on E_th exactly: one intensity step lower fails energy.
+    assert!(
+        edges.iter().any(|e| e.starts_with("one step lower in I") && e.contains("fails energy")),
+        "{edges:?}"
+    );
+    // The paper's lens unit, 0.135 rad, is 0.3 % from F(φ) = 0 at 0.1354 rad.
+    assert!(
+        edges.iter().any(|e| e.contains("the unit's φ' = 0.1350 rad is within 5 % of 0.1354 rad")),
+        "{edges:?}"
+    );
+    for e in &edges {
+        assert!(j["warnings"].as_array().unwrap().iter().any(|w| w == e), "{e} is a warning too");
+    }
+    let html = fs::read_to_string(dir.path().join("plain/report.html")).unwrap();
+    assert!(html.contains("crosses 0 (docs/model.md §4)"));
+    // Not under the multiple-scattering model, which has no F(φ).
+    let o = run_with("multiple", ["6", "4"], &["--format", "json"], "multiple");
+    assert!(!json(&o)["edges"].to_string().contains("crosses 0"));
+
+    // A floor above the need: I_A is the sweep's least intensity (a table row here).
+    let o = run(&["--intensity-min-cd", "5e3"], "floor");
+    let table = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        table.lines().any(|l| l.starts_with("caution")
+            && l.contains("I_A = 5000 cd lies on the sweep's bound intensity_min_cd")),
+        "{table}"
+    );
+    // A ceiling below the contrast-limited widest beam: φ_A is the sweep's largest divergence.
+    let o = run(&["--phi-max-rad", "0.16", "--format", "json"], "ceiling");
+    let j = json(&o);
+    assert!(
+        j["edges"].to_string().contains("φ_A = 0.16 rad lies on the sweep's bound phi_max_rad"),
+        "{}",
+        j["edges"]
     );
 }
 

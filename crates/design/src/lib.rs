@@ -13,6 +13,7 @@
 //! print.
 #![deny(missing_docs)]
 
+pub mod edge;
 pub mod error;
 pub mod light_source;
 pub mod margin;
@@ -20,6 +21,7 @@ pub mod policy;
 pub mod problem;
 pub mod sweep;
 
+pub use edge::Edge;
 pub use error::Error;
 pub use light_source::{SourceDesign, Unit, design_source, smallest_source};
 pub use margin::Margins;

@@ -124,6 +124,9 @@ struct Summary<'a> {
     output_dir: String,
     files: Vec<String>,
     warnings: Vec<String>,
+    /// The warnings about the design's edges (also in `warnings`): on a sweep bound, next to
+    /// a failing point, near Duntley's `F(φ) = 0`.
+    edges: Vec<String>,
 }
 
 /// The smallest build of the lens unit that meets `I_A` (Eq. 10 fitted to the need).
@@ -234,14 +237,16 @@ pub fn run(a: &DesignArgs) -> anyhow::Result<ExitCode> {
     let bar = Bar::new("sweep", crate::progress::quiet());
     let region = sweep(&problem, s.bounds, &bar).context("sweeping divergence and intensity")?;
     bar.finish();
-    let (mode, point) = match (a.phi_rad, a.intensity_cd) {
-        (Some(phi), Some(i)) => (Mode::Verified, Some((phi, i))),
-        _ => (
-            Mode::Chosen,
-            // Among the divergences the scenario's lens unit can build (Eq. 10's check).
-            choose_buildable(&region, s.policy, s.coverage, s.unit.map(|u| u.divergence_rad))
-                .map(|c| (c.phi_rad, c.intensity_cd)),
-        ),
+    let (mode, choice) = match (a.phi_rad, a.intensity_cd) {
+        (Some(_), Some(_)) => (Mode::Verified, None),
+        // Among the divergences the scenario's lens unit can build (Eq. 10's check).
+        _ => {
+            (Mode::Chosen, choose_buildable(&region, s.policy, s.coverage, s.unit.map(|u| u.divergence_rad)))
+        }
+    };
+    let point = match (a.phi_rad, a.intensity_cd) {
+        (Some(phi), Some(i)) => Some((phi, i)),
+        _ => choice.map(|c| (c.phi_rad, c.intensity_cd)),
     };
     let outcome = point.map(|(phi, i)| Outcome::new(&problem, phi, i)).transpose()?;
     let paper = Outcome::new(&problem, PAPER_POINT.0, PAPER_POINT.1).ok();
@@ -338,6 +343,9 @@ pub fn run(a: &DesignArgs) -> anyhow::Result<ExitCode> {
     if mode == Mode::Chosen && outcome.is_none() {
         warnings.push("no point of the sweep meets both thresholds; see infeasible_because".into());
     }
+    let edges =
+        design_edges(&region, choice.as_ref(), outcome.as_ref(), source.as_ref(), r.options.scattering);
+    warnings.extend(edges.iter().cloned());
     let summary = Summary {
         provenance: super::provenance(&loaded),
         mode,
@@ -392,6 +400,7 @@ pub fn run(a: &DesignArgs) -> anyhow::Result<ExitCode> {
         output_dir: a.output_dir.display().to_string(),
         files: Vec::new(),
         warnings,
+        edges,
     };
     let detection_record = outcome.as_ref().map(|o| DetectionRecord::new(&o.detection, &o.model));
     let rows = summary_rows(&summary);
@@ -426,8 +435,12 @@ pub fn run(a: &DesignArgs) -> anyhow::Result<ExitCode> {
         })])
         .unwrap_or_default(),
         Format::Table => {
-            super::print_warnings(&summary.warnings);
+            // The edges are the design's own caveats: they go in its table, the rest to stderr.
+            let others: Vec<String> =
+                summary.warnings.iter().filter(|w| !summary.edges.contains(w)).cloned().collect();
+            super::print_warnings(&others);
             let mut rows = summary_rows(&summary);
+            rows.extend(summary.edges.iter().map(|e| ("caution".to_string(), e.clone())));
             rows.push(("report".into(), dir.join("report.html").display().to_string()));
             output::key_value_table(&rows)
         }
@@ -632,6 +645,30 @@ fn explain(
         }
     }
     why
+}
+
+/// The caveats of the design's place (uwllf_design::edge): bounds and neighbours of a chosen
+/// point, and under Duntley's model the divergences near `F(φ) = 0`.
+fn design_edges(
+    region: &FeasibleRegion,
+    choice: Option<&uwllf_design::Choice>,
+    outcome: Option<&Outcome>,
+    source: Option<&SourceDesign>,
+    scattering: uwllf_model::Scattering,
+) -> Vec<String> {
+    use uwllf_design::edge::{Edge, edges, near_spread_factor_zero};
+    let mut out: Vec<Edge> =
+        choice.map_or(Vec::new(), |c| edges(std::slice::from_ref(region), &["nominal".to_string()], c));
+    if scattering == uwllf_model::Scattering::Duntley {
+        let divergences =
+            [("φ_A", outcome.map(|o| o.phi_rad)), ("the unit's φ'", source.map(|d| d.unit.divergence_rad))];
+        for (what, phi) in divergences {
+            if let Some(phi) = phi.filter(|&p| near_spread_factor_zero(p)) {
+                out.push(Edge::NearSpreadFactorZero { what, divergence_rad: phi });
+            }
+        }
+    }
+    out.iter().map(ToString::to_string).collect()
 }
 
 /// How the required thresholds read in a message: `E_th = 0.005 lx` without a margin,
