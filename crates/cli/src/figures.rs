@@ -308,7 +308,12 @@ pub fn design_figures(
     );
     for (k, frac) in [1.0, 0.315, 0.215, 0.059, 0.01].into_iter().enumerate() {
         let ys: Vec<f64> = (0..phis.len())
-            .map(|i| region.detection_distance(i, frac * i_exp).0.map_or(f64::NAN, |d| water.range_al(d)))
+            .map(|i| {
+                region
+                    .detection_distance(i, frac * i_exp)
+                    .and_then(|(d, _)| d)
+                    .map_or(f64::NAN, |d| water.range_al(d))
+            })
             .collect();
         dd_phi.series.push(line(
             &format!("{} %", num(100.0 * frac)),
@@ -453,11 +458,14 @@ pub struct DesignReport<'a> {
     pub per_level: Option<&'a std::collections::BTreeMap<&'static str, crate::record::LevelRecord>>,
     /// The scenario's name.
     pub scenario_name: &'a str,
+    /// With the water as a range: how it was sampled, and a row a sampled water.
+    pub water: Option<(String, Vec<Vec<String>>)>,
 }
 
 /// The design report's HTML.
 pub fn design_report(d: &DesignReport, figures: &[Figure]) -> String {
-    let DesignReport { rows, infeasible, warnings, detection, source, per_level, scenario_name } = *d;
+    let DesignReport { rows, infeasible, warnings, detection, source, per_level, scenario_name, ref water } =
+        *d;
     let mut r = Report::new(&format!("uwllf design — {scenario_name}"));
     r.paragraph(
         "The design method of Sun et al. (IEEE Access 2018, Section II-B, Figure 2; docs/model.md §8): model energy and \
@@ -509,6 +517,29 @@ pub fn design_report(d: &DesignReport, figures: &[Figure]) -> String {
                 row("as the scenario's units_per_array makes it", given),
                 row("smallest that meets I_A", smallest),
             ],
+        );
+    }
+    if let Some((sampling, body)) = water {
+        r.heading("The water as a range");
+        r.paragraph(&format!(
+            "The design must meet the thresholds (with their margins) in every sampled water; the one with the \
+             least margin binds. Sampling: {sampling}. The sweep's feasible region is the worst case over the waters; \
+             its detection distances, the curves and the field map are the nominal water's (the centre)."
+        ));
+        r.table(
+            &[
+                "c [1/m]",
+                "albedo",
+                "phase",
+                "",
+                "E_Rsum [lx]",
+                "C",
+                "energy margin",
+                "contrast margin",
+                "DD [m]",
+                "",
+            ],
+            body,
         );
     }
     if let Some(levels) = per_level {

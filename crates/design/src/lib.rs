@@ -20,6 +20,7 @@ pub mod margin;
 pub mod policy;
 pub mod problem;
 pub mod sweep;
+pub mod water_range;
 
 pub use edge::Edge;
 pub use error::Error;
@@ -27,6 +28,7 @@ pub use light_source::{SourceDesign, Unit, design_source, smallest_source};
 pub use margin::Margins;
 pub use policy::{Choice, Coverage, Policy};
 pub use problem::{DesignProblem, Response};
-pub use sweep::{Cell, FeasibleRegion, SweepBounds};
+pub use sweep::{Cell, Depth, FeasibleRegion, SweepBounds};
+pub use water_range::{Interval, WaterRange, WaterSample};
 
 pub use uwllf_model::progress::{Progress, Silent};

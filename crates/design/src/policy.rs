@@ -11,7 +11,7 @@
 //! width at the design point.
 
 use crate::light_source::cone_solid_angle_sr;
-use crate::sweep::FeasibleRegion;
+use crate::sweep::{FeasibleRegion, worst_case};
 
 /// How the design point is chosen.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -75,6 +75,28 @@ pub fn choose_buildable(
     coverage: Option<Coverage>,
     unit_divergence_rad: Option<f64>,
 ) -> Option<Choice> {
+    choose_buildable_over(std::slice::from_ref(region), policy, coverage, unit_divergence_rad)
+}
+
+/// [`choose_buildable`] for a design that must hold in every water of `regions` (one region a
+/// sampled water, all swept over the same bounds; docs/scenario.md, "Water as a range"): the
+/// least intensity meeting energy is the largest of the waters', the contrast must hold in
+/// each, and `max-range` ranks by the worst case ([`worst_case`]).
+pub fn choose_buildable_over(
+    regions: &[FeasibleRegion],
+    policy: Policy,
+    coverage: Option<Coverage>,
+    unit_divergence_rad: Option<f64>,
+) -> Option<Choice> {
+    let worst;
+    let region = match regions {
+        [] => return None,
+        [one] => one,
+        _ => {
+            worst = worst_case(regions);
+            &worst
+        }
+    };
     let covered = |i: usize| {
         coverage.is_none_or(|c| region.rows[i].beam_width_m >= c.min_width_m)
             && unit_divergence_rad.is_none_or(|u| region.rows[i].phi_rad >= u)
@@ -95,16 +117,20 @@ pub fn choose_buildable(
         let omega = cone_solid_angle_sr(row.phi_rad);
         match policy {
             Policy::MinFlux | Policy::MinIntensity => {
-                let e = row.design_per_cd.e_rsum_lx;
-                let deficit = t.energy_lx() - region.fixed_design.e_rsum_lx;
-                let least = if deficit <= 0.0 {
-                    i_lo
-                } else if e > 0.0 {
-                    // A hair above the least, so the rounding of E(I) never puts it under E_th.
-                    ((deficit / e) * (1.0 + 1e-12)).max(i_lo)
-                } else {
-                    continue;
-                };
+                // The least intensity meeting energy in every water.
+                let least = regions.iter().try_fold(i_lo, |least, r| {
+                    let e = r.rows[i].design_per_cd.e_rsum_lx;
+                    let deficit = t.energy_lx() - r.fixed_design.e_rsum_lx;
+                    if deficit <= 0.0 {
+                        Some(least)
+                    } else if e > 0.0 {
+                        // A hair above the least, so the rounding of E(I) never puts it under E_th.
+                        Some(((deficit / e) * (1.0 + 1e-12)).max(least))
+                    } else {
+                        None
+                    }
+                });
+                let Some(least) = least else { continue };
                 if least > i_hi {
                     continue;
                 }
@@ -113,12 +139,15 @@ pub fn choose_buildable(
                 let candidates = std::iter::once(least)
                     .chain(region.intensities_cd.iter().copied().filter(|&g| g > least));
                 for intensity in candidates {
-                    let r = region.design_response(i, intensity);
-                    let contrast_ok = match r.contrast() {
-                        Some(c) => c.abs() >= t.contrast(),
-                        None => r.target_luminance > 0.0,
-                    };
-                    if contrast_ok && r.e_rsum_lx >= t.energy_lx() * (1.0 - 1e-12) {
+                    let holds = regions.iter().all(|reg| {
+                        let r = reg.design_response(i, intensity);
+                        let contrast_ok = match r.contrast() {
+                            Some(c) => c.abs() >= t.contrast(),
+                            None => r.target_luminance > 0.0,
+                        };
+                        contrast_ok && r.e_rsum_lx >= t.energy_lx() * (1.0 - 1e-12)
+                    });
+                    if holds {
                         let flux = intensity * omega;
                         let score =
                             if policy == Policy::MinFlux { (flux, intensity) } else { (intensity, flux) };

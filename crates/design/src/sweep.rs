@@ -129,10 +129,11 @@ pub struct Cell {
     pub energy_ok: bool,
     /// `|C| >= Y · C_th` at the design range (`Y` the contrast margin).
     pub contrast_ok: bool,
-    /// Detection distance [m] (`None`: not detectable anywhere in the scan).
+    /// Detection distance [m] (`None`: not detectable anywhere in the scan, or not scanned,
+    /// [`Depth::DesignRange`]).
     pub detection_distance_m: Option<f64>,
-    /// What ends it.
-    pub limited_by: Limit,
+    /// What ends it (`None`: not scanned).
+    pub limited_by: Option<Limit>,
 }
 
 impl Cell {
@@ -178,22 +179,57 @@ impl FeasibleRegion {
         self.cells.iter().filter(|c| c.feasible()).count()
     }
 
+    /// Whether the cells carry detection distances ([`Depth::Full`]).
+    pub fn scanned(&self) -> bool {
+        !self.scan_ranges_m.is_empty()
+    }
+
     /// The detection distance [m] (interpolated between scan points) and its limit with the
-    /// swept source of row `i` at any intensity `I` [cd], not only the grid's.
-    pub fn detection_distance(&self, i: usize, intensity_cd: f64) -> (Option<f64>, Limit) {
-        detection_distance(
+    /// swept source of row `i` at any intensity `I` [cd], not only the grid's; `None` for a
+    /// region not [`scanned`](Self::scanned).
+    pub fn detection_distance(&self, i: usize, intensity_cd: f64) -> Option<(Option<f64>, Limit)> {
+        if !self.scanned() {
+            return None;
+        }
+        Some(detection_distance(
             &self.scan_ranges_m,
             &self.scan_per_cd[i],
             &self.scan_fixed,
             intensity_cd,
             &self.thresholds,
-        )
+        ))
     }
 
     /// The response at the design range with the swept source at `I` in row `i`.
     pub fn design_response(&self, i: usize, intensity_cd: f64) -> Response {
         self.rows[i].design_per_cd.at(intensity_cd, &self.fixed_design)
     }
+}
+
+/// The worst case of `regions` (one a water, all swept over the same bounds), cell by cell:
+/// the least `E_Rsum`, the `C` of least `|C|`, feasible only where every water is, and the
+/// least detection distance of the waters scanned. Rows and scans are the first region's (the
+/// nominal water); one region is returned as it is.
+pub fn worst_case(regions: &[FeasibleRegion]) -> FeasibleRegion {
+    let mut out = regions[0].clone();
+    for other in &regions[1..] {
+        for (w, o) in out.cells.iter_mut().zip(&other.cells) {
+            w.e_rsum_lx = w.e_rsum_lx.min(o.e_rsum_lx);
+            w.contrast = match (w.contrast, o.contrast) {
+                (Some(a), Some(b)) => Some(if b.abs() < a.abs() { b } else { a }),
+                (a, b) => a.or(b),
+            };
+            w.energy_ok &= o.energy_ok;
+            w.contrast_ok &= o.contrast_ok;
+            if other.scanned()
+                && (o.detection_distance_m < w.detection_distance_m || o.detection_distance_m.is_none())
+            {
+                w.detection_distance_m = o.detection_distance_m;
+                w.limited_by = o.limited_by;
+            }
+        }
+    }
+    out
 }
 
 /// Whether `r` meets both thresholds, and its margin `min(E/E_th, |C|/C_th) − 1`.
@@ -238,10 +274,31 @@ fn detection_distance(
     (None, limit)
 }
 
+/// How much of the model a sweep evaluates.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Depth {
+    /// The design range and the whole detection scan (each cell's detection distance).
+    Full,
+    /// The design range only: feasibility, not detection distances (a quarter of the time
+    /// under the multiple-scattering model, for the extra waters of a range).
+    DesignRange,
+}
+
 /// Sweeps `problem` over `bounds`, reporting each finished divergence to `progress`.
 pub fn sweep(
     problem: &DesignProblem,
     bounds: SweepBounds,
+    progress: &dyn Progress,
+) -> Result<FeasibleRegion, Error> {
+    sweep_to(problem, bounds, Depth::Full, progress)
+}
+
+/// [`sweep`] to `depth`: without the scan the region has no scan ranges and its cells no
+/// detection distance.
+pub fn sweep_to(
+    problem: &DesignProblem,
+    bounds: SweepBounds,
+    depth: Depth,
     progress: &dyn Progress,
 ) -> Result<FeasibleRegion, Error> {
     let bounds = bounds.validated()?;
@@ -250,7 +307,10 @@ pub fn sweep(
     let t = problem.options().thresholds;
     let required = problem.required_thresholds();
     let limit = problem.scene().backdrop.map_or(f64::INFINITY, |b| b.range_m() * (1.0 - 1e-9));
-    let ranges = problem.options().detection.ranges(limit);
+    let ranges = match depth {
+        Depth::Full => problem.options().detection.ranges(limit),
+        Depth::DesignRange => Vec::new(),
+    };
     let r_design = problem.design_range_m();
     let fixed = problem.fixed_responses(&ranges)?;
     let fixed_design = problem.fixed_responses(&[r_design])?[0];
@@ -274,7 +334,13 @@ pub fn sweep(
                         Some(c) => c.abs() >= required.contrast(),
                         None => r.target_luminance > 0.0,
                     };
-                    let (dd, limited_by) = detection_distance(&ranges, &per_cd, &fixed, i, &t);
+                    let (dd, limited_by) = match depth {
+                        Depth::Full => {
+                            let (dd, limit) = detection_distance(&ranges, &per_cd, &fixed, i, &t);
+                            (dd, Some(limit))
+                        }
+                        Depth::DesignRange => (None, None),
+                    };
                     Cell {
                         e_rsum_lx: r.e_rsum_lx,
                         contrast,

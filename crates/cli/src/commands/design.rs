@@ -4,8 +4,8 @@ use std::process::ExitCode;
 
 use anyhow::Context;
 use serde::Serialize;
-use uwllf_design::policy::choose_buildable;
-use uwllf_design::sweep::sweep;
+use uwllf_design::policy::choose_buildable_over;
+use uwllf_design::sweep::{Depth, sweep_to, worst_case};
 use uwllf_design::{
     Coverage, DesignProblem, FeasibleRegion, Policy, SourceDesign, SweepBounds, Unit, design_source,
     smallest_source,
@@ -127,6 +127,31 @@ struct Summary<'a> {
     /// The warnings about the design's edges (also in `warnings`): on a sweep bound, next to
     /// a failing point, near Duntley's `F(φ) = 0`.
     edges: Vec<String>,
+    /// The waters the design holds in, and the one that binds.
+    water: WaterRecord,
+}
+
+/// The water range: how it was sampled, the design in each sampled water, the binding one.
+#[derive(Serialize)]
+struct WaterRecord {
+    sampling: String,
+    /// Index into `samples` of the water with the least margin over the requirement.
+    binding: Option<usize>,
+    samples: Vec<WaterSampleRecord>,
+}
+
+#[derive(Serialize)]
+struct WaterSampleRecord {
+    c_per_m: f64,
+    albedo: f64,
+    phase: String,
+    centre: bool,
+    e_rsum_lx: Option<f64>,
+    contrast: Option<f64>,
+    energy_margin: Option<f64>,
+    contrast_margin: Option<f64>,
+    detection_distance_m: Option<f64>,
+    binding: bool,
 }
 
 /// The smallest build of the lens unit that meets `I_A` (Eq. 10 fitted to the need).
@@ -233,35 +258,73 @@ pub fn run(a: &DesignArgs) -> anyhow::Result<ExitCode> {
         .context("setting up the design problem")?;
     let mut staging = Staging::begin(&a.output_dir, "design", a.force.force)?;
 
-    // Step 3: sweep (always, for the report) and choose, or verify the given point.
-    let bar = Bar::new("sweep", crate::progress::quiet());
-    let region = sweep(&problem, s.bounds, &bar).context("sweeping divergence and intensity")?;
-    bar.finish();
+    // The waters the design must hold in: the nominal (the scene's, the centre) first.
+    let samples = r.water_range.samples().context("sampling the water range ([water])")?;
+    let mut problems = vec![problem];
+    for w in &samples[1..] {
+        let mut scene = r.scene.clone();
+        scene.water = w.water.clone();
+        let p = DesignProblem::new(scene, r.options, s.source_index, s.range_m)
+            .and_then(|p| p.with_margins(s.margins))
+            .with_context(|| format!("setting up the design problem in the water {}", w.label()))?;
+        problems.push(p);
+    }
+    let names: Vec<String> = samples.iter().map(|w| w.label()).collect();
+    let problem = &problems[0];
+
+    // Step 3: sweep (always, for the report) and choose, or verify the given point. The extra
+    // waters are swept at the design range only, unless max-range ranks by their scans.
+    let depth = if matches!(s.policy, Policy::MaxRange { .. }) { Depth::Full } else { Depth::DesignRange };
+    let mut regions = Vec::with_capacity(problems.len());
+    for (k, p) in problems.iter().enumerate() {
+        let label = if problems.len() == 1 {
+            "sweep".to_string()
+        } else {
+            format!("sweep, water {}/{}", k + 1, problems.len())
+        };
+        let bar = Bar::new(&label, crate::progress::quiet());
+        let d = if k == 0 { Depth::Full } else { depth };
+        regions.push(
+            sweep_to(p, s.bounds, d, &bar)
+                .with_context(|| format!("sweeping divergence and intensity in the water {}", names[k]))?,
+        );
+        bar.finish();
+    }
+    let region = worst_case(&regions);
     let (mode, choice) = match (a.phi_rad, a.intensity_cd) {
         (Some(_), Some(_)) => (Mode::Verified, None),
         // Among the divergences the scenario's lens unit can build (Eq. 10's check).
-        _ => {
-            (Mode::Chosen, choose_buildable(&region, s.policy, s.coverage, s.unit.map(|u| u.divergence_rad)))
-        }
+        _ => (
+            Mode::Chosen,
+            choose_buildable_over(&regions, s.policy, s.coverage, s.unit.map(|u| u.divergence_rad)),
+        ),
     };
     let point = match (a.phi_rad, a.intensity_cd) {
         (Some(phi), Some(i)) => Some((phi, i)),
         _ => choice.map(|c| (c.phi_rad, c.intensity_cd)),
     };
-    let outcome = point.map(|(phi, i)| Outcome::new(&problem, phi, i)).transpose()?;
-    let paper = Outcome::new(&problem, PAPER_POINT.0, PAPER_POINT.1).ok();
+    // The point in every water; the nominal's outcome draws the curves.
+    let in_waters: Vec<Outcome> = match point {
+        Some((phi, i)) => problems.iter().map(|p| Outcome::new(p, phi, i)).collect::<anyhow::Result<_>>()?,
+        None => Vec::new(),
+    };
+    let binding = binding_water(&in_waters, s.margins);
+    let worst = in_waters.get(binding.unwrap_or(0));
+    let sign_flip = contrast_sign_flip(&samples, &in_waters);
+    let outcome = in_waters.first();
+    let paper = Outcome::new(problem, PAPER_POINT.0, PAPER_POINT.1).ok();
 
     // Step 4: the light source.
-    let source = match (&outcome, s.unit) {
+    let source = match (outcome, s.unit) {
         (Some(o), Some(unit)) => Some(design_source(o.phi_rad, o.intensity_cd, unit, s.units_per_array)?),
         _ => None,
     };
     let built = match &source {
-        Some(d) => Some(Outcome::new(&problem, d.unit.divergence_rad, d.total_intensity_cd)?),
+        Some(d) => Some(Outcome::new(problem, d.unit.divergence_rad, d.total_intensity_cd)?),
         None => None,
     };
     // Eq. 10 fitted to the need: the least units, in the fewest arrays no larger than the given.
-    let smallest = match (&outcome, s.unit) {
+    let smallest = match (outcome, s.unit) {
         (Some(o), Some(unit)) => Some(smallest_source(o.phi_rad, o.intensity_cd, unit, s.units_per_array)?),
         _ => None,
     };
@@ -275,7 +338,7 @@ pub fn run(a: &DesignArgs) -> anyhow::Result<ExitCode> {
             detection_distance_m: if source.is_some_and(|g| g.units == d.units) {
                 b.detection.detection_distance_m
             } else {
-                Outcome::new(&problem, d.unit.divergence_rad, d.total_intensity_cd)?
+                Outcome::new(problem, d.unit.divergence_rad, d.total_intensity_cd)?
                     .detection
                     .detection_distance_m
             },
@@ -283,14 +346,21 @@ pub fn run(a: &DesignArgs) -> anyhow::Result<ExitCode> {
         _ => None,
     };
 
-    let coverage_ok = match (&outcome, s.coverage) {
+    let coverage_ok = match (outcome, s.coverage) {
         (Some(o), Some(c)) => o.beam_width_m >= c.min_width_m,
         (Some(_), None) => true,
         (None, _) => false,
     };
-    let point_feasible = outcome.as_ref().is_some_and(|o| o.meets(s.margins));
+    let point_feasible =
+        !in_waters.is_empty() && in_waters.iter().all(|o| o.meets(s.margins)) && sign_flip.is_none();
     let feasible = point_feasible && coverage_ok && source.is_none_or(|d| d.feasible());
-    let infeasible_because = explain(&region, outcome.as_ref(), &s, &problem, coverage_ok, source.as_ref());
+    let mut infeasible_because = explain(&region, worst, &s, problem, coverage_ok, source.as_ref());
+    if let Some((a, b)) = &sign_flip {
+        infeasible_because.push(format!(
+            "contrast: C changes sign between the waters {a} and {b}, so |C| passes through 0 inside the range"
+        ));
+    }
+    let water = water_record(&r.water_range, &samples, &in_waters, binding);
 
     // Files.
     let filled = crate::scenario::to_toml(&r.filled);
@@ -299,7 +369,7 @@ pub fn run(a: &DesignArgs) -> anyhow::Result<ExitCode> {
         format!("# resolved by uwllf {}\n{filled}", env!("CARGO_PKG_VERSION")).as_bytes(),
     )?;
     staging.write("sweep.csv", sweep_csv(&region)?.as_bytes())?;
-    if let Some(o) = &outcome {
+    if let Some(o) = outcome {
         let ranges = crate::figures::scan_ranges(&o.model);
         let curve: Vec<_> =
             o.model.curve(&ranges)?.iter().map(|e| EvaluationRecord::new(e, &o.model).csv_row()).collect();
@@ -308,7 +378,7 @@ pub fn run(a: &DesignArgs) -> anyhow::Result<ExitCode> {
     let field = if a.no_field {
         None
     } else {
-        let model = match &outcome {
+        let model = match outcome {
             Some(o) => &o.model,
             None => &problem
                 .model_at(problem.swept_source().divergence_rad(), problem.swept_source().intensity_cd())?,
@@ -319,14 +389,12 @@ pub fn run(a: &DesignArgs) -> anyhow::Result<ExitCode> {
         Some(f)
     };
     // The experiment's 100 %: the light source as built, else the design point, else the paper's.
-    let experiment_intensity = source
-        .map(|d| d.total_intensity_cd)
-        .or(outcome.as_ref().map(|o| o.intensity_cd))
-        .unwrap_or(PAPER_POINT.1);
+    let experiment_intensity =
+        source.map(|d| d.total_intensity_cd).or(outcome.map(|o| o.intensity_cd)).unwrap_or(PAPER_POINT.1);
     let figures = crate::figures::design_figures(
-        &problem,
+        problem,
         &region,
-        outcome.as_ref(),
+        outcome,
         paper.as_ref(),
         &s,
         field.as_ref(),
@@ -344,8 +412,13 @@ pub fn run(a: &DesignArgs) -> anyhow::Result<ExitCode> {
         warnings.push("no point of the sweep meets both thresholds; see infeasible_because".into());
     }
     let edges =
-        design_edges(&region, choice.as_ref(), outcome.as_ref(), source.as_ref(), r.options.scattering);
+        design_edges(&regions, &names, choice.as_ref(), outcome, source.as_ref(), r.options.scattering);
     warnings.extend(edges.iter().cloned());
+    // The water where the target is lost first (never detectable counts as nearest).
+    let nearest = in_waters.iter().min_by(|a, b| {
+        let key = |o: &Outcome| o.detection.detection_distance_m.unwrap_or(-1.0);
+        key(a).total_cmp(&key(b))
+    });
     let summary = Summary {
         provenance: super::provenance(&loaded),
         mode,
@@ -355,27 +428,31 @@ pub fn run(a: &DesignArgs) -> anyhow::Result<ExitCode> {
         source_feasible: source.map(|d| d.feasible()),
         coverage_ok,
         coverage_width_m: s.coverage.map(|c| c.min_width_m),
-        phi_a_rad: outcome.as_ref().map(|o| o.phi_rad),
-        i_a_cd: outcome.as_ref().map(|o| o.intensity_cd),
+        phi_a_rad: outcome.map(|o| o.phi_rad),
+        i_a_cd: outcome.map(|o| o.intensity_cd),
         flux_lm: outcome
             .as_ref()
             .map(|o| o.intensity_cd * uwllf_design::light_source::cone_solid_angle_sr(o.phi_rad)),
-        beam_width_m: outcome.as_ref().map(|o| o.beam_width_m),
+        beam_width_m: outcome.map(|o| o.beam_width_m),
         design_range_m: s.range_m,
         design_range_al: r.scene.water.range_al(s.range_m),
-        e_rsum_lx: outcome.as_ref().map(|o| o.at_design.e_rsum_lx()),
-        contrast: outcome.as_ref().and_then(|o| o.at_design.contrast),
-        energy_margin: outcome.as_ref().map(Outcome::energy_margin),
-        contrast_margin: outcome.as_ref().and_then(Outcome::contrast_margin),
+        // The worst case over the waters (the one water's values without a range).
+        e_rsum_lx: in_waters.iter().map(|o| o.at_design.e_rsum_lx()).reduce(f64::min),
+        contrast: in_waters
+            .iter()
+            .filter_map(|o| o.at_design.contrast)
+            .reduce(|a, b| if b.abs() < a.abs() { b } else { a }),
+        energy_margin: in_waters.iter().map(Outcome::energy_margin).reduce(f64::min),
+        contrast_margin: in_waters.iter().filter_map(Outcome::contrast_margin).reduce(f64::min),
         energy_margin_required: s.margins.energy(),
         contrast_margin_required: s.margins.contrast(),
-        detection_distance_m: outcome.as_ref().and_then(|o| o.detection.detection_distance_m),
-        detection_distance_al: outcome.as_ref().and_then(|o| o.detection.detection_distance_al),
-        limited_by: outcome.as_ref().map(|o| o.detection.limited_by.name()),
+        detection_distance_m: nearest.and_then(|o| o.detection.detection_distance_m),
+        detection_distance_al: nearest.and_then(|o| o.detection.detection_distance_al),
+        limited_by: nearest.map(|o| o.detection.limited_by.name()),
         dof_intervals_m: outcome
             .as_ref()
             .map_or(Vec::new(), |o| o.detection.dof_intervals_m.iter().map(|&(a, b)| [a, b]).collect()),
-        full_dof: outcome.as_ref().map(|o| o.detection.full_dof),
+        full_dof: outcome.map(|o| o.detection.full_dof),
         units: source.map(|d| d.units),
         arrays: source.map(|d| d.arrays),
         units_per_array: source.map(|d| d.units_per_array),
@@ -388,7 +465,7 @@ pub fn run(a: &DesignArgs) -> anyhow::Result<ExitCode> {
         feasible_points: Some(region.feasible_count()),
         sweep_points: Some(region.cells.len()),
         infeasible_because: infeasible_because.clone(),
-        per_level: outcome.as_ref().map(|o| EvaluationRecord::new(&o.at_design, &o.model).per_level),
+        per_level: outcome.map(|o| EvaluationRecord::new(&o.at_design, &o.model).per_level),
         paper_point: PaperPoint {
             phi_rad: PAPER_POINT.0,
             intensity_cd: PAPER_POINT.1,
@@ -401,8 +478,9 @@ pub fn run(a: &DesignArgs) -> anyhow::Result<ExitCode> {
         files: Vec::new(),
         warnings,
         edges,
+        water,
     };
-    let detection_record = outcome.as_ref().map(|o| DetectionRecord::new(&o.detection, &o.model));
+    let detection_record = outcome.map(|o| DetectionRecord::new(&o.detection, &o.model));
     let rows = summary_rows(&summary);
     let html = crate::figures::design_report(
         &crate::figures::DesignReport {
@@ -412,6 +490,7 @@ pub fn run(a: &DesignArgs) -> anyhow::Result<ExitCode> {
             detection: detection_record.as_ref(),
             source: source.as_ref().zip(smallest.as_ref()),
             per_level: summary.per_level.as_ref(),
+            water: (summary.water.samples.len() > 1).then(|| water_table(&summary.water)),
             scenario_name: &loaded.resolved.name,
         },
         &figures,
@@ -537,6 +616,23 @@ fn summary_rows(s: &Summary) -> Vec<(String, String)> {
             rows.push(("smallest source that fits".into(), text));
         }
     }
+    if s.water.samples.len() > 1 {
+        rows.push(("water".into(), s.water.sampling.clone()));
+        if let Some(w) = s.water.binding.and_then(|k| s.water.samples.get(k)) {
+            rows.push((
+                "binding water".into(),
+                format!(
+                    "c = {} 1/m, albedo = {}, {}{}: margins ×{} (energy), ×{} (contrast)",
+                    num(w.c_per_m),
+                    num(w.albedo),
+                    w.phase,
+                    if w.centre { " (centre)" } else { "" },
+                    opt_num(w.energy_margin),
+                    opt_num(w.contrast_margin)
+                ),
+            ));
+        }
+    }
     if let (Some(f), Some(n)) = (s.feasible_points, s.sweep_points) {
         rows.push(("sweep".into(), format!("{f} of {n} (φ, I) points meet both thresholds")));
     }
@@ -650,15 +746,15 @@ fn explain(
 /// The caveats of the design's place (uwllf_design::edge): bounds and neighbours of a chosen
 /// point, and under Duntley's model the divergences near `F(φ) = 0`.
 fn design_edges(
-    region: &FeasibleRegion,
+    regions: &[FeasibleRegion],
+    names: &[String],
     choice: Option<&uwllf_design::Choice>,
     outcome: Option<&Outcome>,
     source: Option<&SourceDesign>,
     scattering: uwllf_model::Scattering,
 ) -> Vec<String> {
     use uwllf_design::edge::{Edge, edges, near_spread_factor_zero};
-    let mut out: Vec<Edge> =
-        choice.map_or(Vec::new(), |c| edges(std::slice::from_ref(region), &["nominal".to_string()], c));
+    let mut out: Vec<Edge> = choice.map_or(Vec::new(), |c| edges(regions, names, c));
     if scattering == uwllf_model::Scattering::Duntley {
         let divergences =
             [("φ_A", outcome.map(|o| o.phi_rad)), ("the unit's φ'", source.map(|d| d.unit.divergence_rad))];
@@ -669,6 +765,85 @@ fn design_edges(
         }
     }
     out.iter().map(ToString::to_string).collect()
+}
+
+/// The water whose margin over the requirement, `min(E / (X E_th), |C| / (Y C_th))`, is least.
+fn binding_water(in_waters: &[Outcome], m: uwllf_design::Margins) -> Option<usize> {
+    let slack = |o: &Outcome| {
+        let e = o.energy_margin() / m.energy();
+        o.contrast_margin().map_or(e, |c| e.min(c / m.contrast()))
+    };
+    (0..in_waters.len()).min_by(|&a, &b| slack(&in_waters[a]).total_cmp(&slack(&in_waters[b])))
+}
+
+/// Two waters of one phase function whose contrasts have opposite signs: `C` is continuous
+/// in `c` and the albedo, so `|C|` is 0 somewhere between them, inside the range.
+fn contrast_sign_flip(
+    samples: &[uwllf_design::WaterSample],
+    in_waters: &[Outcome],
+) -> Option<(String, String)> {
+    for (i, (si, oi)) in samples.iter().zip(in_waters).enumerate() {
+        for (sj, oj) in samples.iter().zip(in_waters).skip(i + 1) {
+            if let (Some(a), Some(b)) = (oi.at_design.contrast, oj.at_design.contrast)
+                && si.phase == sj.phase
+                && a * b < 0.0
+            {
+                return Some((si.label(), sj.label()));
+            }
+        }
+    }
+    None
+}
+
+fn water_record(
+    range: &uwllf_design::WaterRange,
+    samples: &[uwllf_design::WaterSample],
+    in_waters: &[Outcome],
+    binding: Option<usize>,
+) -> WaterRecord {
+    let samples = samples
+        .iter()
+        .enumerate()
+        .map(|(k, w)| {
+            let o = in_waters.get(k);
+            WaterSampleRecord {
+                c_per_m: w.c_per_m,
+                albedo: w.albedo,
+                phase: w.phase.clone(),
+                centre: w.centre,
+                e_rsum_lx: o.map(|o| o.at_design.e_rsum_lx()),
+                contrast: o.and_then(|o| o.at_design.contrast),
+                energy_margin: o.map(Outcome::energy_margin),
+                contrast_margin: o.and_then(Outcome::contrast_margin),
+                detection_distance_m: o.and_then(|o| o.detection.detection_distance_m),
+                binding: binding == Some(k),
+            }
+        })
+        .collect();
+    WaterRecord { sampling: range.sampling(), binding, samples }
+}
+
+/// The report's table of the sampled waters: the sampling, the header and a row a water.
+fn water_table(w: &WaterRecord) -> (String, Vec<Vec<String>>) {
+    let rows = w
+        .samples
+        .iter()
+        .map(|x| {
+            vec![
+                num(x.c_per_m),
+                num(x.albedo),
+                x.phase.clone(),
+                if x.centre { "centre" } else { "corner" }.into(),
+                opt_num(x.e_rsum_lx),
+                opt_num(x.contrast),
+                format!("×{}", opt_num(x.energy_margin)),
+                format!("×{}", opt_num(x.contrast_margin)),
+                opt_num(x.detection_distance_m),
+                if x.binding { "binds" } else { "" }.into(),
+            ]
+        })
+        .collect();
+    (w.sampling.clone(), rows)
 }
 
 /// How the required thresholds read in a message: `E_th = 0.005 lx` without a margin,
@@ -709,7 +884,7 @@ fn sweep_csv(region: &FeasibleRegion) -> anyhow::Result<String> {
                 feasible: c.feasible(),
                 beam_width_m: row.beam_width_m,
                 detection_distance_m: c.detection_distance_m,
-                limited_by: c.limited_by.name(),
+                limited_by: c.limited_by.map_or("", uwllf_model::Limit::name),
             });
         }
     }

@@ -30,6 +30,121 @@ mod exact {
     }
 }
 
+/// A number, or a range `[min, max]` that a design must hold over (docs/scenario.md, "Water
+/// as a range"); other commands use its centre.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(untagged)]
+pub enum Uncertain {
+    /// One value.
+    Value(f64),
+    /// `[min, max]`.
+    Range([f64; 2]),
+}
+
+impl Uncertain {
+    /// `(min, max)`; a value is both.
+    pub fn bounds(&self) -> (f64, f64) {
+        match *self {
+            Uncertain::Value(v) => (v, v),
+            Uncertain::Range([a, b]) => (a, b),
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for Uncertain {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> serde::de::Visitor<'de> for V {
+            type Value = Uncertain;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a number or a range [min, max]")
+            }
+            fn visit_f64<E: serde::de::Error>(self, v: f64) -> Result<Uncertain, E> {
+                Ok(Uncertain::Value(v))
+            }
+            fn visit_i64<E: serde::de::Error>(self, v: i64) -> Result<Uncertain, E> {
+                Ok(Uncertain::Value(v as f64))
+            }
+            fn visit_u64<E: serde::de::Error>(self, v: u64) -> Result<Uncertain, E> {
+                Ok(Uncertain::Value(v as f64))
+            }
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(self, seq: A) -> Result<Uncertain, A::Error> {
+                let v = Vec::<f64>::deserialize(serde::de::value::SeqAccessDeserializer::new(seq))?;
+                let n = v.len();
+                <[f64; 2]>::try_from(v).map(Uncertain::Range).map_err(|_| {
+                    serde::de::Error::invalid_length(n, &"a range [min, max] of exactly 2 values")
+                })
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
+/// `phase`: one phase function, or a list a design must hold for (each a Petzold water's name
+/// or a table as for one).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(untagged)]
+pub enum PhaseSpec {
+    /// One phase function.
+    One(PhaseSection),
+    /// Several.
+    List(Vec<PhaseItem>),
+}
+
+/// One phase function of a list.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(untagged)]
+pub enum PhaseItem {
+    /// A Petzold water by name (`"coastal"`).
+    Name(String),
+    /// A table as for a single phase function.
+    Table(PhaseSection),
+}
+
+impl<'de> Deserialize<'de> for PhaseSpec {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> serde::de::Visitor<'de> for V {
+            type Value = PhaseSpec;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a phase table `{ kind = ... }` or a list of them or of Petzold water names")
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(self, map: A) -> Result<PhaseSpec, A::Error> {
+                PhaseSection::deserialize(serde::de::value::MapAccessDeserializer::new(map))
+                    .map(PhaseSpec::One)
+            }
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(self, seq: A) -> Result<PhaseSpec, A::Error> {
+                let v = Vec::<PhaseItem>::deserialize(serde::de::value::SeqAccessDeserializer::new(seq))?;
+                if v.is_empty() {
+                    return Err(serde::de::Error::invalid_length(0, &"at least one phase function"));
+                }
+                Ok(PhaseSpec::List(v))
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
+impl<'de> Deserialize<'de> for PhaseItem {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> serde::de::Visitor<'de> for V {
+            type Value = PhaseItem;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a Petzold water's name or a phase table `{ kind = ... }`")
+            }
+            fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<PhaseItem, E> {
+                Ok(PhaseItem::Name(v.to_string()))
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(self, map: A) -> Result<PhaseItem, A::Error> {
+                PhaseSection::deserialize(serde::de::value::MapAccessDeserializer::new(map))
+                    .map(PhaseItem::Table)
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
 /// The schema this program reads and writes.
 pub const SCHEMA_VERSION: u32 = 1;
 
@@ -77,22 +192,22 @@ pub struct ScenarioFile {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct WaterSection {
-    /// Beam attenuation `c` [1/m] (or `visibility_m`).
+    /// Beam attenuation `c` [1/m] (or `visibility_m`), or a range `[min, max]`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub c_per_m: Option<f64>,
+    pub c_per_m: Option<Uncertain>,
     /// Secchi visibility \[m\]: `c = 3.912 / visibility_m`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub visibility_m: Option<f64>,
     /// Diffuse attenuation `k` [1/m]; default `c / 2.7`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub k_per_m: Option<f64>,
-    /// Single-scattering albedo `b / c`.
-    pub albedo: f64,
+    /// Single-scattering albedo `b / c`, or a range `[min, max]`.
+    pub albedo: Uncertain,
     /// Reference attenuation for AL [1/m]; default `c`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub c_ref_per_m: Option<f64>,
-    /// The phase function.
-    pub phase: PhaseSection,
+    /// The phase function, or a list of them.
+    pub phase: PhaseSpec,
 }
 
 /// `[water.phase]`, by `kind`.
@@ -350,6 +465,9 @@ pub struct DesignSection {
     /// The unit's divergence [rad].
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub unit_divergence_rad: Option<f64>,
+    /// Values of each water quantity given as a range the design samples; default 2 (its ends).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub water_points: Option<usize>,
     /// Units per array; default 1.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub units_per_array: Option<u32>,

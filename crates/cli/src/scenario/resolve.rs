@@ -9,8 +9,8 @@ use uwllf_optics::{
 };
 
 use super::error::KeyPath;
-use super::file::{PhaseSection, SCHEMA_VERSION, ScenarioFile};
-use uwllf_design::{Coverage, Margins, Policy, SweepBounds, Unit};
+use super::file::{PhaseItem, PhaseSection, PhaseSpec, SCHEMA_VERSION, ScenarioFile};
+use uwllf_design::{Coverage, Interval, Margins, Policy, SweepBounds, Unit, WaterRange};
 
 /// Default exposure \[s\]: 25 frames a second.
 pub const DEFAULT_EXPOSURE_S: f64 = 0.04;
@@ -253,6 +253,8 @@ pub struct Resolved {
     pub filled: ScenarioFile,
     /// The design method's settings.
     pub design: DesignSettings,
+    /// The waters a design must hold in; `scene.water` is its centre (the nominal water).
+    pub water_range: WaterRange,
     /// What is allowed but likely a mistake (a source behind the camera, aimed away from the
     /// target): the key and the message.
     pub warnings: Vec<(KeyPath, String)>,
@@ -277,6 +279,8 @@ pub struct DesignSettings {
     pub units_per_array: u32,
     /// Margins on the thresholds the design must meet.
     pub margins: Margins,
+    /// Values the design takes of each water quantity given as a range.
+    pub water_points: usize,
 }
 
 impl Resolved {
@@ -306,57 +310,98 @@ pub fn resolve(file: &ScenarioFile, base_dir: &std::path::Path) -> Result<Resolv
         text(KeyPath::of(&["description"]), d, bounds::DESCRIPTION_CHARS, true)?;
     }
 
-    // [water]
+    // [water]: c, albedo and the phase function may each be a range (or a list): the scene's
+    // water is its centre, the design samples the whole (docs/scenario.md, "Water as a range").
     let at = KeyPath::of(&["water"]);
     let w = &file.water;
-    let phase = resolve_phase(&w.phase, &at.key("phase"), base_dir)?;
-    let c = match one_of(&at, ("c_per_m", w.c_per_m), ("visibility_m", w.visibility_m))? {
-        Some(Ok(c)) => c,
+    let phases = resolve_phases(&w.phase, &at.key("phase"), base_dir)?;
+    let phase = phases[0].1.clone();
+    let visibility = w.visibility_m.map(super::file::Uncertain::Value);
+    let c_range = match one_of(&at, ("c_per_m", w.c_per_m), ("visibility_m", visibility))? {
+        Some(Ok(u)) => {
+            let (lo, hi) = u.bounds();
+            let lo = within(at.key("c_per_m"), lo, bounds::C_PER_M, "1/m")?;
+            let hi = within(at.key("c_per_m"), hi, bounds::C_PER_M, "1/m")?;
+            ordered(at.key("c_per_m"), lo, hi, "1/m")?
+        }
         Some(Err(v)) => {
-            uwllf_optics::units::attenuation_from_visibility_m(positive(at.key("visibility_m"), v, "m")?)
+            let v = v.bounds().0;
+            let (lo, hi) = bounds::C_PER_M;
+            let s = uwllf_optics::units::SECCHI_CONSTANT;
+            within(at.key("visibility_m"), v, (s / hi, s / lo), "m")?;
+            let c =
+                uwllf_optics::units::attenuation_from_visibility_m(positive(at.key("visibility_m"), v, "m")?);
+            (c, c)
         }
         None => return Err(err(at, "missing `c_per_m` or `visibility_m`")),
     };
-    let c = if w.c_per_m.is_some() {
-        within(at.key("c_per_m"), c, bounds::C_PER_M, "1/m")?
-    } else {
-        let (lo, hi) = bounds::C_PER_M;
-        let v = w.visibility_m.unwrap_or(f64::NAN);
-        let s = uwllf_optics::units::SECCHI_CONSTANT;
-        within(at.key("visibility_m"), v, (s / hi, s / lo), "m")?;
-        c
-    };
+    let c = centre(c_range);
     let k = match w.k_per_m {
         None => c * uwllf_optics::water::DEFAULT_K_OVER_C,
         Some(k) if k.is_nan() => return Err(nan(at.key("k_per_m"), "1/m")),
-        Some(k) if k > 0.0 && k <= c => k,
+        Some(k) if k > 0.0 && k <= c_range.0 => k,
         Some(k) => {
             return Err(err(
                 at.key("k_per_m"),
                 format!(
-                    "must lie in (0, c] = (0, {}] 1/m, got {} 1/m: light spread out of the beam is \
+                    "must lie in (0, c] = (0, {}] 1/m{}, got {} 1/m: light spread out of the beam is \
                      attenuated no faster than the beam itself (docs/scenario.md)",
-                    g(c),
+                    g(c_range.0),
+                    if c_range.0 < c_range.1 { " (the least c of the range)" } else { "" },
                     g(k)
                 ),
             ));
         }
     };
-    if !(w.albedo >= 0.0 && w.albedo < 1.0) {
-        return Err(err(
-            at.key("albedo"),
-            if w.albedo.is_nan() {
-                "must be a finite number, got NaN".to_string()
-            } else {
-                format!("must lie in [0, 1), got {}: every water absorbs some light", g(w.albedo))
-            },
-        ));
+    let (a_lo, a_hi) = w.albedo.bounds();
+    for a in [a_lo, a_hi] {
+        if !(0.0..1.0).contains(&a) {
+            return Err(err(
+                at.key("albedo"),
+                if a.is_nan() {
+                    "must be a finite number, got NaN".to_string()
+                } else {
+                    format!("must lie in [0, 1), got {}: every water absorbs some light", g(a))
+                },
+            ));
+        }
     }
-    let water = Water::new(c, k, w.albedo, phase).map_err(|e| lib(&at, e))?;
+    let albedo_range = ordered(at.key("albedo"), a_lo, a_hi, "")?;
+    let albedo = centre(albedo_range);
+    let water = Water::new(c, k, albedo, phase).map_err(|e| lib(&at, e))?;
     let c_ref = within(at.key("c_ref_per_m"), w.c_ref_per_m.unwrap_or(c), bounds::C_PER_M, "1/m")?;
     let water = water.with_reference_attenuation(c_ref).map_err(|e| lib(&at, e))?;
-    filled.water.k_per_m = Some(k);
+    // With a range of c and no k given, k is c / 2.7 in each sampled water: writing the
+    // centre's k out would pin it.
+    if w.k_per_m.is_some() || c_range.0 == c_range.1 {
+        filled.water.k_per_m = Some(k);
+    }
     filled.water.c_ref_per_m = Some(c_ref);
+    let mut water_warnings = Vec::new();
+    for (key, (lo, hi), mid, unit) in [("c_per_m", c_range, c, " 1/m"), ("albedo", albedo_range, albedo, "")]
+    {
+        if lo < hi {
+            water_warnings.push((
+                at.key(key),
+                format!(
+                    "a range [{}, {}]{unit}: `uwllf design` holds over all of it; the other commands use its centre, {}{unit}",
+                    g(lo),
+                    g(hi),
+                    g(mid)
+                ),
+            ));
+        }
+    }
+    if phases.len() > 1 {
+        water_warnings.push((
+            at.key("phase"),
+            format!(
+                "a list of {} phase functions: `uwllf design` holds for each; the other commands use the first, {}",
+                phases.len(),
+                phases[0].0
+            ),
+        ));
+    }
 
     // [camera]
     let at = KeyPath::of(&["camera"]);
@@ -579,7 +624,7 @@ pub fn resolve(file: &ScenarioFile, base_dir: &std::path::Path) -> Result<Resolv
         return Err(err(KeyPath::of(&["sources"]), "a scenario needs at least one [[sources]] entry"));
     }
     let mut sources = Vec::with_capacity(file.sources.len());
-    let mut warnings = Vec::new();
+    let mut warnings = water_warnings;
     for (i, s) in file.sources.iter().enumerate() {
         let at = KeyPath::of(&["sources"]).index(i);
         if let Some(n) = &s.name {
@@ -654,6 +699,20 @@ pub fn resolve(file: &ScenarioFile, base_dir: &std::path::Path) -> Result<Resolv
     }
 
     let design = resolve_design(file, &mut filled, &water, &target, &sources)?;
+    let water_range = WaterRange {
+        c_per_m: Interval::point(c_range.0),
+        albedo: Interval::point(albedo_range.0),
+        k_per_m: w.k_per_m,
+        c_ref_per_m: c_ref,
+        phases,
+        points_per_axis: design.water_points,
+    };
+    // Ordered and finite, so these cannot fail.
+    let water_range = WaterRange {
+        c_per_m: Interval::new("c_per_m", c_range.0, c_range.1, "1/m").unwrap_or(water_range.c_per_m),
+        albedo: Interval::new("albedo", albedo_range.0, albedo_range.1, "").unwrap_or(water_range.albedo),
+        ..water_range
+    };
     let scene = Scene { water, camera, target, sources, backdrop };
     let board_cosine = file.model.board_cosine.unwrap_or(false);
     filled.model.board_cosine = Some(board_cosine);
@@ -664,6 +723,7 @@ pub fn resolve(file: &ScenarioFile, base_dir: &std::path::Path) -> Result<Resolv
         options,
         filled,
         design,
+        water_range,
         warnings,
     };
     check_geometry(&resolved)?;
@@ -723,6 +783,59 @@ fn check_geometry(r: &Resolved) -> Result<(), KeyError> {
     let model = uwllf_model::Model::new(r.scene.clone(), options).map_err(at_model_error)?;
     model.evaluate_range(r.scene.target.range_m()).map_err(at_model_error)?;
     Ok(())
+}
+
+/// `[lo, hi]` in order, else an error naming the key, both values and the unit.
+fn ordered(at: KeyPath, lo: f64, hi: f64, unit: &str) -> Result<(f64, f64), KeyError> {
+    if lo <= hi {
+        Ok((lo, hi))
+    } else {
+        let u = suffix(unit);
+        Err(err(at, format!("the range [{}, {}]{u} is reversed: give [min, max], min <= max", g(lo), g(hi))))
+    }
+}
+
+/// The midpoint of `[lo, hi]` (the value itself for a point, exactly).
+fn centre((lo, hi): (f64, f64)) -> f64 {
+    if lo == hi { lo } else { 0.5 * (lo + hi) }
+}
+
+/// The phase functions of `phase`, each with its name for reports.
+fn resolve_phases(
+    p: &PhaseSpec,
+    at: &KeyPath,
+    base_dir: &std::path::Path,
+) -> Result<Vec<(String, Phase)>, KeyError> {
+    let name = |p: &PhaseSection| match p {
+        PhaseSection::Petzold { water } => {
+            water.parse::<PetzoldWater>().map_or(water.clone(), |w| w.name().to_string())
+        }
+        PhaseSection::Table { file, .. } => format!("table {file}"),
+        PhaseSection::HenyeyGreenstein { g: asym } => format!("henyey-greenstein g = {asym}"),
+        PhaseSection::FournierForand { n, junge_slope } => {
+            format!("fournier-forand n = {n}, μ = {junge_slope}")
+        }
+    };
+    match p {
+        PhaseSpec::One(p) => Ok(vec![(name(p), resolve_phase(p, at, base_dir)?)]),
+        PhaseSpec::List(items) => items
+            .iter()
+            .enumerate()
+            .map(|(i, item)| {
+                let at = at.index(i);
+                match item {
+                    PhaseItem::Name(n) => {
+                        text(at.clone(), n, bounds::NAME_CHARS, false)?;
+                        let w: PetzoldWater = n.parse().map_err(|e: uwllf_optics::PhaseError| {
+                            err(at, format!("{e} (a list names Petzold waters, or gives phase tables)"))
+                        })?;
+                        Ok((w.name().to_string(), Phase::Tabulated(Tabulated::petzold(w))))
+                    }
+                    PhaseItem::Table(p) => Ok((name(p), resolve_phase(p, &at, base_dir)?)),
+                }
+            })
+            .collect(),
+    }
 }
 
 fn resolve_phase(p: &PhaseSection, at: &KeyPath, base_dir: &std::path::Path) -> Result<Phase, KeyError> {
@@ -897,5 +1010,23 @@ fn resolve_design(
     .map_err(|e| err(at.clone(), e.to_string()))?;
     f.energy_margin = Some(margins.energy());
     f.contrast_margin = Some(margins.contrast());
-    Ok(DesignSettings { range_m, source_index, bounds, policy, coverage, unit, units_per_array, margins })
+    let water_points = match d.water_points {
+        None => 2,
+        Some(n) => {
+            count(at.key("water_points"), n as u64, 2, uwllf_design::water_range::MAX_POINTS_PER_AXIS as u64)?
+                as usize
+        }
+    };
+    f.water_points = Some(water_points);
+    Ok(DesignSettings {
+        range_m,
+        source_index,
+        bounds,
+        policy,
+        coverage,
+        unit,
+        units_per_array,
+        margins,
+        water_points,
+    })
 }

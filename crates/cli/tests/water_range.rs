@@ -1,0 +1,233 @@
+//! The water as a range (docs/scenario.md, "Water as a range"): a single point is today's
+//! design byte for byte, a range is met in every sampled water and names the one that binds,
+//! and bad ranges exit 2 naming the key, the value and the unit.
+
+use std::fs;
+use std::path::Path;
+
+use assert_cmd::Command;
+use serde_json::Value;
+use tempfile::TempDir;
+
+fn uwllf(dir: &Path, args: &[&str]) -> std::process::Output {
+    Command::cargo_bin("uwllf").unwrap().current_dir(dir).args(args).output().unwrap()
+}
+
+fn json(out: &std::process::Output) -> Value {
+    serde_json::from_slice(&out.stdout).unwrap_or_else(|e| {
+        panic!("{e}: {} {}", String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr))
+    })
+}
+
+fn default_scenario() -> String {
+    fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/default.toml")).unwrap()
+}
+
+/// The default scenario with its `[water]` keys replaced (`k_per_m` dropped: `c / 2.7`).
+fn with_water(c: &str, albedo: &str, phase: &str) -> String {
+    default_scenario()
+        .lines()
+        .filter(|l| !l.starts_with("k_per_m"))
+        .map(|l| {
+            if l.starts_with("c_per_m") {
+                format!("c_per_m = {c}")
+            } else if l.starts_with("albedo") {
+                format!("albedo = {albedo}")
+            } else if l.starts_with("phase") {
+                format!("phase = {phase}")
+            } else {
+                l.to_string()
+            }
+        })
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+const FIXTURE_ARGS: &[&str] = &[
+    "design",
+    "-q",
+    "--scattering",
+    "duntley",
+    "--no-field",
+    "--phi-steps",
+    "24",
+    "--intensity-steps",
+    "16",
+];
+
+fn fixture(name: &str) -> String {
+    fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/design-before-ranges").join(name),
+    )
+    .unwrap()
+}
+
+/// Every field the design had before margins, edges and ranges equals the fixture's (written by
+/// the program before them); the new warnings come after the old ones.
+fn assert_todays(summary: &Value, before: &Value) {
+    for (key, old) in before.as_object().unwrap() {
+        match key.as_str() {
+            "output_dir" | "files" | "scenario_origin" => {}
+            "warnings" => {
+                let new = summary["warnings"].as_array().unwrap();
+                assert_eq!(&new[..old.as_array().unwrap().len()], old.as_array().unwrap().as_slice());
+            }
+            _ => assert_eq!(&summary[key], old, "{key}"),
+        }
+    }
+}
+
+#[test]
+fn a_single_point_is_todays_design_byte_for_byte() {
+    let dir = TempDir::new().unwrap();
+    let before: Value = serde_json::from_str(&fixture("summary.json")).unwrap();
+    let mut args = FIXTURE_ARGS.to_vec();
+    args.extend(["-o", "point"]);
+    let out = uwllf(dir.path(), &args);
+    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(fs::read_to_string(dir.path().join("point/sweep.csv")).unwrap(), fixture("sweep.csv"));
+    let summary: Value =
+        serde_json::from_str(&fs::read_to_string(dir.path().join("point/summary.json")).unwrap()).unwrap();
+    assert_todays(&summary, &before);
+    assert_eq!(summary["water"]["samples"].as_array().unwrap().len(), 1);
+
+    // The same water written as degenerate ranges and a one-item list is the same design.
+    let text = with_water(
+        "[1.3725490196078431, 1.3725490196078431]",
+        "[0.8328767123287671, 0.8328767123287671]",
+        "[\"turbid-harbor\"]",
+    );
+    fs::write(dir.path().join("degenerate.toml"), text).unwrap();
+    let mut args = FIXTURE_ARGS.to_vec();
+    args.extend(["degenerate.toml", "-o", "degenerate"]);
+    let out = uwllf(dir.path(), &args);
+    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(fs::read_to_string(dir.path().join("degenerate/sweep.csv")).unwrap(), fixture("sweep.csv"));
+    let again: Value =
+        serde_json::from_str(&fs::read_to_string(dir.path().join("degenerate/summary.json")).unwrap())
+            .unwrap();
+    assert_todays(&again, &before);
+}
+
+/// With c and the albedo as ranges, the chosen design meets both thresholds with their margins
+/// in each of the 4 corners and the centre, the binding water has the least margin, and the
+/// report shows the sampling and the waters.
+#[test]
+fn a_range_is_met_in_every_sampled_water() {
+    let dir = TempDir::new().unwrap();
+    fs::write(
+        dir.path().join("range.toml"),
+        with_water("[1.2, 1.3]", "[0.8, 0.84]", "{ kind = \"petzold\", water = \"turbid-harbor\" }"),
+    )
+    .unwrap();
+    let args = [
+        "design",
+        "range.toml",
+        "-q",
+        "--scattering",
+        "duntley",
+        "--no-field",
+        "--phi-steps",
+        "48",
+        "--intensity-steps",
+        "24",
+        "--energy-margin",
+        "1.5",
+        "--format",
+        "json",
+        "-o",
+        "r",
+    ];
+    let out = uwllf(dir.path(), &args);
+    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
+    let j = json(&out);
+    let samples = j["water"]["samples"].as_array().unwrap();
+    assert_eq!(samples.len(), 5);
+    let cs: Vec<f64> = samples.iter().map(|s| s["c_per_m"].as_f64().unwrap()).collect();
+    assert_eq!(cs, vec![1.25, 1.2, 1.2, 1.3, 1.3]);
+    let slack =
+        |s: &Value| (s["energy_margin"].as_f64().unwrap() / 1.5).min(s["contrast_margin"].as_f64().unwrap());
+    for s in samples {
+        assert!(s["energy_margin"].as_f64().unwrap() >= 1.5 * (1.0 - 1e-9), "{s}");
+        assert!(s["contrast_margin"].as_f64().unwrap() >= 1.0, "{s}");
+    }
+    let binding = j["water"]["binding"].as_u64().unwrap() as usize;
+    assert!(samples.iter().all(|s| slack(s) >= slack(&samples[binding])));
+    assert_eq!(samples[binding]["binding"], true);
+    // The summary's margins are the worst case.
+    let least_e = samples.iter().map(|s| s["energy_margin"].as_f64().unwrap()).fold(f64::INFINITY, f64::min);
+    assert_eq!(j["energy_margin"].as_f64().unwrap(), least_e);
+    // Energy falls with c: the binding water is the most turbid for min-flux.
+    assert_eq!(samples[binding]["c_per_m"], 1.3);
+    let html = fs::read_to_string(dir.path().join("r/report.html")).unwrap();
+    assert!(html.contains("The water as a range") && html.contains("5 waters: 2 of c and albedo"), "report");
+    assert!(html.contains("binds"));
+}
+
+/// The multiple-scattering model's contrast at 1.2 m is not monotonic in c (measured with
+/// `uwllf model --range-m 1.2`, the paper's source: C = 1.195, 1.168, 1.341 at c = 2.0, 2.2,
+/// 2.4 /m), so over c = [2.0, 2.4] /m the centre binds, not an end of c.
+#[test]
+fn the_binding_water_need_not_be_an_end_of_c() {
+    let dir = TempDir::new().unwrap();
+    let text =
+        with_water("[2.0, 2.4]", "0.8328767123287671", "{ kind = \"petzold\", water = \"turbid-harbor\" }")
+            .replace("range_m = 5.10", "range_m = 1.2");
+    fs::write(dir.path().join("near.toml"), text).unwrap();
+    let args = [
+        "design",
+        "near.toml",
+        "-q",
+        "--no-field",
+        "--phi-steps",
+        "3",
+        "--intensity-steps",
+        "3",
+        "--phi-rad",
+        "0.14",
+        "--intensity-cd",
+        "2.24e5",
+        "--format",
+        "json",
+        "-o",
+        "near",
+    ];
+    let j = json(&uwllf(dir.path(), &args));
+    let samples = j["water"]["samples"].as_array().unwrap();
+    let binding = &samples[j["water"]["binding"].as_u64().unwrap() as usize];
+    assert_eq!(binding["c_per_m"], 2.2, "{samples:?}");
+    assert_eq!(binding["centre"], true);
+    // Contrast binds (energy is ×100 over), and the summary's contrast margin is the centre's.
+    assert_eq!(j["contrast_margin"], binding["contrast_margin"]);
+}
+
+/// Bad ranges and lists: exit 2, naming the key, the value and the unit.
+#[test]
+fn bad_ranges_exit_2() {
+    let dir = TempDir::new().unwrap();
+    let petzold = "{ kind = \"petzold\", water = \"turbid-harbor\" }";
+    for (text, needle) in [
+        (with_water("[1.6, 1.1]", "0.8", petzold), "water.c_per_m: the range [1.6, 1.1] 1/m is reversed"),
+        (with_water("1.3", "[0.9, 0.75]", petzold), "water.albedo: the range [0.9, 0.75] is reversed"),
+        (with_water("[1.1, 1.6, 2]", "0.8", petzold), "a range [min, max] of exactly 2 values"),
+        (
+            with_water("[0.0001, 1.6]", "0.8", petzold),
+            "water.c_per_m: must lie in [0.001, 100] 1/m, got 1e-4 1/m",
+        ),
+        (with_water("1.3", "[0.5, 1.2]", petzold), "water.albedo: must lie in [0, 1), got 1.2"),
+        (with_water("1.3", "0.8", "[\"turbid-harbor\", \"muddy\"]"), "water.phase[1]: unknown"),
+        (with_water("1.3", "0.8", "[]"), "at least one phase function"),
+        (
+            with_water("1.3", "0.8", petzold)
+                .replace("units_per_array = 4", "units_per_array = 4\nwater_points = 1"),
+            "design.water_points: must lie in 2 to 9, got 1",
+        ),
+    ] {
+        fs::write(dir.path().join("bad.toml"), &text).unwrap();
+        let out = uwllf(dir.path(), &["design", "bad.toml", "-q", "--scattering", "duntley", "--no-field"]);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{needle}: {stderr}");
+        assert!(stderr.contains(needle), "{needle}: {stderr}");
+        assert!(stderr.contains("bad.toml"), "{stderr}");
+    }
+}
