@@ -14,35 +14,36 @@ fn uwllf(dir: &Path, args: &[&str]) -> std::process::Output {
 }
 
 fn json(out: &std::process::Output) -> Value {
-    serde_json::from_slice(&out.stdout)
-        .unwrap_or_else(|e| panic!("{e}: {}", String::from_utf8_lossy(&out.stdout)))
+    serde_json::from_slice(&out.stdout).unwrap_or_else(|e| {
+        panic!("{e}: {} {}", String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr))
+    })
 }
+
+/// The paper's point verified and split over its BLLS units, 4 to an array (Eq. 8–10).
+const PAPER_ARGS: &[&str] = &[
+    "design",
+    "--scattering",
+    "duntley",
+    "--phi-rad",
+    "0.14",
+    "--intensity-cd",
+    "2.24e5",
+    "--unit-intensity-cd",
+    "3.28e4",
+    "--unit-divergence-rad",
+    "0.135",
+    "--units-per-array",
+    "4",
+    "--no-field",
+    "--format",
+    "json",
+];
 
 /// The check: the paper's point verified and split over its BLLS units (Eq. 8–10).
 #[test]
 fn paper_case_comes_out_exactly() {
     let dir = TempDir::new().unwrap();
-    let out = uwllf(
-        dir.path(),
-        &[
-            "design",
-            "--scattering",
-            "duntley",
-            "--phi-rad",
-            "0.14",
-            "--intensity-cd",
-            "2.24e5",
-            "--unit-intensity-cd",
-            "3.28e4",
-            "--unit-divergence-rad",
-            "0.135",
-            "--units-per-array",
-            "4",
-            "--no-field",
-            "--format",
-            "json",
-        ],
-    );
+    let out = uwllf(dir.path(), PAPER_ARGS);
     assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
     let j = json(&out);
     // Paper Eq. (10): ⌈2.24e5 / 3.28e4⌉ = 7 → 2 arrays of 4 = 8 units, I_n = 2.624e5 cd.
@@ -68,6 +69,31 @@ fn paper_case_comes_out_exactly() {
     // Margins: E_Rsum / E_th = 0.19895 / 0.005, |C| / C_th = 0.139579 / 0.1.
     assert!((j["energy_margin"].as_f64().unwrap() - 39.7895).abs() < 1e-3);
     assert!((j["contrast_margin"].as_f64().unwrap() - 1.39579).abs() < 1e-4);
+    // How far the build exceeds the need: 2.624e5 / 2.24e5 = 1.171 43; 7 units are the least,
+    // and 2 equal arrays of at most 4 hold them as 2 × 4 again.
+    assert!((j["i_n_over_i_a"].as_f64().unwrap() - 2.624e5 / 2.24e5).abs() < 1e-12);
+    let fit = &j["smallest_source"];
+    assert_eq!(
+        (fit["units"].as_u64(), fit["arrays"].as_u64(), fit["units_per_array"].as_u64()),
+        (Some(8), Some(2), Some(4))
+    );
+    assert_eq!(fit["detection_distance_m"], j["built_source_detection_distance_m"]);
+
+    // 1.6e5 cd needs ⌈4.88⌉ = 5 units: arrays of 4 give 8 (×1.64), the fit 2 arrays of 3 = 6
+    // units, I_n = 1.968e5 cd (×1.23), detected no farther than the larger build.
+    let args: Vec<&str> = PAPER_ARGS.iter().map(|a| if *a == "2.24e5" { "1.6e5" } else { a }).collect();
+    let j = json(&uwllf(dir.path(), &args));
+    assert!((j["i_n_over_i_a"].as_f64().unwrap() - 8.0 * 3.28e4 / 1.6e5).abs() < 1e-12);
+    let fit = &j["smallest_source"];
+    assert_eq!(
+        (fit["units"].as_u64(), fit["arrays"].as_u64(), fit["units_per_array"].as_u64()),
+        (Some(6), Some(2), Some(3))
+    );
+    assert!((fit["i_n_over_i_a"].as_f64().unwrap() - 1.23).abs() < 1e-12);
+    assert!(
+        fit["detection_distance_m"].as_f64().unwrap()
+            <= j["built_source_detection_distance_m"].as_f64().unwrap()
+    );
 }
 
 /// `uwllf design` with no arguments: the whole method on the embedded default, a report whose
@@ -191,6 +217,22 @@ fn bad_design_input_exits_2() {
             "--coverage-width-m must be non-negative and finite, got -1 m",
         ),
         (vec!["design", "--units-per-array", "0"], "--units-per-array must be at least 1, got 0"),
+        (
+            vec!["design", "--energy-margin", "0"],
+            "--energy-margin must be a factor in (0, 1e6] on E_th, got 0 × E_th",
+        ),
+        (
+            vec!["design", "--energy-margin=-2"],
+            "--energy-margin must be a factor in (0, 1e6] on E_th, got -2 × E_th",
+        ),
+        (
+            vec!["design", "--contrast-margin", "NaN"],
+            "--contrast-margin must be a factor in (0, 1e6] on C_th, got NaN × C_th",
+        ),
+        (
+            vec!["design", "--contrast-margin", "inf"],
+            "--contrast-margin must be a factor in (0, 1e6] on C_th, got inf × C_th",
+        ),
         (vec!["field", "--resolution", "1x512"], "field columns: 1 point is fewer"),
         (vec!["field", "--z-m", "5,1"], "field z: 5 m to 1 m is not an increasing interval"),
     ] {
@@ -221,6 +263,109 @@ fn design_section_errors_name_the_key() {
     assert!(
         stderr.contains("bad.toml:") && stderr.contains("design.policy") && stderr.contains("cheapest"),
         "{stderr}"
+    );
+}
+
+/// Margins: the choice meets `X · E_th` and `Y · C_th`, and the summary says what it achieved
+/// against what was required; a scenario's `[design]` gives the same as the flags, and a bad
+/// margin there names its key.
+#[test]
+fn margins_are_met_and_reported() {
+    let dir = TempDir::new().unwrap();
+    let small = ["--scattering", "duntley", "--no-field", "--phi-steps", "32", "--intensity-steps", "32"];
+    let run = |extra: &[&str], out: &str| {
+        let mut args = vec!["design", "-q", "--format", "json", "-o", out];
+        args.extend(small);
+        args.extend(extra);
+        let o = uwllf(dir.path(), &args);
+        assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+        json(&o)
+    };
+    let j = run(&["--energy-margin", "2", "--contrast-margin", "1.005"], "flags");
+    // min-flux sits on the energy requirement: E_Rsum = 2 × 0.005 lx.
+    assert!((j["energy_margin"].as_f64().unwrap() - 2.0).abs() < 1e-9, "{}", j["energy_margin"]);
+    assert!((j["e_rsum_lx"].as_f64().unwrap() - 0.01).abs() < 1e-11);
+    assert!(j["contrast_margin"].as_f64().unwrap() >= 1.005);
+    assert_eq!(
+        (j["energy_margin_required"].as_f64(), j["contrast_margin_required"].as_f64()),
+        (Some(2.0), Some(1.005))
+    );
+    let summary = fs::read_to_string(dir.path().join("flags/summary.json")).unwrap();
+    assert!(summary.contains("\"energy_margin_required\": 2.0"));
+    let html = fs::read_to_string(dir.path().join("flags/report.html")).unwrap();
+    assert!(html.contains("required ×2"), "the report prints the margins");
+
+    let text = fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/default.toml"))
+        .unwrap()
+        .replace("units_per_array = 4", "units_per_array = 4\nenergy_margin = 2\ncontrast_margin = 1.005");
+    fs::write(dir.path().join("m.toml"), &text).unwrap();
+    let from_file = run(&["m.toml"], "file");
+    for key in ["phi_a_rad", "i_a_cd", "energy_margin", "contrast_margin", "energy_margin_required"] {
+        assert_eq!(from_file[key], j[key], "{key}");
+    }
+    fs::write(dir.path().join("bad.toml"), text.replace("energy_margin = 2", "energy_margin = -0.5"))
+        .unwrap();
+    let out = uwllf(dir.path(), &["design", "bad.toml"]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        stderr.contains("bad.toml:")
+            && stderr.contains("design.energy_margin: must be a factor in (0, 1e6] on E_th, got -0.5 × E_th"),
+        "{stderr}"
+    );
+}
+
+/// The design's edges: a choice on a sweep bound, one step from a failing point, and (under
+/// Duntley's model) a divergence near `F(φ) = 0` are warned about in the JSON, the table and
+/// the report.
+#[test]
+fn edges_of_the_design_are_warned_about() {
+    let dir = TempDir::new().unwrap();
+    let run_with = |model: &str, steps: [&str; 2], extra: &[&str], out: &str| {
+        let mut args = vec!["design", "-q", "--scattering", model, "--no-field", "-o", out];
+        args.extend(["--phi-steps", steps[0], "--intensity-steps", steps[1]]);
+        args.extend(extra);
+        uwllf(dir.path(), &args)
+    };
+    let run = |extra: &[&str], out: &str| run_with("duntley", ["48", "32"], extra, out);
+    let o = run(&["--format", "json"], "plain");
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    let j = json(&o);
+    let edges: Vec<&str> = j["edges"].as_array().unwrap().iter().map(|e| e.as_str().unwrap()).collect();
+    // min-flux sits on E_th exactly: one intensity step lower fails energy.
+    assert!(
+        edges.iter().any(|e| e.starts_with("one step lower in I") && e.contains("fails energy")),
+        "{edges:?}"
+    );
+    // The paper's lens unit, 0.135 rad, is 0.3 % from F(φ) = 0 at 0.1354 rad.
+    assert!(
+        edges.iter().any(|e| e.contains("the unit's φ' = 0.1350 rad is within 5 % of 0.1354 rad")),
+        "{edges:?}"
+    );
+    for e in &edges {
+        assert!(j["warnings"].as_array().unwrap().iter().any(|w| w == e), "{e} is a warning too");
+    }
+    let html = fs::read_to_string(dir.path().join("plain/report.html")).unwrap();
+    assert!(html.contains("crosses 0 (docs/model.md §4)"));
+    // Not under the multiple-scattering model, which has no F(φ).
+    let o = run_with("multiple", ["6", "4"], &["--format", "json"], "multiple");
+    assert!(!json(&o)["edges"].to_string().contains("crosses 0"));
+
+    // A floor above the need: I_A is the sweep's least intensity (a table row here).
+    let o = run(&["--intensity-min-cd", "5e3"], "floor");
+    let table = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        table.lines().any(|l| l.starts_with("caution")
+            && l.contains("I_A = 5000 cd lies on the sweep's bound intensity_min_cd")),
+        "{table}"
+    );
+    // A ceiling below the contrast-limited widest beam: φ_A is the sweep's largest divergence.
+    let o = run(&["--phi-max-rad", "0.16", "--format", "json"], "ceiling");
+    let j = json(&o);
+    assert!(
+        j["edges"].to_string().contains("φ_A = 0.16 rad lies on the sweep's bound phi_max_rad"),
+        "{}",
+        j["edges"]
     );
 }
 
