@@ -427,7 +427,8 @@ fn detect_table_and_csv() {
 }
 
 /// Req. 1, 3: every example scenario runs `model` and `detect` in every format; the multi-level
-/// rig's clamped F(phi) (docs/model.md §4) is a warning on stderr for tables and in the JSON data.
+/// rig's and the pool rig's clamped F(phi) (docs/model.md §4) is a warning on stderr for tables and
+/// in the JSON data.
 #[test]
 fn every_example_runs_in_every_format() {
     let dir = TempDir::new().unwrap();
@@ -445,7 +446,10 @@ fn every_example_runs_in_every_format() {
                         .unwrap()
                         .iter()
                         .any(|w| w.as_str().unwrap().contains("clamped"));
-                    assert_eq!(clamped, p.ends_with("multi-level.toml"), "{cmd} {p}: {}", v["warnings"]);
+                    // The multi-level rig's flood lamps and the paper's pool rig (0.135 rad, just
+                    // under F's zero at 0.1354 rad) are clamped.
+                    let expected = p.ends_with("multi-level.toml") || p.ends_with("paper-pool.toml");
+                    assert_eq!(clamped, expected, "{cmd} {p}: {}", v["warnings"]);
                 } else if format == "table" && p.ends_with("multi-level.toml") {
                     assert!(r.stderr.contains("warning:") && r.stderr.contains("clamped"), "{}", r.stderr);
                 }
