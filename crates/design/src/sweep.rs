@@ -321,7 +321,8 @@ pub fn sweep_to(
         .par_iter()
         .map(|&phi| -> Result<(Row, Vec<Cell>, Vec<Response>), Error> {
             let model = problem.swept_model(phi)?;
-            let design_per_cd = crate::problem::Response::from_evaluation(&model.evaluate_range(r_design)?);
+            // One range by the curve: no axis table is built for a model that serves one row.
+            let design_per_cd = crate::problem::Response::from_evaluation(&model.curve(&[r_design])?[0]);
             let per_cd: Vec<Response> =
                 model.curve(&ranges)?.iter().map(crate::problem::Response::from_evaluation).collect();
             let cells = intensities

@@ -1,6 +1,8 @@
 //! The model of one scene: Eq. 1–7 evaluated on the camera axis, at any point, over a range
 //! of ranges, and the detection scan of docs/model.md §7.
 
+use std::sync::OnceLock;
+
 use rayon::prelude::*;
 use uwllf_optics::{Scene, UnitVec3, Vec3};
 
@@ -76,8 +78,11 @@ pub struct Model {
     warnings: Vec<Warning>,
     /// The target's return under the multiple-scattering model (docs/multiple-scattering.md §4).
     target_return: Option<TargetReturn>,
-    /// The axis's path luminance accumulated at build, under the multiple-scattering model.
-    axis_path: Option<AxisPath>,
+    /// The axis's path luminance accumulated on the first on-axis evaluation, under the
+    /// multiple-scattering model (a sweep that only scans curves never needs it).
+    axis_path: OnceLock<AxisPath>,
+    /// How far along the axis [`AxisPath`] reaches \[m\]: the detection scan's end.
+    axis_reach_m: f64,
 }
 
 /// Segments of [`AxisPath`] over the detection scan's reach.
@@ -177,7 +182,8 @@ impl Model {
             axis_background: PerLevel::ZERO,
             warnings,
             target_return,
-            axis_path: None,
+            axis_path: OnceLock::new(),
+            axis_reach_m: 0.0,
         };
         let axis = model.line_of_sight(UnitVec3::Z)?;
         let background = axis.background() + model.backdrop_luminance(UnitVec3::Z);
@@ -186,10 +192,9 @@ impl Model {
             .detection
             .max_range_m()
             .min(model.backdrop_range_along(UnitVec3::Z).unwrap_or(f64::INFINITY));
-        let axis_path = model.target_return.is_some().then(|| AxisPath::new(&axis, reach_m));
-        let reached = axis.budget_reached() || axis_path.as_ref().is_some_and(|a| a.budget_reached);
+        let reached = axis.budget_reached();
         model.axis_background = background;
-        model.axis_path = axis_path;
+        model.axis_reach_m = reach_m;
         if reached {
             model.warnings.push(Warning::IntegrationBudget { rel_tol: model.options.rel_tol });
         }
@@ -442,8 +447,11 @@ impl Model {
     pub fn evaluate_range(&self, range_m: f64) -> Result<Evaluation, Error> {
         self.check_range(range_m, UnitVec3::Z)?;
         let axis = self.line_of_sight(UnitVec3::Z)?;
-        let (path, reached) = match &self.axis_path {
-            Some(table) => table.luminance(&axis, range_m),
+        let (path, reached) = match &self.target_return {
+            Some(_) => self
+                .axis_path
+                .get_or_init(|| AxisPath::new(&axis, self.axis_reach_m))
+                .luminance(&axis, range_m),
             None => (axis.luminance(0.0, range_m), false),
         };
         let e = self.assemble(Vec3::new(0.0, 0.0, range_m), path, self.axis_background)?;

@@ -87,6 +87,17 @@ fn the_negative_contrast_near_the_camera_is_there() {
     assert!(far > 1.0, "C(3 m) = {far}");
 }
 
+#[test]
+fn the_axis_table_gives_the_path_of_one_integral() {
+    // evaluate_range takes L(0, r) from the axis's accumulated table; curve integrates from 0.
+    let m = multiple(design_case(common::ALBEDO));
+    for r in [0.21, 0.5, 1.37, 3.0, 5.1, 7.77, 10.0, 14.0] {
+        let table = m.evaluate_range(r).unwrap().path_luminance.total();
+        let direct = m.curve(&[r]).unwrap()[0].path_luminance.total();
+        assert_rel(table, direct, 2e-6, &format!("L(0, {r} m)"));
+    }
+}
+
 proptest! {
     #![proptest_config(ProptestConfig { cases: 12, ..ProptestConfig::default() })]
 
