@@ -353,8 +353,13 @@ impl Model {
                 let e2 = away.cross(e1);
                 // Irradiance, not luminance: ρ/π and the camera's factor are common to all points.
                 let on_face = |x: f64, y: f64| p + e1 * x + e2 * y;
-                target.luminance(r, |x, y| direct_at(on_face(x, y)), |x, y| scattered_at(on_face(x, y)))
-                    * factor
+                // A target in the plane y = 0 with every lamp in it (placed and aimed) sees the
+                // same light above and below that plane: e2 is ±y there.
+                let mirrored = p.y == 0.0
+                    && self.beams.iter().all(|b| b.position_m.y == 0.0 && b.cone.axis.get().y == 0.0);
+                let (direct, scattered) =
+                    (|x, y| direct_at(on_face(x, y)), |x, y| scattered_at(on_face(x, y)));
+                target.luminance(r, mirrored, direct, scattered) * factor
             }
             None => direct,
         };

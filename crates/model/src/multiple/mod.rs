@@ -126,9 +126,13 @@ impl TargetReturn {
     /// The luminance the camera sees at the target's centre at `range_m`, from its own
     /// luminance (or anything proportional to it) in two parts, `direct_at(x, y)` and
     /// `scattered_at(x, y)` ([`target_return`]).
+    /// `mirrored`: the light is the same at `(x, y)` and `(x, −y)` (every lamp in the plane
+    /// through the target's centre and the camera that holds its `x` axis), so half the
+    /// target is evaluated.
     pub fn luminance(
         &self,
         range_m: f64,
+        mirrored: bool,
         direct_at: impl Fn(f64, f64) -> PerLevel,
         scattered_at: impl Fn(f64, f64) -> PerLevel,
     ) -> PerLevel {
@@ -138,6 +142,7 @@ impl TargetReturn {
             self.b_forward,
             range_m,
             (self.half_w_m, self.half_h_m),
+            mirrored,
             direct_at,
             scattered_at,
         )
@@ -173,6 +178,7 @@ pub fn target_return(
     b_forward_per_m: f64,
     range_m: f64,
     (half_w_m, half_h_m): (f64, f64),
+    mirrored: bool,
     direct_at: impl Fn(f64, f64) -> PerLevel,
     scattered_at: impl Fn(f64, f64) -> PerLevel,
 ) -> PerLevel {
@@ -182,8 +188,12 @@ pub fn target_return(
     let luminance_at = |x: f64, y: f64| direct_at(x, y) + scattered_at(x, y);
     let mut coarse = [[PerLevel::ZERO; 3]; 3];
     for (i, row) in coarse.iter_mut().enumerate() {
-        for (j, l) in row.iter_mut().enumerate() {
-            *l = luminance_at((i as f64 - 1.0) * half_w_m, (j as f64 - 1.0) * half_h_m);
+        for j in [1, 2, 0] {
+            row[j] = if mirrored && j == 0 {
+                row[2]
+            } else {
+                luminance_at((i as f64 - 1.0) * half_w_m, (j as f64 - 1.0) * half_h_m)
+            };
         }
     }
     let centre = coarse[1][1];
@@ -227,8 +237,10 @@ pub fn target_return(
         }
         let half = half as i64;
         for i in -half..=half {
-            for j in -half..=half {
-                let s = shares[i.unsigned_abs() as usize][j.unsigned_abs() as usize];
+            for j in if mirrored { 0..=half } else { -half..=half } {
+                // A mirrored row above the centre stands for the one below it too.
+                let s = shares[i.unsigned_abs() as usize][j.unsigned_abs() as usize]
+                    * if mirrored && j > 0 { 2.0 } else { 1.0 };
                 if s > 0.0 {
                     total += luminance_at(i as f64 * dx, j as f64 * dy) * s;
                 }
@@ -236,4 +248,31 @@ pub fn target_return(
         }
     }
     total * spread
+}
+
+#[cfg(test)]
+mod tests {
+    use uwllf_optics::{Level, PetzoldWater, Phase, Tabulated};
+
+    use super::{PerLevel, SpreadKernel, target_return};
+
+    fn level(v: f64) -> PerLevel {
+        let mut p = PerLevel::ZERO;
+        p.add_to(Level::Rdlf, v);
+        p
+    }
+
+    #[test]
+    fn a_mirrored_target_returns_what_the_whole_one_does() {
+        let kernel = SpreadKernel::for_phase(&Phase::Tabulated(Tabulated::petzold(PetzoldWater::TurbidHarbor)));
+        // Lit unevenly (so the grid is used), the same above and below y = 0.
+        let direct = |x: f64, y: f64| level(if x > 0.05 { 3.0 } else { 1.0 } + 0.1 * y * y);
+        let scattered = |x: f64, y: f64| level(0.5 + 0.4 * x + 2.0 * y.abs());
+        for range_m in [0.3, 2.0, 7.0] {
+            let whole = target_return(&kernel, 1.4, 1.0, range_m, (0.27, 0.225), false, direct, scattered);
+            let half = target_return(&kernel, 1.4, 1.0, range_m, (0.27, 0.225), true, direct, scattered);
+            let (a, b) = (whole.total(), half.total());
+            assert!((a / b - 1.0).abs() < 1e-12, "{range_m} m: {a} vs {b}");
+        }
+    }
 }
