@@ -141,8 +141,7 @@ impl TargetReturn {
             self.c,
             self.b_forward,
             range_m,
-            (self.half_w_m, self.half_h_m),
-            mirrored,
+            Face { half_w_m: self.half_w_m, half_h_m: self.half_h_m, mirrored },
             direct_at,
             scattered_at,
         )
@@ -154,6 +153,18 @@ impl TargetReturn {
 fn evenly_lit(luminance: &[[PerLevel; 3]; 3]) -> bool {
     let c = luminance[1][1].total();
     luminance.iter().flatten().all(|l| (l.total() - c).abs() <= 0.02 * c)
+}
+
+/// A rectangular target's face: `2 half_w × 2 half_h` \[m\], and whether its light is the same
+/// at `(x, y)` and `(x, −y)` (half the face is then evaluated).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Face {
+    /// Half the width \[m\].
+    pub half_w_m: f64,
+    /// Half the height \[m\].
+    pub half_h_m: f64,
+    /// The light is the same at `(x, y)` and `(x, −y)`.
+    pub mirrored: bool,
 }
 
 /// Points across the target (each way) at which the return's blur is summed.
@@ -177,11 +188,11 @@ pub fn target_return(
     c_per_m: f64,
     b_forward_per_m: f64,
     range_m: f64,
-    (half_w_m, half_h_m): (f64, f64),
-    mirrored: bool,
+    face: Face,
     direct_at: impl Fn(f64, f64) -> PerLevel,
     scattered_at: impl Fn(f64, f64) -> PerLevel,
 ) -> PerLevel {
+    let Face { half_w_m, half_h_m, mirrored } = face;
     let mean = b_forward_per_m * range_m;
     let spread = (-(c_per_m - b_forward_per_m) * range_m).exp();
     // The corners, edge midpoints and centre first: an evenly lit target needs no more.
@@ -254,7 +265,7 @@ pub fn target_return(
 mod tests {
     use uwllf_optics::{Level, PetzoldWater, Phase, Tabulated};
 
-    use super::{PerLevel, SpreadKernel, target_return};
+    use super::{Face, PerLevel, SpreadKernel, target_return};
 
     fn level(v: f64) -> PerLevel {
         let mut p = PerLevel::ZERO;
@@ -264,13 +275,15 @@ mod tests {
 
     #[test]
     fn a_mirrored_target_returns_what_the_whole_one_does() {
-        let kernel = SpreadKernel::for_phase(&Phase::Tabulated(Tabulated::petzold(PetzoldWater::TurbidHarbor)));
+        let kernel =
+            SpreadKernel::for_phase(&Phase::Tabulated(Tabulated::petzold(PetzoldWater::TurbidHarbor)));
         // Lit unevenly (so the grid is used), the same above and below y = 0.
         let direct = |x: f64, y: f64| level(if x > 0.05 { 3.0 } else { 1.0 } + 0.1 * y * y);
         let scattered = |x: f64, y: f64| level(0.5 + 0.4 * x + 2.0 * y.abs());
         for range_m in [0.3, 2.0, 7.0] {
-            let whole = target_return(&kernel, 1.4, 1.0, range_m, (0.27, 0.225), false, direct, scattered);
-            let half = target_return(&kernel, 1.4, 1.0, range_m, (0.27, 0.225), true, direct, scattered);
+            let face = |mirrored| Face { half_w_m: 0.27, half_h_m: 0.225, mirrored };
+            let whole = target_return(&kernel, 1.4, 1.0, range_m, face(false), direct, scattered);
+            let half = target_return(&kernel, 1.4, 1.0, range_m, face(true), direct, scattered);
             let (a, b) = (whole.total(), half.total());
             assert!((a / b - 1.0).abs() < 1e-12, "{range_m} m: {a} vs {b}");
         }
