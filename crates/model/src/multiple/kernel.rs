@@ -29,8 +29,10 @@ pub const FORWARD_CUT_RAD: f64 = 0.5;
 /// Highest number of forward scattering events kept apart; the Poisson tail beyond it is
 /// counted with the last order.
 pub const MAX_ORDER: usize = 48;
-/// Samples of `|u|` per order.
-const SAMPLES_PER_ORDER: usize = 4096;
+/// Sampled paths of [`MAX_ORDER`] events (each order's samples: their partial sums), in chunks
+/// of one random stream each (the same kernel on any number of threads).
+const PATH_CHUNKS: usize = 32;
+const PATHS_PER_CHUNK: usize = 512;
 /// Bins of `|u|`, logarithmic over [`W_MIN_RAD`, `W_MAX_RAD`], after one bin `[0, W_MIN_RAD)`.
 const W_BINS: usize = 160;
 const W_MIN_RAD: f64 = 1e-5;
@@ -86,25 +88,36 @@ impl SpreadKernel {
         let bin = |w: f64| -> usize {
             if w < W_MIN_RAD { 0 } else { (1 + ((w / W_MIN_RAD).ln() / log_ratio) as usize).min(W_BINS) }
         };
-        let mass: Vec<Vec<f64>> = (1..=MAX_ORDER)
+        // Each sampled path is extended one event at a time, so its n-th partial sum is a sample
+        // of order n: every order from the same paths, at 1/24 of the draws of paths of their own.
+        let counts = (0..PATH_CHUNKS)
             .into_par_iter()
-            .map(|n| {
-                let mut rng = ChaCha8Rng::seed_from_u64(SEED ^ n as u64);
-                let mut counts = vec![0.0; W_BINS + 1];
-                for _ in 0..SAMPLES_PER_ORDER {
+            .map(|chunk| {
+                let mut rng = ChaCha8Rng::seed_from_u64(SEED ^ chunk as u64);
+                let mut counts = vec![vec![0u32; W_BINS + 1]; MAX_ORDER];
+                for _ in 0..PATHS_PER_CHUNK {
                     let (mut x, mut y) = (0.0, 0.0);
-                    for _ in 0..n {
+                    for order in counts.iter_mut() {
                         let theta = sampler.sample(rng.random::<f64>());
                         let s: f64 = rng.random();
                         let (sin, cos) = (std::f64::consts::TAU * rng.random::<f64>()).sin_cos();
                         x += theta * s * cos;
                         y += theta * s * sin;
+                        order[bin((x * x + y * y).sqrt())] += 1;
                     }
-                    counts[bin(x.hypot(y))] += 1.0;
                 }
-                counts.iter().map(|c| c / SAMPLES_PER_ORDER as f64).collect()
+                counts
             })
-            .collect();
+            .reduce(
+                || vec![vec![0u32; W_BINS + 1]; MAX_ORDER],
+                |mut a, b| {
+                    a.iter_mut().flatten().zip(b.iter().flatten()).for_each(|(x, y)| *x += y);
+                    a
+                },
+            );
+        let paths = (PATH_CHUNKS * PATHS_PER_CHUNK) as f64;
+        let mass: Vec<Vec<f64>> =
+            counts.iter().map(|order| order.iter().map(|&c| f64::from(c) / paths).collect()).collect();
         let mut kernel = SpreadKernel {
             forward_fraction: sampler.forward_fraction,
             upper_rad,
