@@ -19,7 +19,7 @@
 //! Physical units: the tables are per unit power in optical units, so the emission at a
 //! point is `c³ j` \[cd/m³ per cd of the lamp\] and the planar irradiance `c² e` \[lx/cd\].
 
-use std::sync::Arc;
+use std::sync::{Arc, OnceLock};
 
 use rayon::prelude::*;
 use uwllf_optics::{Cone, Vec3};
@@ -32,7 +32,9 @@ use super::green::{
 /// Sub-angles per pencil cell in the sum over the cone.
 const SUBSTEPS: usize = 8;
 /// Steps of the arc integral per azimuth-node spacing.
-const ARC_STEPS_PER_NODE: usize = 8;
+const ARC_STEPS_PER_NODE: usize = 32;
+/// Arcs, from none to the whole circle, at which [`add_arc`]'s map is tabulated.
+const ARC_TABLE_POINTS: usize = 1025;
 /// Extra angles about the cone's edge in the lamp's table, over `[0, 2α]`.
 const EDGE_NODES: usize = 12;
 
@@ -370,8 +372,41 @@ fn bracket(nodes: &[f64], x: f64) -> (usize, f64) {
 /// Adds `weight · ∫ f(φ_m − β) dβ` over `|β| ≤ half_arc` to `map[m]`, for `f` the linear
 /// interpolation between azimuth nodes (even in φ and 2π-periodic, as the pencil's table is),
 /// as weights on `f`'s nodes. A full circle (`half_arc = π`) gives every node the same row:
-/// the pencils all round r̂ make a field that does not depend on the azimuth.
+/// the pencils all round r̂ make a field that does not depend on the azimuth. The map is
+/// interpolated linearly in `half_arc` from [`arc_map`] at [`ARC_TABLE_POINTS`] arcs, made once
+/// per process.
 fn add_arc(map: &mut AzimuthMap, weight: f64, half_arc: f64) {
+    // Tabulated per unit length of arc, which tends to the identity for a short arc (all of it
+    // at the row's own node) and so interpolates well from nothing up.
+    static TABLE: OnceLock<Vec<AzimuthMap>> = OnceLock::new();
+    let table = TABLE.get_or_init(|| {
+        (0..ARC_TABLE_POINTS)
+            .map(|i| {
+                let half_arc = std::f64::consts::PI * i as f64 / (ARC_TABLE_POINTS - 1) as f64;
+                let mut map = arc_map(half_arc.max(1e-9));
+                map.iter_mut().flatten().for_each(|v| *v /= 2.0 * half_arc.max(1e-9));
+                map
+            })
+            .collect()
+    });
+    let half_arc = half_arc.clamp(0.0, std::f64::consts::PI);
+    let x = half_arc / std::f64::consts::PI * (ARC_TABLE_POINTS - 1) as f64;
+    let (i, f) = node(x, ARC_TABLE_POINTS);
+    let w = weight * 2.0 * half_arc;
+    for ((row, lo), hi) in map.iter_mut().zip(&table[i]).zip(&table[i + 1]) {
+        for ((o, a), b) in row.iter_mut().zip(lo).zip(hi) {
+            *o += w * ((1.0 - f) * a + f * b);
+        }
+    }
+}
+
+/// The map of [`add_arc`] for a unit weight, by the midpoint rule at [`ARC_STEPS_PER_NODE`]
+/// steps per node spacing.
+fn arc_map(half_arc: f64) -> AzimuthMap {
+    let mut map = [[0.0; PHI_NODES]; PHI_NODES];
+    if half_arc <= 0.0 {
+        return map;
+    }
     let spacing = phi_node_rad(1);
     let steps = ((2.0 * half_arc / spacing).ceil() as usize * ARC_STEPS_PER_NODE).max(2);
     let db = 2.0 * half_arc / steps as f64;
@@ -382,10 +417,11 @@ fn add_arc(map: &mut AzimuthMap, weight: f64, half_arc: f64) {
             let phi = (phi_node_rad(m) - beta).rem_euclid(std::f64::consts::TAU);
             let phi = if phi > std::f64::consts::PI { std::f64::consts::TAU - phi } else { phi };
             let (n, f) = node(phi / spacing, PHI_NODES);
-            row[n] += weight * db * (1.0 - f);
-            row[n + 1] += weight * db * f;
+            row[n] += db * (1.0 - f);
+            row[n + 1] += db * f;
         }
     }
+    map
 }
 
 /// [`bracket`] for nodes evenly spaced after the first two (the radial cells' centres, in
@@ -425,7 +461,8 @@ pub fn cap_share(w: f64, psi: f64, alpha: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::{
-        Azimuthal, CellWeight, PHI_NODES, add_arc, bracket, bracket_geometric, cap_share, phi_node_rad,
+        Azimuthal, CellWeight, PHI_NODES, add_arc, arc_map, bracket, bracket_geometric, cap_share,
+        phi_node_rad,
     };
 
     #[test]
@@ -475,6 +512,18 @@ mod tests {
         for k in 0..5000 {
             let x = -4.0 + 12.0 * k as f64 / 5000.0;
             assert_eq!(bracket_geometric(&nodes, x), bracket(&nodes, x), "x = {x}");
+        }
+    }
+
+    #[test]
+    fn the_tabulated_arc_is_the_integral() {
+        for half_arc in [1e-3, 0.05, 0.3, 1.0, 2.2, 3.1] {
+            let mut map = [[0.0; PHI_NODES]; PHI_NODES];
+            add_arc(&mut map, 1.0, half_arc);
+            let exact = arc_map(half_arc);
+            for (a, b) in map.iter().flatten().zip(exact.iter().flatten()) {
+                assert!((a - b).abs() < 1e-5 * half_arc, "{half_arc}: {a} vs {b}");
+            }
         }
     }
 
