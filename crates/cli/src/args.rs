@@ -259,6 +259,20 @@ pub struct DesignArgs {
     /// Leave the field map out of the report (faster).
     #[arg(long)]
     pub no_field: bool,
+    /// Check the chosen point and the light source Eq. 10 builds by Monte Carlo: E_Rsum, L_T,
+    /// the background and C at the design range with standard errors beside the model's, and
+    /// the detection distance with its interval (summary.json `verify`, the report's first
+    /// section). Off by default: about a minute on two cores (README, BENCHMARKS.md).
+    #[arg(long)]
+    pub verify: bool,
+    /// With --verify: paths [paths] of the run at the design range and of the background run
+    /// (at least 2, at most 1e8); the four ranges that bracket the detection distance take a
+    /// quarter each. Default 1e6.
+    #[arg(long, value_name = "PATHS", requires = "verify")]
+    pub samples: Option<u64>,
+    /// Transport options of --verify.
+    #[command(flatten, next_help_heading = "Monte Carlo check (with --verify)")]
+    pub transport: TransportArgs,
 }
 
 /// `uwllf field`.

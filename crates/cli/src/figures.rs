@@ -460,18 +460,32 @@ pub struct DesignReport<'a> {
     pub scenario_name: &'a str,
     /// With the water as a range: how it was sampled, and a row a sampled water.
     pub water: Option<(String, Vec<Vec<String>>)>,
+    /// The Monte Carlo's check (`--verify`): the report leads with it.
+    pub verify: Option<&'a crate::commands::verify::VerifyRecord>,
 }
 
 /// The design report's HTML.
 pub fn design_report(d: &DesignReport, figures: &[Figure]) -> String {
-    let DesignReport { rows, infeasible, warnings, detection, source, per_level, scenario_name, ref water } =
-        *d;
+    let DesignReport {
+        rows,
+        infeasible,
+        warnings,
+        detection,
+        source,
+        per_level,
+        scenario_name,
+        ref water,
+        verify,
+    } = *d;
     let mut r = Report::new(&format!("uwllf design — {scenario_name}"));
     r.paragraph(
         "The design method of Sun et al. (IEEE Access 2018, Section II-B, Figure 2; docs/model.md §8): model energy and \
          contrast, simplify to the divergence φ and intensity I at the design range, sweep them, choose a point, and \
          split it over lens light sources in arrays (Eq. 8-10).",
     );
+    if let Some(v) = verify {
+        v.report_section(&mut r);
+    }
     if infeasible.is_empty() {
         r.note("The design meets the energy and contrast thresholds at the design range.", NoteKind::Info);
     } else {

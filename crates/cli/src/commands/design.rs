@@ -129,6 +129,9 @@ struct Summary<'a> {
     edges: Vec<String>,
     /// The waters the design holds in, and the one that binds.
     water: WaterRecord,
+    /// The Monte Carlo's check of the design (`--verify`); absent without it.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    verify: Option<super::verify::VerifyRecord>,
 }
 
 /// The water range: how it was sampled, the design in each sampled water, the binding one.
@@ -252,6 +255,13 @@ pub fn run(a: &DesignArgs) -> anyhow::Result<ExitCode> {
     if let Some(i) = a.intensity_cd {
         anyhow::ensure!(i.is_finite() && i > 0.0, "--intensity-cd must be positive and finite, got {i} cd");
     }
+    let verify_samples = a.samples.unwrap_or(super::verify::DEFAULT_SAMPLES);
+    if a.verify {
+        // The check's arguments before anything is swept or written.
+        super::verify::check_samples(verify_samples)?;
+        super::transport::settings(&a.transport)?;
+        super::transport::estimator(&a.transport)?;
+    }
     let r = &loaded.resolved;
     let problem = DesignProblem::new(r.scene.clone(), r.options, s.source_index, s.range_m)
         .and_then(|p| p.with_margins(s.margins))
@@ -361,6 +371,11 @@ pub fn run(a: &DesignArgs) -> anyhow::Result<ExitCode> {
         ));
     }
     let water = water_record(&r.water_range, &samples, &in_waters, binding);
+    let verify = if a.verify {
+        verify_design(a, verify_samples, &problems, binding, &in_waters, mode, source.as_ref(), &samples)?
+    } else {
+        None
+    };
 
     // Files.
     let filled = crate::scenario::to_toml(&r.filled);
@@ -414,6 +429,12 @@ pub fn run(a: &DesignArgs) -> anyhow::Result<ExitCode> {
     let edges =
         design_edges(&regions, &names, choice.as_ref(), outcome, source.as_ref(), r.options.scattering);
     warnings.extend(edges.iter().cloned());
+    if a.verify && verify.is_none() {
+        warnings.push("--verify: no design point to check".into());
+    }
+    for d in verify.iter().flat_map(|v| &v.designs).filter(|d| d.thresholds == "fails") {
+        warnings.push(format!("the Monte Carlo check: the {} {}", d.design, d.thresholds_text));
+    }
     // The water where the target is lost first (never detectable counts as nearest).
     let nearest = in_waters.iter().min_by(|a, b| {
         let key = |o: &Outcome| o.detection.detection_distance_m.unwrap_or(-1.0);
@@ -479,6 +500,7 @@ pub fn run(a: &DesignArgs) -> anyhow::Result<ExitCode> {
         warnings,
         edges,
         water,
+        verify,
     };
     let detection_record = outcome.map(|o| DetectionRecord::new(&o.detection, &o.model));
     let rows = summary_rows(&summary);
@@ -492,6 +514,7 @@ pub fn run(a: &DesignArgs) -> anyhow::Result<ExitCode> {
             per_level: summary.per_level.as_ref(),
             water: (summary.water.samples.len() > 1).then(|| water_table(&summary.water)),
             scenario_name: &loaded.resolved.name,
+            verify: summary.verify.as_ref(),
         },
         &figures,
     );
@@ -520,6 +543,7 @@ pub fn run(a: &DesignArgs) -> anyhow::Result<ExitCode> {
             super::print_warnings(&others);
             let mut rows = summary_rows(&summary);
             rows.extend(summary.edges.iter().map(|e| ("caution".to_string(), e.clone())));
+            rows.extend(summary.verify.iter().flat_map(super::verify::VerifyRecord::rows));
             rows.push(("report".into(), dir.join("report.html").display().to_string()));
             output::key_value_table(&rows)
         }
@@ -765,6 +789,58 @@ fn design_edges(
         }
     }
     out.iter().map(ToString::to_string).collect()
+}
+
+/// `--verify`: the Monte Carlo's check of the point and of the source Eq. 10 builds, in the
+/// binding water (the nominal without a range). `None` when there is no point to check.
+#[allow(clippy::too_many_arguments)]
+fn verify_design(
+    a: &DesignArgs,
+    samples: u64,
+    problems: &[DesignProblem],
+    binding: Option<usize>,
+    in_waters: &[Outcome],
+    mode: Mode,
+    source: Option<&SourceDesign>,
+    waters: &[uwllf_design::WaterSample],
+) -> anyhow::Result<Option<super::verify::VerifyRecord>> {
+    use super::verify::{Candidate, Settings};
+    let b = binding.unwrap_or(0);
+    let (Some(point), Some(problem)) = (in_waters.get(b), problems.get(b)) else { return Ok(None) };
+    let mut candidates = vec![Candidate {
+        what: if mode == Mode::Chosen { "chosen point" } else { "given point" },
+        phi_rad: point.phi_rad,
+        intensity_cd: point.intensity_cd,
+        scene: problem.scene_at(point.phi_rad, point.intensity_cd)?,
+        model_detection_distance_m: point.detection.detection_distance_m,
+    }];
+    if let Some(d) = source {
+        let (phi, i) = (d.unit.divergence_rad, d.total_intensity_cd);
+        candidates.push(Candidate {
+            what: "built source (Eq. 10)",
+            phi_rad: phi,
+            intensity_cd: i,
+            scene: problem.scene_at(phi, i)?,
+            model_detection_distance_m: Outcome::new(problem, phi, i)?.detection.detection_distance_m,
+        });
+    }
+    let required = problem.required_thresholds();
+    let settings = Settings {
+        samples,
+        transport: &a.transport,
+        options: *problem.options(),
+        design_range_m: problem.design_range_m(),
+        required_energy_lx: required.energy_lx(),
+        required_contrast: required.contrast(),
+        water: waters.get(b).map_or(String::new(), |w| {
+            format!("c = {} 1/m, albedo = {}, {}", num(w.c_per_m), num(w.albedo), w.phase)
+        }),
+    };
+    let total = super::verify::total_paths(&settings, &candidates);
+    let bar = Bar::new("verify", crate::progress::quiet());
+    let record = super::verify::run(&settings, &candidates, &|done, note| bar.set(done, total, note))?;
+    bar.finish();
+    Ok(Some(record))
 }
 
 /// The water whose margin over the requirement, `min(E / (X E_th), |C| / (Y C_th))`, is least.

@@ -14,7 +14,8 @@ mod scenario;
 mod shell;
 mod suite;
 mod transport;
-mod validate;
+pub(crate) mod validate;
+pub(crate) mod verify;
 
 use std::process::ExitCode;
 

@@ -222,6 +222,7 @@ pub fn run(a: &ValidateArgs) -> anyhow::Result<ExitCode> {
             options: p.options,
             ranges_m: &p.ranges_m,
             samples,
+            range_samples: None,
             transport: &a.transport,
             geometry: &p.geometry,
         })

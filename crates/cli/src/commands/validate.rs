@@ -118,14 +118,14 @@ impl ModelValues {
 /// The Monte Carlo values at one range.
 #[derive(Debug, Clone, Copy, Serialize)]
 pub(crate) struct McValues {
-    e_rsum_lx: Estimate,
+    pub e_rsum_lx: Estimate,
     target_luminance_cd_m2: Estimate,
     target_direct_luminance_cd_m2: Estimate,
     path_luminance_cd_m2: Estimate,
     single_scatter_path_luminance_cd_m2: Estimate,
     background_luminance_cd_m2: Estimate,
     single_scatter_background_luminance_cd_m2: Estimate,
-    contrast: Option<Estimate>,
+    pub contrast: Option<Estimate>,
     /// The largest single path's (or photon's) share of a run's total, the worse of the two
     /// runs: above [`TAIL_SHARE`] the estimate is dominated by a few paths.
     pub largest_path_share: f64,
@@ -278,10 +278,18 @@ struct Finding {
     text: String,
 }
 
+/// How a sampled detection distance moves the Monte Carlo values (for bounds): `|C|` and `E`
+/// by that many standard errors each.
+#[derive(Debug, Clone, Copy, Default)]
+pub(crate) struct Shift {
+    pub contrast: f64,
+    pub energy: f64,
+}
+
 /// The detection distance of a sampled curve (docs/model.md §7), the last range where `E ≥ E_th` and
 /// `|C| ≥ C_th`, refined by linear interpolation towards the next, undetectable range;
-/// `shift` moves `|C|` by that many standard errors (for bounds).
-fn sampled_dd(rows: &[Row], e_th: f64, c_th: f64, shift: f64) -> Option<f64> {
+/// `shift` moves `|C|` and `E` by so many standard errors (for bounds).
+pub(crate) fn sampled_dd(rows: &[Row], e_th: f64, c_th: f64, shift: Shift) -> Option<f64> {
     let mut dd = None;
     for (k, r) in rows.iter().enumerate() {
         let Some(m) = margin(r, e_th, c_th, shift) else { continue };
@@ -296,11 +304,14 @@ fn sampled_dd(rows: &[Row], e_th: f64, c_th: f64, shift: f64) -> Option<f64> {
 }
 
 /// How far the Monte Carlo values at `r` are above both thresholds (the smaller relative
-/// margin; negative: undetectable); `shift` moves `|C|` by that many standard errors.
-fn margin(r: &Row, e_th: f64, c_th: f64, shift: f64) -> Option<f64> {
+/// margin; negative: undetectable), `|C|` and `E` moved by `shift`.
+fn margin(r: &Row, e_th: f64, c_th: f64, shift: Shift) -> Option<f64> {
     let c = r.monte_carlo.contrast?;
-    let e = r.monte_carlo.e_rsum_lx.mean;
-    Some(((c.mean.abs() + shift * c.stderr) / c_th - 1.0).min(e / e_th - 1.0))
+    let e = r.monte_carlo.e_rsum_lx;
+    Some(
+        ((c.mean.abs() + shift.contrast * c.stderr) / c_th - 1.0)
+            .min((e.mean + shift.energy * e.stderr) / e_th - 1.0),
+    )
 }
 
 /// The detection distances of one check: each reading's (the model's own scan) and Monte
@@ -339,10 +350,10 @@ impl Detection {
         let last = rows.last().context("no ranges")?;
         Ok(Detection {
             models_m,
-            monte_carlo_m: sampled_dd(rows, e_th, c_th, 0.0),
-            monte_carlo_low_m: sampled_dd(rows, e_th, c_th, -SIGMAS),
-            monte_carlo_high_m: sampled_dd(rows, e_th, c_th, SIGMAS),
-            beyond_last_range: margin(last, e_th, c_th, 0.0).is_some_and(|m| m >= 0.0),
+            monte_carlo_m: sampled_dd(rows, e_th, c_th, Shift::default()),
+            monte_carlo_low_m: sampled_dd(rows, e_th, c_th, Shift { contrast: -SIGMAS, energy: 0.0 }),
+            monte_carlo_high_m: sampled_dd(rows, e_th, c_th, Shift { contrast: SIGMAS, energy: 0.0 }),
+            beyond_last_range: margin(last, e_th, c_th, Shift::default()).is_some_and(|m| m >= 0.0),
             last_range_m: last.range_m,
             monte_carlo_note: format!(
                 "interpolated between the {} sampled ranges; low/high: |C| moved by ∓{SIGMAS} standard errors",
@@ -372,7 +383,10 @@ pub(crate) struct Check<'a> {
     pub scene: &'a Scene,
     pub options: ModelOptions,
     pub ranges_m: &'a [f64],
+    /// Paths of the background run, and of each range's run unless `range_samples` says.
     pub samples: u64,
+    /// Paths of each range's run with the board, one a range (`None`: `samples` each).
+    pub range_samples: Option<&'a [u64]>,
     pub transport: &'a TransportArgs,
     pub geometry: &'a GeometryArgs,
 }
@@ -388,12 +402,15 @@ pub(crate) struct Checked {
 impl Check<'_> {
     /// Paths the check traces (what its progress counts to).
     pub fn paths(&self) -> u64 {
-        let per_run = if self.transport.estimator == crate::args::EstimatorArg::Combined {
-            2 * self.samples
-        } else {
-            self.samples
+        let per_run = |n: u64| {
+            if self.transport.estimator == crate::args::EstimatorArg::Combined { 2 * n } else { n }
         };
-        (self.ranges_m.len() as u64 + 1) * per_run
+        per_run(self.samples) + (0..self.ranges_m.len()).map(|k| per_run(self.samples_at(k))).sum::<u64>()
+    }
+
+    /// Paths of range `k`'s run with the board.
+    fn samples_at(&self, k: usize) -> u64 {
+        self.range_samples.and_then(|s| s.get(k).copied()).unwrap_or(self.samples)
     }
 
     /// Runs the check; `progress(done, note)` counts the paths traced so far.
@@ -403,20 +420,22 @@ impl Check<'_> {
         for &r in self.ranges_m {
             ensure!(r.is_finite() && r > 0.0, "every range must be positive and finite, got {r} m");
         }
-        ensure!(
-            self.samples >= 2,
-            "--samples must be at least 2 (a standard error needs two), got {}",
-            self.samples
-        );
-        ensure!(
-            self.samples <= MAX_SAMPLES,
-            "--samples {} is more than the limit of {MAX_SAMPLES} paths per range and run",
-            self.samples
-        );
+        if let Some(s) = self.range_samples {
+            ensure!(s.len() == self.ranges_m.len(), "one path count a range is needed");
+        }
+        for n in std::iter::once(self.samples).chain((0..self.ranges_m.len()).map(|k| self.samples_at(k))) {
+            ensure!(n >= 2, "--samples must be at least 2 (a standard error needs two), got {n}");
+            ensure!(
+                n <= MAX_SAMPLES,
+                "--samples {n} is more than the limit of {MAX_SAMPLES} paths per range and run"
+            );
+        }
         let trace = settings(self.transport)?;
         let models =
             READINGS.iter().map(|r| r.model(scene, self.options)).collect::<anyhow::Result<Vec<_>>>()?;
-        let per_run = self.paths() / (self.ranges_m.len() as u64 + 1);
+        let per_run = |n: u64| {
+            if self.transport.estimator == crate::args::EstimatorArg::Combined { 2 * n } else { n }
+        };
 
         // The background has no target: one run serves every range.
         let (_, pool) = surfaces(self.geometry, scene)?;
@@ -444,9 +463,15 @@ impl Check<'_> {
             at.target = at.target.at_range(r).with_context(|| format!("the target at {} m", num(r)))?;
             let (board, pool) = surfaces(self.geometry, &at)?;
             let mc = mc_scene(&at, Some(board), pool)?;
-            let done = (k as u64 + 1) * per_run;
-            let with_target =
-                estimator.estimate(&mc, trace, UnitVec3::Z, self.samples, seed, 2 * k as u64, |d, _, s| {
+            let done = per_run(self.samples) + (0..k).map(|j| per_run(self.samples_at(j))).sum::<u64>();
+            let with_target = estimator.estimate(
+                &mc,
+                trace,
+                UnitVec3::Z,
+                self.samples_at(k),
+                seed,
+                2 * k as u64,
+                |d, _, s| {
                     progress(
                         done + d,
                         &format!(
@@ -455,7 +480,8 @@ impl Check<'_> {
                             100.0 * RayEstimate::from_sums(s).total.relative_error()
                         ),
                     )
-                });
+                },
+            );
             let los = uwllf_montecarlo::LineOfSightEstimate { with_target, background };
             let lt = los.target_luminance();
             rows.push(Row {
@@ -515,6 +541,7 @@ pub fn run(a: &ValidateArgs) -> anyhow::Result<ExitCode> {
         options,
         ranges_m: &ranges,
         samples,
+        range_samples: None,
         transport: &a.transport,
         geometry: &a.geometry,
     };

@@ -1,0 +1,513 @@
+//! `uwllf design --verify`: the Monte Carlo's check of a design (issue 12, "the Monte Carlo's
+//! check of the chosen design"). The chosen point `(φ_A, I_A)` and the light source Eq. 10
+//! builds are each traced by `validate`'s line-of-sight check (`super::validate::Check`):
+//! `E_Rsum`, `L_T`, `L(0, r0)`, the background `L(0, r2)` and `C` of Eq. 1–7 (docs/model.md
+//! §2–6) with standard errors at the design range, set beside the design's own reading of the
+//! model with `validate`'s verdict, and the detection distance (docs/model.md §7) from the
+//! Monte Carlo's values at ranges that bracket it, with its interval.
+//!
+//! The check runs in the water the design binds in (the nominal one without a range), in open
+//! water (no pool), the board plain, as the model assumes.
+
+use anyhow::Context;
+use serde::Serialize;
+use uwllf_model::ModelOptions;
+use uwllf_montecarlo::Estimate;
+use uwllf_optics::Scene;
+use uwllf_report::{NoteKind, Report};
+
+use super::validate::{
+    Check, Checked, Point, QUANTITIES, READINGS, SIGMAS, Shift, Verdict, point, sampled_dd,
+};
+use crate::args::{GeometryArgs, TransportArgs};
+use crate::output::num;
+
+/// Paths per range and run when `--samples` is not given: about 5 % standard error on every
+/// quantity at the design range for the default scenario's design (BENCHMARKS.md, "design
+/// --verify").
+pub const DEFAULT_SAMPLES: u64 = 1_000_000;
+
+/// Ranges a design is traced at: the design range, two nearer and two further.
+pub const RANGES: usize = 5;
+
+/// The ranges off the design range, there only to bracket the detection distance, take this
+/// fraction of the design range's paths (the design range's values are the check's point;
+/// a bracketing range's error moves the distance's interval, not the verdicts).
+pub const BRACKET_SHARE: f64 = 0.25;
+
+/// Paths of each range's run: `samples` at the design range (the middle one), the
+/// [`BRACKET_SHARE`] of it (at least 2) at the others.
+pub fn range_samples(samples: u64) -> [u64; RANGES] {
+    let bracket = ((samples as f64 * BRACKET_SHARE).round() as u64).max(2);
+    std::array::from_fn(|k| if k == RANGES / 2 { samples } else { bracket })
+}
+
+/// One design to check: what it is and the scene with its source in place.
+pub struct Candidate {
+    /// `"chosen point"`, `"given point"` or `"built source (Eq. 10)"`.
+    pub what: &'static str,
+    /// The swept source's divergence [rad].
+    pub phi_rad: f64,
+    /// Its intensity [cd].
+    pub intensity_cd: f64,
+    /// The scene with the source at `phi_rad`, `intensity_cd` (in the water checked).
+    pub scene: Scene,
+    /// The design model's own detection distance [m] there, which the ranges bracket.
+    pub model_detection_distance_m: Option<f64>,
+}
+
+/// The check of a design: the effort and one result a candidate.
+#[derive(Debug, Clone, Serialize)]
+pub struct VerifyRecord {
+    /// Paths of the design range's run and of the background run.
+    pub samples_per_run: u64,
+    /// Paths of each bracketing range's run (there for the detection distance).
+    pub bracket_samples_per_run: u64,
+    pub seed: u64,
+    pub max_scatter: u32,
+    /// The reading of the model the design uses (the scenario's `[model]`), compared.
+    pub reading: &'static str,
+    /// The water the check ran in.
+    pub water: String,
+    /// The model holds where it is within this fraction of Monte Carlo.
+    pub agreement: f64,
+    /// Standard errors a verdict allows.
+    pub sigmas: f64,
+    pub wall_s: f64,
+    pub designs: Vec<VerifiedDesign>,
+}
+
+/// One design checked.
+#[derive(Debug, Clone, Serialize)]
+pub struct VerifiedDesign {
+    pub design: &'static str,
+    pub phi_rad: f64,
+    pub intensity_cd: f64,
+    pub design_range_m: f64,
+    /// The ranges traced [m] (the design range among them).
+    pub ranges_m: Vec<f64>,
+    /// Monte Carlo's `E_Rsum` and `C` at each range traced, whence its detection distance.
+    pub monte_carlo_at_ranges: Vec<RangeValues>,
+    /// Each quantity at the design range: the model's value, Monte Carlo's and the verdict.
+    pub at_design_range: Vec<QuantityCheck>,
+    /// The largest single path's share of a run at the design range (above 10 % the
+    /// standard errors are themselves uncertain).
+    pub largest_path_share: f64,
+    /// Whether Monte Carlo's values meet the required thresholds (margins included) at the
+    /// design range: `meets`, `fails` (each by more than [`SIGMAS`] standard errors) or
+    /// `undecided`.
+    pub thresholds: &'static str,
+    /// [`VerifiedDesign::thresholds`] in words, with the numbers.
+    pub thresholds_text: String,
+    pub detection_distance: DetectionCheck,
+}
+
+/// Monte Carlo's values at one range traced.
+#[derive(Debug, Clone, Serialize)]
+pub struct RangeValues {
+    pub range_m: f64,
+    /// Paths of the run with the board.
+    pub samples: u64,
+    pub e_rsum_lx: Estimate,
+    pub contrast: Option<Estimate>,
+    pub largest_path_share: f64,
+}
+
+/// One quantity at the design range.
+#[derive(Debug, Clone, Serialize)]
+pub struct QuantityCheck {
+    pub quantity: &'static str,
+    pub key: &'static str,
+    pub model: Option<f64>,
+    pub monte_carlo: Option<Estimate>,
+    /// `monte_carlo.stderr / |monte_carlo.mean|`.
+    pub relative_stderr: Option<f64>,
+    pub model_over_monte_carlo: Option<f64>,
+    pub(crate) verdict: Verdict,
+}
+
+/// The detection distance: the model's and Monte Carlo's with its interval.
+#[derive(Debug, Clone, Serialize)]
+pub struct DetectionCheck {
+    pub model_m: Option<f64>,
+    pub monte_carlo_m: Option<f64>,
+    pub monte_carlo_low_m: Option<f64>,
+    pub monte_carlo_high_m: Option<f64>,
+    /// Monte Carlo's target is still detectable at the furthest range traced.
+    pub beyond_last_range: bool,
+    /// Monte Carlo's target is not detectable even at the nearest range traced.
+    pub below_first_range: bool,
+    pub text: String,
+}
+
+/// The checks' settings from the command line.
+pub struct Settings<'a> {
+    pub samples: u64,
+    pub transport: &'a TransportArgs,
+    pub options: ModelOptions,
+    pub design_range_m: f64,
+    /// The required thresholds (margins included): `X·E_th` [lx], `Y·C_th`.
+    pub required_energy_lx: f64,
+    pub required_contrast: f64,
+    /// The water's name in the record.
+    pub water: String,
+}
+
+/// `--samples` checked before anything runs: at least 2 paths (a standard error needs two),
+/// at most validate's cap.
+pub fn check_samples(samples: u64) -> anyhow::Result<()> {
+    anyhow::ensure!(
+        samples >= 2,
+        "--samples must be at least 2 paths per range and run (a standard error needs two), got {samples} paths"
+    );
+    anyhow::ensure!(
+        samples <= super::validate::MAX_SAMPLES,
+        "--samples must be at most {} paths per range and run (about an hour of tracing per range), got {samples} paths",
+        super::validate::MAX_SAMPLES
+    );
+    Ok(())
+}
+
+/// The ranges of one candidate [m]: the design range `r`, two nearer down to
+/// 0.6 × min(r, DD), two further up to 1.3 × max(r, DD), `DD` the model's detection distance;
+/// so the Monte Carlo's distance is bracketed where the model is off by up to about ±40 %.
+pub fn ranges(design_range_m: f64, model_dd_m: Option<f64>) -> Vec<f64> {
+    let r = design_range_m;
+    let dd = model_dd_m.filter(|d| d.is_finite() && *d > 0.0).unwrap_or(r);
+    let (near, far) = (0.6 * r.min(dd), 1.3 * r.max(dd));
+    vec![near, 0.5 * (near + r), r, r + 0.5 * (far - r), far]
+}
+
+/// The geometry of the check: the board the scenario's target, plain, in open water.
+fn open_water() -> GeometryArgs {
+    #[derive(clap::Parser)]
+    struct Defaults {
+        #[command(flatten)]
+        geometry: GeometryArgs,
+    }
+    <Defaults as clap::Parser>::parse_from(["design"]).geometry
+}
+
+/// The index in [`READINGS`] of the reading that is `options` itself.
+fn reading_of(options: ModelOptions) -> anyhow::Result<usize> {
+    READINGS
+        .iter()
+        .position(|r| (r.options)(options) == options)
+        .context("the design's model options match no reading that validate compares")
+}
+
+/// Paths all the checks of `candidates` trace (what the progress bar counts to).
+pub fn total_paths(s: &Settings, candidates: &[Candidate]) -> u64 {
+    let geometry = open_water();
+    candidates
+        .iter()
+        .map(|c| {
+            let ranges = ranges(s.design_range_m, c.model_detection_distance_m);
+            Check {
+                scene: &c.scene,
+                options: s.options,
+                ranges_m: &ranges,
+                samples: s.samples,
+                range_samples: Some(&range_samples(s.samples)),
+                transport: s.transport,
+                geometry: &geometry,
+            }
+            .paths()
+        })
+        .sum()
+}
+
+/// Runs the check of every candidate; `progress(done, note)` counts the paths traced.
+pub fn run(
+    s: &Settings,
+    candidates: &[Candidate],
+    progress: &(dyn Fn(u64, &str) + Sync),
+) -> anyhow::Result<VerifyRecord> {
+    let start = std::time::Instant::now();
+    let k = reading_of(s.options)?;
+    let geometry = open_water();
+    let mut designs = Vec::with_capacity(candidates.len());
+    let mut offset = 0;
+    for c in candidates {
+        let ranges = ranges(s.design_range_m, c.model_detection_distance_m);
+        let per_range = range_samples(s.samples);
+        let check = Check {
+            scene: &c.scene,
+            options: s.options,
+            ranges_m: &ranges,
+            samples: s.samples,
+            range_samples: Some(&per_range),
+            transport: s.transport,
+            geometry: &geometry,
+        };
+        let checked = check
+            .run(&|done, note| progress(offset + done, &format!("{}: {note}", c.what)))
+            .with_context(|| format!("the Monte Carlo check of the {}", c.what))?;
+        offset += check.paths();
+        designs.push(verified(c, s, k, &ranges, &checked));
+    }
+    Ok(VerifyRecord {
+        samples_per_run: s.samples,
+        bracket_samples_per_run: range_samples(s.samples)[0],
+        seed: s.transport.seed,
+        max_scatter: s.transport.max_scatter,
+        reading: READINGS[k].name,
+        water: s.water.clone(),
+        agreement: super::validate::AGREEMENT,
+        sigmas: SIGMAS,
+        wall_s: start.elapsed().as_secs_f64(),
+        designs,
+    })
+}
+
+fn verified(c: &Candidate, s: &Settings, k: usize, ranges: &[f64], checked: &Checked) -> VerifiedDesign {
+    let at = RANGES / 2;
+    let row = &checked.rows[at];
+    let at_design_range: Vec<QuantityCheck> = QUANTITIES
+        .iter()
+        .map(|q| {
+            let Point { model, mc, ratio, verdict } = point(row, q, k);
+            QuantityCheck {
+                quantity: q.name,
+                key: q.key,
+                model,
+                monte_carlo: mc,
+                relative_stderr: mc.filter(|e| e.mean != 0.0).map(|e| e.relative_error()),
+                model_over_monte_carlo: ratio,
+                verdict,
+            }
+        })
+        .collect();
+    let (thresholds, thresholds_text) = thresholds(row, s);
+    let d = &checked.detection;
+    // sampled_dd finds no range where both thresholds are met: not even the nearest.
+    // validate's interval moves |C| alone; a design is often limited by energy, so here E
+    // moves by as many standard errors too.
+    let th = s.options.thresholds;
+    let bound = |k: f64| {
+        sampled_dd(
+            &checked.rows,
+            th.energy_lx(),
+            th.contrast(),
+            Shift { contrast: k * SIGMAS, energy: k * SIGMAS },
+        )
+    };
+    let (low, high) = (bound(-1.0), bound(1.0));
+    let below_first_range = d.monte_carlo_m.is_none() && checked.rows[0].monte_carlo.contrast.is_some();
+    let text = if below_first_range {
+        format!("below {} m (not detectable at the nearest range traced)", num(ranges[0]))
+    } else {
+        super::validate::Detection { monte_carlo_low_m: low, monte_carlo_high_m: high, ..d.clone() }
+            .monte_carlo_text()
+    };
+    let per_range = range_samples(s.samples);
+    let monte_carlo_at_ranges = checked
+        .rows
+        .iter()
+        .zip(per_range)
+        .map(|(r, samples)| RangeValues {
+            range_m: r.range_m,
+            samples,
+            e_rsum_lx: r.monte_carlo.e_rsum_lx,
+            contrast: r.monte_carlo.contrast,
+            largest_path_share: r.monte_carlo.largest_path_share,
+        })
+        .collect();
+    VerifiedDesign {
+        design: c.what,
+        phi_rad: c.phi_rad,
+        intensity_cd: c.intensity_cd,
+        design_range_m: s.design_range_m,
+        ranges_m: ranges.to_vec(),
+        monte_carlo_at_ranges,
+        at_design_range,
+        largest_path_share: row.monte_carlo.largest_path_share,
+        thresholds,
+        thresholds_text,
+        detection_distance: DetectionCheck {
+            model_m: d.models_m[k],
+            monte_carlo_m: d.monte_carlo_m,
+            monte_carlo_low_m: low,
+            monte_carlo_high_m: high,
+            beyond_last_range: d.beyond_last_range,
+            below_first_range,
+            text,
+        },
+    }
+}
+
+/// Whether Monte Carlo's `E` and `|C|` at the design range meet the required thresholds,
+/// each judged by [`SIGMAS`] standard errors: `meets` when both are above by more, `fails`
+/// when either is below by more, else `undecided`.
+fn thresholds(row: &super::validate::Row, s: &Settings) -> (&'static str, String) {
+    let e = row.monte_carlo.e_rsum_lx;
+    let (e_req, c_req) = (s.required_energy_lx, s.required_contrast);
+    let e_text = format!("E = {} ± {} lx against {} lx", num(e.mean), num(e.stderr), num(e_req));
+    let (c_above, c_below, c_text) = match row.monte_carlo.contrast {
+        Some(c) => (
+            c.mean.abs() - SIGMAS * c.stderr >= c_req,
+            c.mean.abs() + SIGMAS * c.stderr < c_req,
+            format!("|C| = {} ± {} against {}", num(c.mean.abs()), num(c.stderr), num(c_req)),
+        ),
+        // No background light: C is undefined and, as in the model, energy alone decides.
+        None => (true, false, "C undefined (no background light)".to_string()),
+    };
+    let e_above = e.mean - SIGMAS * e.stderr >= e_req;
+    let e_below = e.mean + SIGMAS * e.stderr < e_req;
+    let verdict = if e_below || c_below {
+        "fails"
+    } else if e_above && c_above {
+        "meets"
+    } else {
+        "undecided"
+    };
+    (verdict, format!("{verdict} the required thresholds by {SIGMAS}σ: {e_text}; {c_text}"))
+}
+
+impl VerifyRecord {
+    /// The summary's rows: the effort, and per design its values at the design range, the
+    /// thresholds' verdict and the detection distance.
+    pub fn rows(&self) -> Vec<(String, String)> {
+        let mut rows = vec![(
+            "Monte Carlo check".to_string(),
+            format!(
+                "{} paths at the design range and for the background, {} at each of {} more ranges \
+                 for the detection distance, seed {}, {:.1} s; model reading {}; water {}",
+                self.samples_per_run,
+                self.bracket_samples_per_run,
+                RANGES - 1,
+                self.seed,
+                self.wall_s,
+                self.reading,
+                self.water
+            ),
+        )];
+        for d in &self.designs {
+            let values: Vec<String> = d.at_design_range.iter().map(QuantityCheck::text).collect();
+            rows.push((format!("MC {} at {} m", d.design, num(d.design_range_m)), values.join("; ")));
+            rows.push((format!("MC {} thresholds", d.design), d.thresholds_text.clone()));
+            rows.push((
+                format!("MC {} DD", d.design),
+                format!(
+                    "{} (model {})",
+                    d.detection_distance.text,
+                    d.detection_distance.model_m.map_or("none".into(), |m| format!("{} m", num(m)))
+                ),
+            ));
+        }
+        rows
+    }
+}
+
+impl VerifyRecord {
+    /// The report's section: what was traced, then per design a table of the quantities at
+    /// the design range and the verdicts.
+    pub fn report_section(&self, r: &mut Report) {
+        r.heading("The Monte Carlo's check of the design");
+        r.paragraph(&format!(
+            "Monte Carlo photon transport (uwllf validate's line-of-sight check) in the water {}, open water, \
+             the board plain: {} paths at the design range and for the background, {} at each of {} more ranges \
+             that bracket the detection distance; seed {}, up to {} scattering events, {:.1} s. It is set beside \
+             the design's own model (reading {}). The model holds where it is within {:.0} % of Monte Carlo; it \
+             fails where it is off by more even allowing {} standard errors or the largest single path's share; \
+             else the Monte Carlo error is too large to tell. Monte Carlo's detection distance is interpolated \
+             between the traced ranges, its interval with |C| and E moved by ∓{} standard errors.",
+            self.water,
+            self.samples_per_run,
+            self.bracket_samples_per_run,
+            RANGES - 1,
+            self.seed,
+            self.max_scatter,
+            self.wall_s,
+            self.reading,
+            100.0 * self.agreement,
+            self.sigmas,
+            self.sigmas,
+        ));
+        for d in &self.designs {
+            let kind = match d.thresholds {
+                "meets" => NoteKind::Info,
+                "fails" => NoteKind::Failure,
+                _ => NoteKind::Warning,
+            };
+            r.note(
+                &format!(
+                    "The {} (φ = {} rad, I = {} cd) by Monte Carlo at {} m: {}. Detection distance {} (model {}).",
+                    d.design,
+                    num(d.phi_rad),
+                    num(d.intensity_cd),
+                    num(d.design_range_m),
+                    d.thresholds_text,
+                    d.detection_distance.text,
+                    d.detection_distance.model_m.map_or("none".into(), |m| format!("{} m", num(m)))
+                ),
+                kind,
+            );
+            let body: Vec<Vec<String>> = d
+                .at_design_range
+                .iter()
+                .map(|q| {
+                    vec![
+                        q.quantity.to_string(),
+                        q.model.map_or("–".into(), num),
+                        q.monte_carlo
+                            .map_or("–".into(), |e| format!("{} ± {}", num(e.mean), num(e.stderr))),
+                        q.relative_stderr.map_or("–".into(), |x| format!("{:.1} %", 100.0 * x)),
+                        q.model_over_monte_carlo.map_or("–".into(), num),
+                        q.verdict.name().to_string(),
+                    ]
+                })
+                .collect();
+            r.table(
+                &[
+                    &format!("{} at {} m", d.design, num(d.design_range_m)),
+                    "model",
+                    "Monte Carlo ± σ",
+                    "σ / |MC|",
+                    "model / MC",
+                    "verdict",
+                ],
+                &body,
+            );
+        }
+    }
+}
+
+impl QuantityCheck {
+    /// `E_Rsum 0.0026 ± 1.1e-4 (model 0.005, ×1.9, fails)`.
+    pub fn text(&self) -> String {
+        let mc = self.monte_carlo.map_or("–".into(), |e| format!("{} ± {}", num(e.mean), num(e.stderr)));
+        format!(
+            "{} {mc} (model {}, ×{}, {})",
+            self.quantity,
+            self.model.map_or("–".into(), num),
+            self.model_over_monte_carlo.map_or("–".into(), num),
+            self.verdict.name()
+        )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ranges_bracket_the_design_range_and_the_model_distance() {
+        let r = ranges(5.0, Some(8.0));
+        assert_eq!(r.len(), RANGES);
+        assert_eq!(r[RANGES / 2], 5.0);
+        assert!((r[0] - 3.0).abs() < 1e-12 && (r[RANGES - 1] - 10.4).abs() < 1e-12);
+        assert!(r.windows(2).all(|w| w[0] < w[1]));
+        // No model distance: around the design range alone.
+        let r = ranges(5.0, None);
+        assert!((r[0] - 3.0).abs() < 1e-12 && (r[RANGES - 1] - 6.5).abs() < 1e-12);
+    }
+
+    #[test]
+    fn samples_name_the_flag_value_and_unit() {
+        let e = check_samples(0).unwrap_err().to_string();
+        assert!(e.contains("--samples") && e.contains("got 0 paths"), "{e}");
+        assert!(check_samples(2).is_ok());
+        assert!(check_samples(super::super::validate::MAX_SAMPLES + 1).is_err());
+    }
+}
