@@ -5,6 +5,7 @@ use std::path::PathBuf;
 use clap::{Args, Parser, Subcommand, ValueEnum};
 
 use crate::output::Format;
+use crate::scenario::file::Uncertain;
 
 /// Design and check underwater camera-and-lighting rigs with the layered light field model
 /// (Sun et al., IEEE Access 2018). Without a SCENARIO file, commands use the embedded default:
@@ -259,6 +260,24 @@ pub struct DesignArgs {
     /// Leave the field map out of the report (faster).
     #[arg(long)]
     pub no_field: bool,
+    /// The water's beam attenuation c [1/m]: a value, or a range `MIN,MAX` the design must
+    /// hold over; replaces the scenario's `c_per_m` or `visibility_m` and drops its `k_per_m`
+    /// (then k = c / 2.7 in each sampled water). Checked as `[water] c_per_m` is.
+    #[arg(long, value_name = "C|MIN,MAX", value_parser = parse_uncertain, allow_hyphen_values = true)]
+    pub c_per_m: Option<Uncertain>,
+    /// The water's single-scattering albedo b / c: a value, or a range `MIN,MAX`; replaces
+    /// `[water] albedo` and is checked as it is.
+    #[arg(long, value_name = "A|MIN,MAX", value_parser = parse_uncertain, allow_hyphen_values = true)]
+    pub albedo: Option<Uncertain>,
+    /// The water's phase function: one Petzold water (`clear`, `coastal`, `turbid-harbor`,
+    /// `average-particle`) or a comma-separated list the design must hold for; replaces
+    /// `[water] phase`.
+    #[arg(long, value_name = "NAME[,NAME...]", value_delimiter = ',')]
+    pub phase: Option<Vec<String>>,
+    /// Values of each water quantity given as a range that the design samples (2 to 9);
+    /// replaces `[design] water_points` (default 2: the ends).
+    #[arg(long, value_name = "N")]
+    pub water_points: Option<usize>,
     /// Check the chosen point and the light source Eq. 10 builds by Monte Carlo: E_Rsum, L_T,
     /// the background and C at the design range with standard errors beside the model's, and
     /// the detection distance with its interval (summary.json `verify`, the report's first
@@ -775,6 +794,17 @@ fn parse_positive(s: &str, unit: &str) -> Result<f64, String> {
         Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
         Ok(_) => Err(format!("`{s}` is not a positive finite number of {unit}")),
         Err(_) => Err(format!("`{s}` is not a number of {unit}")),
+    }
+}
+
+/// A water quantity as a flag: a number or a range `MIN,MAX` (docs/scenario.md, "Water as a
+/// range"); the bounds are checked where the scenario's keys are.
+fn parse_uncertain(s: &str) -> Result<Uncertain, String> {
+    let number = |t: &str| t.trim().parse::<f64>().map_err(|_| format!("`{}` is not a number", t.trim()));
+    match s.split(',').collect::<Vec<_>>().as_slice() {
+        [v] => Ok(Uncertain::Value(number(v)?)),
+        [lo, hi] => Ok(Uncertain::Range([number(lo)?, number(hi)?])),
+        _ => Err(format!("expected a number or a range MIN,MAX, got `{s}`")),
     }
 }
 

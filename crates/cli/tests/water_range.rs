@@ -231,3 +231,92 @@ fn bad_ranges_exit_2() {
         assert!(stderr.contains("bad.toml"), "{stderr}");
     }
 }
+
+/// The water as flags (`--c-per-m`, `--albedo`, `--phase`, `--water-points`) is the same
+/// design as the same water written in the file: set in the file before it is resolved.
+#[test]
+fn a_range_given_by_flags_is_the_range_in_the_file() {
+    let dir = TempDir::new().unwrap();
+    // The file's k_per_m is dropped with a given c (k = c / 2.7), as `with_water` drops it.
+    fs::write(
+        dir.path().join("range.toml"),
+        with_water("[1.2, 1.3]", "[0.8, 0.84]", "[\"turbid-harbor\", \"coastal\"]")
+            .replace("units_per_array = 4", "units_per_array = 4\nwater_points = 3"),
+    )
+    .unwrap();
+    let run = |extra: &[&str], out: &str| {
+        let mut args = FIXTURE_ARGS.to_vec();
+        args.extend(extra);
+        args.extend(["--format", "json", "-o", out]);
+        let o = uwllf(dir.path(), &args);
+        assert_eq!(o.status.code(), Some(0), "{extra:?}: {}", String::from_utf8_lossy(&o.stderr));
+        json(&o)
+    };
+    let file = run(&["range.toml"], "file");
+    let flags = run(
+        &[
+            "--c-per-m",
+            "1.2,1.3",
+            "--albedo",
+            "0.8,0.84",
+            "--phase",
+            "turbid-harbor,coastal",
+            "--water-points",
+            "3",
+        ],
+        "flags",
+    );
+    // 3 × 3 values of c and albedo for each of the two phase functions (the centre among them).
+    assert_eq!(flags["water"]["samples"].as_array().unwrap().len(), 18);
+    for key in [
+        "water",
+        "phi_a_rad",
+        "i_a_cd",
+        "feasible",
+        "energy_margin",
+        "contrast_margin",
+        "detection_distance_m",
+    ] {
+        assert_eq!(flags[key], file[key], "{key}");
+    }
+    assert_eq!(
+        fs::read_to_string(dir.path().join("flags/sweep.csv")).unwrap(),
+        fs::read_to_string(dir.path().join("file/sweep.csv")).unwrap()
+    );
+    // The resolved scenario written beside the design holds the flags' water.
+    let written = fs::read_to_string(dir.path().join("flags/scenario.toml")).unwrap();
+    assert!(written.contains("c_per_m = [1.2, 1.3]") && written.contains("coastal"), "{written}");
+}
+
+/// Bad water flags: exit 2 with the key's own message, naming the flag; nothing written.
+#[test]
+fn bad_water_flags_exit_2_naming_the_flag() {
+    let dir = TempDir::new().unwrap();
+    for (extra, needle) in [
+        (
+            &["--c-per-m", "1.6,1.1"][..],
+            "water.c_per_m (set by --c-per-m): the range [1.6, 1.1] 1/m is reversed",
+        ),
+        (&["--c-per-m", "-1"], "water.c_per_m (set by --c-per-m): must lie in [0.001, 100] 1/m, got -1 1/m"),
+        (&["--c-per-m", "1.1,x"], "invalid value '1.1,x' for '--c-per-m <C|MIN,MAX>': `x` is not a number"),
+        (&["--c-per-m", "1,2,3"], "expected a number or a range MIN,MAX, got `1,2,3`"),
+        (&["--albedo", "0.5,1.2"], "water.albedo (set by --albedo): must lie in [0, 1), got 1.2"),
+        (
+            &["--phase", "turbid-harbor,muddy"],
+            "water.phase[1] (set by --phase): unknown Petzold water 'muddy'",
+        ),
+        (
+            &["--water-points", "12"],
+            "design.water_points (set by --water-points): must lie in 2 to 9, got 12",
+        ),
+    ] {
+        let mut args = FIXTURE_ARGS.to_vec();
+        args.extend(extra);
+        args.extend(["-o", "out"]);
+        let out = uwllf(dir.path(), &args);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{extra:?}: {stderr}");
+        assert!(stderr.contains(needle), "{extra:?}: {stderr}");
+        assert!(!dir.path().join("out").exists(), "{extra:?} wrote its output");
+    }
+}

@@ -178,6 +178,29 @@ struct PaperPoint {
     detection_distance_m: Option<f64>,
 }
 
+/// `--c-per-m`, `--albedo`, `--phase`, `--water-points` set in the scenario file as its
+/// keys (docs/scenario.md, "Water as a range"); a given c replaces the file's c and its k.
+fn water_flags(a: &DesignArgs, f: &mut crate::scenario::ScenarioFile) {
+    use crate::scenario::file::{PhaseItem, PhaseSection, PhaseSpec};
+    if let Some(c) = a.c_per_m {
+        f.water.c_per_m = Some(c);
+        f.water.visibility_m = None;
+        f.water.k_per_m = None;
+    }
+    if let Some(albedo) = a.albedo {
+        f.water.albedo = albedo;
+    }
+    if let Some(names) = &a.phase {
+        f.water.phase = match names.as_slice() {
+            [one] => PhaseSpec::One(PhaseSection::Petzold { water: one.clone() }),
+            many => PhaseSpec::List(many.iter().cloned().map(PhaseItem::Name).collect()),
+        };
+    }
+    if let Some(n) = a.water_points {
+        f.design.water_points = Some(n);
+    }
+}
+
 fn settings(a: &DesignArgs, s: &DesignSettings) -> anyhow::Result<DesignSettings> {
     let mut s = s.clone();
     let b = SweepBounds {
@@ -244,7 +267,17 @@ fn settings(a: &DesignArgs, s: &DesignSettings) -> anyhow::Result<DesignSettings
 }
 
 pub fn run(a: &DesignArgs) -> anyhow::Result<ExitCode> {
-    let (loaded, _) = super::load_with(a.scenario.as_deref(), a.spread, a.scattering)?;
+    let apply = |f: &mut crate::scenario::ScenarioFile| water_flags(a, f);
+    let edit = crate::scenario::Edit {
+        apply: Some(&apply),
+        flags: vec![
+            ("water.c_per_m", "--c-per-m"),
+            ("water.albedo", "--albedo"),
+            ("water.phase", "--phase"),
+            ("design.water_points", "--water-points"),
+        ],
+    };
+    let (loaded, _) = super::load_edited(a.scenario.as_deref(), &edit, a.spread, a.scattering)?;
     let s = settings(a, &loaded.resolved.design)?;
     if let Some(phi) = a.phi_rad {
         anyhow::ensure!(

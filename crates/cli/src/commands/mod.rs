@@ -55,7 +55,17 @@ pub(crate) fn load_with(
     spread: Option<SpreadArg>,
     scattering: Option<ScatteringArg>,
 ) -> anyhow::Result<(Loaded, uwllf_model::Model)> {
-    let mut loaded = sc::load(path)?;
+    load_edited(path, &sc::Edit::default(), spread, scattering)
+}
+
+/// [`load_with`], with the flags of `edit` set in the file before it is resolved.
+pub(crate) fn load_edited(
+    path: Option<&std::path::Path>,
+    edit: &sc::Edit,
+    spread: Option<SpreadArg>,
+    scattering: Option<ScatteringArg>,
+) -> anyhow::Result<(Loaded, uwllf_model::Model)> {
+    let mut loaded = sc::load_edited(path, edit)?;
     if let Some(m) = scattering {
         loaded.resolved.options.scattering = m.model();
         loaded.resolved.filled.model.scattering = Some(m.model().name().into());

@@ -28,8 +28,24 @@ pub struct Loaded {
 
 /// Loads the scenario at `path`, or the embedded default without one.
 pub fn load(path: Option<&Path>) -> Result<Loaded, ScenarioError> {
+    load_edited(path, &Edit::default())
+}
+
+/// Command-line flags that stand for scenario keys, applied to the file before it is
+/// resolved, so that they are checked as the keys are, with the keys' messages.
+#[derive(Default)]
+pub struct Edit<'a> {
+    /// Sets the keys in the file as read.
+    pub apply: Option<&'a dyn Fn(&mut ScenarioFile)>,
+    /// `(key, flag)`: an error at `key` (`water.c_per_m`) names `flag`, not a line of the
+    /// file.
+    pub flags: Vec<(&'static str, &'static str)>,
+}
+
+/// [`load`], with `edit` applied to the file before it is resolved.
+pub fn load_edited(path: Option<&Path>, edit: &Edit) -> Result<Loaded, ScenarioError> {
     match path {
-        None => parse(DEFAULT_SCENARIO, DEFAULT_ORIGIN, Path::new(".")),
+        None => parse_edited(DEFAULT_SCENARIO, DEFAULT_ORIGIN, Path::new("."), edit),
         Some(p) => {
             let origin = p.display().to_string();
             let text = std::fs::read_to_string(p).map_err(|e| ScenarioError {
@@ -39,7 +55,7 @@ pub fn load(path: Option<&Path>) -> Result<Loaded, ScenarioError> {
                 message: format!("cannot read the scenario: {e}"),
             })?;
             let base = p.parent().unwrap_or(Path::new("."));
-            parse(&text, &origin, base)
+            parse_edited(&text, &origin, base, edit)
         }
     }
     .inspect(|loaded| {
@@ -55,18 +71,36 @@ const MESSAGE_CHARS: usize = 600;
 /// Parses and resolves scenario `text`; `origin` names it in errors, `base_dir` anchors
 /// relative paths inside it.
 pub fn parse(text: &str, origin: &str, base_dir: &Path) -> Result<Loaded, ScenarioError> {
+    parse_edited(text, origin, base_dir, &Edit::default())
+}
+
+/// [`parse`], with `edit` applied to the file before it is resolved.
+fn parse_edited(text: &str, origin: &str, base_dir: &Path, edit: &Edit) -> Result<Loaded, ScenarioError> {
     let origin_text = error::printable(origin, MESSAGE_CHARS);
-    let file: ScenarioFile = toml::from_str(text).map_err(|e| ScenarioError {
+    let mut file: ScenarioFile = toml::from_str(text).map_err(|e| ScenarioError {
         origin: origin_text.clone(),
         line: e.span().map(|s| error::line_of(text, s.start)),
         key: e.span().and_then(|s| error::key_at(text, s.start)).map(|k| error::printable(&k, MESSAGE_CHARS)),
         message: error::printable(e.message().trim(), MESSAGE_CHARS),
     })?;
-    let resolved = resolve::resolve(&file, base_dir).map_err(|e| ScenarioError {
-        origin: origin_text.clone(),
-        line: error::locate(text, &e.key),
-        key: (!e.key.0.is_empty()).then(|| e.key.to_string()),
-        message: error::printable(&e.message, MESSAGE_CHARS),
+    if let Some(apply) = edit.apply {
+        apply(&mut file);
+    }
+    let resolved = resolve::resolve(&file, base_dir).map_err(|e| {
+        let key = e.key.to_string();
+        // The key itself or a part of it (`water.phase[1]`, `water.phase.water`).
+        let under =
+            |k: &str| key.strip_prefix(k).is_some_and(|rest| rest.is_empty() || rest.starts_with(['.', '[']));
+        let flag = edit.flags.iter().find(|(k, _)| under(k)).map(|(_, f)| *f);
+        ScenarioError {
+            origin: origin_text.clone(),
+            line: if flag.is_some() { None } else { error::locate(text, &e.key) },
+            key: (!e.key.0.is_empty()).then(|| match flag {
+                Some(f) => format!("{key} (set by {f})"),
+                None => key.clone(),
+            }),
+            message: error::printable(&e.message, MESSAGE_CHARS),
+        }
     })?;
     Ok(Loaded { origin: origin.to_string(), resolved })
 }
