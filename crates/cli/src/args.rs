@@ -584,6 +584,80 @@ pub enum ExperimentCommand {
     /// The closed loop: simulate a plan, analyse it, and compare each configuration's measured
     /// detection distance with the model's (within one distance step).
     Loop(LoopArgs),
+    /// The plan's contrast and received-illuminance curves without images, by line-of-sight
+    /// photon transport (with standard errors) or the analytic model: curves.csv, curves.json
+    /// (DD, DOF and the negative-contrast zone per configuration); rerun to resume.
+    Curves(CurvesArgs),
+}
+
+/// `--engine` of `experiment curves`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum EngineArg {
+    /// Line-of-sight Monte Carlo photon transport on the axis (as `uwllf validate`).
+    Montecarlo,
+    /// The analytic model (`--scattering duntley` or `multiple`).
+    Model,
+}
+
+impl EngineArg {
+    /// The name in outputs.
+    pub fn name(self) -> &'static str {
+        match self {
+            EngineArg::Montecarlo => "montecarlo",
+            EngineArg::Model => "model",
+        }
+    }
+}
+
+/// `uwllf experiment curves`.
+#[derive(Debug, Args)]
+pub struct CurvesArgs {
+    /// Scenario file; the embedded default without one.
+    pub scenario: Option<PathBuf>,
+    /// `paper` (Table 3) or a TOML file with `distances_m`, `intensity_fractions`, `divergences_deg` lists.
+    #[arg(long, value_name = "PLAN", default_value = "paper")]
+    pub plan: String,
+    /// What makes the curves: `montecarlo` (photon transport on the axis, each value with its
+    /// standard error) or `model` (the analytic model, exact).
+    #[arg(long, value_enum, default_value_t = EngineArg::Montecarlo)]
+    pub engine: EngineArg,
+    /// With --engine model: where Duntley's spread light goes (docs/model.md §4).
+    #[arg(long, value_enum)]
+    pub spread: Option<SpreadArg>,
+    /// With --engine model: the scattering model, `duntley` (the paper's) or `multiple`
+    /// (docs/multiple-scattering.md); overrides `model.scattering`.
+    #[arg(long, value_enum)]
+    pub scattering: Option<ScatteringArg>,
+    /// Monte Carlo: this many paths for every run (each distance's run with the board and each
+    /// divergence's background run) instead of running each point to --target-se.
+    #[arg(long, value_name = "S", conflicts_with_all = ["target_se", "target_se_abs"])]
+    pub samples: Option<u64>,
+    /// Monte Carlo: run every point until the standard error of C is at most this fraction
+    /// of |C| (or --target-se-abs, whichever is larger) or its runs reach --max-paths.
+    #[arg(long, value_name = "FRACTION", default_value_t = 0.05)]
+    pub target_se: f64,
+    /// Monte Carlo: the absolute standard error of C that suffices where |C| is small (below
+    /// --target-se-abs / --target-se: 0.2 with the defaults).
+    #[arg(long, value_name = "SE", default_value_t = 0.01)]
+    pub target_se_abs: f64,
+    /// Monte Carlo: the most paths a run may take while it is extended towards --target-se;
+    /// a point stopped here is marked `target_met = false`. At most 1e9.
+    #[arg(long, value_name = "N", default_value_t = 20_000_000)]
+    pub max_paths: u64,
+    /// Transport options (Monte Carlo).
+    #[command(flatten)]
+    pub transport: TransportArgs,
+    /// The board and the pool (Monte Carlo).
+    #[command(flatten)]
+    pub geometry: GeometryArgs,
+    /// The run directory (curves.csv, curves.json); rerun to resume.
+    #[arg(short, long, value_name = "DIR", default_value = "uwllf-out/curves")]
+    pub output_dir: PathBuf,
+    #[command(flatten)]
+    pub force: ForceArg,
+    /// Output format of the summary on stdout.
+    #[arg(long, value_enum, default_value_t = Format::Table)]
+    pub format: Format,
 }
 
 /// How images are read and measured (`experiment analyze`).

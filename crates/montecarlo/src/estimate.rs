@@ -12,7 +12,7 @@ use rayon::prelude::*;
 use crate::tracer::Tally;
 
 /// An estimate and its standard error.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Estimate {
     /// The mean.
     pub mean: f64,
@@ -31,6 +31,21 @@ impl Estimate {
         let mean = sum / n;
         let var = (sum_sq / n - mean * mean).max(0.0) / (n - 1.0).max(1.0);
         Estimate { mean, stderr: var.sqrt() }
+    }
+
+    /// The estimate of two independent runs of the same quantity taken together, `self` of
+    /// `n` samples and `other` of `m`: the moments of each are rebuilt from its mean and
+    /// error ([`Estimate::from_moments`] backwards) and summed, so the result is what one run
+    /// of all `n + m` samples gives (up to rounding). A run extended in more streams stays one
+    /// estimate.
+    pub fn merged(self, n: u64, other: Estimate, m: u64) -> Estimate {
+        let moments = |e: Estimate, n: u64| {
+            let k = n as f64;
+            let sum = e.mean * k;
+            (sum, k * (e.stderr * e.stderr * (k - 1.0).max(1.0) + e.mean * e.mean))
+        };
+        let ((s1, q1), (s2, q2)) = (moments(self, n), moments(other, m));
+        Estimate::from_moments(s1 + s2, q1 + q2, n + m)
     }
 
     /// The relative standard error (∞ for a zero mean with an error, 0 for an exact zero).
@@ -161,6 +176,24 @@ mod tests {
         assert!((e.stderr - (5.0f64 / 3.0 / 4.0).sqrt()).abs() < 1e-12);
         assert_eq!(s.estimate(6), e);
         assert_eq!(s.estimate(0), Estimate { mean: 0.0, stderr: 0.0 });
+    }
+
+    #[test]
+    fn merged_runs_are_one_run() {
+        let values = [1.0, 4.0, 2.0, 8.0, 3.0, 0.5, 7.0];
+        let run = |xs: &[f64]| {
+            let mut s = Sums::default();
+            for &x in xs {
+                s.add(&Tally { path_single: x, ..Tally::default() });
+            }
+            s.estimate(2)
+        };
+        let whole = run(&values);
+        let merged = run(&values[..3]).merged(3, run(&values[3..]), 4);
+        assert!((merged.mean - whole.mean).abs() < 1e-12, "{merged:?} {whole:?}");
+        assert!((merged.stderr - whole.stderr).abs() < 1e-12, "{merged:?} {whole:?}");
+        // An empty run adds nothing.
+        assert_eq!(whole.merged(7, Estimate { mean: 0.0, stderr: 0.0 }, 0), whole);
     }
 
     #[test]

@@ -77,7 +77,7 @@ pub const AXIS_STREAM: u64 = u64::MAX;
 pub const BACKGROUND_STREAM: u64 = 0x6261_636B_6772_6F75;
 
 /// The estimates of one run along a ray, split by what the light did.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct RayEstimate {
     /// The directly lit target through the water (Beer–Lambert).
     pub target_direct: Estimate,
@@ -115,6 +115,33 @@ impl RayEstimate {
             samples: sums.n,
             vertices: sums.vertices,
             largest_share: sums.largest_share(6),
+        }
+    }
+}
+
+impl RayEstimate {
+    /// This run and an independent `other` along the same ray taken together, as one run of
+    /// both runs' paths ([`Estimate::merged`]): how a run is extended, in a fresh stream, until
+    /// its error is small enough.
+    pub fn merged(&self, other: &RayEstimate) -> RayEstimate {
+        let (n, m) = (self.samples, other.samples);
+        let merge = |a: Estimate, b: Estimate| a.merged(n, b, m);
+        let total = merge(self.total, other.total);
+        // The largest path of either run against the sum of both.
+        let largest = (self.largest_share * self.total.mean.abs() * n as f64)
+            .max(other.largest_share * other.total.mean.abs() * m as f64);
+        let sum = total.mean.abs() * (n + m) as f64;
+        RayEstimate {
+            target_direct: merge(self.target_direct, other.target_direct),
+            target_scattered: merge(self.target_scattered, other.target_scattered),
+            path_single: merge(self.path_single, other.path_single),
+            path_multiple: merge(self.path_multiple, other.path_multiple),
+            target: merge(self.target, other.target),
+            path: merge(self.path, other.path),
+            total,
+            samples: n + m,
+            vertices: self.vertices + other.vertices,
+            largest_share: if sum == 0.0 { 0.0 } else { largest / sum },
         }
     }
 }
@@ -207,5 +234,35 @@ impl LineOfSightEstimate {
         let ratio = a.mean / b.mean;
         let var = (a.stderr * a.stderr + ratio * ratio * b.stderr * b.stderr) / (b.mean * b.mean);
         Some(Estimate { mean: ratio - 1.0, stderr: var.sqrt() })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::tracer::Tally;
+
+    #[test]
+    fn merged_estimates_are_the_estimate_of_the_merged_sums() {
+        let tally = |k: u32| Tally {
+            target_direct: f64::from(k % 3),
+            target_scattered: 0.5 * f64::from(k % 5),
+            path_single: f64::from(k * k % 7),
+            path_multiple: 0.1 * f64::from(k),
+            vertices: u64::from(k),
+        };
+        let (mut a, mut b) = (Sums::default(), Sums::default());
+        (0..40).for_each(|k| a.add(&tally(k)));
+        (40..100).for_each(|k| b.add(&tally(k)));
+        let merged = RayEstimate::from_sums(&a).merged(&RayEstimate::from_sums(&b));
+        let mut both = a;
+        both.merge(&b);
+        let whole = RayEstimate::from_sums(&both);
+        assert_eq!((merged.samples, merged.vertices), (whole.samples, whole.vertices));
+        for (x, y) in [(merged.total, whole.total), (merged.target, whole.target), (merged.path, whole.path)]
+        {
+            assert!((x.mean - y.mean).abs() < 1e-12 * y.mean.abs() && (x.stderr - y.stderr).abs() < 1e-12);
+        }
+        assert!((merged.largest_share - whole.largest_share).abs() < 1e-12);
     }
 }

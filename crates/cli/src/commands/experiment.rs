@@ -25,13 +25,20 @@ pub fn run(c: &ExperimentCommand) -> anyhow::Result<ExitCode> {
         ExperimentCommand::Simulate(a) => simulate(a),
         ExperimentCommand::Analyze(a) => super::analyze::run(a),
         ExperimentCommand::Loop(a) => closed_loop(&a.simulate),
+        ExperimentCommand::Curves(a) => super::curves::run(a),
     }
 }
 
-fn plan(spec: &str) -> anyhow::Result<Plan> {
+/// The plan `spec` names: `paper` (Table 3) or a plan file.
+pub(super) fn plan(spec: &str) -> anyhow::Result<Plan> {
     let plan = if spec == "paper" {
         Plan::paper()
     } else {
+        anyhow::ensure!(
+            std::path::Path::new(spec).is_file(),
+            "unknown plan `{spec}`: neither `paper` (Table 3) nor a plan file (TOML with distances_m, \
+             intensity_fractions, divergences_deg)"
+        );
         // A plan is a few lists: 1 MiB is far more than any needs (the paper's is 300 bytes).
         let bytes = uwllf_imageio::read_regular_file(std::path::Path::new(spec), 1 << 20)
             .map_err(|e| anyhow::anyhow!("reading the plan: {e}"))?;
@@ -120,7 +127,7 @@ fn run_simulation(a: &SimulateArgs) -> anyhow::Result<Simulation> {
 }
 
 /// FNV-1a, 64 bits: a fingerprint of the resolved scenario that every uwllf computes alike.
-fn fingerprint(text: &str) -> String {
+pub(super) fn fingerprint(text: &str) -> String {
     let h =
         text.bytes().fold(0xcbf2_9ce4_8422_2325u64, |h, b| (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3));
     format!("{h:016x}")

@@ -278,15 +278,34 @@ struct Finding {
     text: String,
 }
 
+/// One sampled range of a Monte Carlo curve, as its detection distance reads it.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct CurveSample {
+    pub range_m: f64,
+    pub contrast: Option<Estimate>,
+    /// The received illuminance `E_Rsum` [lx] (its mean).
+    pub e_lx: f64,
+}
+
+impl Row {
+    fn sample(&self) -> CurveSample {
+        CurveSample {
+            range_m: self.range_m,
+            contrast: self.monte_carlo.contrast,
+            e_lx: self.monte_carlo.e_rsum_lx.mean,
+        }
+    }
+}
+
 /// The detection distance of a sampled curve (docs/model.md §7), the last range where `E ≥ E_th` and
 /// `|C| ≥ C_th`, refined by linear interpolation towards the next, undetectable range;
 /// `shift` moves `|C|` by that many standard errors (for bounds).
-fn sampled_dd(rows: &[Row], e_th: f64, c_th: f64, shift: f64) -> Option<f64> {
+fn sampled_dd(points: &[CurveSample], e_th: f64, c_th: f64, shift: f64) -> Option<f64> {
     let mut dd = None;
-    for (k, r) in rows.iter().enumerate() {
+    for (k, r) in points.iter().enumerate() {
         let Some(m) = margin(r, e_th, c_th, shift) else { continue };
         if m >= 0.0 {
-            dd = Some(match rows.get(k + 1).and_then(|n| margin(n, e_th, c_th, shift).map(|mn| (n, mn))) {
+            dd = Some(match points.get(k + 1).and_then(|n| margin(n, e_th, c_th, shift).map(|mn| (n, mn))) {
                 Some((n, mn)) if mn < 0.0 => r.range_m + (n.range_m - r.range_m) * m / (m - mn),
                 _ => r.range_m,
             });
@@ -297,10 +316,35 @@ fn sampled_dd(rows: &[Row], e_th: f64, c_th: f64, shift: f64) -> Option<f64> {
 
 /// How far the Monte Carlo values at `r` are above both thresholds (the smaller relative
 /// margin; negative: undetectable); `shift` moves `|C|` by that many standard errors.
-fn margin(r: &Row, e_th: f64, c_th: f64, shift: f64) -> Option<f64> {
-    let c = r.monte_carlo.contrast?;
-    let e = r.monte_carlo.e_rsum_lx.mean;
-    Some(((c.mean.abs() + shift * c.stderr) / c_th - 1.0).min(e / e_th - 1.0))
+fn margin(r: &CurveSample, e_th: f64, c_th: f64, shift: f64) -> Option<f64> {
+    let c = r.contrast?;
+    Some(((c.mean.abs() + shift * c.stderr) / c_th - 1.0).min(r.e_lx / e_th - 1.0))
+}
+
+/// The detection distance of a Monte Carlo curve sampled at ranges (sorted), with the
+/// interval that moving `|C|` by ∓[`SIGMAS`] standard errors gives.
+#[derive(Debug, Clone, Copy, Serialize)]
+pub(crate) struct SampledDetection {
+    pub monte_carlo_m: Option<f64>,
+    pub monte_carlo_low_m: Option<f64>,
+    pub monte_carlo_high_m: Option<f64>,
+    /// Still detectable at the last sampled range: the detection distance is at least that.
+    pub beyond_last_range: bool,
+}
+
+impl SampledDetection {
+    /// The detection of `points` at the thresholds `e_th` [lx] and `c_th`.
+    pub fn of(points: &[CurveSample], e_th: f64, c_th: f64) -> Self {
+        SampledDetection {
+            monte_carlo_m: sampled_dd(points, e_th, c_th, 0.0),
+            monte_carlo_low_m: sampled_dd(points, e_th, c_th, -SIGMAS),
+            monte_carlo_high_m: sampled_dd(points, e_th, c_th, SIGMAS),
+            beyond_last_range: points
+                .last()
+                .and_then(|l| margin(l, e_th, c_th, 0.0))
+                .is_some_and(|m| m >= 0.0),
+        }
+    }
 }
 
 /// The detection distances of one check: each reading's (the model's own scan) and Monte
@@ -337,12 +381,14 @@ impl Detection {
             .map(|m| Ok(m.detect()?.detection_distance_m))
             .collect::<anyhow::Result<Vec<_>>>()?;
         let last = rows.last().context("no ranges")?;
+        let points: Vec<CurveSample> = rows.iter().map(Row::sample).collect();
+        let sampled = SampledDetection::of(&points, e_th, c_th);
         Ok(Detection {
             models_m,
-            monte_carlo_m: sampled_dd(rows, e_th, c_th, 0.0),
-            monte_carlo_low_m: sampled_dd(rows, e_th, c_th, -SIGMAS),
-            monte_carlo_high_m: sampled_dd(rows, e_th, c_th, SIGMAS),
-            beyond_last_range: margin(last, e_th, c_th, 0.0).is_some_and(|m| m >= 0.0),
+            monte_carlo_m: sampled.monte_carlo_m,
+            monte_carlo_low_m: sampled.monte_carlo_low_m,
+            monte_carlo_high_m: sampled.monte_carlo_high_m,
+            beyond_last_range: sampled.beyond_last_range,
             last_range_m: last.range_m,
             monte_carlo_note: format!(
                 "interpolated between the {} sampled ranges; low/high: |C| moved by ∓{SIGMAS} standard errors",

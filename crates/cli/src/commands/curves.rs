@@ -1,0 +1,819 @@
+//! `uwllf experiment curves`: the plan's contrast `C` (Eq. 7) and received illuminance
+//! `E_Rsum` (Eq. 5) along the axis at every (distance, intensity, divergence), without
+//! images, and each configuration's detection distance, depth of field and negative-contrast
+//! zone (docs/model.md §7, §9; docs/experiment.md "Curves without images").
+//!
+//! Two engines make the same files: the analytic model (either scattering model), and
+//! line-of-sight Monte Carlo, the transport `uwllf validate` checks the model with. The Monte
+//! Carlo spends its paths by the physics: light is linear in the lamps' intensity, so every
+//! intensity fraction of one (distance, divergence) is one transport solution scaled (`L_T`,
+//! `L(0, r0)` and the background by the fraction; `C` does not change, `E` scales), and the
+//! background, which has no board, is one run for every distance of a divergence. Each point
+//! is run until `C` is known to `--target-se` (or `--target-se-abs` where `|C|` is small), in
+//! rounds, each round a fresh stream of the point's own key: the result is deterministic and
+//! a divergence's solution does not depend on what else the plan holds. The run directory is
+//! resumable by divergence.
+
+use std::collections::HashMap;
+use std::path::Path;
+use std::process::ExitCode;
+use std::time::Instant;
+
+use anyhow::{Context, ensure};
+use serde::{Deserialize, Serialize};
+use uwllf_lab::curve::{CurvePoint, analyse};
+use uwllf_montecarlo::estimate::{BATCH, mix};
+use uwllf_montecarlo::line_of_sight::{BACKGROUND_STREAM, Estimator};
+use uwllf_montecarlo::{Estimate, LineOfSightEstimate, RayEstimate, TraceSettings};
+use uwllf_optics::{Scene, UnitVec3};
+use uwllf_render::experiment::{Plan, configured_scene};
+
+use super::imaging::surfaces;
+use super::transport::{estimator, mc_scene, settings};
+use super::validate::{CurveSample, SampledDetection};
+use crate::args::{CurvesArgs, EngineArg};
+use crate::output::{self, Format, num, opt_num};
+use crate::progress::Bar;
+use crate::scenario::Loaded;
+
+/// The files of a run.
+const CSV: &str = "curves.csv";
+const JSON: &str = "curves.json";
+/// The command's name, in the run directory's marker and options.
+const COMMAND: &str = "experiment curves";
+
+/// Paths of a point's first round (and of the background's): enough for a first standard
+/// error to plan the next round by.
+const PILOT_PATHS: u64 = 32_768;
+/// A round extends a run at most this many times over (a first error is itself uncertain).
+const MAX_GROWTH: f64 = 4.0;
+/// ... and at least this many times, so that rounds do not crawl.
+const MIN_GROWTH: f64 = 1.5;
+/// The share of the allowed variance of `C` that the background's error may take.
+const BACKGROUND_VARIANCE_SHARE: f64 = 0.5;
+/// The most paths a run may take: the line-of-sight cap of `uwllf montecarlo`.
+const MAX_PATHS: u64 = super::montecarlo::MAX_LINE_SAMPLES;
+
+/// How hard the Monte Carlo works on each point.
+#[derive(Debug, Clone, Copy)]
+enum Effort {
+    /// This many paths each run.
+    Fixed(u64),
+    /// Until `σ_C ≤ max(relative |C|, absolute)`, each run at most `max_paths`.
+    Target { relative: f64, absolute: f64, max_paths: u64 },
+}
+
+impl Effort {
+    fn of(a: &CurvesArgs) -> anyhow::Result<Self> {
+        if let Some(s) = a.samples {
+            ensure!(s >= 2, "--samples must be at least 2 (a standard error needs two), got {s}");
+            ensure!(s <= MAX_PATHS, "--samples {s} is more than the limit of {MAX_PATHS} paths a run");
+            return Ok(Effort::Fixed(s));
+        }
+        ensure!(
+            a.target_se.is_finite() && a.target_se > 0.0,
+            "--target-se must be a positive fraction of |C|, got {}",
+            a.target_se
+        );
+        ensure!(
+            a.target_se_abs.is_finite() && a.target_se_abs >= 0.0,
+            "--target-se-abs must be a non-negative standard error of C, got {}",
+            a.target_se_abs
+        );
+        ensure!(
+            (PILOT_PATHS..=MAX_PATHS).contains(&a.max_paths),
+            "--max-paths must lie in {PILOT_PATHS} … {MAX_PATHS} paths a run, got {}",
+            a.max_paths
+        );
+        Ok(Effort::Target { relative: a.target_se, absolute: a.target_se_abs, max_paths: a.max_paths })
+    }
+
+    /// The standard error of `C` that suffices at `c`.
+    fn tolerance(&self, c: f64) -> Option<f64> {
+        match *self {
+            Effort::Fixed(_) => None,
+            Effort::Target { relative, absolute, .. } => Some((relative * c.abs()).max(absolute)),
+        }
+    }
+
+    /// The options as typed, for the run directory's record.
+    fn options(&self) -> Vec<(&'static str, String)> {
+        match *self {
+            Effort::Fixed(s) => vec![("--samples", s.to_string())],
+            Effort::Target { relative, absolute, max_paths } => vec![
+                ("--target-se", relative.to_string()),
+                ("--target-se-abs", absolute.to_string()),
+                ("--max-paths", max_paths.to_string()),
+            ],
+        }
+    }
+}
+
+/// One divergence's transport: the background and each distance's run with the board, at
+/// the intensity `fraction` of the lamps (1 where every lamp scales; see [`shares_intensity`]).
+#[derive(Debug, Clone, Serialize, Deserialize)]
+struct Solution {
+    divergence_deg: f64,
+    fraction: f64,
+    background: RayEstimate,
+    targets: Vec<TargetRun>,
+}
+
+/// The run with the board at one distance.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+struct TargetRun {
+    distance_m: f64,
+    run: RayEstimate,
+}
+
+/// One point of the curves: a row of curves.csv.
+#[derive(Debug, Clone, Serialize)]
+struct PointRow {
+    uwllf_version: &'static str,
+    engine: &'static str,
+    distance_m: f64,
+    distance_al: f64,
+    intensity_fraction: f64,
+    divergence_deg: f64,
+    contrast: Option<f64>,
+    contrast_stderr: Option<f64>,
+    e_rsum_lx: f64,
+    e_rsum_lx_stderr: Option<f64>,
+    target_luminance_cd_m2: f64,
+    target_luminance_cd_m2_stderr: Option<f64>,
+    path_luminance_cd_m2: f64,
+    path_luminance_cd_m2_stderr: Option<f64>,
+    background_luminance_cd_m2: f64,
+    background_luminance_cd_m2_stderr: Option<f64>,
+    /// Paths of the run with the board and of the background run.
+    paths_target: Option<u64>,
+    paths_background: Option<u64>,
+    /// The largest single path's share of either run: a heavy tail where it stays large.
+    largest_path_share: Option<f64>,
+    /// The standard error of `C` asked for, and whether it was reached.
+    target_se: Option<f64>,
+    target_met: Option<bool>,
+}
+
+/// What one configuration's curve says.
+#[derive(Debug, Clone, Serialize)]
+struct ConfigRow {
+    intensity_fraction: f64,
+    divergence_deg: f64,
+    /// The last distance where `|C| ≥ C_th` and `E ≥ E_th`, interpolated (validate's rule).
+    detection_distance_m: Option<f64>,
+    detection_distance_al: Option<f64>,
+    /// Monte Carlo: the detection distance with `|C|` moved by ∓2 standard errors.
+    detection_distance_low_m: Option<f64>,
+    detection_distance_high_m: Option<f64>,
+    /// Still detectable at the plan's farthest distance: the DD is at least that.
+    beyond_last_distance: bool,
+    /// Intervals of `|C| ≥ C_th` (and `E ≥ E_th`) [m] and their total length.
+    dof_intervals_m: Vec<[f64; 2]>,
+    dof_m: f64,
+    /// Where a negative contrast at the nearest distance turns non-negative [m].
+    negative_contrast_until_m: Option<f64>,
+    negative_contrast_until_al: Option<f64>,
+}
+
+/// Whether every lamp of `scene` takes the plan's intensity fraction (all are alike the
+/// designed one), so that light is linear in the fraction and one solution serves all.
+fn shares_intensity(scene: &Scene, source_index: usize, divergence_rad: f64) -> anyhow::Result<bool> {
+    let full = configured_scene(scene, source_index, 1.0, divergence_rad)?;
+    let half = configured_scene(scene, source_index, 0.5, divergence_rad)?;
+    Ok(full
+        .sources
+        .iter()
+        .zip(&half.sources)
+        .all(|(f, h)| h.unit_intensity_cd() == 0.5 * f.unit_intensity_cd()))
+}
+
+/// The transport of one run directory.
+struct Transport<'a> {
+    scene: &'a Scene,
+    source_index: usize,
+    distances_m: &'a [f64],
+    geometry: &'a crate::args::GeometryArgs,
+    trace: TraceSettings,
+    estimator: Estimator,
+    seed: u64,
+    effort: Effort,
+}
+
+/// The stream of a run: keyed by what the run is (the divergence, the fraction, the
+/// distance or the background) and its round, never by its place in the plan.
+fn stream(divergence_deg: f64, fraction: f64, what: u64, round: u64) -> u64 {
+    mix(mix(mix(divergence_deg.to_bits()) ^ fraction.to_bits()) ^ what) ^ mix(round)
+}
+
+impl Transport<'_> {
+    /// Solves one divergence at `fraction`; `progress(points settled, note)`.
+    fn solve(
+        &self,
+        divergence_deg: f64,
+        fraction: f64,
+        progress: &dyn Fn(usize, &str),
+    ) -> anyhow::Result<Solution> {
+        let configured =
+            configured_scene(self.scene, self.source_index, fraction, divergence_deg.to_radians())?;
+        let (_, pool) = surfaces(self.geometry, &configured)?;
+        let open = mc_scene(&configured, None, pool)?;
+        let boards = self
+            .distances_m
+            .iter()
+            .map(|&d| {
+                let mut at = configured.clone();
+                at.target = at.target.at_range(d).with_context(|| format!("the board at {} m", num(d)))?;
+                let (board, pool) = surfaces(self.geometry, &at)?;
+                mc_scene(&at, Some(board), pool)
+            })
+            .collect::<anyhow::Result<Vec<_>>>()?;
+        let run = |scene: &uwllf_montecarlo::McScene, paths: u64, what: u64, round: u64| {
+            self.estimator.estimate(
+                scene,
+                self.trace,
+                UnitVec3::Z,
+                paths,
+                self.seed,
+                stream(divergence_deg, fraction, what, round),
+                |_, _, _| {},
+            )
+        };
+        let what_target = |d: f64| mix(d.to_bits());
+        let first = match self.effort {
+            Effort::Fixed(s) => s,
+            Effort::Target { .. } => PILOT_PATHS,
+        };
+        progress(0, &format!("{}° background", num(divergence_deg)));
+        let mut background = run(&open, first, BACKGROUND_STREAM, 0);
+        let mut targets = Vec::with_capacity(boards.len());
+        for (k, (mc, &d)) in boards.iter().zip(self.distances_m).enumerate() {
+            progress(
+                if matches!(self.effort, Effort::Fixed(_)) { k } else { 0 },
+                &format!("{}° {} m", num(divergence_deg), num(d)),
+            );
+            targets.push(run(mc, first, what_target(d), 0));
+        }
+        if let Effort::Target { max_paths, .. } = self.effort {
+            for round in 1.. {
+                let status: Vec<Status> = targets.iter().map(|t| self.status(t, &background)).collect();
+                let unmet: Vec<usize> = (0..status.len()).filter(|&i| !status[i].met).collect();
+                progress(
+                    status.len() - unmet.len(),
+                    &format!("{}° round {round}, {} points to go", num(divergence_deg), unmet.len()),
+                );
+                if unmet.is_empty() {
+                    break;
+                }
+                let mut extended = false;
+                // The background first: every point shares it.
+                let share = BACKGROUND_VARIANCE_SHARE.sqrt();
+                let need = unmet
+                    .iter()
+                    .filter_map(|&i| {
+                        let s = &status[i];
+                        (s.background_term > share * s.tolerance)
+                            .then(|| (s.background_term / (share * s.tolerance)).powi(2))
+                    })
+                    .fold(1.0, f64::max);
+                if let Some(more) = more_paths(background.samples, need, max_paths) {
+                    background = background.merged(&run(&open, more, BACKGROUND_STREAM, round));
+                    extended = true;
+                }
+                for &i in &unmet {
+                    let s = self.status(&targets[i], &background);
+                    if s.met {
+                        continue;
+                    }
+                    // What the target's own error may be, given the background's.
+                    let allowed = if s.background_term < share * s.tolerance {
+                        (s.tolerance.powi(2) - s.background_term.powi(2)).sqrt()
+                    } else {
+                        (1.0 - BACKGROUND_VARIANCE_SHARE).sqrt() * s.tolerance
+                    };
+                    if s.target_term <= allowed {
+                        continue;
+                    }
+                    let need = (s.target_term / allowed).powi(2);
+                    if let Some(more) = more_paths(targets[i].samples, need, max_paths) {
+                        let d = self.distances_m[i];
+                        progress(
+                            status.len() - unmet.len(),
+                            &format!("{}° {} m round {round}", num(divergence_deg), num(d)),
+                        );
+                        targets[i] = targets[i].merged(&run(&boards[i], more, what_target(d), round));
+                        extended = true;
+                    }
+                }
+                if !extended {
+                    break;
+                }
+            }
+        }
+        Ok(Solution {
+            divergence_deg,
+            fraction,
+            background,
+            targets: self
+                .distances_m
+                .iter()
+                .zip(targets)
+                .map(|(&distance_m, run)| TargetRun { distance_m, run })
+                .collect(),
+        })
+    }
+
+    /// Where a point stands against its target error.
+    fn status(&self, target: &RayEstimate, background: &RayEstimate) -> Status {
+        let (a, b) = (target.total, background.total);
+        let Some(c) = (LineOfSightEstimate { with_target: *target, background: *background }).contrast()
+        else {
+            // No background light: there is no contrast to estimate better.
+            return Status { met: true, tolerance: 0.0, target_term: 0.0, background_term: 0.0 };
+        };
+        let tolerance = self.effort.tolerance(c.mean).unwrap_or(f64::INFINITY);
+        Status {
+            met: c.stderr <= tolerance,
+            tolerance,
+            target_term: a.stderr / b.mean,
+            background_term: a.mean / b.mean * b.relative_error(),
+        }
+    }
+}
+
+/// A point's error of `C` split into the two runs' parts (`σ_C² = target² + background²`).
+struct Status {
+    met: bool,
+    tolerance: f64,
+    target_term: f64,
+    background_term: f64,
+}
+
+/// The paths to add to a run of `have` whose error should fall by `√need` (σ ∝ 1/√n), a
+/// tenth more for luck, kept between [`MIN_GROWTH`] and [`MAX_GROWTH`] times the run and
+/// under `cap`, in whole batches; `None` where nothing is needed or the cap is reached.
+fn more_paths(have: u64, need: f64, cap: u64) -> Option<u64> {
+    if need <= 1.0 || have >= cap {
+        return None;
+    }
+    let want = (1.1 * need).clamp(MIN_GROWTH, MAX_GROWTH) * have as f64;
+    let total = (want.ceil() as u64).div_ceil(BATCH).saturating_mul(BATCH).min(cap);
+    (total > have).then(|| total - have)
+}
+
+/// The point of `solution` at distance `k` for the intensity `fraction`.
+fn transport_point(solution: &Solution, k: usize, fraction: f64, scene: &Scene, effort: &Effort) -> PointRow {
+    let t = &solution.targets[k];
+    let scale = fraction / solution.fraction;
+    let s = |e: Estimate| Estimate { mean: scale * e.mean, stderr: scale * e.stderr };
+    let c = (LineOfSightEstimate { with_target: t.run, background: solution.background }).contrast();
+    let l2e = scene.camera.luminance_to_illuminance();
+    let (lt, path, bg) = (s(t.run.target), s(t.run.path), s(solution.background.total));
+    let tolerance = c.and_then(|c| effort.tolerance(c.mean));
+    PointRow {
+        uwllf_version: env!("CARGO_PKG_VERSION"),
+        engine: EngineArg::Montecarlo.name(),
+        distance_m: t.distance_m,
+        distance_al: scene.water.range_al(t.distance_m),
+        intensity_fraction: fraction,
+        divergence_deg: solution.divergence_deg,
+        contrast: c.map(|c| c.mean),
+        contrast_stderr: c.map(|c| c.stderr),
+        e_rsum_lx: lt.mean * l2e,
+        e_rsum_lx_stderr: Some(lt.stderr * l2e),
+        target_luminance_cd_m2: lt.mean,
+        target_luminance_cd_m2_stderr: Some(lt.stderr),
+        path_luminance_cd_m2: path.mean,
+        path_luminance_cd_m2_stderr: Some(path.stderr),
+        background_luminance_cd_m2: bg.mean,
+        background_luminance_cd_m2_stderr: Some(bg.stderr),
+        paths_target: Some(t.run.samples),
+        paths_background: Some(solution.background.samples),
+        largest_path_share: Some(t.run.largest_share.max(solution.background.largest_share)),
+        target_se: tolerance,
+        target_met: tolerance.map(|tol| c.is_some_and(|c| c.stderr <= tol)),
+    }
+}
+
+/// The model's points of the configuration (`fraction`, `divergence_deg`).
+fn model_points(
+    loaded: &Loaded,
+    distances_m: &[f64],
+    fraction: f64,
+    divergence_deg: f64,
+) -> anyhow::Result<Vec<PointRow>> {
+    let model = super::analyze::model_for(loaded, fraction, divergence_deg)?;
+    let water = &loaded.resolved.scene.water;
+    Ok(model
+        .curve(distances_m)?
+        .iter()
+        .map(|e| PointRow {
+            uwllf_version: env!("CARGO_PKG_VERSION"),
+            engine: EngineArg::Model.name(),
+            distance_m: e.range_m,
+            distance_al: water.range_al(e.range_m),
+            intensity_fraction: fraction,
+            divergence_deg,
+            contrast: e.contrast,
+            contrast_stderr: None,
+            e_rsum_lx: e.e_rsum_lx(),
+            e_rsum_lx_stderr: None,
+            target_luminance_cd_m2: e.target_luminance.total(),
+            target_luminance_cd_m2_stderr: None,
+            path_luminance_cd_m2: e.path_luminance.total(),
+            path_luminance_cd_m2_stderr: None,
+            background_luminance_cd_m2: e.background_luminance.total(),
+            background_luminance_cd_m2_stderr: None,
+            paths_target: None,
+            paths_background: None,
+            largest_path_share: None,
+            target_se: None,
+            target_met: None,
+        })
+        .collect())
+}
+
+/// One configuration's findings from its points (sorted by distance).
+fn configuration(points: &[&PointRow], scene: &Scene, e_th: f64, c_th: f64) -> ConfigRow {
+    let samples: Vec<CurveSample> = points
+        .iter()
+        .map(|p| CurveSample {
+            range_m: p.distance_m,
+            contrast: p.contrast.map(|mean| Estimate { mean, stderr: p.contrast_stderr.unwrap_or(0.0) }),
+            e_lx: p.e_rsum_lx,
+        })
+        .collect();
+    let dd = SampledDetection::of(&samples, e_th, c_th);
+    let curve: Vec<CurvePoint> = points
+        .iter()
+        .filter_map(|p| {
+            p.contrast.map(|contrast| CurvePoint {
+                distance_m: p.distance_m,
+                contrast,
+                energy_ratio: Some(p.e_rsum_lx / e_th),
+            })
+        })
+        .collect();
+    let shape = analyse(&curve, c_th);
+    let with_errors = points.iter().any(|p| p.contrast_stderr.is_some());
+    let al = |m: Option<f64>| m.map(|m| scene.water.range_al(m));
+    ConfigRow {
+        intensity_fraction: points[0].intensity_fraction,
+        divergence_deg: points[0].divergence_deg,
+        detection_distance_m: dd.monte_carlo_m,
+        detection_distance_al: al(dd.monte_carlo_m),
+        detection_distance_low_m: dd.monte_carlo_low_m.filter(|_| with_errors),
+        detection_distance_high_m: dd.monte_carlo_high_m.filter(|_| with_errors),
+        beyond_last_distance: dd.beyond_last_range,
+        dof_m: shape.dof_intervals_m.iter().map(|[a, b]| b - a).sum(),
+        dof_intervals_m: shape.dof_intervals_m,
+        negative_contrast_until_m: shape.negative_contrast_until_m,
+        negative_contrast_until_al: al(shape.negative_contrast_until_m),
+    }
+}
+
+/// The solutions recorded in `dir`'s curves.json by an earlier run with the same options.
+fn recorded_solutions(dir: &Path) -> Vec<Solution> {
+    #[derive(Deserialize)]
+    struct Recorded {
+        solutions: Vec<Solution>,
+    }
+    std::fs::read_to_string(dir.join(JSON))
+        .ok()
+        .and_then(|t| serde_json::from_str::<Recorded>(&t).ok())
+        .map_or_else(Vec::new, |r| r.solutions)
+}
+
+/// The options that shape the curves, as a user would type them.
+fn options(a: &CurvesArgs, loaded: &Loaded, plan: &Plan, effort: &Effort) -> Vec<(&'static str, String)> {
+    let scenario = crate::scenario::to_toml(&loaded.resolved.filled);
+    let mut o = vec![
+        (
+            "scenario",
+            format!(
+                "{} (resolved, fingerprint {})",
+                loaded.resolved.name,
+                super::experiment::fingerprint(&scenario)
+            ),
+        ),
+        (
+            "--plan",
+            format!(
+                "distances_m {:?}, intensity_fractions {:?}, divergences_deg {:?}",
+                plan.distances_m, plan.intensity_fractions, plan.divergences_deg
+            ),
+        ),
+        ("--engine", a.engine.name().into()),
+    ];
+    if a.engine == EngineArg::Montecarlo {
+        let t = &a.transport;
+        let g = &a.geometry;
+        o.extend(effort.options());
+        o.extend([
+            ("--seed", t.seed.to_string()),
+            ("--max-scatter", t.max_scatter.to_string()),
+            (
+                "strategies",
+                format!(
+                    "equiangular {}, free flight {}, lamp directed {}, phase equiangular {}, glow directed {}",
+                    !t.no_equiangular,
+                    !t.no_free_flight,
+                    !t.no_lamp_directed,
+                    !t.no_phase_equiangular,
+                    !t.no_glow_directed
+                ),
+            ),
+            ("--estimator", format!("{:?}", t.estimator).to_lowercase()),
+            ("--glow-angle-rad", t.glow_angle_rad.to_string()),
+            ("--camera-angle-rad", t.camera_angle_rad.to_string()),
+            ("--pattern", format!("{:?}", g.pattern).to_lowercase()),
+            ("--band-m", g.band_m.to_string()),
+            ("--board-width-m", format!("{:?}", g.board_width_m)),
+            ("--board-height-m", format!("{:?}", g.board_height_m)),
+            ("--tilt-deg", g.tilt_deg.to_string()),
+            ("--pool", g.pool.to_string()),
+            ("--pool-reflectance", g.pool_reflectance.to_string()),
+            ("--camera-from-wall-m", g.camera_from_wall_m.to_string()),
+        ]);
+    }
+    o
+}
+
+/// What the run has so far, in the order of the plan.
+struct Results {
+    points: Vec<PointRow>,
+    configurations: Vec<ConfigRow>,
+    solutions: Vec<Solution>,
+    failed: Vec<(f64, String)>,
+}
+
+pub fn run(a: &CurvesArgs) -> anyhow::Result<ExitCode> {
+    let (loaded, _) = super::load_with(a.scenario.as_deref(), a.spread, a.scattering)?;
+    let plan = super::experiment::plan(&a.plan)?;
+    let effort = Effort::of(a)?;
+    let scene = loaded.resolved.scene.clone();
+    let source_index = loaded.resolved.design.source_index;
+    let mut distances = plan.distances_m.clone();
+    distances.sort_by(f64::total_cmp);
+    distances.dedup();
+    // Everything is checked before the run directory is touched.
+    let (trace, estimator) = (settings(&a.transport)?, estimator(&a.transport)?);
+    surfaces(&a.geometry, &scene)?;
+    let th = loaded.resolved.options.thresholds;
+    let (e_th, c_th) = (th.energy_lx(), th.contrast());
+
+    let _lock = crate::staging::claim_in_place(&a.output_dir, COMMAND, a.force.force)?;
+    let resume = crate::resume::check_and_record(
+        &a.output_dir,
+        COMMAND,
+        &options(a, &loaded, &plan, &effort),
+        a.force.force,
+    )?;
+    let mut recorded: HashMap<(u64, u64), Solution> = if resume == crate::resume::Resume::Same {
+        recorded_solutions(&a.output_dir)
+            .into_iter()
+            .filter(|s| s.targets.iter().map(|t| t.distance_m).eq(distances.iter().copied()))
+            .map(|s| ((s.divergence_deg.to_bits(), s.fraction.to_bits()), s))
+            .collect()
+    } else {
+        HashMap::new()
+    };
+    let transport = Transport {
+        scene: &scene,
+        source_index,
+        distances_m: &distances,
+        geometry: &a.geometry,
+        trace,
+        estimator,
+        seed: a.transport.seed,
+        effort,
+    };
+    let bar = Bar::new("curves", crate::progress::quiet());
+    let start = Instant::now();
+    let total = (distances.len() * plan.divergences_deg.len()) as u64;
+    let mut results = Results { points: vec![], configurations: vec![], solutions: vec![], failed: vec![] };
+    let mut resumed = 0;
+    for (j, &p) in plan.divergences_deg.iter().enumerate() {
+        let done_before = (j * distances.len()) as u64;
+        let outcome = (|| -> anyhow::Result<Vec<PointRow>> {
+            let mut points = Vec::new();
+            match a.engine {
+                EngineArg::Model => {
+                    bar.set(done_before, total, &format!("{}° model", num(p)));
+                    for &f in &plan.intensity_fractions {
+                        points.extend(model_points(&loaded, &distances, f, p)?);
+                    }
+                }
+                EngineArg::Montecarlo => {
+                    // One solution for every fraction where light is linear in it, else one each.
+                    let groups: Vec<(f64, Vec<f64>)> =
+                        if shares_intensity(&scene, source_index, p.to_radians())? {
+                            vec![(1.0, plan.intensity_fractions.clone())]
+                        } else {
+                            plan.intensity_fractions.iter().map(|&f| (f, vec![f])).collect()
+                        };
+                    let mut by_fraction: Vec<(f64, Vec<PointRow>)> = Vec::new();
+                    for (scale, fractions) in groups {
+                        let solution = match recorded.remove(&(p.to_bits(), scale.to_bits())) {
+                            Some(s) => {
+                                resumed += 1;
+                                s
+                            }
+                            None => transport.solve(p, scale, &|settled, note| {
+                                bar.set(done_before + settled as u64, total, note)
+                            })?,
+                        };
+                        for f in fractions {
+                            let rows = (0..distances.len())
+                                .map(|k| transport_point(&solution, k, f, &scene, &effort))
+                                .collect();
+                            by_fraction.push((f, rows));
+                        }
+                        results.solutions.push(solution);
+                    }
+                    // In the plan's order of fractions.
+                    for &f in &plan.intensity_fractions {
+                        if let Some(k) = by_fraction.iter().position(|(g, _)| *g == f) {
+                            points.extend(by_fraction.swap_remove(k).1);
+                        }
+                    }
+                }
+            }
+            Ok(points)
+        })();
+        match outcome {
+            Ok(points) => {
+                for &f in &plan.intensity_fractions {
+                    let group: Vec<&PointRow> = points.iter().filter(|r| r.intensity_fraction == f).collect();
+                    if !group.is_empty() {
+                        results.configurations.push(configuration(&group, &scene, e_th, c_th));
+                    }
+                }
+                results.points.extend(points);
+            }
+            Err(e) => {
+                bar.finish();
+                eprintln!("error: divergence {}°: {e:#}", num(p));
+                results.failed.push((p, format!("{e:#}")));
+            }
+        }
+        bar.set(done_before + distances.len() as u64, total, &format!("{}° done", num(p)));
+        write(&a.output_dir, a, &loaded, &plan, &results, false, start.elapsed().as_secs_f64())?;
+    }
+    bar.finish();
+    let wall = start.elapsed().as_secs_f64();
+    let summary = write(&a.output_dir, a, &loaded, &plan, &results, true, wall)?;
+    let text = match a.format {
+        Format::Json => serde_json::to_string_pretty(&summary)? + "\n",
+        Format::Csv => output::csv_text(
+            &results.configurations.iter().map(|c| ConfigCsv::of(c, a.engine)).collect::<Vec<_>>(),
+        )?,
+        Format::Table => table(a, &loaded, &results, resumed, wall),
+    };
+    output::emit(&text, None)?;
+    Ok(if results.failed.is_empty() { ExitCode::SUCCESS } else { ExitCode::from(2) })
+}
+
+/// A configuration as a CSV row (`--format csv` on stdout).
+#[derive(Serialize)]
+struct ConfigCsv {
+    uwllf_version: &'static str,
+    engine: &'static str,
+    intensity_fraction: f64,
+    divergence_deg: f64,
+    detection_distance_m: Option<f64>,
+    detection_distance_low_m: Option<f64>,
+    detection_distance_high_m: Option<f64>,
+    beyond_last_distance: bool,
+    dof_m: f64,
+    dof_intervals_m: String,
+    negative_contrast_until_m: Option<f64>,
+}
+
+impl ConfigCsv {
+    fn of(c: &ConfigRow, engine: EngineArg) -> Self {
+        ConfigCsv {
+            uwllf_version: env!("CARGO_PKG_VERSION"),
+            engine: engine.name(),
+            intensity_fraction: c.intensity_fraction,
+            divergence_deg: c.divergence_deg,
+            detection_distance_m: c.detection_distance_m,
+            detection_distance_low_m: c.detection_distance_low_m,
+            detection_distance_high_m: c.detection_distance_high_m,
+            beyond_last_distance: c.beyond_last_distance,
+            dof_m: c.dof_m,
+            dof_intervals_m: intervals(&c.dof_intervals_m),
+            negative_contrast_until_m: c.negative_contrast_until_m,
+        }
+    }
+}
+
+fn intervals(v: &[[f64; 2]]) -> String {
+    v.iter().map(|[a, b]| format!("{}-{}", num(*a), num(*b))).collect::<Vec<_>>().join(" ")
+}
+
+/// Writes curves.csv and curves.json (atomically each) with what `results` holds; returns the
+/// summary (curves.json less its points and solutions).
+fn write(
+    dir: &Path,
+    a: &CurvesArgs,
+    loaded: &Loaded,
+    plan: &Plan,
+    results: &Results,
+    complete: bool,
+    wall_s: f64,
+) -> anyhow::Result<serde_json::Value> {
+    let th = loaded.resolved.options.thresholds;
+    let paths: u64 = results
+        .solutions
+        .iter()
+        .map(|s| s.background.samples + s.targets.iter().map(|t| t.run.samples).sum::<u64>())
+        .sum();
+    let unmet = results.points.iter().filter(|p| p.target_met == Some(false)).count();
+    let mut summary = serde_json::json!({
+        "uwllf_version": env!("CARGO_PKG_VERSION"),
+        "command": COMMAND,
+        "provenance": super::provenance(loaded),
+        "engine": a.engine.name(),
+        "plan": a.plan,
+        "distances_m": plan.distances_m,
+        "intensity_fractions": plan.intensity_fractions,
+        "divergences_deg": plan.divergences_deg,
+        "thresholds": { "energy_lx": th.energy_lx(), "contrast": th.contrast() },
+        "complete": complete,
+        "wall_s": wall_s,
+        "points": results.points.len(),
+        "paths_traced": (a.engine == EngineArg::Montecarlo).then_some(paths),
+        "points_short_of_target_se": (a.engine == EngineArg::Montecarlo).then_some(unmet),
+        "seed": (a.engine == EngineArg::Montecarlo).then_some(a.transport.seed),
+        "failed": results.failed.iter().map(|(p, e)| serde_json::json!({ "divergence_deg": p, "error": e })).collect::<Vec<_>>(),
+        "configurations": results.configurations,
+        "curves_csv": dir.join(CSV).display().to_string(),
+    });
+    let mut file = summary.clone();
+    file["points"] = serde_json::to_value(&results.points)?;
+    file["solutions"] = serde_json::to_value(&results.solutions)?;
+    output::write_atomic(&dir.join(CSV), &output::csv_text(&results.points)?)
+        .with_context(|| format!("writing {}", dir.join(CSV).display()))?;
+    output::write_atomic(&dir.join(JSON), &(serde_json::to_string_pretty(&file)? + "\n"))
+        .with_context(|| format!("writing {}", dir.join(JSON).display()))?;
+    summary["points"] = results.points.len().into();
+    Ok(summary)
+}
+
+/// The summary for people: one line a configuration.
+fn table(a: &CurvesArgs, loaded: &Loaded, results: &Results, resumed: usize, wall: f64) -> String {
+    let mc = a.engine == EngineArg::Montecarlo;
+    let rows: Vec<Vec<String>> = results
+        .configurations
+        .iter()
+        .map(|c| {
+            let dd = match (c.detection_distance_m, c.beyond_last_distance) {
+                (Some(d), true) => format!("≥ {}", num(d)),
+                (d, _) => opt_num(d),
+            };
+            vec![
+                num(100.0 * c.intensity_fraction),
+                num(c.divergence_deg),
+                dd,
+                if mc {
+                    format!(
+                        "{} … {}",
+                        opt_num(c.detection_distance_low_m),
+                        opt_num(c.detection_distance_high_m)
+                    )
+                } else {
+                    "-".into()
+                },
+                opt_num(c.detection_distance_al),
+                num(c.dof_m),
+                opt_num(c.negative_contrast_until_m),
+            ]
+        })
+        .collect();
+    let header = ["intensity_%", "divergence_deg", "dd_m", "dd_±2σ_m", "dd_al", "dof_m", "negative_until_m"];
+    let mut text = output::column_table(&header, &rows);
+    let mut lines = vec![
+        ("scenario".to_string(), loaded.resolved.name.clone()),
+        (
+            "engine".into(),
+            if mc {
+                "montecarlo (line of sight on the axis)".into()
+            } else {
+                format!("model ({})", loaded.resolved.options.scattering.name())
+            },
+        ),
+        ("points".into(), format!("{} in {wall:.1} s", results.points.len())),
+    ];
+    if mc {
+        let unmet = results.points.iter().filter(|p| p.target_met == Some(false)).count();
+        lines.push(("resumed divergences".into(), resumed.to_string()));
+        if results.points.iter().any(|p| p.target_se.is_some()) {
+            lines.push(("short of --target-se".into(), format!("{unmet} (stopped at --max-paths)")));
+        }
+    }
+    lines.push(("failed divergences".into(), results.failed.len().to_string()));
+    lines.push(("written".into(), a.output_dir.join(CSV).display().to_string()));
+    text.push_str(&output::key_value_table(&lines));
+    text
+}
