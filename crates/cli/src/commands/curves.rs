@@ -1,7 +1,7 @@
 //! `uwllf experiment curves`: the plan's contrast `C` (Eq. 7) and received illuminance
 //! `E_Rsum` (Eq. 5) along the axis at every (distance, intensity, divergence), without
 //! images, and each configuration's detection distance, depth of field and negative-contrast
-//! zone (docs/model.md §7, §9; docs/experiment.md "Curves without images").
+//! zone (docs/model.md §7, §9 "Curves without images").
 //!
 //! Two engines make the same files: the analytic model (either scattering model), and
 //! line-of-sight Monte Carlo, the transport `uwllf validate` checks the model with. The Monte
@@ -545,6 +545,8 @@ struct Results {
     configurations: Vec<ConfigRow>,
     solutions: Vec<Solution>,
     failed: Vec<(f64, String)>,
+    /// Solutions taken from an earlier run instead of traced.
+    resumed: usize,
 }
 
 pub fn run(a: &CurvesArgs) -> anyhow::Result<ExitCode> {
@@ -591,8 +593,8 @@ pub fn run(a: &CurvesArgs) -> anyhow::Result<ExitCode> {
     let bar = Bar::new("curves", crate::progress::quiet());
     let start = Instant::now();
     let total = (distances.len() * plan.divergences_deg.len()) as u64;
-    let mut results = Results { points: vec![], configurations: vec![], solutions: vec![], failed: vec![] };
-    let mut resumed = 0;
+    let mut results =
+        Results { points: vec![], configurations: vec![], solutions: vec![], failed: vec![], resumed: 0 };
     for (j, &p) in plan.divergences_deg.iter().enumerate() {
         let done_before = (j * distances.len()) as u64;
         let outcome = (|| -> anyhow::Result<Vec<PointRow>> {
@@ -616,7 +618,7 @@ pub fn run(a: &CurvesArgs) -> anyhow::Result<ExitCode> {
                     for (scale, fractions) in groups {
                         let solution = match recorded.remove(&(p.to_bits(), scale.to_bits())) {
                             Some(s) => {
-                                resumed += 1;
+                                results.resumed += 1;
                                 s
                             }
                             None => transport.solve(p, scale, &|settled, note| {
@@ -668,7 +670,7 @@ pub fn run(a: &CurvesArgs) -> anyhow::Result<ExitCode> {
         Format::Csv => output::csv_text(
             &results.configurations.iter().map(|c| ConfigCsv::of(c, a.engine)).collect::<Vec<_>>(),
         )?,
-        Format::Table => table(a, &loaded, &results, resumed, wall),
+        Format::Table => table(a, &loaded, &results, wall),
     };
     output::emit(&text, None)?;
     Ok(if results.failed.is_empty() { ExitCode::SUCCESS } else { ExitCode::from(2) })
@@ -745,6 +747,7 @@ fn write(
         "points": results.points.len(),
         "paths_traced": (a.engine == EngineArg::Montecarlo).then_some(paths),
         "points_short_of_target_se": (a.engine == EngineArg::Montecarlo).then_some(unmet),
+        "resumed_solutions": results.resumed,
         "seed": (a.engine == EngineArg::Montecarlo).then_some(a.transport.seed),
         "failed": results.failed.iter().map(|(p, e)| serde_json::json!({ "divergence_deg": p, "error": e })).collect::<Vec<_>>(),
         "configurations": results.configurations,
@@ -762,7 +765,7 @@ fn write(
 }
 
 /// The summary for people: one line a configuration.
-fn table(a: &CurvesArgs, loaded: &Loaded, results: &Results, resumed: usize, wall: f64) -> String {
+fn table(a: &CurvesArgs, loaded: &Loaded, results: &Results, wall: f64) -> String {
     let mc = a.engine == EngineArg::Montecarlo;
     let rows: Vec<Vec<String>> = results
         .configurations
@@ -807,7 +810,7 @@ fn table(a: &CurvesArgs, loaded: &Loaded, results: &Results, resumed: usize, wal
     ];
     if mc {
         let unmet = results.points.iter().filter(|p| p.target_met == Some(false)).count();
-        lines.push(("resumed divergences".into(), resumed.to_string()));
+        lines.push(("resumed solutions".into(), results.resumed.to_string()));
         if results.points.iter().any(|p| p.target_se.is_some()) {
             lines.push(("short of --target-se".into(), format!("{unmet} (stopped at --max-paths)")));
         }
