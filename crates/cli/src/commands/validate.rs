@@ -286,15 +286,34 @@ pub(crate) struct Shift {
     pub energy: f64,
 }
 
+/// One sampled range of a Monte Carlo curve, as its detection distance reads it.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct CurveSample {
+    pub range_m: f64,
+    pub contrast: Option<Estimate>,
+    /// The received illuminance `E_Rsum` [lx] and its standard error.
+    pub e_lx: Estimate,
+}
+
+impl Row {
+    pub(crate) fn sample(&self) -> CurveSample {
+        CurveSample {
+            range_m: self.range_m,
+            contrast: self.monte_carlo.contrast,
+            e_lx: self.monte_carlo.e_rsum_lx,
+        }
+    }
+}
+
 /// The detection distance of a sampled curve (docs/model.md §7), the last range where `E ≥ E_th` and
 /// `|C| ≥ C_th`, refined by linear interpolation towards the next, undetectable range;
 /// `shift` moves `|C|` and `E` by so many standard errors (for bounds).
-pub(crate) fn sampled_dd(rows: &[Row], e_th: f64, c_th: f64, shift: Shift) -> Option<f64> {
+pub(crate) fn sampled_dd(points: &[CurveSample], e_th: f64, c_th: f64, shift: Shift) -> Option<f64> {
     let mut dd = None;
-    for (k, r) in rows.iter().enumerate() {
+    for (k, r) in points.iter().enumerate() {
         let Some(m) = margin(r, e_th, c_th, shift) else { continue };
         if m >= 0.0 {
-            dd = Some(match rows.get(k + 1).and_then(|n| margin(n, e_th, c_th, shift).map(|mn| (n, mn))) {
+            dd = Some(match points.get(k + 1).and_then(|n| margin(n, e_th, c_th, shift).map(|mn| (n, mn))) {
                 Some((n, mn)) if mn < 0.0 => r.range_m + (n.range_m - r.range_m) * m / (m - mn),
                 _ => r.range_m,
             });
@@ -305,13 +324,40 @@ pub(crate) fn sampled_dd(rows: &[Row], e_th: f64, c_th: f64, shift: Shift) -> Op
 
 /// How far the Monte Carlo values at `r` are above both thresholds (the smaller relative
 /// margin; negative: undetectable), `|C|` and `E` moved by `shift`.
-fn margin(r: &Row, e_th: f64, c_th: f64, shift: Shift) -> Option<f64> {
-    let c = r.monte_carlo.contrast?;
-    let e = r.monte_carlo.e_rsum_lx;
+fn margin(r: &CurveSample, e_th: f64, c_th: f64, shift: Shift) -> Option<f64> {
+    let c = r.contrast?;
+    let e = r.e_lx;
     Some(
         ((c.mean.abs() + shift.contrast * c.stderr) / c_th - 1.0)
             .min((e.mean + shift.energy * e.stderr) / e_th - 1.0),
     )
+}
+
+/// The detection distance of a Monte Carlo curve sampled at ranges (sorted), with the
+/// interval that moving `|C|` by ∓[`SIGMAS`] standard errors gives.
+#[derive(Debug, Clone, Copy, Serialize)]
+pub(crate) struct SampledDetection {
+    pub monte_carlo_m: Option<f64>,
+    pub monte_carlo_low_m: Option<f64>,
+    pub monte_carlo_high_m: Option<f64>,
+    /// Still detectable at the last sampled range: the detection distance is at least that.
+    pub beyond_last_range: bool,
+}
+
+impl SampledDetection {
+    /// The detection of `points` at the thresholds `e_th` [lx] and `c_th`.
+    pub fn of(points: &[CurveSample], e_th: f64, c_th: f64) -> Self {
+        let contrast = |k: f64| Shift { contrast: k * SIGMAS, energy: 0.0 };
+        SampledDetection {
+            monte_carlo_m: sampled_dd(points, e_th, c_th, Shift::default()),
+            monte_carlo_low_m: sampled_dd(points, e_th, c_th, contrast(-1.0)),
+            monte_carlo_high_m: sampled_dd(points, e_th, c_th, contrast(1.0)),
+            beyond_last_range: points
+                .last()
+                .and_then(|l| margin(l, e_th, c_th, Shift::default()))
+                .is_some_and(|m| m >= 0.0),
+        }
+    }
 }
 
 /// The detection distances of one check: each reading's (the model's own scan) and Monte
@@ -348,12 +394,14 @@ impl Detection {
             .map(|m| Ok(m.detect()?.detection_distance_m))
             .collect::<anyhow::Result<Vec<_>>>()?;
         let last = rows.last().context("no ranges")?;
+        let points: Vec<CurveSample> = rows.iter().map(Row::sample).collect();
+        let sampled = SampledDetection::of(&points, e_th, c_th);
         Ok(Detection {
             models_m,
-            monte_carlo_m: sampled_dd(rows, e_th, c_th, Shift::default()),
-            monte_carlo_low_m: sampled_dd(rows, e_th, c_th, Shift { contrast: -SIGMAS, energy: 0.0 }),
-            monte_carlo_high_m: sampled_dd(rows, e_th, c_th, Shift { contrast: SIGMAS, energy: 0.0 }),
-            beyond_last_range: margin(last, e_th, c_th, Shift::default()).is_some_and(|m| m >= 0.0),
+            monte_carlo_m: sampled.monte_carlo_m,
+            monte_carlo_low_m: sampled.monte_carlo_low_m,
+            monte_carlo_high_m: sampled.monte_carlo_high_m,
+            beyond_last_range: sampled.beyond_last_range,
             last_range_m: last.range_m,
             monte_carlo_note: format!(
                 "interpolated between the {} sampled ranges; low/high: |C| moved by ∓{SIGMAS} standard errors",

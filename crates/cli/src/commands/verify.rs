@@ -286,7 +286,7 @@ fn verified(c: &Candidate, s: &Settings, k: usize, ranges: &[f64], checked: &Che
     let th = s.options.thresholds;
     let bound = |k: f64| {
         sampled_dd(
-            &checked.rows,
+            &checked.rows.iter().map(|r| r.sample()).collect::<Vec<_>>(),
             th.energy_lx(),
             th.contrast(),
             Shift { contrast: k * SIGMAS, energy: k * SIGMAS },
