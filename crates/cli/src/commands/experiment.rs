@@ -34,8 +34,10 @@ pub(super) fn plan(spec: &str) -> anyhow::Result<Plan> {
     let plan = if spec == "paper" {
         Plan::paper()
     } else {
+        // Anything that exists is read as a plan file (and refused there if it is not a regular
+        // file); a name that is neither is an unknown plan.
         anyhow::ensure!(
-            std::path::Path::new(spec).is_file(),
+            std::path::Path::new(spec).exists(),
             "unknown plan `{spec}`: neither `paper` (Table 3) nor a plan file (TOML with distances_m, \
              intensity_fractions, divergences_deg)"
         );
