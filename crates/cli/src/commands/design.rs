@@ -270,12 +270,17 @@ pub fn run(a: &DesignArgs) -> anyhow::Result<ExitCode> {
     let apply = |f: &mut crate::scenario::ScenarioFile| water_flags(a, f);
     let edit = crate::scenario::Edit {
         apply: Some(&apply),
-        flags: vec![
-            ("water.c_per_m", "--c-per-m"),
-            ("water.albedo", "--albedo"),
-            ("water.phase", "--phase"),
-            ("design.water_points", "--water-points"),
-        ],
+        // Only the flags given: a key the file set is the file's to answer for.
+        flags: [
+            (a.c_per_m.is_some(), "water.c_per_m", "--c-per-m"),
+            (a.albedo.is_some(), "water.albedo", "--albedo"),
+            (a.phase.is_some(), "water.phase", "--phase"),
+            (a.water_points.is_some(), "design.water_points", "--water-points"),
+        ]
+        .into_iter()
+        .filter(|(given, _, _)| *given)
+        .map(|(_, key, flag)| (key, flag))
+        .collect(),
     };
     let (loaded, _) = super::load_edited(a.scenario.as_deref(), &edit, a.spread, a.scattering)?;
     let s = settings(a, &loaded.resolved.design)?;
