@@ -414,6 +414,22 @@ pub struct GeometryArgs {
     pub camera_from_wall_m: f64,
 }
 
+impl GeometryArgs {
+    /// The flags as a run's option record (`.uwllf-run`, resume checks).
+    pub fn options(&self) -> [(&'static str, String); 8] {
+        [
+            ("--pattern", format!("{:?}", self.pattern).to_lowercase()),
+            ("--band-m", self.band_m.to_string()),
+            ("--board-width-m", format!("{:?}", self.board_width_m)),
+            ("--board-height-m", format!("{:?}", self.board_height_m)),
+            ("--tilt-deg", self.tilt_deg.to_string()),
+            ("--pool", self.pool.to_string()),
+            ("--pool-reflectance", self.pool_reflectance.to_string()),
+            ("--camera-from-wall-m", self.camera_from_wall_m.to_string()),
+        ]
+    }
+}
+
 /// Options of the Monte Carlo transport shared by `montecarlo` and `validate`.
 #[derive(Debug, Args)]
 pub struct TransportArgs {

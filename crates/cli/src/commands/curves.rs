@@ -526,15 +526,8 @@ fn options(a: &CurvesArgs, loaded: &Loaded, plan: &Plan, effort: &Effort) -> Vec
             ("--estimator", format!("{:?}", t.estimator).to_lowercase()),
             ("--glow-angle-rad", t.glow_angle_rad.to_string()),
             ("--camera-angle-rad", t.camera_angle_rad.to_string()),
-            ("--pattern", format!("{:?}", g.pattern).to_lowercase()),
-            ("--band-m", g.band_m.to_string()),
-            ("--board-width-m", format!("{:?}", g.board_width_m)),
-            ("--board-height-m", format!("{:?}", g.board_height_m)),
-            ("--tilt-deg", g.tilt_deg.to_string()),
-            ("--pool", g.pool.to_string()),
-            ("--pool-reflectance", g.pool_reflectance.to_string()),
-            ("--camera-from-wall-m", g.camera_from_wall_m.to_string()),
         ]);
+        o.extend(g.options());
     }
     o
 }

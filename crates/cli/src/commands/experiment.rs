@@ -167,15 +167,10 @@ fn simulate_options(
         ("--forward-scatter", i.forward_scatter.map_or("off".into(), |v| v.to_string())),
         ("--ring-px", i.ring_px.to_string()),
         ("--tiff", a.tiff.to_string()),
-        ("--pattern", format!("{:?}", g.pattern).to_lowercase()),
-        ("--band-m", g.band_m.to_string()),
-        ("--board-width-m", format!("{:?}", g.board_width_m)),
-        ("--board-height-m", format!("{:?}", g.board_height_m)),
-        ("--tilt-deg", g.tilt_deg.to_string()),
-        ("--pool", g.pool.to_string()),
-        ("--pool-reflectance", g.pool_reflectance.to_string()),
-        ("--camera-from-wall-m", g.camera_from_wall_m.to_string()),
     ]
+    .into_iter()
+    .chain(g.options())
+    .collect()
 }
 
 fn simulate(a: &SimulateArgs) -> anyhow::Result<ExitCode> {
