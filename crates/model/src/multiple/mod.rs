@@ -18,6 +18,7 @@
 //! `L = ∫ e^{−c s} j(s) ds`, with the emission `j` of the unscattered beam (single
 //! scattering) and of the lamps' scattered light (the tables).
 
+mod azimuth;
 pub mod green;
 pub mod kernel;
 pub mod lamp_field;
