@@ -27,17 +27,6 @@ fn stdout(out: &std::process::Output) -> String {
     String::from_utf8_lossy(&out.stdout).into_owned()
 }
 
-fn crc32(bytes: &[u8]) -> u32 {
-    let mut c = !0u32;
-    for &b in bytes {
-        c ^= u32::from(b);
-        for _ in 0..8 {
-            c = if c & 1 == 1 { 0xEDB8_8320 ^ (c >> 1) } else { c >> 1 };
-        }
-    }
-    !c
-}
-
 /// A grey 8-bit PNG whose header declares `width × height` with a tiny body.
 fn huge_png(width: u32, height: u32) -> Vec<u8> {
     let chunk = |out: &mut Vec<u8>, kind: &[u8; 4], data: &[u8]| {
@@ -45,7 +34,7 @@ fn huge_png(width: u32, height: u32) -> Vec<u8> {
         let mut body = kind.to_vec();
         body.extend(data);
         out.extend(&body);
-        out.extend(crc32(&body).to_be_bytes());
+        out.extend(crc32fast::hash(&body).to_be_bytes());
     };
     let mut out = b"\x89PNG\r\n\x1a\n".to_vec();
     let mut ihdr = Vec::new();
