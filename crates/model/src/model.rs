@@ -132,8 +132,9 @@ impl Model {
         }
         crate::error::positive("rel_tol", options.rel_tol, "1")?;
         let exposure = scene.camera.exposure_s();
-        let (pencil, provenance) = match options.scattering == Scattering::Multiple && scene.water.scatters()
-        {
+        // The multiple-scattering model has tables only where the water scatters.
+        let multiple = options.scattering == Scattering::Multiple && scene.water.scatters();
+        let (pencil, provenance) = match multiple {
             true => {
                 let (p, provenance) = PencilField::for_water(&scene.water);
                 (Some(p), Some(provenance))
@@ -173,8 +174,7 @@ impl Model {
         if let Some(Provenance::Rebuilt { path, reason }) = provenance {
             warnings.push(Warning::ScatteringTableRebuilt { path: path.display().to_string(), reason });
         }
-        let target_return = (options.scattering == Scattering::Multiple && scene.water.scatters())
-            .then(|| TargetReturn::new(&scene.water, &scene.target));
+        let target_return = multiple.then(|| TargetReturn::new(&scene.water, &scene.target));
         let mut model = Model {
             scene,
             options,
@@ -317,49 +317,45 @@ impl Model {
         let facing = -away;
         let water = &self.scene.water;
         let c = water.c_per_m();
-        // The unscattered beams at a point of the target's face, by the cosine of their
-        // incidence on a face towards the camera, and the lamps' scattered light there, per
-        // level; nothing at a point at a source (the centre is checked below).
-        let direct_at = |q: Vec3| -> PerLevel {
-            let mut out = PerLevel::ZERO;
+        // Irradiance at a point of the target's face, (unscattered, all) per level: the
+        // unscattered beams by the cosine of their incidence on a face towards the camera, plus
+        // the lamps' scattered light there; nothing from a source the point is at (the centre
+        // is checked below).
+        let irradiance = |q: Vec3| -> (PerLevel, PerLevel) {
+            let (mut core, mut all) = (PerLevel::ZERO, PerLevel::ZERO);
             for beam in &self.beams {
                 let d = q - beam.position_m;
                 let l = d.length();
-                if l >= AT_SOURCE_M {
-                    out.add_to(beam.level, beam.irradiance_at(d, l) * (-d.dot(facing) / l).max(0.0));
+                if l < AT_SOURCE_M {
+                    continue;
                 }
+                let direct = beam.irradiance_at(d, l) * (-d.dot(facing) / l).max(0.0);
+                core.add_to(beam.level, direct);
+                let scattered =
+                    beam.multiple.as_ref().map_or(0.0, |m| beam.intensity_cd * m.planar_per_cd(d, l, facing));
+                all.add_to(beam.level, direct + scattered);
             }
-            out
-        };
-        let scattered_at = |q: Vec3| -> PerLevel {
-            let mut out = PerLevel::ZERO;
-            for beam in &self.beams {
-                let d = q - beam.position_m;
-                let l = d.length();
-                if let Some(m) = beam.multiple.as_ref().filter(|_| l >= AT_SOURCE_M) {
-                    out.add_to(beam.level, beam.intensity_cd * m.planar_per_cd(d, l, facing));
-                }
-            }
-            out
+            (core, all)
         };
         self.sources_to(p, r)?;
         let camera = &self.scene.camera;
         let factor = rho * camera.tau() * camera.aperture_ratio() * camera.aperture_ratio() / 4.0;
-        let direct = direct_at(p) * ((-c * r).exp() * factor);
+        let (core, all) = irradiance(p);
+        let direct = core * ((-c * r).exp() * factor);
         let total = match &self.target_return {
             Some(target) => {
                 // The target's plane: e1 horizontal, e2 up for a target on the axis.
                 let e1 = Vec3::Y.cross(away).try_normalize().unwrap_or(Vec3::X);
                 let e2 = away.cross(e1);
-                // Irradiance, not luminance: ρ/π and the camera's factor are common to all points.
-                let on_face = |x: f64, y: f64| p + e1 * x + e2 * y;
                 // A target in the plane y = 0 with every lamp in it (placed and aimed) sees the
                 // same light above and below that plane: e2 is ±y there.
                 let mirrored = p.y == 0.0
                     && self.beams.iter().all(|b| b.position_m.y == 0.0 && b.cone.axis.get().y == 0.0);
-                let (direct, scattered) =
-                    (|x, y| direct_at(on_face(x, y)), |x, y| scattered_at(on_face(x, y)));
-                target.luminance(r, mirrored, direct, scattered) * factor
+                // Irradiance, not luminance: ρ/π and the camera's factor are common to all points.
+                let at = |x: f64, y: f64| {
+                    if x == 0.0 && y == 0.0 { all } else { irradiance(p + e1 * x + e2 * y).1 }
+                };
+                target.luminance(r, mirrored, at) * factor
             }
             None => direct,
         };

@@ -125,8 +125,7 @@ impl TargetReturn {
     }
 
     /// The luminance the camera sees at the target's centre at `range_m`, from its own
-    /// luminance (or anything proportional to it) in two parts, `direct_at(x, y)` and
-    /// `scattered_at(x, y)` ([`target_return`]).
+    /// luminance (or anything proportional to it) `luminance_at(x, y)` ([`target_return`]).
     /// `mirrored`: the light is the same at `(x, y)` and `(x, −y)` (every lamp in the plane
     /// through the target's centre and the camera that holds its `x` axis), so half the
     /// target is evaluated.
@@ -134,8 +133,7 @@ impl TargetReturn {
         &self,
         range_m: f64,
         mirrored: bool,
-        direct_at: impl Fn(f64, f64) -> PerLevel,
-        scattered_at: impl Fn(f64, f64) -> PerLevel,
+        luminance_at: impl Fn(f64, f64) -> PerLevel,
     ) -> PerLevel {
         target_return(
             &self.kernel,
@@ -143,8 +141,7 @@ impl TargetReturn {
             self.b_forward,
             range_m,
             Face { half_w_m: self.half_w_m, half_h_m: self.half_h_m, mirrored },
-            direct_at,
-            scattered_at,
+            luminance_at,
         )
     }
 }
@@ -173,7 +170,7 @@ const RETURN_GRID: usize = 11;
 
 /// The luminance \[cd/m²\] the camera sees at the centre of a rectangular target
 /// `2 half_w × 2 half_h` \[m\] at `range_m` \[m\] whose own luminance at `(x, y)` (from its
-/// centre, in its plane) is `direct_at(x, y) + scattered_at(x, y)`: the unscattered centre plus
+/// centre, in its plane) is `luminance_at(x, y)`: the unscattered centre plus
 /// the light from every part of the target that forward scattering brings into the centre's
 /// line of sight (docs/multiple-scattering.md §4). By reciprocity the weights are the spread
 /// of a ray from the camera to the target's plane, [`SpreadKernel`] at `n̄ = b_f r`; a ray that
@@ -190,14 +187,12 @@ pub fn target_return(
     b_forward_per_m: f64,
     range_m: f64,
     face: Face,
-    direct_at: impl Fn(f64, f64) -> PerLevel,
-    scattered_at: impl Fn(f64, f64) -> PerLevel,
+    luminance_at: impl Fn(f64, f64) -> PerLevel,
 ) -> PerLevel {
     let Face { half_w_m, half_h_m, mirrored } = face;
     let mean = b_forward_per_m * range_m;
     let spread = (-(c_per_m - b_forward_per_m) * range_m).exp();
     // The corners, edge midpoints and centre first: an evenly lit target needs no more.
-    let luminance_at = |x: f64, y: f64| direct_at(x, y) + scattered_at(x, y);
     let mut coarse = [[PerLevel::ZERO; 3]; 3];
     for (i, row) in coarse.iter_mut().enumerate() {
         for j in [1, 2, 0] {
@@ -279,12 +274,12 @@ mod tests {
         let kernel =
             SpreadKernel::for_phase(&Phase::Tabulated(Tabulated::petzold(PetzoldWater::TurbidHarbor)));
         // Lit unevenly (so the grid is used), the same above and below y = 0.
-        let direct = |x: f64, y: f64| level(if x > 0.05 { 3.0 } else { 1.0 } + 0.1 * y * y);
-        let scattered = |x: f64, y: f64| level(0.5 + 0.4 * x + 2.0 * y.abs());
+        let luminance =
+            |x: f64, y: f64| level(if x > 0.05 { 3.0 } else { 1.0 } + 0.1 * y * y + 0.4 * x + 2.0 * y.abs());
         for range_m in [0.3, 2.0, 7.0] {
             let face = |mirrored| Face { half_w_m: 0.27, half_h_m: 0.225, mirrored };
-            let whole = target_return(&kernel, 1.4, 1.0, range_m, face(false), direct, scattered);
-            let half = target_return(&kernel, 1.4, 1.0, range_m, face(true), direct, scattered);
+            let whole = target_return(&kernel, 1.4, 1.0, range_m, face(false), luminance);
+            let half = target_return(&kernel, 1.4, 1.0, range_m, face(true), luminance);
             let (a, b) = (whole.total(), half.total());
             assert!((a / b - 1.0).abs() < 1e-12, "{range_m} m: {a} vs {b}");
         }
