@@ -7,7 +7,7 @@
 
 use std::sync::OnceLock;
 
-use super::green::{CHI_NODES, PHI_NODES, PencilField, phi_node_rad};
+use super::green::{CHI_NODES, PHI_NODES, PSI_CELLS, PencilField, TAU_CELLS, phi_node_rad};
 use super::lamp_field::node;
 
 /// Steps of the arc integral per azimuth-node spacing.
@@ -76,10 +76,37 @@ impl CellWeight {
 #[derive(Clone)]
 pub(super) struct Azimuthal([f64; Azimuthal::ROW * PHI_NODES]);
 
+/// The quantities of a cell, in their order in each of [`Azimuthal`]'s rows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) enum Quantity {
+    /// The in-scatter emission.
+    Emission,
+    /// The planar irradiance.
+    Planar,
+    /// The emission of light scattered by less than `SHADOW_CAPS_RAD[c]`.
+    Shadow(usize),
+}
+
+impl Quantity {
+    fn offset(self) -> usize {
+        match self {
+            Quantity::Emission => 0,
+            Quantity::Planar => CHI_NODES,
+            Quantity::Shadow(c) => (2 + c) * CHI_NODES,
+        }
+    }
+}
+
 impl Azimuthal {
     /// Values per azimuth: 5 quantities at each `χ` node.
     const ROW: usize = 5 * CHI_NODES;
     pub(super) const ZERO: Azimuthal = Azimuthal([0.0; Azimuthal::ROW * PHI_NODES]);
+
+    /// `quantity` at azimuth node `m` and `χ` node `k`.
+    #[inline]
+    pub(super) fn at(&self, quantity: Quantity, k: usize, m: usize) -> f64 {
+        self.0[m * Self::ROW + quantity.offset() + k]
+    }
 
     fn row(&self, m: usize) -> &[f64] {
         &self.0[m * Self::ROW..(m + 1) * Self::ROW]
@@ -106,20 +133,42 @@ impl Azimuthal {
         }
         out
     }
+}
 
-    /// Writes the values into a lamp's tables, in the pencil's layout.
-    pub(super) fn store(&self, emission: &mut [f64], planar: &mut [f64], shadow: &mut [f64]) {
-        for m in 0..PHI_NODES {
-            let row = self.row(m);
-            for k in 0..CHI_NODES {
-                let n = k * PHI_NODES + m;
-                emission[n] = row[k];
-                planar[n] = row[CHI_NODES + k];
-                for c in 0..3 {
-                    shadow[3 * n + c] = row[(2 + c) * CHI_NODES + k];
-                }
-            }
-        }
+/// A pencil table's cells azimuth-major ([`Azimuthal`]), made on first use and shared by every
+/// lamp of the water: a derived copy, not part of the table's value (equal to any other, and
+/// not printed).
+#[derive(Default)]
+pub(super) struct PencilRows(OnceLock<Vec<Azimuthal>>);
+
+impl PencilRows {
+    /// Cell `(i, j)` of `pencil` (whose rows these are).
+    #[inline]
+    pub(super) fn cell<'a>(&'a self, pencil: &PencilField, i: usize, j: usize) -> &'a Azimuthal {
+        let cells = self.0.get_or_init(|| {
+            (0..TAU_CELLS * PSI_CELLS)
+                .map(|at| Azimuthal::of_pencil(pencil, at / PSI_CELLS, at % PSI_CELLS))
+                .collect()
+        });
+        &cells[i * PSI_CELLS + j]
+    }
+}
+
+impl Clone for PencilRows {
+    fn clone(&self) -> Self {
+        PencilRows::default()
+    }
+}
+
+impl PartialEq for PencilRows {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
+}
+
+impl std::fmt::Debug for PencilRows {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("PencilRows")
     }
 }
 

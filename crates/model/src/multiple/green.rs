@@ -28,6 +28,7 @@ use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 use uwllf_optics::{Phase, PhaseFunction, Water};
 
+use super::azimuth::{Azimuthal, PencilRows};
 use super::kernel::AngleSampler;
 
 /// Farthest optical distance tabulated.
@@ -83,6 +84,8 @@ pub struct PencilField {
     /// `shadow[((i · PSI + j) · DIRECTIONS + n) · 3 + c]`: the emission of light scattered by
     /// less than `SHADOW_CAPS_RAD[c]` (cumulative).
     shadow: Vec<f64>,
+    /// The cells azimuth-major, for the lamps' sums over their cones (made on first use).
+    rows: PencilRows,
 }
 
 /// Where the tables were found or how they were made, for a note in the results.
@@ -152,6 +155,7 @@ impl PencilField {
                 emission: vec![0.0; cells],
                 planar: vec![0.0; cells],
                 shadow: vec![0.0; 3 * cells],
+                rows: PencilRows::default(),
             };
         }
         let response = Response::new(phase);
@@ -213,7 +217,15 @@ impl PencilField {
                     (e1, p1, s1)
                 },
             );
-        let mut field = PencilField { albedo, tau_edges, psi_edges, emission, planar, shadow };
+        let mut field = PencilField {
+            albedo,
+            tau_edges,
+            psi_edges,
+            emission,
+            planar,
+            shadow,
+            rows: PencilRows::default(),
+        };
         for i in 0..TAU_CELLS {
             for j in 0..PSI_CELLS {
                 let (t0, t1) = (field.tau_edges[i], field.tau_edges[i + 1]);
@@ -267,6 +279,11 @@ impl PencilField {
     pub fn shadow(&self, i: usize, j: usize) -> &[f64] {
         let at = 3 * (i * PSI_CELLS + j) * DIRECTIONS;
         &self.shadow[at..at + 3 * DIRECTIONS]
+    }
+
+    /// Cell `(i, j)` azimuth-major (made for the whole table on first use).
+    pub(super) fn azimuthal(&self, i: usize, j: usize) -> &Azimuthal {
+        self.rows.cell(self, i, j)
     }
 }
 
@@ -520,7 +537,15 @@ fn read(path: &Path, key: &str) -> Result<PencilField, String> {
     }
     let psi_edges =
         (0..=PSI_CELLS).map(|j| std::f64::consts::PI * (j as f64 / PSI_CELLS as f64).powi(2)).collect();
-    Ok(PencilField { albedo, tau_edges: tau_edges(), psi_edges, emission, planar, shadow })
+    Ok(PencilField {
+        albedo,
+        tau_edges: tau_edges(),
+        psi_edges,
+        emission,
+        planar,
+        shadow,
+        rows: PencilRows::default(),
+    })
 }
 
 /// Writes the cache file atomically (a temporary file, then a rename).

@@ -19,40 +19,70 @@
 //! Physical units: the tables are per unit power in optical units, so the emission at a
 //! point is `c³ j` \[cd/m³ per cd of the lamp\] and the planar irradiance `c² e` \[lx/cd\].
 
-use std::sync::Arc;
+use std::sync::{Arc, OnceLock};
 
-use rayon::prelude::*;
 use uwllf_optics::{Cone, Vec3};
 
-use super::azimuth::{Azimuthal, CellWeight, add_arc};
+use super::azimuth::{Azimuthal, CellWeight, Quantity, add_arc};
 use super::green::{
-    CHI_NODES, DIRECTIONS, PHI_NODES, PSI_CELLS, PencilField, SHADOW_CAPS_RAD, TAU_CELLS, chi_node_rad,
-    phi_node_rad,
+    CHI_NODES, PHI_NODES, PencilField, SHADOW_CAPS_RAD, TAU_CELLS, chi_node_rad, phi_node_rad,
 };
 
 /// Sub-angles per pencil cell in the sum over the cone.
 const SUBSTEPS: usize = 8;
 /// Extra angles about the cone's edge in the lamp's table, over `[0, 2α]`.
 const EDGE_NODES: usize = 12;
+/// Bins of `[0, π]` in the index that finds a point's angle in the table.
+const PSI_BINS: usize = 4096;
 
-/// A lamp's scattered light, tabulated over `(τ, ψ, χ)` (see the module docs).
-#[derive(Debug, Clone, PartialEq)]
+/// A lamp's scattered light, tabulated over `(τ, ψ, χ, φ)` (see the module docs).
+///
+/// The table is made cell by cell on first use: a design sweep that evaluates each lamp on
+/// one line of sight reads a few hundred of its 3 000 `(τ, ψ)` cells, and every cell, made
+/// whenever, holds the same numbers (the sum over the cone is the same arithmetic in the
+/// same order).
 pub struct LampField {
     cone: Cone,
     c: f64,
+    /// The cone's half-angle \[rad\].
+    alpha: f64,
+    pencil: Arc<PencilField>,
     /// `ln τ` of each radial cell's centre.
     ln_tau: Vec<f64>,
     /// Angles from the aim of the table \[rad\], increasing.
     psi_rad: Vec<f64>,
-    /// `emission[(i · ψ + j) · DIRECTIONS + k · PHI + m]` per unit intensity (optical units).
-    emission: Vec<f64>,
-    /// `planar[..]` in the same layout, per unit intensity (optical units).
-    planar: Vec<f64>,
-    /// `shadow[(..) · 3 + c]`: the emission of light scattered by less than
-    /// `SHADOW_CAPS_RAD[c]`, per unit intensity (optical units).
-    shadow: Vec<f64>,
+    /// `psi_index[b]`: the last angle of the table at or below bin `b`'s start (bins of
+    /// `π / PSI_BINS`), where the search for a point's angle begins.
+    psi_index: Vec<u16>,
+    /// The cone's weights on the pencil's cells, per angle of the table (made on first use).
+    weights: Vec<OnceLock<Vec<(usize, CellWeight)>>>,
+    /// Cell `(i, j)` at `[i · ψ + j]`, per unit intensity in optical units (made on first use):
+    /// the emission, the planar irradiance and the emission of light scattered by less than
+    /// each of `SHADOW_CAPS_RAD`, for every direction node.
+    cells: Vec<OnceLock<Box<Azimuthal>>>,
     /// The last radial cell's outer edge (optical units): nothing is tabulated beyond.
     max_tau: f64,
+}
+
+impl std::fmt::Debug for LampField {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("LampField")
+            .field("cone", &self.cone)
+            .field("c", &self.c)
+            .field("alpha", &self.alpha)
+            .field("angles", &self.psi_rad.len())
+            .finish_non_exhaustive()
+    }
+}
+
+impl PartialEq for LampField {
+    /// The same lamp in the same water: the tables are a function of these.
+    fn eq(&self, other: &Self) -> bool {
+        self.cone == other.cone
+            && self.c == other.c
+            && self.alpha == other.alpha
+            && (Arc::ptr_eq(&self.pencil, &other.pencil) || self.pencil == other.pencil)
+    }
 }
 
 impl LampField {
@@ -66,74 +96,80 @@ impl LampField {
         psi_rad.extend((1..=EDGE_NODES).map(|m| 2.0 * alpha * m as f64 / EDGE_NODES as f64));
         psi_rad.sort_by(f64::total_cmp);
         psi_rad.dedup_by(|a, b| (*a - *b).abs() < 1e-12);
-        // The cone's weight on each pencil cell, for every angle of the table: a map from the
-        // pencil's azimuth nodes to the lamp's (the pencils of one cell lie on an arc about r̂,
-        // each with its own plane through r̂, so the lamp's field at azimuth φ is the pencil's
-        // averaged over φ − β along the arc).
-        let weights: Vec<Vec<(usize, CellWeight)>> = psi_rad
-            .iter()
-            .map(|&psi| {
-                edges
-                    .windows(2)
-                    .enumerate()
-                    .filter_map(|(j, cell)| {
-                        let h = (cell[1] - cell[0]) / SUBSTEPS as f64;
-                        let (mut full, mut map, mut partial) = (0.0, [[0.0; PHI_NODES]; PHI_NODES], false);
-                        for s in 0..SUBSTEPS {
-                            let p = cell[0] + (s as f64 + 0.5) * h;
-                            let share = cap_share(p, psi, alpha);
-                            if share >= 1.0 {
-                                full += p.sin() * h;
-                            } else if share > 0.0 {
-                                add_arc(&mut map, p.sin() * h, std::f64::consts::PI * share);
-                                partial = true;
-                            }
-                        }
-                        match (partial, full > 0.0) {
-                            (false, false) => None,
-                            (false, true) => Some((j, CellWeight::Circle(full))),
-                            (true, _) => {
-                                if full > 0.0 {
-                                    add_arc(&mut map, full, std::f64::consts::PI);
-                                }
-                                Some((j, CellWeight::arc(&map)))
-                            }
-                        }
-                    })
-                    .collect()
+        let psi_index = (0..PSI_BINS)
+            .map(|b| {
+                let start = std::f64::consts::PI * b as f64 / PSI_BINS as f64;
+                psi_rad.partition_point(|&v| v <= start).saturating_sub(1) as u16
             })
             .collect();
-        let n_psi = psi_rad.len();
-        let cell_len = n_psi * DIRECTIONS;
-        let mut emission = vec![0.0; TAU_CELLS * cell_len];
-        let mut planar = vec![0.0; TAU_CELLS * cell_len];
-        let mut shadow = vec![0.0; 3 * TAU_CELLS * cell_len];
-        emission
-            .par_chunks_mut(cell_len)
-            .zip(planar.par_chunks_mut(cell_len))
-            .zip(shadow.par_chunks_mut(3 * cell_len))
-            .enumerate()
-            .for_each(|(i, ((emission, planar), shadow))| {
-                // This radius's pencil cells, azimuth-major (see `Azimuthal`).
-                let cells: Vec<Azimuthal> =
-                    (0..PSI_CELLS).map(|jp| Azimuthal::of_pencil(pencil, i, jp)).collect();
-                for (j, weights) in weights.iter().enumerate() {
-                    let mut lamp = Azimuthal::ZERO;
-                    for (jp, weight) in weights {
-                        weight.add(&cells[*jp], &mut lamp);
-                    }
-                    let at = j * DIRECTIONS;
-                    lamp.store(
-                        &mut emission[at..at + DIRECTIONS],
-                        &mut planar[at..at + DIRECTIONS],
-                        &mut shadow[3 * at..3 * (at + DIRECTIONS)],
-                    );
-                }
-            });
         let tau = pencil.tau_edges();
         let ln_tau = tau.windows(2).map(|w| (0.5 * (w[0] + w[1])).ln()).collect();
         let max_tau = tau[tau.len() - 1];
-        LampField { cone, c: c_per_m, ln_tau, psi_rad, emission, planar, shadow, max_tau }
+        let n_psi = psi_rad.len();
+        LampField {
+            cone,
+            c: c_per_m,
+            alpha,
+            pencil: pencil.clone(),
+            ln_tau,
+            psi_index,
+            weights: (0..n_psi).map(|_| OnceLock::new()).collect(),
+            cells: (0..TAU_CELLS * n_psi).map(|_| OnceLock::new()).collect(),
+            psi_rad,
+            max_tau,
+        }
+    }
+
+    /// The cone's weight on each pencil cell at the table's angle `j`: a map from the pencil's
+    /// azimuth nodes to the lamp's (the pencils of one cell lie on an arc about r̂, each with
+    /// its own plane through r̂, so the lamp's field at azimuth φ is the pencil's averaged over
+    /// φ − β along the arc).
+    fn weights(&self, j: usize) -> &[(usize, CellWeight)] {
+        self.weights[j].get_or_init(|| {
+            let (psi, alpha) = (self.psi_rad[j], self.alpha);
+            self.pencil
+                .psi_edges()
+                .windows(2)
+                .enumerate()
+                .filter_map(|(j, cell)| {
+                    let h = (cell[1] - cell[0]) / SUBSTEPS as f64;
+                    let (mut full, mut map, mut partial) = (0.0, [[0.0; PHI_NODES]; PHI_NODES], false);
+                    for s in 0..SUBSTEPS {
+                        let p = cell[0] + (s as f64 + 0.5) * h;
+                        let share = cap_share(p, psi, alpha);
+                        if share >= 1.0 {
+                            full += p.sin() * h;
+                        } else if share > 0.0 {
+                            add_arc(&mut map, p.sin() * h, std::f64::consts::PI * share);
+                            partial = true;
+                        }
+                    }
+                    match (partial, full > 0.0) {
+                        (false, false) => None,
+                        (false, true) => Some((j, CellWeight::Circle(full))),
+                        (true, _) => {
+                            if full > 0.0 {
+                                add_arc(&mut map, full, std::f64::consts::PI);
+                            }
+                            Some((j, CellWeight::arc(&map)))
+                        }
+                    }
+                })
+                .collect()
+        })
+    }
+
+    /// The lamp's cell `(i, j)`: the pencil's cells of radius `i` summed with the cone's weights
+    /// at angle `j`.
+    #[inline]
+    fn cell(&self, i: usize, j: usize) -> &Azimuthal {
+        self.cells[i * self.psi_rad.len() + j].get_or_init(|| {
+            let mut lamp = Box::new(Azimuthal::ZERO);
+            for (jp, weight) in self.weights(j) {
+                weight.add(self.pencil.azimuthal(i, *jp), &mut lamp);
+            }
+            lamp
+        })
     }
 
     /// Scattered light's emission towards `out` \[cd/m³ per cd\] at `d = Q − lamp`, `l = |d|`:
@@ -141,7 +177,7 @@ impl LampField {
     #[inline]
     pub fn emission_per_cd(&self, d: Vec3, l: f64, out: Vec3) -> f64 {
         let c = self.c;
-        c * c * c * self.lookup(&self.emission, 1, 0, d, l, out)
+        c * c * c * self.lookup(Quantity::Emission, d, l, out)
     }
 
     /// The part of [`LampField::emission_per_cd`] \[cd/m³ per cd\] from light scattered by
@@ -154,8 +190,8 @@ impl LampField {
         let Some(at) = self.locate(d, l, out) else { return 0.0 };
         let level = |c: usize| match c {
             0 => 0.0,
-            4 => self.read(&self.emission, 1, 0, &at),
-            c => self.read(&self.shadow, 3, c - 1, &at),
+            4 => self.read(Quantity::Emission, &at),
+            c => self.read(Quantity::Shadow(c - 1), &at),
         };
         let c3 = self.c * self.c * self.c;
         c3 * ((1.0 - f) * level(c) + if f > 0.0 { f * level(c + 1) } else { 0.0 })
@@ -165,13 +201,13 @@ impl LampField {
     /// vector into the water it faces).
     #[inline]
     pub fn planar_per_cd(&self, d: Vec3, l: f64, normal: Vec3) -> f64 {
-        self.c * self.c * self.lookup(&self.planar, 1, 0, d, l, normal)
+        self.c * self.c * self.lookup(Quantity::Planar, d, l, normal)
     }
 
-    /// Interpolates `table`, whose entries per direction node are `stride` long, at entry
-    /// `offset` of each.
-    fn lookup(&self, table: &[f64], stride: usize, offset: usize, d: Vec3, l: f64, towards: Vec3) -> f64 {
-        self.locate(d, l, towards).map_or(0.0, |at| self.read(table, stride, offset, &at))
+    /// Interpolates `quantity` at `(d, l, towards)`.
+    #[inline]
+    fn lookup(&self, quantity: Quantity, d: Vec3, l: f64, towards: Vec3) -> f64 {
+        self.locate(d, l, towards).map_or(0.0, |at| self.read(quantity, &at))
     }
 
     /// Where `(d, l, towards)` falls in the tables (`None` beyond the last radial cell).
@@ -183,26 +219,48 @@ impl LampField {
         }
         let (i, fi) = bracket_geometric(&self.ln_tau, tau.ln());
         let axis = self.cone.axis.get();
-        let cos_psi = (d.dot(axis) / l).clamp(-1.0, 1.0);
-        let (j, fj) = bracket(&self.psi_rad, cos_psi.acos());
-        // The direction in the frame of r̂ and the plane through the aim (as the pencil's).
         let r = d / l;
+        let cos_psi = r.dot(axis);
+        let (j, fj) = self.bracket_psi(cos_psi.clamp(-1.0, 1.0).acos());
+        // The direction in the frame of r̂ and the plane through the aim (as the pencil's); the
+        // azimuth's atan2 needs that plane's normal only up to a positive factor.
         let e2 = {
-            let v = axis - r * r.dot(axis);
-            if v.length() > 1e-9 { v.normalize() } else { r.any_orthonormal_vector() }
+            let v = axis - r * cos_psi;
+            if v.length_squared() > 1e-18 { v } else { r.any_orthonormal_vector() }
         };
         let chi = towards.dot(r).clamp(-1.0, 1.0).acos();
         let phi = towards.dot(r.cross(e2)).atan2(towards.dot(e2)).abs();
-        let (k, fk) = node(chi / chi_node_rad(1), CHI_NODES);
-        let (m, fm) = node(phi / phi_node_rad(1), PHI_NODES);
+        let (k, fk) = node(chi * (1.0 / chi_node_rad(1)), CHI_NODES);
+        let (m, fm) = node(phi * (1.0 / phi_node_rad(1)), PHI_NODES);
         Some(Located { i, fi, j, fj, k, fk, m, fm })
     }
 
-    /// The interpolated value of `table` (entries `stride` long, entry `offset`) at `at`.
+    /// [`bracket`] of `psi` \[rad\] in the table's angles, begun from the index.
     #[inline]
-    fn read(&self, table: &[f64], stride: usize, offset: usize, at: &Located) -> f64 {
+    fn bracket_psi(&self, psi: f64) -> (usize, f64) {
+        let nodes = &self.psi_rad;
+        let n = nodes.len();
+        if psi <= nodes[0] {
+            return (0, 0.0);
+        }
+        if psi >= nodes[n - 1] {
+            return (n - 2, 1.0);
+        }
+        let bin = ((psi * (PSI_BINS as f64 / std::f64::consts::PI)) as usize).min(PSI_BINS - 1);
+        let mut i = self.psi_index[bin] as usize;
+        while nodes[i + 1] <= psi {
+            i += 1;
+        }
+        while nodes[i] > psi {
+            i -= 1;
+        }
+        (i, (psi - nodes[i]) / (nodes[i + 1] - nodes[i]))
+    }
+
+    /// The interpolated value of `quantity` at `at`.
+    #[inline]
+    fn read(&self, quantity: Quantity, at: &Located) -> f64 {
         let Located { i, fi, j, fj, k, fk, m, fm } = *at;
-        let n_psi = self.psi_rad.len();
         let mut v = 0.0;
         for (di, wi) in [(0, 1.0 - fi), (1, fi)] {
             for (dj, wj) in [(0, 1.0 - fj), (1, fj)] {
@@ -210,10 +268,10 @@ impl LampField {
                 if w == 0.0 {
                     continue;
                 }
-                let at = stride * ((i + di) * n_psi + j + dj) * DIRECTIONS;
-                let cell = |n: usize| table[at + stride * n + offset];
-                let lo = (1.0 - fm) * cell(k * PHI_NODES + m) + fm * cell(k * PHI_NODES + m + 1);
-                let hi = (1.0 - fm) * cell((k + 1) * PHI_NODES + m) + fm * cell((k + 1) * PHI_NODES + m + 1);
+                let cell = self.cell(i + di, j + dj);
+                let value = |k: usize, m: usize| cell.at(quantity, k, m);
+                let lo = (1.0 - fm) * value(k, m) + fm * value(k, m + 1);
+                let hi = (1.0 - fm) * value(k + 1, m) + fm * value(k + 1, m + 1);
                 v += w * ((1.0 - fk) * lo + fk * hi);
             }
         }
@@ -293,7 +351,29 @@ pub fn cap_share(w: f64, psi: f64, alpha: f64) -> f64 {
 
 #[cfg(test)]
 mod tests {
-    use super::{bracket, bracket_geometric, cap_share};
+    use std::sync::Arc;
+
+    use uwllf_optics::{Cone, UnitVec3, Vec3};
+
+    use super::super::green::PencilField;
+    use super::{LampField, bracket, bracket_geometric, cap_share};
+
+    #[test]
+    fn the_indexed_angle_bracket_agrees_with_the_search() {
+        let phase = uwllf_optics::Phase::HenyeyGreenstein(uwllf_optics::HenyeyGreenstein::new(0.8).unwrap());
+        let pencil = Arc::new(PencilField::build_with(0.0, &phase, 10_000));
+        for divergence in [0.05, 0.177, 0.6, 2.0] {
+            let cone = Cone::new(Vec3::ZERO, UnitVec3::new("axis", Vec3::Z).unwrap(), divergence);
+            let lamp = LampField::new(cone, divergence, 1.0, &pencil);
+            for k in 0..=20_000 {
+                let psi = std::f64::consts::PI * k as f64 / 20_000.0;
+                assert_eq!(lamp.bracket_psi(psi), bracket(&lamp.psi_rad, psi), "ψ = {psi}");
+            }
+            for &node in &lamp.psi_rad {
+                assert_eq!(lamp.bracket_psi(node), bracket(&lamp.psi_rad, node), "at the node {node}");
+            }
+        }
+    }
 
     #[test]
     fn the_geometric_bracket_agrees_with_the_search() {
