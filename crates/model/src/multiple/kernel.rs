@@ -215,7 +215,7 @@ impl Spread<'_> {
         if radius_rad <= 0.0 {
             return self.unscattered;
         }
-        let k = self.upper_rad.partition_point(|&u| u <= radius_rad);
+        let k = first_edge_above(self.upper_rad, radius_rad);
         let at = |cumulative: &[f64]| {
             if k >= cumulative.len() {
                 return cumulative[cumulative.len() - 1];
@@ -227,6 +227,26 @@ impl Spread<'_> {
         };
         ((1.0 - self.f) * at(self.lo) + self.f * at(self.hi)).clamp(self.unscattered.min(1.0), 1.0)
     }
+}
+
+/// The index of the first of the kernel's bin edges `edges` above `radius_rad`: from the bins'
+/// logarithmic spacing, then checked against the edges themselves (the same as a search).
+#[inline]
+fn first_edge_above(edges: &[f64], radius_rad: f64) -> usize {
+    let n = edges.len();
+    let mut k = if radius_rad < edges[0] {
+        0
+    } else {
+        (1.0 + (radius_rad / W_MIN_RAD).ln() * (W_BINS as f64 / (W_MAX_RAD / W_MIN_RAD).ln())) as usize
+    }
+    .min(n);
+    while k > 0 && edges[k - 1] > radius_rad {
+        k -= 1;
+    }
+    while k < n && edges[k] <= radius_rad {
+        k += 1;
+    }
+    k
 }
 
 /// Draws scattering angles below `max_rad` from a phase function, by its tabulated inverse
@@ -274,6 +294,18 @@ impl AngleSampler {
 mod tests {
     use super::*;
     use uwllf_optics::{HenyeyGreenstein, PetzoldWater, Tabulated};
+
+    #[test]
+    fn the_edge_above_a_radius_is_the_search_s() {
+        let kernel = SpreadKernel::for_phase(&Phase::HenyeyGreenstein(HenyeyGreenstein::new(0.9).unwrap()));
+        let edges = &kernel.upper_rad;
+        let mut radii: Vec<f64> = (0..20_000).map(|i| 1e-7 * 1.001_f64.powi(i)).collect();
+        radii.extend(edges.iter().copied());
+        radii.extend([0.0, 5.0, 1e3]);
+        for r in radii {
+            assert_eq!(first_edge_above(edges, r), edges.partition_point(|&u| u <= r), "{r}");
+        }
+    }
 
     #[test]
     fn orders_are_distributions_and_spread_with_order() {

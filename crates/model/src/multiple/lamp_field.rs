@@ -219,7 +219,7 @@ impl LampField {
         }
         let (i, fi) = bracket_geometric(&self.ln_tau, tau.ln());
         let axis = self.cone.axis.get();
-        let r = d / l;
+        let r = d * (1.0 / l);
         let cos_psi = r.dot(axis);
         let (j, fj) = self.bracket_psi(cos_psi.clamp(-1.0, 1.0).acos());
         // The direction in the frame of r̂ and the plane through the aim (as the pencil's); the
@@ -296,7 +296,9 @@ struct Located {
 /// The node below `x` (in node units) and the fraction towards the next, of `n` nodes.
 #[inline]
 pub(super) fn node(x: f64, n: usize) -> (usize, f64) {
-    let k = (x.floor().max(0.0) as usize).min(n - 2);
+    // The cast truncates, which is the floor for x ≥ 0 (and a call to `floor` is not inlined
+    // on the baseline x86-64 target).
+    let k = (x.max(0.0) as usize).min(n - 2);
     (k, (x - k as f64).clamp(0.0, 1.0))
 }
 
