@@ -16,6 +16,7 @@
 //! - [`estimate`]: means, standard errors and the keyed random streams;
 //! - [`line_of_sight`]: the axis or one pixel, the quantities of Eq. 7;
 //! - [`image`]: the luminance image and its standard-error image;
+//! - [`region`]: the mean luminance of an image region estimated directly (`--regions-only`);
 //! - [`single_scatter`]: the direct beam scattered once, by a plain equiangular estimator
 //!   kept apart from the tracer as a cross-check.
 #![deny(missing_docs)]
@@ -27,6 +28,7 @@ pub mod image;
 mod inverse_cdf;
 pub mod light_tracing;
 pub mod line_of_sight;
+pub mod region;
 pub mod sampling;
 pub mod scene;
 pub mod single_scatter;
