@@ -500,6 +500,25 @@ pub struct MonteCarloArgs {
     /// Image size, `WIDTHxHEIGHT` [px] (also the grid `--pixel` counts in).
     #[arg(long, value_name = "WxH", value_parser = parse_size, default_value = "320x240")]
     pub resolution: (usize, usize),
+    /// Estimate only the target region's and its background ring's mean luminance, by paths
+    /// through their pixels only (no image), and the contrast C from them; with no ring (the
+    /// board fills the frame) the background is the target's pixels without the board.
+    /// `--samples` then counts paths a region.
+    #[arg(long, conflicts_with_all = ["axis", "pixel"])]
+    pub regions_only: bool,
+    /// With --regions-only: run each region in rounds until its mean's relative standard error
+    /// is at most this, or it reaches --max-paths (unless --samples fixes the paths).
+    #[arg(
+        long,
+        value_name = "FRACTION",
+        default_value_t = 0.05,
+        requires = "regions_only",
+        conflicts_with = "samples"
+    )]
+    pub target_error: f64,
+    /// With --regions-only: the most paths a region may take on its way to --target-error.
+    #[arg(long, value_name = "N", default_value_t = 20_000_000, requires = "regions_only")]
+    pub max_paths: u64,
     /// Transport options.
     #[command(flatten)]
     pub transport: TransportArgs,

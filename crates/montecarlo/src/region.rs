@@ -81,7 +81,7 @@ pub enum RegionEffort {
 /// and at least [`MIN_GROWTH`] times, so that rounds do not crawl.
 const MAX_GROWTH: f64 = 4.0;
 /// See [`MAX_GROWTH`].
-const MIN_GROWTH: f64 = 0.5;
+const MIN_GROWTH: f64 = 0.25;
 
 /// The region's mean luminance [cd/m²] by [`region_sums`] in rounds under `effort`;
 /// `report(paths so far, relative error so far)` after each round of batches.

@@ -10,6 +10,7 @@ mod fov;
 mod imaging;
 mod model;
 mod montecarlo;
+mod regions;
 mod render;
 mod scenario;
 mod shell;

@@ -1,6 +1,7 @@
 //! `uwllf montecarlo`: photon transport in the scenario's scene (issue: Monte Carlo). On a
 //! line of sight (`--axis`, `--pixel`) it prints the quantities of Eq. 7 with standard errors,
-//! split by scattering order; otherwise it renders the luminance image and its error image.
+//! split by scattering order; with `--regions-only` the target and background-ring means
+//! (module `regions`); otherwise it renders the luminance image and its error image.
 
 use std::process::ExitCode;
 use std::time::Instant;
@@ -10,8 +11,9 @@ use serde_json::{Value, json};
 use uwllf_imageio::{Gray, encode_npy_f64, encode_png8};
 use uwllf_montecarlo::image::{Region, region_mean, regions, render};
 use uwllf_montecarlo::line_of_sight::{AXIS_STREAM, Estimator};
-use uwllf_montecarlo::{Estimate, LineOfSightEstimate, TraceSettings, Tracer};
-use uwllf_optics::{Pinhole, UnitVec3};
+use uwllf_montecarlo::region::RegionEffort;
+use uwllf_montecarlo::{Estimate, LineOfSightEstimate, RayEstimate, TraceSettings, Tracer};
+use uwllf_optics::{Pinhole, Scene, UnitVec3};
 
 use super::imaging::surfaces;
 use super::transport::{mc_scene, scene_json, settings};
@@ -52,8 +54,13 @@ pub fn run(a: &MonteCarloArgs) -> anyhow::Result<ExitCode> {
     let (board, pool) = surfaces(&a.geometry, &scene)?;
     let mc = mc_scene(&scene, Some(board), pool)?;
     let line = a.axis || a.pixel.is_some();
-    if let (true, Some(o)) = (line, &a.output) {
+    if let (true, Some(o)) = (line || a.regions_only, &a.output) {
         output::check_overwrite(o, a.force.force)?;
+    }
+    if a.regions_only {
+        let effort = super::regions::effort(a.samples, a.target_error, a.max_paths)?;
+        let head = head(a, &loaded, &scene, &trace);
+        return regions_only(a, head, &scene, &mc, pool, trace, &pinhole, effort);
     }
     let samples = a.samples.unwrap_or(if line { DEFAULT_LINE_SAMPLES } else { DEFAULT_PIXEL_SAMPLES });
     ensure!(samples >= 2, "--samples must be at least 2 (a standard error needs two), got {samples}");
@@ -71,21 +78,7 @@ pub fn run(a: &MonteCarloArgs) -> anyhow::Result<ExitCode> {
              {MAX_IMAGE_PATHS} (about an hour of tracing); lower --samples or --resolution"
         );
     }
-    let head = json!({
-        "uwllf_version": env!("CARGO_PKG_VERSION"),
-        "scenario_name": loaded.resolved.name,
-        "scenario_origin": loaded.origin,
-        "range_m": scene.target.range_m(),
-        "range_al": scene.water.range_al(scene.target.range_m()),
-        "max_scatter": trace.max_scatter,
-        "seed": a.transport.seed,
-        "strategies": {
-            "equiangular": trace.strategies.equiangular,
-            "free_flight": trace.strategies.free_flight,
-            "lamp_directed": trace.strategies.lamp_directed,
-        },
-        "threads": rayon::current_num_threads(),
-    });
+    let head = head(a, &loaded, &scene, &trace);
     if line {
         let direction = match a.pixel {
             None => UnitVec3::Z,
@@ -112,6 +105,146 @@ pub fn run(a: &MonteCarloArgs) -> anyhow::Result<ExitCode> {
         let names: Vec<&str> = scene.sources.iter().map(|s| s.name()).collect();
         image(a, &names, head, &mc, trace, &pinhole, samples)
     }
+}
+
+/// What every output of the command starts with.
+fn head(a: &MonteCarloArgs, loaded: &crate::scenario::Loaded, scene: &Scene, trace: &TraceSettings) -> Value {
+    json!({
+        "uwllf_version": env!("CARGO_PKG_VERSION"),
+        "scenario_name": loaded.resolved.name,
+        "scenario_origin": loaded.origin,
+        "range_m": scene.target.range_m(),
+        "range_al": scene.water.range_al(scene.target.range_m()),
+        "max_scatter": trace.max_scatter,
+        "seed": a.transport.seed,
+        "strategies": {
+            "equiangular": trace.strategies.equiangular,
+            "free_flight": trace.strategies.free_flight,
+            "lamp_directed": trace.strategies.lamp_directed,
+        },
+        "threads": rayon::current_num_threads(),
+    })
+}
+
+/// The mask labels of `pinhole`'s pixels (row-major): the target, the background ring
+/// ([`regions`], the board scaled by [`uwllf_montecarlo::image::RING_SCALE`]) and the rest.
+fn region_labels(pinhole: &Pinhole, board: Option<&uwllf_optics::Board>) -> Vec<u8> {
+    regions(pinhole, board)
+        .iter()
+        .map(|r| match r {
+            Region::Target => uwllf_imageio::mask::TARGET,
+            Region::BackgroundRing => uwllf_imageio::mask::BACKGROUND,
+            Region::Other => uwllf_imageio::mask::IGNORED,
+        })
+        .collect()
+}
+
+/// `--regions-only`: the two region means and the contrast, without the image.
+#[allow(clippy::too_many_arguments)]
+fn regions_only(
+    a: &MonteCarloArgs,
+    mut out: Value,
+    scene: &Scene,
+    mc: &uwllf_montecarlo::McScene,
+    pool: Option<uwllf_optics::Pool>,
+    trace: TraceSettings,
+    pinhole: &Pinhole,
+    effort: RegionEffort,
+) -> anyhow::Result<ExitCode> {
+    use super::regions::{BackgroundFrom, pixels_labelled, solve};
+    let labels = region_labels(pinhole, mc.board());
+    let target = pixels_labelled(&labels, uwllf_imageio::mask::TARGET);
+    let ring = pixels_labelled(&labels, uwllf_imageio::mask::BACKGROUND);
+    let bar = Bar::new("regions", crate::progress::quiet());
+    let start = Instant::now();
+    let r = solve(
+        mc,
+        || mc_scene(scene, None, pool),
+        pinhole,
+        &target,
+        &ring,
+        trace,
+        effort,
+        a.transport.seed,
+        0,
+        &|note| bar.set(0, 0, note),
+    )?;
+    let wall = start.elapsed().as_secs_f64();
+    bar.finish();
+    let (w, h) = (pinhole.width, pinhole.height);
+    let c = r.contrast();
+    out["mode"] = json!("regions");
+    out["resolution_px"] = json!([w, h]);
+    out["effort"] = match effort {
+        RegionEffort::Fixed(s) => json!({ "paths_per_region": s }),
+        RegionEffort::Target { relative, max_paths, .. } => {
+            json!({ "target_relative_error": relative, "max_paths_per_region": max_paths })
+        }
+    };
+    let region = |e: &RayEstimate, pixels: usize| {
+        json!({
+            "mean_cd_m2": e.total.mean,
+            "stderr_cd_m2": e.total.stderr,
+            "relative_error": e.total.relative_error(),
+            "pixels": pixels,
+            "paths": e.samples,
+            "largest_path_share": e.largest_share,
+        })
+    };
+    out["target"] = region(&r.target, r.target_pixels);
+    out["background"] = region(&r.background, r.background_pixels);
+    out["background"]["from"] = json!(r.background_from);
+    out["contrast"] = json!(c.map(|c| c.mean));
+    out["contrast_stderr"] = json!(c.map(|c| c.stderr));
+    out["paths"] = json!(r.paths());
+    let vertices = r.target.vertices + r.background.vertices;
+    out["vertices"] = json!(vertices);
+    out["wall_s"] = json!(wall);
+    out["vertices_per_s_per_core"] = json!(vertices as f64 / wall / rayon::current_num_threads() as f64);
+    let text = match a.format {
+        Format::Json => serde_json::to_string_pretty(&out)? + "\n",
+        Format::Csv => output::json_csv(&out)?,
+        Format::Table => {
+            let pm = |e: Estimate| format!("{} ± {}", num(e.mean), num(e.stderr));
+            let reg = |e: &RayEstimate, pixels: usize| {
+                format!(
+                    "{} cd/m² ({:.1} %) over {pixels} px, {} paths",
+                    pm(e.total),
+                    100.0 * e.total.relative_error(),
+                    e.samples
+                )
+            };
+            output::key_value_table(&[
+                (
+                    "regions".into(),
+                    format!(
+                        "{w} × {h} px at {} m, up to {} events",
+                        num(scene.target.range_m()),
+                        trace.max_scatter
+                    ),
+                ),
+                ("target".into(), reg(&r.target, r.target_pixels)),
+                (
+                    match r.background_from {
+                        BackgroundFrom::Ring => "background ring".into(),
+                        BackgroundFrom::NoBoard => "background (no board)".into(),
+                    },
+                    reg(&r.background, r.background_pixels),
+                ),
+                ("contrast C".into(), c.map_or("undefined (no background light)".into(), pm)),
+                ("paths".into(), r.paths().to_string()),
+                (
+                    "wall time".into(),
+                    format!(
+                        "{wall:.2} s, {} vertices/s/core",
+                        num(out["vertices_per_s_per_core"].as_f64().unwrap_or(0.0))
+                    ),
+                ),
+            ])
+        }
+    };
+    output::emit(&text, a.output.as_deref())?;
+    Ok(ExitCode::SUCCESS)
 }
 
 /// `"name": mean, "name_stderr": stderr` into `out`.
@@ -289,14 +422,7 @@ fn image(
     let gray = |v: &[f64]| Gray::from_vec(w, h, v.to_vec());
     staging.write("luminance.npy", &encode_npy_f64(&gray(&img.luminance)?))?;
     staging.write("stderr.npy", &encode_npy_f64(&gray(&img.stderr)?))?;
-    let labels: Vec<u8> = region
-        .iter()
-        .map(|r| match r {
-            Region::Target => uwllf_imageio::mask::TARGET,
-            Region::BackgroundRing => uwllf_imageio::mask::BACKGROUND,
-            Region::Other => uwllf_imageio::mask::IGNORED,
-        })
-        .collect();
+    let labels = region_labels(pinhole, mc.board());
     staging.write("regions.png", &encode_png8(&Gray::from_vec(w, h, labels)?)?)?;
     staging.write("luminance.png", &encode_png8(&preview(&img.luminance, w, h)?)?)?;
     let mut regions_json = json!({});

@@ -1,0 +1,161 @@
+//! The target and background means of an image by photon transport, without the image
+//! (`--regions-only` of `uwllf montecarlo` and `uwllf experiment simulate --engine
+//! montecarlo`; docs/model.md §9 "Regions only"): paths go through the pixels of the target
+//! region and of its background ring only ([`uwllf_montecarlo::region`]), each region run to
+//! its own relative standard error, and the contrast `C = (L_T' − L_B) / L_B` of Eq. 7 follows
+//! with its error propagated. Where the board fills the frame and there is no ring, the
+//! background is the same target pixels in the scene without the board (the paper's
+//! near-range background, docs/model.md §9).
+
+use anyhow::ensure;
+use serde::{Deserialize, Serialize};
+use uwllf_montecarlo::estimate::mix;
+use uwllf_montecarlo::region::{RING_REGION_STREAM, RegionEffort, TARGET_REGION_STREAM, region_estimate};
+use uwllf_montecarlo::{Estimate, LineOfSightEstimate, McScene, RayEstimate, TraceSettings, Tracer};
+use uwllf_optics::Pinhole;
+
+/// Paths of a region's first round when it runs to a target error: enough for a first
+/// standard error to plan the next round by.
+pub const PILOT_PATHS: u64 = 4096;
+/// The most paths a region may take: the line-of-sight cap of `uwllf montecarlo`.
+pub const MAX_PATHS: u64 = super::montecarlo::MAX_LINE_SAMPLES;
+
+/// The effort flags (`--samples` a region, or `--target-error` up to `--max-paths`).
+pub fn effort(samples: Option<u64>, target_error: f64, max_paths: u64) -> anyhow::Result<RegionEffort> {
+    if let Some(s) = samples {
+        ensure!(s >= 2, "--samples must be at least 2 paths a region (a standard error needs two), got {s}");
+        ensure!(s <= MAX_PATHS, "--samples {s} is more than the limit of {MAX_PATHS} paths a region");
+        return Ok(RegionEffort::Fixed(s));
+    }
+    ensure!(
+        target_error.is_finite() && target_error > 0.0 && target_error < 1.0,
+        "--target-error must be a relative standard error in (0, 1), got {target_error}"
+    );
+    ensure!(
+        (PILOT_PATHS..=MAX_PATHS).contains(&max_paths),
+        "--max-paths must lie in {PILOT_PATHS} … {MAX_PATHS} paths a region, got {max_paths}"
+    );
+    Ok(RegionEffort::Target { relative: target_error, pilot: PILOT_PATHS, max_paths })
+}
+
+/// The effort as a run's option record.
+pub fn effort_options(e: &RegionEffort) -> Vec<(&'static str, String)> {
+    match *e {
+        RegionEffort::Fixed(s) => vec![("--samples", s.to_string())],
+        RegionEffort::Target { relative, max_paths, .. } => {
+            vec![("--target-error", relative.to_string()), ("--max-paths", max_paths.to_string())]
+        }
+    }
+}
+
+/// Where the background mean comes from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum BackgroundFrom {
+    /// The ring of pixels around the target.
+    Ring,
+    /// The target's pixels in the scene without the board (the board fills the frame).
+    NoBoard,
+}
+
+/// The two region means of one scene.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Regions {
+    /// The target region: `L_T + L(0, r0)` averaged over its pixels [cd/m²].
+    pub target: RayEstimate,
+    /// The background [cd/m²].
+    pub background: RayEstimate,
+    /// Where the background comes from.
+    pub background_from: BackgroundFrom,
+    /// Pixels of the target region.
+    pub target_pixels: usize,
+    /// Pixels the background was taken over.
+    pub background_pixels: usize,
+}
+
+impl Regions {
+    /// The contrast with its first-order standard error (the regions are independent runs);
+    /// `None` without background light.
+    pub fn contrast(&self) -> Option<Estimate> {
+        LineOfSightEstimate { with_target: self.target, background: self.background }.contrast()
+    }
+
+    /// Paths traced in all.
+    pub fn paths(&self) -> u64 {
+        self.target.samples + self.background.samples
+    }
+
+    /// The target and background means with their errors, `scale` times (light is linear in
+    /// the lamps' intensity).
+    pub fn means_scaled(&self, scale: f64) -> (Estimate, Estimate) {
+        let s = |e: Estimate| Estimate { mean: scale * e.mean, stderr: scale * e.stderr };
+        (s(self.target.total), s(self.background.total))
+    }
+}
+
+/// The pixels (row-major `y · width + x`) whose label in `labels` is `label`.
+pub fn pixels_labelled(labels: &[u8], label: u8) -> Vec<u32> {
+    (0..labels.len() as u32).filter(|&i| labels[i as usize] == label).collect()
+}
+
+/// Estimates the regions of `with_board` (the target's pixels `target`, the ring's `ring`);
+/// with no ring, the background over `target` in `open()`, the scene without the board. The
+/// streams are keyed by `key` (one a scene, so that two scenes never share paths).
+/// `progress(note)` after each round of batches.
+#[allow(clippy::too_many_arguments)]
+pub fn solve(
+    with_board: &McScene,
+    open: impl FnOnce() -> anyhow::Result<McScene>,
+    pinhole: &Pinhole,
+    target: &[u32],
+    ring: &[u32],
+    trace: TraceSettings,
+    effort: RegionEffort,
+    seed: u64,
+    key: u64,
+    progress: &dyn Fn(&str),
+) -> anyhow::Result<Regions> {
+    ensure!(
+        !target.is_empty(),
+        "the board covers no pixel's centre: the target region is empty (a larger --resolution or a nearer board)"
+    );
+    let report = |what: &'static str| {
+        move |paths: u64, err: f64| progress(&format!("{what} {paths} paths ±{:.1} %", 100.0 * err))
+    };
+    let stream = |s: u64| if key == 0 { s } else { mix(key ^ s) };
+    let tracer = Tracer::new(with_board, trace);
+    let t = region_estimate(
+        &tracer,
+        pinhole,
+        target,
+        effort,
+        seed,
+        stream(TARGET_REGION_STREAM),
+        report("target"),
+    );
+    let (background, from, pixels) = if ring.is_empty() {
+        let open = open()?;
+        let tracer = Tracer::new(&open, trace);
+        let b = region_estimate(
+            &tracer,
+            pinhole,
+            target,
+            effort,
+            seed,
+            stream(RING_REGION_STREAM),
+            report("background without the board"),
+        );
+        (b, BackgroundFrom::NoBoard, target.len())
+    } else {
+        let b =
+            region_estimate(&tracer, pinhole, ring, effort, seed, stream(RING_REGION_STREAM), report("ring"));
+        (b, BackgroundFrom::Ring, ring.len())
+    };
+    Ok(Regions {
+        target: t,
+        background,
+        background_from: from,
+        target_pixels: target.len(),
+        background_pixels: pixels,
+    })
+}
