@@ -33,6 +33,9 @@ pub enum RenderError {
         /// What is wrong.
         message: String,
     },
+    /// Photon transport failed (in words).
+    #[error("photon transport: {0}")]
+    Transport(String),
     /// A setting out of range.
     #[error("{quantity} must lie in {range}, got {value}{}", uwllf_optics::units::unit_suffix(unit))]
     OutOfRange {

@@ -23,7 +23,7 @@ use crate::error::RenderError;
 use crate::image_io;
 use crate::pinhole::Pinhole;
 use crate::pool::Pool;
-use crate::render::{RenderScene, RenderSettings, render};
+use crate::render::{RenderScene, RenderSettings, contrast_against, mask_contrast, render};
 use crate::sensor::{Sensor, splitmix64};
 
 /// The log of complete items in a run directory: one line an item, `index<TAB>image<TAB>image
@@ -37,7 +37,7 @@ pub fn clear_outputs(dir: &Path) -> Result<(), RenderError> {
     let io = |path: &Path, e: std::io::Error| {
         RenderError::Image(image_io::ImageError::Io { path: path.to_path_buf(), message: e.to_string() })
     };
-    for sub in ["images", "masks"] {
+    for sub in ["images", "masks", TRANSPORT_DIR] {
         let p = dir.join(sub);
         match std::fs::remove_dir_all(&p) {
             Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(io(&p, e)),
@@ -95,6 +95,66 @@ const BACKGROUND_STREAM: u64 = 0x6267_2d66_7261_6d65; // "bg-frame"
 /// frame of an image whose board fills the frame (empty where the mask has a ring).
 pub const MANIFEST_COLUMNS: [&str; 6] =
     ["seed", "exposure_s", "dn_per_lx", "scene_contrast", BLACK_LEVEL, BACKGROUND_IMAGE];
+
+/// The run directory's folder of transport solutions (`lum_*.npy`, `err_*.npy`).
+pub const TRANSPORT_DIR: &str = "transport";
+
+/// The manifest's columns after [`MANIFEST_COLUMNS`] for images made by photon transport: the
+/// solution's luminance and standard-error images [cd/m²] (npy, in `transport/`), the factor
+/// that turns them into this image's (its intensity fraction over the solution's), and the
+/// background frame's luminance solution where there is one. The image's scene luminance is
+/// `luminance_scale × luminance_npy`, its standard error `luminance_scale × stderr_npy`.
+pub const TRANSPORT_COLUMNS: [&str; 4] =
+    ["luminance_npy", "stderr_npy", "luminance_scale", "background_luminance_npy"];
+
+/// Photon transport in place of the renderer (docs/model.md §9 "By photon transport").
+pub trait Transport: Sync {
+    /// The scene luminance [cd/m²] of `scene` (without the board where
+    /// `scene.board_in_water` is false) at `width × height` px, and its standard error image,
+    /// traced in the random streams keyed by `key`.
+    fn luminance(
+        &self,
+        scene: &RenderScene,
+        width: u32,
+        height: u32,
+        key: u64,
+    ) -> Result<(image_io::Gray<f64>, image_io::Gray<f64>), String>;
+}
+
+/// A transport solution's luminance and the files that hold it and its standard error.
+struct TransportSolution {
+    luminance: image_io::Gray<f64>,
+    /// The luminance's and the error's file, relative to the run directory.
+    files: (String, String),
+}
+
+/// The random streams of a configuration's solution: keyed by what it is (distance,
+/// divergence, intensity, with or without the board), never by its place in the plan.
+fn transport_key(item: &Item, with_board: bool) -> u64 {
+    let distance = if with_board { item.distance_m.to_bits() } else { 0 };
+    splitmix64(
+        splitmix64(splitmix64(distance) ^ item.divergence_deg.to_bits())
+            ^ item.intensity_fraction.to_bits()
+            ^ u64::from(with_board),
+    )
+}
+
+/// Whether every lamp of `scene` takes the plan's intensity fraction (all are alike the
+/// designed one, [`configured_scene`]), so that light is linear in the fraction and one
+/// transport solution serves every fraction of a (distance, divergence).
+pub fn shares_intensity(
+    scene: &Scene,
+    source_index: usize,
+    divergence_rad: f64,
+) -> Result<bool, uwllf_optics::Error> {
+    let full = configured_scene(scene, source_index, 1.0, divergence_rad)?;
+    let half = configured_scene(scene, source_index, 0.5, divergence_rad)?;
+    Ok(full
+        .sources
+        .iter()
+        .zip(&half.sources)
+        .all(|(f, h)| h.unit_intensity_cd() == 0.5 * f.unit_intensity_cd()))
+}
 
 /// The most images a plan may have: 1 000 000, over 400 times the paper's Table 3 (2360).
 pub const MAX_PLAN_IMAGES: usize = 1_000_000;
@@ -225,7 +285,8 @@ impl Item {
         format!("masks/mask-{:04}_{}.png", self.index, self.stem())
     }
 
-    fn stem(&self) -> String {
+    /// The part of the file names that names the configuration.
+    pub fn stem(&self) -> String {
         format!("d{:.2}m_i{:.3}_p{:04.1}deg", self.distance_m, self.intensity_fraction, self.divergence_deg)
     }
 }
@@ -317,36 +378,51 @@ impl Experiment {
         let background = if image.mask.data.contains(&image_io::mask::BACKGROUND) {
             None
         } else {
-            Some(render(&scene.clone().without_board(), &self.settings, &uwllf_model::Silent)?)
+            Some(render(&scene.clone().without_board(), &self.settings, &uwllf_model::Silent)?.luminance)
         };
+        self.expose_and_write(item, &scene, &image.luminance, &image.mask, background.as_ref(), "", dir)
+    }
+
+    /// Exposes `luminance` (and `background`, the frame without the board, where given) and
+    /// writes `item`'s mask, background frame, exposure record (with `record_extra`'s
+    /// `key=value` lines) and image into `dir`, the image last.
+    #[allow(clippy::too_many_arguments)]
+    fn expose_and_write(
+        &self,
+        item: &Item,
+        scene: &RenderScene,
+        luminance: &image_io::Gray<f64>,
+        mask: &image_io::Gray<u8>,
+        background: Option<&image_io::Gray<f64>>,
+        record_extra: &str,
+        dir: &Path,
+    ) -> Result<(), RenderError> {
         let camera = &scene.model.scene().camera;
         let pinhole = Pinhole::new(camera, self.settings.width, self.settings.height);
         let exposure_s = {
-            let own = self.sensor.exposure_time_s(&image.luminance, camera, &pinhole);
-            background
-                .as_ref()
-                .map_or(own, |b| own.min(self.sensor.exposure_time_s(&b.luminance, camera, &pinhole)))
+            let own = self.sensor.exposure_time_s(luminance, camera, &pinhole);
+            background.map_or(own, |b| own.min(self.sensor.exposure_time_s(b, camera, &pinhole)))
         };
-        let frame = self.sensor.expose_for(&image.luminance, camera, &pinhole, item.seed, exposure_s);
+        let frame = self.sensor.expose_for(luminance, camera, &pinhole, item.seed, exposure_s);
         let encode = |dn: &image_io::Gray<u16>| match self.image_ext {
             "tif" => image_io::encode_tiff16(dn),
             _ => image_io::encode_png16(dn),
         };
         // Mask, background frame and exposure record first: an item is complete when its image
         // exists, and the image comes last.
-        image_io::write_atomic(&dir.join(item.mask_name()), &image_io::encode_png8(&image.mask)?)?;
-        let scene_contrast = match &background {
-            None => image.mask_contrast(),
+        image_io::write_atomic(&dir.join(item.mask_name()), &image_io::encode_png8(mask)?)?;
+        let scene_contrast = match background {
+            None => mask_contrast(luminance, mask),
             Some(b) => {
                 let seed = splitmix64(item.seed ^ BACKGROUND_STREAM);
-                let bg = self.sensor.expose_for(&b.luminance, camera, &pinhole, seed, exposure_s);
+                let bg = self.sensor.expose_for(b, camera, &pinhole, seed, exposure_s);
                 image_io::write_atomic(&dir.join(item.background_name(self.image_ext)), &encode(&bg.dn)?)?;
-                image.contrast_against(b)
+                contrast_against(luminance, b, mask)
             }
         };
         let dn_per_lx = frame.exposure_s * self.sensor.responsivity_e_per_lx_s * frame.gain_dn_per_e;
         let record = format!(
-            "exposure_s={}\ndn_per_lx={dn_per_lx}\nscene_contrast={}\nbackground_image={}\n",
+            "exposure_s={}\ndn_per_lx={dn_per_lx}\nscene_contrast={}\nbackground_image={}\n{record_extra}",
             frame.exposure_s,
             scene_contrast.map_or(String::new(), |c| c.to_string()),
             if background.is_some() { item.background_name(self.image_ext) } else { String::new() }
@@ -356,8 +432,108 @@ impl Experiment {
         Ok(())
     }
 
-    /// Runs every item of `plan` not already complete in `dir`, then writes `manifest.csv`
-    /// (and `errors.csv` for failed items).
+    /// The transport solution of the configuration `scene` (at `fraction` of the lamps'
+    /// intensity; `with_board` false: the frame without the board), from `dir`'s `transport/`
+    /// where an earlier run left it whole, else traced by `transport` and written there.
+    /// Returns the luminance and the names of its file and its standard error's.
+    fn transport_solution(
+        &self,
+        transport: &dyn Transport,
+        scene: &RenderScene,
+        name: &str,
+        key: u64,
+        dir: &Path,
+    ) -> Result<TransportSolution, RenderError> {
+        let (w, h) = (self.settings.width, self.settings.height);
+        let files = (format!("{TRANSPORT_DIR}/lum_{name}.npy"), format!("{TRANSPORT_DIR}/err_{name}.npy"));
+        let read = |f: &str| {
+            image_io::read_npy_f64(&dir.join(f)).ok().filter(|g| (g.width, g.height) == (w, h))
+        };
+        if let (Some(luminance), Some(_)) = (read(&files.0), read(&files.1)) {
+            return Ok(TransportSolution { luminance, files });
+        }
+        let (luminance, stderr) = transport.luminance(scene, w, h, key).map_err(RenderError::Transport)?;
+        // The error image first: a solution is whole when its luminance exists.
+        image_io::write_atomic(&dir.join(&files.1), &image_io::encode_npy_f64(&stderr))?;
+        image_io::write_atomic(&dir.join(&files.0), &image_io::encode_npy_f64(&luminance))?;
+        Ok(TransportSolution { luminance, files })
+    }
+
+    /// Makes `group`'s items (one distance and divergence, the given intensity fractions) by
+    /// photon transport: where [`shares_intensity`], one solution at full intensity, scaled by
+    /// each fraction (light is linear in the lamps' intensity); the background frame, where
+    /// the board fills the frame, is one solution a divergence (without the board the scene
+    /// does not depend on the distance), kept in `backgrounds`.
+    fn run_transport_group(
+        &self,
+        transport: &dyn Transport,
+        group: &[&Item],
+        backgrounds: &mut std::collections::HashMap<(u64, u64), TransportSolution>,
+        dir: &Path,
+    ) -> Vec<(Item, Result<(), RenderError>)> {
+        let first = group[0];
+        let shared = match shares_intensity(&self.scene, self.source_index, first.divergence_deg.to_radians()) {
+            Ok(shared) => shared,
+            Err(e) => {
+                return group.iter().map(|i| (**i, Err(RenderError::Geometry(e.to_string())))).collect();
+            }
+        };
+        let mut out = Vec::with_capacity(group.len());
+        let mut solved: Option<(f64, TransportSolution, image_io::Gray<u8>, RenderScene)> = None;
+        for item in group {
+            let result = (|| -> Result<(), RenderError> {
+                let solve_at = if shared { 1.0 } else { item.intensity_fraction };
+                if solved.as_ref().is_none_or(|(f, ..)| *f != solve_at) {
+                    let at = Item { intensity_fraction: solve_at, ..**item };
+                    let scene = self.scene_of(&at)?;
+                    let mask = crate::render::target_mask(&scene, &self.settings);
+                    let key = transport_key(&at, true);
+                    let solution = self.transport_solution(transport, &scene, &at.stem(), key, dir)?;
+                    solved = Some((solve_at, solution, mask, scene));
+                }
+                let (solve_at, solution, mask, scene) = solved.as_ref().expect("solved above");
+                let scale = item.intensity_fraction / solve_at;
+                let scaled = |g: &image_io::Gray<f64>| image_io::Gray {
+                    width: g.width,
+                    height: g.height,
+                    data: g.data.iter().map(|v| v * scale).collect(),
+                };
+                let background = if mask.data.contains(&image_io::mask::BACKGROUND) {
+                    None
+                } else {
+                    let k = (item.divergence_deg.to_bits(), solve_at.to_bits());
+                    if !backgrounds.contains_key(&k) {
+                        let at = Item { intensity_fraction: *solve_at, ..**item };
+                        let open = scene.clone().without_board();
+                        let name = format!("bg_i{:.3}_p{:04.1}deg", solve_at, item.divergence_deg);
+                        let b = self.transport_solution(transport, &open, &name, transport_key(&at, false), dir)?;
+                        backgrounds.insert(k, b);
+                    }
+                    Some(&backgrounds[&k])
+                };
+                let record = format!(
+                    "luminance_npy={}\nstderr_npy={}\nluminance_scale={scale}\nbackground_luminance_npy={}\n",
+                    solution.files.0,
+                    solution.files.1,
+                    background.map_or(String::new(), |b| b.files.0.clone())
+                );
+                self.expose_and_write(
+                    item,
+                    scene,
+                    &scaled(&solution.luminance),
+                    mask,
+                    background.map(|b| scaled(&b.luminance)).as_ref(),
+                    &record,
+                    dir,
+                )
+            })();
+            out.push((**item, result));
+        }
+        out
+    }
+
+    /// Runs every item of `plan` not already complete in `dir` with the renderer, then writes
+    /// `manifest.csv` (and `errors.csv` for failed items).
     pub fn run(
         &self,
         plan: &Plan,
@@ -365,7 +541,24 @@ impl Experiment {
         dir: &Path,
         progress: &dyn Progress,
     ) -> Result<RunSummary, RenderError> {
-        for sub in ["images", "masks"] {
+        self.run_with(plan, seed, dir, progress, None)
+    }
+
+    /// [`Experiment::run`] with the scene luminance made by `transport` instead of the
+    /// renderer where one is given: the items of one (distance, divergence) are made together
+    /// from one solution (see `run_transport_group`), the solutions kept in `transport/` so
+    /// that a resumed run does not trace them again, and the manifest gains the columns
+    /// [`TRANSPORT_COLUMNS`].
+    pub fn run_with(
+        &self,
+        plan: &Plan,
+        seed: u64,
+        dir: &Path,
+        progress: &dyn Progress,
+        transport: Option<&dyn Transport>,
+    ) -> Result<RunSummary, RenderError> {
+        let subs: &[&str] = if transport.is_some() { &["images", "masks", TRANSPORT_DIR] } else { &["images", "masks"] };
+        for sub in subs {
             std::fs::create_dir_all(dir.join(sub)).map_err(|e| {
                 RenderError::Image(image_io::ImageError::Io { path: dir.join(sub), message: e.to_string() })
             })?;
@@ -381,42 +574,72 @@ impl Experiment {
         let size = |name: String| {
             std::fs::symlink_metadata(dir.join(name)).ok().filter(|m| m.is_file()).map(|m| m.len())
         };
-        for (k, item) in items.iter().enumerate() {
+        let complete = |item: &Item| {
             let image = item.image_name(self.image_ext);
             let background = item.background_name(self.image_ext);
-            let complete = done.get(&item.index).is_some_and(|c| {
+            done.get(&item.index).is_some_and(|c| {
                 c.image == image
                     && size(image.clone()) == Some(c.image_bytes)
                     && size(item.mask_name()) == Some(c.mask_bytes)
                     && c.background_bytes.is_none_or(|b| size(background.clone()) == Some(b))
-            });
-            if complete {
-                summary.skipped += 1;
-            } else {
-                match self.run_item(item, dir) {
+            })
+        };
+        // The items made together: one each for the renderer; one (distance, divergence) each,
+        // in the plan's order of their first item, for the transport.
+        let mut groups: Vec<Vec<&Item>> = Vec::new();
+        let mut group_of: std::collections::HashMap<(u64, u64), usize> = std::collections::HashMap::new();
+        for item in &items {
+            let key = (item.distance_m.to_bits(), item.divergence_deg.to_bits());
+            match (transport, group_of.get(&key)) {
+                (Some(_), Some(&g)) => groups[g].push(item),
+                _ => {
+                    group_of.insert(key, groups.len());
+                    groups.push(vec![item]);
+                }
+            }
+        }
+        let mut backgrounds = std::collections::HashMap::new();
+        let mut finished = 0;
+        for group in groups {
+            let todo: Vec<&Item> = group.iter().copied().filter(|i| !complete(i)).collect();
+            summary.skipped += group.len() - todo.len();
+            let results = match (transport, todo.as_slice()) {
+                (_, []) => vec![],
+                (None, [item]) => vec![(**item, self.run_item(item, dir))],
+                (None, _) => unreachable!("the renderer's groups are single items"),
+                (Some(t), _) => self.run_transport_group(t, &todo, &mut backgrounds, dir),
+            };
+            for (item, result) in results {
+                match result {
                     Ok(()) => {
                         summary.rendered += 1;
+                        let image = item.image_name(self.image_ext);
                         let line = format!(
                             "{}\t{image}\t{}\t{}\t{}\n",
                             item.index,
                             size(image.clone()).unwrap_or(0),
                             size(item.mask_name()).unwrap_or(0),
-                            size(background.clone()).map_or("-".into(), |b| b.to_string())
+                            size(item.background_name(self.image_ext)).map_or("-".into(), |b| b.to_string())
                         );
                         std::io::Write::write_all(&mut log, line.as_bytes())
                             .and_then(|()| std::io::Write::flush(&mut log))
                             .map_err(io)?;
                     }
-                    Err(e) => summary.failed.push((*item, e.to_string())),
+                    Err(e) => summary.failed.push((item, e.to_string())),
                 }
             }
-            progress.advance(k + 1, items.len());
+            finished += group.len();
+            progress.advance(finished, items.len());
         }
         // The manifest: the columns the analysis needs, then the seed, the exposure (a
         // calibrated camera's `dn_per_lx` turns DN into received illuminance, docs/model.md §7's
         // energy), the truth of the image (the contrast of its noise-free scene luminance) and
         // the sensor's black level.
-        let mut manifest = Manifest::new(dir.to_path_buf(), &MANIFEST_COLUMNS);
+        let columns: Vec<&str> = match transport {
+            None => MANIFEST_COLUMNS.to_vec(),
+            Some(_) => MANIFEST_COLUMNS.iter().chain(&TRANSPORT_COLUMNS).copied().collect(),
+        };
+        let mut manifest = Manifest::new(dir.to_path_buf(), &columns);
         for item in &items {
             if summary.failed.iter().any(|(f, _)| f.index == item.index) {
                 continue;
@@ -436,14 +659,17 @@ impl Experiment {
                     item.distance_m,
                     item.intensity_fraction,
                     item.divergence_deg,
-                    vec![
+                    [
                         item.seed.to_string(),
                         value("exposure_s"),
                         value("dn_per_lx"),
                         value("scene_contrast"),
                         self.sensor.black_level_dn.to_string(),
                         value("background_image"),
-                    ],
+                    ]
+                    .into_iter()
+                    .chain(columns[MANIFEST_COLUMNS.len()..].iter().map(|c| value(c)))
+                    .collect(),
                 )
                 .map_err(|e| RenderError::Manifest { line: e.line, image: e.image, message: e.message })?;
         }

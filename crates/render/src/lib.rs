@@ -22,4 +22,4 @@ pub use board::{Board, Pattern};
 pub use error::RenderError;
 pub use pinhole::Pinhole;
 pub use pool::Pool;
-pub use render::{ForwardScatter, PathMethod, RenderScene, RenderSettings, SceneImage, render};
+pub use render::{ForwardScatter, PathMethod, RenderScene, RenderSettings, SceneImage, render, target_mask};

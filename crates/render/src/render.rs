@@ -167,9 +167,7 @@ impl SceneImage {
     /// `(mean_T − mean_B) / mean_B` of the scene luminance under the mask: the contrast the
     /// image holds before any sensor (`None` without target or background pixels).
     pub fn mask_contrast(&self) -> Option<f64> {
-        let t = self.mean_under(crate::image_io::mask::TARGET)?;
-        let b = self.mean_under(crate::image_io::mask::BACKGROUND)?;
-        (b > 0.0).then(|| (t - b) / b)
+        mask_contrast(&self.luminance, &self.mask)
     }
 
     /// The contrast against a background frame ([`RenderScene::without_board`]):
@@ -177,26 +175,54 @@ impl SceneImage {
     /// same target pixels, the lines of sight the board hides (`None` without target pixels or
     /// for frames of other sizes).
     pub fn contrast_against(&self, background: &SceneImage) -> Option<f64> {
-        if (background.luminance.width, background.luminance.height) != (self.mask.width, self.mask.height) {
-            return None;
-        }
-        let behind = SceneImage { mask: self.mask.clone(), ..background.clone() };
-        let t = self.mean_under(crate::image_io::mask::TARGET)?;
-        let b = behind.mean_under(crate::image_io::mask::TARGET)?;
-        (b > 0.0).then(|| (t - b) / b)
+        contrast_against(&self.luminance, &background.luminance, &self.mask)
     }
+}
 
-    /// The mean scene luminance over the pixels the mask labels `label`.
-    fn mean_under(&self, label: u8) -> Option<f64> {
-        let (mut sum, mut n) = (0.0, 0usize);
-        for (l, m) in self.luminance.data.iter().zip(&self.mask.data) {
-            if *m == label {
-                sum += l;
-                n += 1;
-            }
-        }
-        (n > 0).then(|| sum / n as f64)
+/// `(mean_T − mean_B) / mean_B` of `luminance` under `mask` (target 255, ring 128): the
+/// contrast of a scene luminance image, whichever engine made it (`None` without target or
+/// background pixels or background light).
+pub fn mask_contrast(luminance: &Gray<f64>, mask: &Gray<u8>) -> Option<f64> {
+    let t = mean_under(luminance, mask, crate::image_io::mask::TARGET)?;
+    let b = mean_under(luminance, mask, crate::image_io::mask::BACKGROUND)?;
+    (b > 0.0).then(|| (t - b) / b)
+}
+
+/// `(mean_T − mean_T') / mean_T'`: `luminance`'s target pixels under `mask` against the same
+/// pixels of `background`, the frame without the board (`None` without target pixels, for
+/// frames of other sizes or without background light).
+pub fn contrast_against(luminance: &Gray<f64>, background: &Gray<f64>, mask: &Gray<u8>) -> Option<f64> {
+    if (background.width, background.height) != (mask.width, mask.height) {
+        return None;
     }
+    let t = mean_under(luminance, mask, crate::image_io::mask::TARGET)?;
+    let b = mean_under(background, mask, crate::image_io::mask::TARGET)?;
+    (b > 0.0).then(|| (t - b) / b)
+}
+
+/// The mean of `luminance` over the pixels `mask` labels `label`.
+fn mean_under(luminance: &Gray<f64>, mask: &Gray<u8>, label: u8) -> Option<f64> {
+    let (mut sum, mut n) = (0.0, 0usize);
+    for (l, m) in luminance.data.iter().zip(&mask.data) {
+        if *m == label {
+            sum += l;
+            n += 1;
+        }
+    }
+    (n > 0).then(|| sum / n as f64)
+}
+
+/// The label mask of `scene` at `settings`' size and ring: the pixels whose centre ray meets
+/// the board (target), a ring of `ring_px` around them (background), the rest ignored — the
+/// mask [`render`] writes, for an image made by another engine.
+pub fn target_mask(scene: &RenderScene, settings: &RenderSettings) -> Gray<u8> {
+    let (w, h) = (settings.width, settings.height);
+    let pinhole = Pinhole::new(&scene.model.scene().camera, w, h);
+    let is_target: Vec<bool> = (0..w * h)
+        .into_par_iter()
+        .map(|i| trace(scene, pinhole.centre_ray(i % w, i / w)).target)
+        .collect();
+    crate::image_io::mask::label_mask(w, h, &is_target, settings.ring_px)
 }
 
 /// What one sample ray meets.
@@ -316,7 +342,6 @@ struct RowTerms {
     direct: Vec<f64>,
     scattered: Vec<f64>,
     path: Vec<f64>,
-    target: Vec<bool>,
 }
 
 /// Renders `scene` at `settings`, reporting finished rows to `progress`.
@@ -389,7 +414,6 @@ pub fn render(
             let mut direct = Vec::with_capacity(w as usize);
             let mut scattered = Vec::with_capacity(w as usize);
             let mut path = Vec::with_capacity(w as usize);
-            let mut target = Vec::with_capacity(w as usize);
             for x in 0..w {
                 let (mut d_sum, mut s_sum, mut p_sum) = (0.0, 0.0, 0.0);
                 for ky in 0..n {
@@ -420,23 +444,20 @@ pub fn render(
                 direct.push(d_sum / k);
                 scattered.push(s_sum / k);
                 path.push(p_sum / k);
-                target.push(trace(scene, pinhole.centre_ray(x, y)).target);
             }
             progress.advance(done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1, h as usize);
-            RowTerms { direct, scattered, path, target }
+            RowTerms { direct, scattered, path }
         })
         .collect();
 
     let mut direct = Gray::new(w, h);
     let mut scattered = Gray::new(w, h);
     let mut path = Gray::new(w, h);
-    let mut is_target = vec![false; (w * h) as usize];
-    for (y, RowTerms { direct: d, scattered: s, path: p, target: t }) in rows.into_iter().enumerate() {
+    for (y, RowTerms { direct: d, scattered: s, path: p }) in rows.into_iter().enumerate() {
         let base = y * w as usize;
         direct.data[base..base + w as usize].copy_from_slice(&d);
         scattered.data[base..base + w as usize].copy_from_slice(&s);
         path.data[base..base + w as usize].copy_from_slice(&p);
-        is_target[base..base + w as usize].copy_from_slice(&t);
     }
     if let Some(fs) = settings.forward_scatter {
         let (h_fov, _) = scene.model.scene().camera.fov_water_horizontal_vertical_rad();
@@ -451,6 +472,6 @@ pub fn render(
     };
     let luminance =
         Gray { width: w, height: h, data: surface.data.iter().zip(&path.data).map(|(a, b)| a + b).collect() };
-    let mask = crate::image_io::mask::label_mask(w, h, &is_target, settings.ring_px);
+    let mask = target_mask(scene, settings);
     Ok(SceneImage { luminance, surface, path, mask })
 }

@@ -26,7 +26,7 @@ use uwllf_montecarlo::estimate::{BATCH, mix};
 use uwllf_montecarlo::line_of_sight::{BACKGROUND_STREAM, Estimator};
 use uwllf_montecarlo::{Estimate, LineOfSightEstimate, RayEstimate, TraceSettings};
 use uwllf_optics::{Scene, UnitVec3};
-use uwllf_render::experiment::{Plan, configured_scene};
+use uwllf_render::experiment::{Plan, configured_scene, shares_intensity};
 
 use super::imaging::surfaces;
 use super::transport::{estimator, mc_scene, settings};
@@ -174,18 +174,6 @@ struct ConfigRow {
     /// Where a negative contrast at the nearest distance turns non-negative [m].
     negative_contrast_until_m: Option<f64>,
     negative_contrast_until_al: Option<f64>,
-}
-
-/// Whether every lamp of `scene` takes the plan's intensity fraction (all are alike the
-/// designed one), so that light is linear in the fraction and one solution serves all.
-fn shares_intensity(scene: &Scene, source_index: usize, divergence_rad: f64) -> anyhow::Result<bool> {
-    let full = configured_scene(scene, source_index, 1.0, divergence_rad)?;
-    let half = configured_scene(scene, source_index, 0.5, divergence_rad)?;
-    Ok(full
-        .sources
-        .iter()
-        .zip(&half.sources)
-        .all(|(f, h)| h.unit_intensity_cd() == 0.5 * f.unit_intensity_cd()))
 }
 
 /// The transport of one run directory.
