@@ -661,7 +661,8 @@ pub enum ExperimentCommand {
 /// `--engine` of `experiment curves`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum EngineArg {
-    /// Line-of-sight Monte Carlo photon transport on the axis (as `uwllf validate`).
+    /// Monte Carlo photon transport (`curves`: on the axis, as `uwllf validate`; `simulate`:
+    /// every pixel of the image, or its target and ring regions).
     Montecarlo,
     /// The analytic model (`--scattering duntley` or `multiple`).
     Model,
@@ -823,6 +824,31 @@ pub struct SimulateArgs {
     /// `multiple` (the project's, checked by Monte Carlo); overrides `model.scattering`.
     #[arg(long, value_enum)]
     pub scattering: Option<ScatteringArg>,
+    /// What makes each image's scene luminance: `model` (the renderer on the analytic model)
+    /// or `montecarlo` (photon transport, with its standard-error image in transport/; the
+    /// intensity fractions of one distance and divergence share one solution).
+    #[arg(long, value_enum, default_value_t = EngineArg::Model)]
+    pub engine: EngineArg,
+    /// --engine montecarlo: paths a pixel of each transport solution (default 4; at most 1e9
+    /// paths a solution); with --regions-only, paths a region instead of --target-error.
+    #[arg(long, value_name = "N")]
+    pub paths: Option<u64>,
+    /// --engine montecarlo: most scattering events on a path (water and surfaces).
+    #[arg(long, value_name = "N", default_value_t = 64)]
+    pub max_scatter: u32,
+    /// --engine montecarlo: no images; the target's and the background ring's mean luminance
+    /// of every image, by paths through those pixels only, with C and their standard errors,
+    /// in regions.csv and regions.json (the background without the board where the board
+    /// fills the frame).
+    #[arg(long)]
+    pub regions_only: bool,
+    /// --regions-only: run each region until its mean's relative standard error is at most
+    /// this, or it reaches --max-paths.
+    #[arg(long, value_name = "FRACTION", default_value_t = 0.05, conflicts_with = "paths")]
+    pub target_error: f64,
+    /// --regions-only: the most paths a region may take on its way to --target-error.
+    #[arg(long, value_name = "N", default_value_t = 20_000_000)]
+    pub max_paths: u64,
     #[command(flatten)]
     pub imaging: ImagingArgs,
 }

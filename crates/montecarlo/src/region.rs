@@ -101,7 +101,7 @@ pub fn region_estimate(
         }
     };
     let mut total = Sums::default();
-    let mut run = |paths: u64, round: u64, total: &mut Sums, report: &mut dyn FnMut(u64, f64)| {
+    let run = |paths: u64, round: u64, total: &mut Sums, report: &mut dyn FnMut(u64, f64)| {
         let before = *total;
         let sums = region_sums(tracer, pinhole, pixels, paths, seed, round_stream(stream, round), |s| {
             let mut so_far = before;

@@ -446,9 +446,8 @@ impl Experiment {
     ) -> Result<TransportSolution, RenderError> {
         let (w, h) = (self.settings.width, self.settings.height);
         let files = (format!("{TRANSPORT_DIR}/lum_{name}.npy"), format!("{TRANSPORT_DIR}/err_{name}.npy"));
-        let read = |f: &str| {
-            image_io::read_npy_f64(&dir.join(f)).ok().filter(|g| (g.width, g.height) == (w, h))
-        };
+        let read =
+            |f: &str| image_io::read_npy_f64(&dir.join(f)).ok().filter(|g| (g.width, g.height) == (w, h));
         if let (Some(luminance), Some(_)) = (read(&files.0), read(&files.1)) {
             return Ok(TransportSolution { luminance, files });
         }
@@ -472,7 +471,8 @@ impl Experiment {
         dir: &Path,
     ) -> Vec<(Item, Result<(), RenderError>)> {
         let first = group[0];
-        let shared = match shares_intensity(&self.scene, self.source_index, first.divergence_deg.to_radians()) {
+        let shared = match shares_intensity(&self.scene, self.source_index, first.divergence_deg.to_radians())
+        {
             Ok(shared) => shared,
             Err(e) => {
                 return group.iter().map(|i| (**i, Err(RenderError::Geometry(e.to_string())))).collect();
@@ -506,7 +506,8 @@ impl Experiment {
                         let at = Item { intensity_fraction: *solve_at, ..**item };
                         let open = scene.clone().without_board();
                         let name = format!("bg_i{:.3}_p{:04.1}deg", solve_at, item.divergence_deg);
-                        let b = self.transport_solution(transport, &open, &name, transport_key(&at, false), dir)?;
+                        let b =
+                            self.transport_solution(transport, &open, &name, transport_key(&at, false), dir)?;
                         backgrounds.insert(k, b);
                     }
                     Some(&backgrounds[&k])
@@ -557,7 +558,8 @@ impl Experiment {
         progress: &dyn Progress,
         transport: Option<&dyn Transport>,
     ) -> Result<RunSummary, RenderError> {
-        let subs: &[&str] = if transport.is_some() { &["images", "masks", TRANSPORT_DIR] } else { &["images", "masks"] };
+        let subs: &[&str] =
+            if transport.is_some() { &["images", "masks", TRANSPORT_DIR] } else { &["images", "masks"] };
         for sub in subs {
             std::fs::create_dir_all(dir.join(sub)).map_err(|e| {
                 RenderError::Image(image_io::ImageError::Io { path: dir.join(sub), message: e.to_string() })

@@ -218,10 +218,8 @@ fn mean_under(luminance: &Gray<f64>, mask: &Gray<u8>, label: u8) -> Option<f64> 
 pub fn target_mask(scene: &RenderScene, settings: &RenderSettings) -> Gray<u8> {
     let (w, h) = (settings.width, settings.height);
     let pinhole = Pinhole::new(&scene.model.scene().camera, w, h);
-    let is_target: Vec<bool> = (0..w * h)
-        .into_par_iter()
-        .map(|i| trace(scene, pinhole.centre_ray(i % w, i / w)).target)
-        .collect();
+    let is_target: Vec<bool> =
+        (0..w * h).into_par_iter().map(|i| trace(scene, pinhole.centre_ray(i % w, i / w)).target).collect();
     crate::image_io::mask::label_mask(w, h, &is_target, settings.ring_px)
 }
 

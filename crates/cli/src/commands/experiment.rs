@@ -6,7 +6,8 @@ use anyhow::Context;
 use serde::Deserialize;
 use uwllf_render::experiment::{Experiment, Plan};
 
-use crate::args::{ExperimentCommand, SimulateArgs};
+use super::simulate_transport::{McTransport, RegionsRun, regions_only};
+use crate::args::{EngineArg, ExperimentCommand, SimulateArgs};
 use crate::output::{self, Format};
 use crate::progress::Bar;
 use crate::staging::claim_in_place;
@@ -85,16 +86,65 @@ fn run_simulation(a: &SimulateArgs) -> anyhow::Result<Simulation> {
         sensor: imaging.sensor,
         image_ext: if a.tiff { "tif" } else { "png" },
     };
+    let montecarlo = a.engine == EngineArg::Montecarlo;
+    anyhow::ensure!(
+        montecarlo || !a.regions_only,
+        "--regions-only needs --engine montecarlo (the model's regions are exact: use `uwllf experiment curves --engine model`)"
+    );
+    anyhow::ensure!(montecarlo || a.paths.is_none(), "--paths needs --engine montecarlo");
+    let trace = uwllf_montecarlo::TraceSettings::new(a.max_scatter, uwllf_montecarlo::Strategies::default())
+        .context("--max-scatter")?;
+    let (w, h) = (experiment.settings.width, experiment.settings.height);
+    let transport = if montecarlo && !a.regions_only {
+        Some(McTransport::new(trace, a.paths, a.imaging.seed, w, h)?)
+    } else {
+        None
+    };
+    let effort = if a.regions_only {
+        Some(super::regions::effort("--paths", a.paths, a.target_error, a.max_paths)?)
+    } else {
+        None
+    };
     let lock = claim_in_place(&a.output_dir, "experiment simulate", a.force.force)?;
-    let options = simulate_options(a, &loaded, &plan, &experiment);
+    let mut options = simulate_options(a, &loaded, &plan, &experiment);
+    if montecarlo {
+        options.push(("--engine", a.engine.name().into()));
+        options.push(("--max-scatter", a.max_scatter.to_string()));
+        options.push(("--regions-only", a.regions_only.to_string()));
+        match (&transport, &effort) {
+            (Some(t), _) => options.push(("--paths", t.paths_per_pixel.to_string())),
+            (None, Some(e)) => options.extend(super::regions::effort_options(e, "--paths")),
+            (None, None) => {}
+        }
+    }
     let resume =
         crate::resume::check_and_record(&a.output_dir, "experiment simulate", &options, a.force.force)?;
     if resume == crate::resume::Resume::StartOver {
         uwllf_render::experiment::clear_outputs(&a.output_dir)?;
     }
-    let bar = Bar::new("images", crate::progress::quiet());
+    let bar = Bar::new(if a.regions_only { "regions" } else { "images" }, crate::progress::quiet());
     let start = std::time::Instant::now();
-    let summary = experiment.run(&plan, a.imaging.seed, &a.output_dir, &bar)?;
+    if let Some(effort) = effort {
+        let run = regions_only(
+            &experiment,
+            &plan,
+            a.imaging.seed,
+            trace,
+            effort,
+            &a.output_dir,
+            resume == crate::resume::Resume::Same,
+            &bar,
+        )?;
+        bar.finish();
+        return Ok(regions_simulation(a, &loaded, plan, run, start.elapsed().as_secs_f64(), lock));
+    }
+    let summary = experiment.run_with(
+        &plan,
+        a.imaging.seed,
+        &a.output_dir,
+        &bar,
+        transport.as_ref().map(|t| t as &dyn uwllf_render::experiment::Transport),
+    )?;
     bar.finish();
     let seconds = start.elapsed().as_secs_f64();
     let total = summary.rendered + summary.skipped + summary.failed.len();
@@ -126,6 +176,48 @@ fn run_simulation(a: &SimulateArgs) -> anyhow::Result<Simulation> {
         );
     }
     Ok(Simulation { rows, json, plan, ok: summary.failed.is_empty(), _lock: lock })
+}
+
+/// The summary of a `--regions-only` simulation.
+fn regions_simulation(
+    a: &SimulateArgs,
+    loaded: &crate::scenario::Loaded,
+    plan: Plan,
+    run: RegionsRun,
+    seconds: f64,
+    lock: crate::lock::RunLock,
+) -> Simulation {
+    for (item, e) in &run.failed {
+        eprintln!(
+            "error: image {} ({} m, {}, {}°): {e}",
+            item.index, item.distance_m, item.intensity_fraction, item.divergence_deg
+        );
+    }
+    let csv = a.output_dir.join(super::simulate_transport::REGIONS_CSV);
+    let json = serde_json::json!({
+        "uwllf_version": env!("CARGO_PKG_VERSION"),
+        "scenario_name": loaded.resolved.name,
+        "plan": a.plan,
+        "engine": "montecarlo",
+        "regions_only": true,
+        "images": run.rows.len() + run.failed.len(),
+        "estimated": run.rows.len(),
+        "solutions_traced": run.solved,
+        "solutions_resumed": run.resumed,
+        "failed": run.failed.len(),
+        "seconds": seconds,
+        "output_dir": a.output_dir.display().to_string(),
+        "regions_csv": csv.display().to_string(),
+        "seed": a.imaging.seed,
+    });
+    let rows = vec![
+        ("scenario".into(), loaded.resolved.name.clone()),
+        ("plan".into(), format!("{} ({} images, regions only)", a.plan, run.rows.len() + run.failed.len())),
+        ("solutions".into(), format!("{} traced in {seconds:.1} s, {} resumed", run.solved, run.resumed)),
+        ("failed".into(), run.failed.len().to_string()),
+        ("regions".into(), csv.display().to_string()),
+    ];
+    Simulation { rows, json, plan, ok: run.failed.is_empty(), _lock: lock }
 }
 
 /// FNV-1a, 64 bits: a fingerprint of the resolved scenario that every uwllf computes alike.
@@ -233,6 +325,7 @@ fn bonferroni_sigma(alpha: f64, n: usize) -> f64 {
 /// falls between the plan's distances (the model sampled at them, by the same rule, detects
 /// nothing either).
 fn closed_loop(a: &SimulateArgs) -> anyhow::Result<ExitCode> {
+    anyhow::ensure!(!a.regions_only, "--regions-only makes no images for the loop to analyse");
     let Simulation { plan, ok, _lock, .. } = run_simulation(a)?;
     if !ok {
         return Ok(ExitCode::from(2));

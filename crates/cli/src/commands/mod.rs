@@ -14,6 +14,7 @@ mod regions;
 mod render;
 mod scenario;
 mod shell;
+mod simulate_transport;
 mod suite;
 mod transport;
 pub(crate) mod validate;

@@ -58,7 +58,7 @@ pub fn run(a: &MonteCarloArgs) -> anyhow::Result<ExitCode> {
         output::check_overwrite(o, a.force.force)?;
     }
     if a.regions_only {
-        let effort = super::regions::effort(a.samples, a.target_error, a.max_paths)?;
+        let effort = super::regions::effort("--samples", a.samples, a.target_error, a.max_paths)?;
         let head = head(a, &loaded, &scene, &trace);
         return regions_only(a, head, &scene, &mc, pool, trace, &pinhole, effort);
     }

@@ -20,11 +20,20 @@ pub const PILOT_PATHS: u64 = 4096;
 /// The most paths a region may take: the line-of-sight cap of `uwllf montecarlo`.
 pub const MAX_PATHS: u64 = super::montecarlo::MAX_LINE_SAMPLES;
 
-/// The effort flags (`--samples` a region, or `--target-error` up to `--max-paths`).
-pub fn effort(samples: Option<u64>, target_error: f64, max_paths: u64) -> anyhow::Result<RegionEffort> {
+/// The effort flags (paths a region, or `--target-error` up to `--max-paths`).
+/// `paths_flag` names the fixed-paths flag in messages (`--samples` or `--paths`).
+pub fn effort(
+    paths_flag: &str,
+    samples: Option<u64>,
+    target_error: f64,
+    max_paths: u64,
+) -> anyhow::Result<RegionEffort> {
     if let Some(s) = samples {
-        ensure!(s >= 2, "--samples must be at least 2 paths a region (a standard error needs two), got {s}");
-        ensure!(s <= MAX_PATHS, "--samples {s} is more than the limit of {MAX_PATHS} paths a region");
+        ensure!(
+            s >= 2,
+            "{paths_flag} must be at least 2 paths a region (a standard error needs two), got {s}"
+        );
+        ensure!(s <= MAX_PATHS, "{paths_flag} {s} is more than the limit of {MAX_PATHS} paths a region");
         return Ok(RegionEffort::Fixed(s));
     }
     ensure!(
@@ -38,10 +47,10 @@ pub fn effort(samples: Option<u64>, target_error: f64, max_paths: u64) -> anyhow
     Ok(RegionEffort::Target { relative: target_error, pilot: PILOT_PATHS, max_paths })
 }
 
-/// The effort as a run's option record.
-pub fn effort_options(e: &RegionEffort) -> Vec<(&'static str, String)> {
+/// The effort as a run's option record, the fixed paths under `paths_flag`.
+pub fn effort_options(e: &RegionEffort, paths_flag: &'static str) -> Vec<(&'static str, String)> {
     match *e {
-        RegionEffort::Fixed(s) => vec![("--samples", s.to_string())],
+        RegionEffort::Fixed(s) => vec![(paths_flag, s.to_string())],
         RegionEffort::Target { relative, max_paths, .. } => {
             vec![("--target-error", relative.to_string()), ("--max-paths", max_paths.to_string())]
         }

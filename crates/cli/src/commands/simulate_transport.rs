@@ -1,0 +1,298 @@
+//! `uwllf experiment simulate --engine montecarlo` (issue 13; docs/model.md §9 "By photon
+//! transport"): the experiment's scene luminance by photon transport instead of the renderer.
+//!
+//! - Images: [`McTransport`] traces each solution's luminance image and its standard-error
+//!   image ([`uwllf_montecarlo::image::render`]); the experiment
+//!   ([`uwllf_render::experiment::Experiment::run_with`]) shares one solution between the
+//!   intensity fractions of a (distance, divergence), keeps it in `transport/`, and exposes
+//!   it through the sensor as the renderer's image is.
+//! - `--regions-only`: no images; the target and background means of every image (module
+//!   `regions`), one solution a (distance, divergence) at full intensity scaled by each
+//!   fraction, in `regions.csv` and `regions.json`, resumable from `regions.jsonl`.
+
+use std::collections::HashMap;
+use std::io::Write as _;
+use std::path::Path;
+
+use anyhow::Context;
+use serde::{Deserialize, Serialize};
+use uwllf_imageio::Gray;
+use uwllf_montecarlo::estimate::mix;
+use uwllf_montecarlo::region::RegionEffort;
+use uwllf_montecarlo::{TraceSettings, Tracer};
+use uwllf_optics::Pinhole;
+use uwllf_render::experiment::{Experiment, Item, Plan, Transport, shares_intensity};
+use uwllf_render::{RenderScene, target_mask};
+
+use super::regions::{BackgroundFrom, Regions, pixels_labelled, solve};
+use super::transport::mc_scene;
+use crate::output::{self, num};
+use crate::progress::Bar;
+
+/// Paths a pixel of a transport solution by default: a 640 × 480 frame is 1.2 million paths.
+pub const DEFAULT_PATHS_PER_PIXEL: u64 = 4;
+/// Most paths of one solution (pixels × paths a pixel): `uwllf montecarlo`'s image cap.
+const MAX_SOLUTION_PATHS: u64 = super::montecarlo::MAX_IMAGE_PATHS;
+
+/// The files of a `--regions-only` run.
+pub const REGIONS_CSV: &str = "regions.csv";
+/// See [`REGIONS_CSV`].
+pub const REGIONS_JSON: &str = "regions.json";
+/// The log of solved (distance, divergence, fraction) groups, one JSON object a line.
+pub const REGIONS_LOG: &str = "regions.jsonl";
+
+/// Photon transport for the experiment's images.
+pub struct McTransport {
+    /// Trace settings.
+    pub trace: TraceSettings,
+    /// Paths a pixel.
+    pub paths_per_pixel: u64,
+    /// The seed of the random streams (each solution's streams are keyed by it and the
+    /// solution's key).
+    pub seed: u64,
+}
+
+impl McTransport {
+    /// Checks `paths_per_pixel` against the image size.
+    pub fn new(
+        trace: TraceSettings,
+        paths: Option<u64>,
+        seed: u64,
+        width: u32,
+        height: u32,
+    ) -> anyhow::Result<Self> {
+        let paths_per_pixel = paths.unwrap_or(DEFAULT_PATHS_PER_PIXEL);
+        anyhow::ensure!(
+            paths_per_pixel >= 2,
+            "--paths must be at least 2 a pixel (a standard error needs two), got {paths_per_pixel}"
+        );
+        let total = paths_per_pixel.saturating_mul(u64::from(width) * u64::from(height));
+        anyhow::ensure!(
+            total <= MAX_SOLUTION_PATHS,
+            "--paths {paths_per_pixel} a pixel over {width}x{height} px is {total} paths a solution, more \
+             than the limit of {MAX_SOLUTION_PATHS}; lower --paths or --resolution"
+        );
+        Ok(McTransport { trace, paths_per_pixel, seed })
+    }
+}
+
+/// The transport scene of a render scene: the same water, lamps, board (where it is in the
+/// water) and pool.
+fn transport_scene(scene: &RenderScene) -> anyhow::Result<uwllf_montecarlo::McScene> {
+    mc_scene(scene.model.scene(), scene.board_in_water.then_some(scene.board), scene.pool)
+}
+
+impl Transport for McTransport {
+    fn luminance(
+        &self,
+        scene: &RenderScene,
+        width: u32,
+        height: u32,
+        key: u64,
+    ) -> Result<(Gray<f64>, Gray<f64>), String> {
+        let mc = transport_scene(scene).map_err(|e| format!("{e:#}"))?;
+        let tracer = Tracer::new(&mc, self.trace);
+        let pinhole = Pinhole::new(&scene.model.scene().camera, width, height);
+        let img = uwllf_montecarlo::image::render(
+            &tracer,
+            &pinhole,
+            self.paths_per_pixel,
+            mix(self.seed ^ key),
+            || {},
+        );
+        let gray = |v: Vec<f64>| Gray::from_vec(width, height, v).map_err(|e| e.to_string());
+        Ok((gray(img.luminance)?, gray(img.stderr)?))
+    }
+}
+
+/// One solved group of a `--regions-only` run: the regions of one (distance, divergence) at
+/// `fraction` of the lamps' intensity (1 where every fraction shares it).
+#[derive(Debug, Clone, Serialize, Deserialize)]
+struct Solved {
+    distance_m: f64,
+    divergence_deg: f64,
+    fraction: f64,
+    regions: Regions,
+}
+
+/// One image's regions: a row of regions.csv.
+#[derive(Debug, Clone, Serialize)]
+pub struct RegionRow {
+    uwllf_version: &'static str,
+    index: usize,
+    distance_m: f64,
+    intensity_fraction: f64,
+    divergence_deg: f64,
+    target_luminance_cd_m2: f64,
+    target_luminance_cd_m2_stderr: f64,
+    background_luminance_cd_m2: f64,
+    background_luminance_cd_m2_stderr: f64,
+    /// `ring` or `no-board` (the target's pixels without the board).
+    background_from: BackgroundFrom,
+    contrast: Option<f64>,
+    contrast_stderr: Option<f64>,
+    target_pixels: usize,
+    background_pixels: usize,
+    /// Paths of the shared solution's two regions.
+    paths_target: u64,
+    paths_background: u64,
+    /// The fraction the solution was traced at (the image's means are its means times
+    /// `intensity_fraction / solution_fraction`).
+    solution_fraction: f64,
+}
+
+/// What a `--regions-only` run did.
+pub struct RegionsRun {
+    /// Rows, in the plan's order.
+    pub rows: Vec<RegionRow>,
+    /// Groups solved now and taken from the log.
+    pub solved: usize,
+    /// See `solved`.
+    pub resumed: usize,
+    /// Items that failed, with the reason.
+    pub failed: Vec<(Item, String)>,
+}
+
+/// The recorded groups of `dir`'s log, by (distance, divergence, fraction) bits; a line cut
+/// short by an interruption is ignored and its group solved again.
+fn recorded(dir: &Path) -> HashMap<(u64, u64, u64), Solved> {
+    std::fs::read_to_string(dir.join(REGIONS_LOG))
+        .unwrap_or_default()
+        .lines()
+        .filter_map(|l| serde_json::from_str::<Solved>(l).ok())
+        .map(|s| ((s.distance_m.to_bits(), s.divergence_deg.to_bits(), s.fraction.to_bits()), s))
+        .collect()
+}
+
+/// The target and background regions of every item of `plan`, one solution a group; `resume`
+/// keeps the groups `dir`'s log holds. Writes regions.csv and regions.json (atomically).
+#[allow(clippy::too_many_arguments)]
+pub fn regions_only(
+    experiment: &Experiment,
+    plan: &Plan,
+    seed: u64,
+    trace: TraceSettings,
+    effort: RegionEffort,
+    dir: &Path,
+    resume: bool,
+    bar: &Bar,
+) -> anyhow::Result<RegionsRun> {
+    if !resume {
+        for f in [REGIONS_CSV, REGIONS_JSON, REGIONS_LOG] {
+            match std::fs::remove_file(dir.join(f)) {
+                Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
+                    return Err(e).with_context(|| format!("removing {}", dir.join(f).display()));
+                }
+                _ => {}
+            }
+        }
+    }
+    let mut done = recorded(dir);
+    let log_path = dir.join(REGIONS_LOG);
+    let mut log = std::fs::OpenOptions::new()
+        .create(true)
+        .append(true)
+        .open(&log_path)
+        .with_context(|| format!("opening {}", log_path.display()))?;
+    let items = plan.items(seed);
+    let mut run = RegionsRun { rows: Vec::with_capacity(items.len()), solved: 0, resumed: 0, failed: vec![] };
+    let mut solutions: HashMap<(u64, u64, u64), Solved> = HashMap::new();
+    let total = items.len() as u64;
+    for (k, item) in items.iter().enumerate() {
+        let outcome = (|| -> anyhow::Result<RegionRow> {
+            let shared = shares_intensity(
+                &experiment.scene,
+                experiment.source_index,
+                item.divergence_deg.to_radians(),
+            )?;
+            let fraction = if shared { 1.0 } else { item.intensity_fraction };
+            let key = (item.distance_m.to_bits(), item.divergence_deg.to_bits(), fraction.to_bits());
+            if !solutions.contains_key(&key) {
+                let s = match done.remove(&key) {
+                    Some(s) => {
+                        run.resumed += 1;
+                        s
+                    }
+                    None => {
+                        let at = Item { intensity_fraction: fraction, ..*item };
+                        let scene = experiment.scene_of(&at)?;
+                        let labels = target_mask(&scene, &experiment.settings);
+                        let target = pixels_labelled(&labels.data, uwllf_imageio::mask::TARGET);
+                        let ring = pixels_labelled(&labels.data, uwllf_imageio::mask::BACKGROUND);
+                        let pinhole = Pinhole::new(
+                            &scene.model.scene().camera,
+                            experiment.settings.width,
+                            experiment.settings.height,
+                        );
+                        let what = format!("{} m {}°", num(item.distance_m), num(item.divergence_deg));
+                        let regions = solve(
+                            &transport_scene(&scene)?,
+                            || transport_scene(&scene.clone().without_board()),
+                            &pinhole,
+                            &target,
+                            &ring,
+                            trace,
+                            effort,
+                            seed,
+                            mix(mix(key.0 ^ mix(key.1)) ^ key.2),
+                            &|note| bar.set(k as u64, total, &format!("{what} {note}")),
+                        )?;
+                        let s = Solved {
+                            distance_m: item.distance_m,
+                            divergence_deg: item.divergence_deg,
+                            fraction,
+                            regions,
+                        };
+                        writeln!(log, "{}", serde_json::to_string(&s)?)
+                            .and_then(|()| log.flush())
+                            .with_context(|| format!("writing {}", log_path.display()))?;
+                        run.solved += 1;
+                        s
+                    }
+                };
+                solutions.insert(key, s);
+            }
+            let s = &solutions[&key];
+            let r = &s.regions;
+            let (t, b) = r.means_scaled(item.intensity_fraction / s.fraction);
+            let c = r.contrast();
+            Ok(RegionRow {
+                uwllf_version: env!("CARGO_PKG_VERSION"),
+                index: item.index,
+                distance_m: item.distance_m,
+                intensity_fraction: item.intensity_fraction,
+                divergence_deg: item.divergence_deg,
+                target_luminance_cd_m2: t.mean,
+                target_luminance_cd_m2_stderr: t.stderr,
+                background_luminance_cd_m2: b.mean,
+                background_luminance_cd_m2_stderr: b.stderr,
+                background_from: r.background_from,
+                contrast: c.map(|c| c.mean),
+                contrast_stderr: c.map(|c| c.stderr),
+                target_pixels: r.target_pixels,
+                background_pixels: r.background_pixels,
+                paths_target: r.target.samples,
+                paths_background: r.background.samples,
+                solution_fraction: s.fraction,
+            })
+        })();
+        match outcome {
+            Ok(row) => run.rows.push(row),
+            Err(e) => run.failed.push((*item, format!("{e:#}"))),
+        }
+        bar.set(k as u64 + 1, total, "regions");
+    }
+    output::write_atomic(&dir.join(REGIONS_CSV), &output::csv_text(&run.rows)?)
+        .with_context(|| format!("writing {}", dir.join(REGIONS_CSV).display()))?;
+    let json = serde_json::json!({
+        "uwllf_version": env!("CARGO_PKG_VERSION"),
+        "rows": run.rows,
+        "failed": run.failed.iter().map(|(i, e)| serde_json::json!({
+            "index": i.index, "distance_m": i.distance_m, "intensity_fraction": i.intensity_fraction,
+            "divergence_deg": i.divergence_deg, "error": e,
+        })).collect::<Vec<_>>(),
+    });
+    output::write_atomic(&dir.join(REGIONS_JSON), &(serde_json::to_string_pretty(&json)? + "\n"))
+        .with_context(|| format!("writing {}", dir.join(REGIONS_JSON).display()))?;
+    Ok(run)
+}
