@@ -502,13 +502,17 @@ impl Experiment {
                     None
                 } else {
                     let k = (item.divergence_deg.to_bits(), solve_at.to_bits());
-                    if !backgrounds.contains_key(&k) {
+                    if let std::collections::hash_map::Entry::Vacant(slot) = backgrounds.entry(k) {
                         let at = Item { intensity_fraction: *solve_at, ..**item };
                         let open = scene.clone().without_board();
                         let name = format!("bg_i{:.3}_p{:04.1}deg", solve_at, item.divergence_deg);
-                        let b =
-                            self.transport_solution(transport, &open, &name, transport_key(&at, false), dir)?;
-                        backgrounds.insert(k, b);
+                        slot.insert(self.transport_solution(
+                            transport,
+                            &open,
+                            &name,
+                            transport_key(&at, false),
+                            dir,
+                        )?);
                     }
                     Some(&backgrounds[&k])
                 };

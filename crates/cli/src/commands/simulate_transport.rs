@@ -207,7 +207,7 @@ pub fn regions_only(
             )?;
             let fraction = if shared { 1.0 } else { item.intensity_fraction };
             let key = (item.distance_m.to_bits(), item.divergence_deg.to_bits(), fraction.to_bits());
-            if !solutions.contains_key(&key) {
+            if let std::collections::hash_map::Entry::Vacant(slot) = solutions.entry(key) {
                 let s = match done.remove(&key) {
                     Some(s) => {
                         run.resumed += 1;
@@ -250,7 +250,7 @@ pub fn regions_only(
                         s
                     }
                 };
-                solutions.insert(key, s);
+                slot.insert(s);
             }
             let s = &solutions[&key];
             let r = &s.regions;
