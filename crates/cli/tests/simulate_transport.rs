@@ -126,6 +126,38 @@ fn a_rerun_skips_what_is_done() {
     }
 }
 
+/// An image whose board covers no pixel (5.1 m on a 4 × 3 frame) fails its rows into
+/// errors.csv and the run exits 2; the near rows are still estimated.
+#[test]
+fn a_region_that_cannot_be_estimated_fails_its_rows_only() {
+    let tmp = TempDir::new().unwrap();
+    let plan = small_plan(tmp.path());
+    let args = [
+        "experiment",
+        "simulate",
+        "--plan",
+        plan.to_str().unwrap(),
+        "--engine",
+        "montecarlo",
+        "--regions-only",
+        "--resolution",
+        "4x3",
+        "--paths",
+        "256",
+        "--max-scatter",
+        "4",
+        "-o",
+        "run",
+    ];
+    let out = uwllf(tmp.path(), &args, None);
+    assert_eq!(out.status.code(), Some(2), "{}", String::from_utf8_lossy(&out.stderr));
+    let errors = fs::read_to_string(tmp.path().join("run/errors.csv")).unwrap();
+    assert_eq!(errors.lines().count(), 3, "{errors}");
+    assert!(errors.contains("5.1") && errors.contains("target region is empty"), "{errors}");
+    let regions = fs::read_to_string(tmp.path().join("run/regions.csv")).unwrap();
+    assert_eq!(regions.lines().count(), 3, "two near rows: {regions}");
+}
+
 /// Unknown engine, regions-only with the model, and a bad effort: exit 2 naming the flag.
 #[test]
 fn bad_engine_input_exits_2() {

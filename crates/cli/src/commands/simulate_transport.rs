@@ -8,7 +8,8 @@
 //!   it through the sensor as the renderer's image is.
 //! - `--regions-only`: no images; the target and background means of every image (module
 //!   `regions`), one solution a (distance, divergence) at full intensity scaled by each
-//!   fraction, in `regions.csv` and `regions.json`, resumable from `regions.jsonl`.
+//!   fraction, in `regions.csv` and `regions.json` (failed items in `errors.csv`), resumable
+//!   from `regions.jsonl`.
 
 use std::collections::HashMap;
 use std::io::Write as _;
@@ -294,5 +295,37 @@ pub fn regions_only(
     });
     output::write_atomic(&dir.join(REGIONS_JSON), &(serde_json::to_string_pretty(&json)? + "\n"))
         .with_context(|| format!("writing {}", dir.join(REGIONS_JSON).display()))?;
+    // The failed items, as the image run lists them.
+    let errors = dir.join("errors.csv");
+    if run.failed.is_empty() {
+        match std::fs::remove_file(&errors) {
+            Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
+                return Err(e).with_context(|| format!("removing {}", errors.display()));
+            }
+            _ => {}
+        }
+    } else {
+        #[derive(Serialize)]
+        struct Failed<'a> {
+            index: usize,
+            distance_m: f64,
+            intensity_fraction: f64,
+            divergence_deg: f64,
+            error: &'a str,
+        }
+        let rows: Vec<Failed> = run
+            .failed
+            .iter()
+            .map(|(i, e)| Failed {
+                index: i.index,
+                distance_m: i.distance_m,
+                intensity_fraction: i.intensity_fraction,
+                divergence_deg: i.divergence_deg,
+                error: e,
+            })
+            .collect();
+        output::write_atomic(&errors, &output::csv_text(&rows)?)
+            .with_context(|| format!("writing {}", errors.display()))?;
+    }
     Ok(run)
 }
