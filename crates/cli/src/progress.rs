@@ -68,6 +68,11 @@ impl Bar {
         self.0.set_message(note.to_string());
     }
 
+    /// Shows `note` beside the bar without moving it (work inside one step).
+    pub fn note(&self, note: &str) {
+        self.0.set_message(note.to_string());
+    }
+
     /// Steps the bar by one of `total`.
     pub fn tick(&self, total: u64) {
         self.0.set_length(total);

@@ -95,8 +95,9 @@ fn run_simulation(a: &SimulateArgs) -> anyhow::Result<Simulation> {
     let trace = uwllf_montecarlo::TraceSettings::new(a.max_scatter, uwllf_montecarlo::Strategies::default())
         .context("--max-scatter")?;
     let (w, h) = (experiment.settings.width, experiment.settings.height);
+    let bar = Bar::new(if a.regions_only { "regions" } else { "images" }, crate::progress::quiet());
     let transport = if montecarlo && !a.regions_only {
-        Some(McTransport::new(trace, a.paths, a.imaging.seed, w, h)?)
+        Some(McTransport::new(trace, a.paths, a.imaging.seed, w, h, &bar)?)
     } else {
         None
     };
@@ -122,7 +123,6 @@ fn run_simulation(a: &SimulateArgs) -> anyhow::Result<Simulation> {
     if resume == crate::resume::Resume::StartOver {
         uwllf_render::experiment::clear_outputs(&a.output_dir)?;
     }
-    let bar = Bar::new(if a.regions_only { "regions" } else { "images" }, crate::progress::quiet());
     let start = std::time::Instant::now();
     if let Some(effort) = effort {
         let run = regions_only(

@@ -43,7 +43,7 @@ pub const REGIONS_JSON: &str = "regions.json";
 pub const REGIONS_LOG: &str = "regions.jsonl";
 
 /// Photon transport for the experiment's images.
-pub struct McTransport {
+pub struct McTransport<'a> {
     /// Trace settings.
     pub trace: TraceSettings,
     /// Paths a pixel.
@@ -51,9 +51,11 @@ pub struct McTransport {
     /// The seed of the random streams (each solution's streams are keyed by it and the
     /// solution's key).
     pub seed: u64,
+    /// Where the rows of a solution are shown as they finish.
+    pub bar: &'a Bar,
 }
 
-impl McTransport {
+impl<'a> McTransport<'a> {
     /// Checks `paths_per_pixel` against the image size.
     pub fn new(
         trace: TraceSettings,
@@ -61,6 +63,7 @@ impl McTransport {
         seed: u64,
         width: u32,
         height: u32,
+        bar: &'a Bar,
     ) -> anyhow::Result<Self> {
         let paths_per_pixel = paths.unwrap_or(DEFAULT_PATHS_PER_PIXEL);
         anyhow::ensure!(
@@ -73,7 +76,7 @@ impl McTransport {
             "--paths {paths_per_pixel} a pixel over {width}x{height} px is {total} paths a solution, more \
              than the limit of {MAX_SOLUTION_PATHS}; lower --paths or --resolution"
         );
-        Ok(McTransport { trace, paths_per_pixel, seed })
+        Ok(McTransport { trace, paths_per_pixel, seed, bar })
     }
 }
 
@@ -83,7 +86,7 @@ fn transport_scene(scene: &RenderScene) -> anyhow::Result<uwllf_montecarlo::McSc
     mc_scene(scene.model.scene(), scene.board_in_water.then_some(scene.board), scene.pool)
 }
 
-impl Transport for McTransport {
+impl Transport for McTransport<'_> {
     fn luminance(
         &self,
         scene: &RenderScene,
@@ -94,12 +97,21 @@ impl Transport for McTransport {
         let mc = transport_scene(scene).map_err(|e| format!("{e:#}"))?;
         let tracer = Tracer::new(&mc, self.trace);
         let pinhole = Pinhole::new(&scene.model.scene().camera, width, height);
+        let rows = std::sync::atomic::AtomicU32::new(0);
+        let what = if scene.board_in_water {
+            format!("{} m", num(scene.board.centre_m.z))
+        } else {
+            "background".to_string()
+        };
         let img = uwllf_montecarlo::image::render(
             &tracer,
             &pinhole,
             self.paths_per_pixel,
             mix(self.seed ^ key),
-            || {},
+            || {
+                let done = rows.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+                self.bar.note(&format!("{what}: row {done}/{height}"));
+            },
         );
         let gray = |v: Vec<f64>| Gray::from_vec(width, height, v).map_err(|e| e.to_string());
         Ok((gray(img.luminance)?, gray(img.stderr)?))
