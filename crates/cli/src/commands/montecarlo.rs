@@ -189,6 +189,13 @@ fn regions_only(
             "pixels": pixels,
             "paths": e.samples,
             "largest_path_share": e.largest_share,
+            // What the light did, for where the error comes from.
+            "parts_cd_m2": {
+                "target_direct": [e.target_direct.mean, e.target_direct.stderr],
+                "target_scattered": [e.target_scattered.mean, e.target_scattered.stderr],
+                "path_single": [e.path_single.mean, e.path_single.stderr],
+                "path_multiple": [e.path_multiple.mean, e.path_multiple.stderr],
+            },
         })
     };
     out["target"] = region(&r.target, r.target_pixels);
