@@ -184,6 +184,10 @@ fn bad_engine_input_exits_2() {
             "--target-error",
         ),
         (vec!["montecarlo", "--regions-only", "--max-paths", "10"], "--max-paths"),
+        (
+            vec!["experiment", "simulate", "--engine", "montecarlo", "--forward-scatter", "0.01", "-o", "x"],
+            "takes no --forward-scatter",
+        ),
     ];
     bad_input_exits_2_and_leaves_nothing(tmp.path(), &cases);
 }

@@ -92,6 +92,20 @@ fn run_simulation(a: &SimulateArgs) -> anyhow::Result<Simulation> {
         "--regions-only needs --engine montecarlo (the model's regions are exact: use `uwllf experiment curves --engine model`)"
     );
     anyhow::ensure!(montecarlo || a.paths.is_none(), "--paths needs --engine montecarlo");
+    // The renderer's own approximations and sampling, which photon transport has no use for.
+    for (set, flag) in [
+        (
+            a.imaging.forward_scatter.is_some(),
+            "--forward-scatter (photon transport traces forward scattering itself)",
+        ),
+        (a.imaging.exact, "--exact (the renderer's path integrals)"),
+        (
+            a.imaging.samples != 1,
+            "--samples (the renderer's anti-aliasing; transport paths go through jittered points of each pixel, --paths a pixel)",
+        ),
+    ] {
+        anyhow::ensure!(!(montecarlo && set), "--engine montecarlo takes no {flag}");
+    }
     let trace = uwllf_montecarlo::TraceSettings::new(a.max_scatter, uwllf_montecarlo::Strategies::default())
         .context("--max-scatter")?;
     let (w, h) = (experiment.settings.width, experiment.settings.height);
