@@ -349,6 +349,19 @@ pub(crate) struct LegendEntry {
     pub label: String,
 }
 
+/// What [`Canvas::chart`] puts around its plotting area, and the plotting area's size.
+struct ChartLayout {
+    margin: i32,
+    margin_right: i32,
+    x_area: i32,
+    y_area: i32,
+    label_size: f64,
+    /// Width and height of the plotting area [px].
+    plot: (f64, f64),
+    x_ticks: Ticks,
+    y_ticks: Ticks,
+}
+
 /// Alpha of shaded bands.
 pub(crate) const BAND_ALPHA: f64 = 0.16;
 
@@ -512,19 +525,11 @@ impl<DB: DrawingBackend> Canvas<DB> {
         Ok(())
     }
 
-    /// Builds a chart in `area` with the given scales, draws its axes, tick labels and (if
-    /// `grid`) grid lines, and returns it.
-    pub fn chart<'a>(
-        &self,
-        area: &'a DrawingArea<DB, Shift>,
-        x: &Scale,
-        y: &Scale,
-        labels: (&str, &str),
-        grid: bool,
-    ) -> Result<ChartContext<'a, DB, Coords>, Error> {
+    /// The space [`Canvas::chart`] leaves around the plotting area of an `area_px` area:
+    /// the axis label areas, the margins and the ticks it will draw.
+    fn chart_layout(&self, area_px: (i32, i32), x: &Scale, y: &Scale, labels: (&str, &str)) -> ChartLayout {
         let sz = self.sizes;
-        let (w, h) = area.dim_in_pixel();
-        let (w, h) = (w as i32, h as i32);
+        let (w, h) = area_px;
         let margin = sz.px(12.0);
         let tick_h = self.text_size("0", sz.tick).1;
         // One size for both axis labels, small enough for the longer of them.
@@ -537,16 +542,67 @@ impl<DB: DrawingBackend> Canvas<DB> {
         let y_ticks = y.ticks(plot_h, sz.tick * 2.6);
         let y_tick_w = y_ticks.labels.iter().map(|l| self.text_size(l, sz.tick).0).max().unwrap_or(0);
         let y_area = y_tick_w + sz.px(14.0) + if labels.1.is_empty() { 0 } else { label_h + sz.px(10.0) };
+        let margin_right = margin + sz.px(8.0);
+        // The ticks are planned on the width less a left margin on each side, a few pixels
+        // more than the plotting area (kept so plots without equal scale draw as before).
         let plot_w = (w - 2 * margin - y_area).max(20) as f64;
         let mut x_ticks = x.ticks(plot_w, sz.px(90.0) as f64);
         let widest = x_ticks.labels.iter().map(|l| self.text_size(l, sz.tick).0).max().unwrap_or(0);
         if widest + sz.px(18.0) > sz.px(90.0) {
             x_ticks = x.ticks(plot_w, (widest + sz.px(18.0)) as f64);
         }
+        let plot = ((w - margin - margin_right - y_area).max(20) as f64, plot_h);
+        ChartLayout { margin, margin_right, x_area, y_area, label_size, plot, x_ticks, y_ticks }
+    }
+
+    /// The largest `(width, height)` within `area_px` whose chart shows one display unit of
+    /// x and of y in the same number of pixels (an equal-scale map), the plotting area then
+    /// being as large as the area allows.
+    pub fn equal_scale_area(
+        &self,
+        area_px: (i32, i32),
+        x: &Scale,
+        y: &Scale,
+        labels: (&str, &str),
+    ) -> (i32, i32) {
+        let aspect = (x.hi - x.lo) / (y.hi - y.lo);
+        if !(aspect.is_finite() && aspect > 0.0) {
+            return area_px;
+        }
+        let mut size = area_px;
+        // The label areas depend a little on the size (ticks, label fitting): twice is enough
+        // to settle them to a pixel.
+        for _ in 0..2 {
+            let l = self.chart_layout(size, x, y, labels);
+            let (pw, ph) = l.plot;
+            let (fw, fh) = (area_px.0 as f64 - (size.0 as f64 - pw), area_px.1 as f64 - (size.1 as f64 - ph));
+            size = if fw / fh > aspect {
+                ((area_px.0 as f64 - (fw - fh * aspect)).round() as i32, area_px.1)
+            } else {
+                (area_px.0, (area_px.1 as f64 - (fh - fw / aspect)).round() as i32)
+            };
+        }
+        size
+    }
+
+    /// Builds a chart in `area` with the given scales, draws its axes, tick labels and (if
+    /// `grid`) grid lines, and returns it.
+    pub fn chart<'a>(
+        &self,
+        area: &'a DrawingArea<DB, Shift>,
+        x: &Scale,
+        y: &Scale,
+        labels: (&str, &str),
+        grid: bool,
+    ) -> Result<ChartContext<'a, DB, Coords>, Error> {
+        let sz = self.sizes;
+        let (w, h) = area.dim_in_pixel();
+        let ChartLayout { margin, margin_right, x_area, y_area, label_size, x_ticks, y_ticks, .. } =
+            self.chart_layout((w as i32, h as i32), x, y, labels);
 
         let mut chart = ChartBuilder::on(area)
             .margin(margin)
-            .margin_right(margin + sz.px(8.0))
+            .margin_right(margin_right)
             .x_label_area_size(x_area)
             .y_label_area_size(y_area)
             .build_cartesian_2d(TickedAxis::new(x, &x_ticks), TickedAxis::new(y, &y_ticks))
@@ -626,7 +682,9 @@ impl<DB: DrawingBackend> Canvas<DB> {
         Ok(())
     }
 
-    /// A five-pointed star centred at image pixel `at`, filled with `color`, outlined in dark grey.
+    /// A five-pointed star centred at image pixel `at`, filled with `color`, outlined in dark
+    /// grey inside a white rim, so that it stands out on any background (dark or light cells,
+    /// a fill of its own colour).
     fn star(&self, at: (i32, i32), color: Rgb) -> Result<(), Error> {
         let outer = 8.5 * self.sizes.s;
         let inner = outer * 0.45;
@@ -639,6 +697,8 @@ impl<DB: DrawingBackend> Canvas<DB> {
             .collect();
         let mut outline = pts.clone();
         outline.push(pts[0]);
+        let rim = WHITE.stroke_width(self.sizes.px(4.5).max(3) as u32);
+        self.root.draw(&PathElement::new(outline.clone(), rim)).map_err(plot_err)?;
         self.root.draw(&Polygon::new(pts, rgb(color).filled())).map_err(plot_err)?;
         let edge = rgb((0x22, 0x22, 0x22)).stroke_width(self.sizes.px(1.2).max(1) as u32);
         self.root.draw(&PathElement::new(outline, edge)).map_err(plot_err)

@@ -85,4 +85,14 @@ pub enum Error {
         /// The number of category names.
         count: usize,
     },
+    /// A cell of a heat map names a reason for its gap that the map does not list.
+    #[error("cell {index} names gap reason {reason}, which is not an index in 0..{count}")]
+    GapReason {
+        /// The row-major index of the cell.
+        index: usize,
+        /// The reason index found.
+        reason: usize,
+        /// The number of reasons.
+        count: usize,
+    },
 }

@@ -39,6 +39,29 @@ pub struct Polyline {
     pub color: usize,
 }
 
+/// A text drawn on a heat map at a point of its axes, on a translucent white box (e.g. the
+/// name of a region).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Annotation {
+    /// Where the text is centred, in axis units.
+    pub x: f64,
+    /// Where the text is centred, in axis units.
+    pub y: f64,
+    /// The text.
+    pub text: String,
+}
+
+/// Why cells hold no value: each such cell may name a reason, drawn in the reason's colour
+/// with the reason in the legend instead of "no data" (e.g. which threshold a design fails).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Gaps {
+    /// One legend text and colour a reason.
+    pub reasons: Vec<(String, Rgb)>,
+    /// Per cell, row-major as the map's values: the index of its reason in `reasons`, or
+    /// `None`. A reason counts only where the cell holds no value.
+    pub of_cell: Vec<Option<usize>>,
+}
+
 /// A grid of values drawn as coloured cells.
 ///
 /// Cell `(ix, iy)` is centred on (`xs[ix]`, `ys[iy]`) and reaches half way to its
@@ -78,6 +101,15 @@ pub struct Heatmap {
     /// `Some(names)`: the values are category indices `0..names.len()`, drawn in palette
     /// colours with a legend of the names instead of a colour bar.
     pub categorical: Option<Vec<String>>,
+    /// The colours of the categories, one a name; empty: the palette's.
+    pub category_colors: Vec<Rgb>,
+    /// The reasons of cells without a value (`None`: they are "no data").
+    pub gaps: Option<Gaps>,
+    /// Texts drawn on the map.
+    pub annotations: Vec<Annotation>,
+    /// One unit of x as long as one unit of y on screen (a map of a plane); the plotting
+    /// area shrinks in one direction to keep it. Linear axes only.
+    pub equal_scale: bool,
 }
 
 /// A validated heat map in display coordinates.
@@ -143,23 +175,31 @@ impl Heatmap {
         let (ex, ey) = (edges(&cx, self.x_log), edges(&cy, self.y_log));
         let field: Vec<f64> =
             self.values.iter().map(|&v| to_display(v, self.log_color).unwrap_or(f64::NAN)).collect();
-        let missing = field.iter().any(|v| v.is_nan());
+        let gap = self.gap_colors(cells)?;
+        let missing = field.iter().zip(&gap).any(|(v, g)| v.is_nan() && g.is_none());
 
         if let Some(names) = &self.categorical {
             if names.is_empty() {
                 return Err(Error::Empty("the categorical heat map has no category names"));
             }
+            if !self.category_colors.is_empty() && self.category_colors.len() != names.len() {
+                return Err(Error::LengthMismatch {
+                    what: "heat map category colours (one a category name)".into(),
+                    expected: names.len(),
+                    got: self.category_colors.len(),
+                });
+            }
             let mut colors = Vec::with_capacity(cells);
             for (index, &value) in self.values.iter().enumerate() {
                 if !value.is_finite() {
-                    colors.push(NO_DATA);
+                    colors.push(gap[index].unwrap_or(NO_DATA));
                 } else if value.fract() == 0.0 && value >= 0.0 && (value as usize) < names.len() {
-                    colors.push(palette_color(value as usize));
+                    colors.push(self.category_color(value as usize));
                 } else {
                     return Err(Error::Category { index, value, count: names.len() });
                 }
             }
-            let missing = self.values.iter().any(|v| !v.is_finite());
+            let missing = self.values.iter().zip(&gap).any(|(v, g)| !v.is_finite() && g.is_none());
             let field = self.values.iter().map(|&v| if v.is_finite() { v } else { f64::NAN }).collect();
             return Ok(Grid { cx, cy, ex, ey, field, colors, color_scale: None, missing });
         }
@@ -170,20 +210,64 @@ impl Heatmap {
         };
         let colors = field
             .iter()
-            .map(|&d| match color_scale {
+            .zip(&gap)
+            .map(|(&d, g)| match color_scale {
                 Some(s) if d.is_finite() => viridis((d - s.lo) / (s.hi - s.lo)),
-                _ => NO_DATA,
+                _ => g.unwrap_or(NO_DATA),
             })
             .collect();
         Ok(Grid { cx, cy, ex, ey, field, colors, color_scale, missing })
+    }
+
+    /// The colour of category `i`.
+    fn category_color(&self, i: usize) -> Rgb {
+        self.category_colors.get(i).copied().unwrap_or_else(|| palette_color(i))
+    }
+
+    /// Per cell, the colour of its gap's reason where it holds no value and names one.
+    fn gap_colors(&self, cells: usize) -> Result<Vec<Option<Rgb>>, Error> {
+        let Some(g) = &self.gaps else { return Ok(vec![None; cells]) };
+        if g.of_cell.len() != cells {
+            return Err(Error::LengthMismatch {
+                what: "heat map gap reasons (one a cell)".into(),
+                expected: cells,
+                got: g.of_cell.len(),
+            });
+        }
+        g.of_cell
+            .iter()
+            .enumerate()
+            .map(|(index, r)| match *r {
+                None => Ok(None),
+                Some(reason) if reason < g.reasons.len() => Ok(Some(g.reasons[reason].1)),
+                Some(reason) => Err(Error::GapReason { index, reason, count: g.reasons.len() }),
+            })
+            .collect()
+    }
+
+    /// The gap reasons some cell without a value names, in their order.
+    fn gap_reasons_shown(&self, grid: &Grid) -> Vec<(String, Rgb)> {
+        let Some(g) = &self.gaps else { return Vec::new() };
+        let mut used = vec![false; g.reasons.len()];
+        for (r, v) in g.of_cell.iter().zip(&grid.field) {
+            if let Some(r) = *r
+                && v.is_nan()
+            {
+                used[r] = true;
+            }
+        }
+        g.reasons.iter().zip(used).filter(|(_, u)| *u).map(|(r, _)| r.clone()).collect()
     }
 
     fn legend_entries(&self, grid: &Grid) -> Vec<LegendEntry> {
         let mut entries = Vec::new();
         if let Some(names) = &self.categorical {
             for (i, n) in names.iter().enumerate() {
-                entries.push(LegendEntry { swatch: Swatch::Fill(palette_color(i)), label: n.clone() });
+                entries.push(LegendEntry { swatch: Swatch::Fill(self.category_color(i)), label: n.clone() });
             }
+        }
+        for (label, color) in self.gap_reasons_shown(grid) {
+            entries.push(LegendEntry { swatch: Swatch::Fill(color), label });
         }
         if grid.missing {
             entries.push(LegendEntry { swatch: Swatch::Fill(NO_DATA), label: "no data".into() });
@@ -246,6 +330,19 @@ pub(crate) fn draw<DB: DrawingBackend>(map: &Heatmap, canvas: &mut Canvas<DB>) -
     let legend_w = canvas.legend_width(&entries);
     let side_w = (bar_w + legend_w).min(bw as i32 / 2);
     let main = if side_w > 0 { body.split_horizontally(bw as i32 - side_w).0 } else { body };
+    let main = if map.equal_scale && !map.x_log && !map.y_log {
+        let (mw, mh) = main.dim_in_pixel();
+        let (w, h) = canvas.equal_scale_area((mw as i32, mh as i32), &x, &y, (&map.x_label, &map.y_label));
+        if w < mw as i32 {
+            main.split_horizontally(w).0
+        } else if h < mh as i32 {
+            main.split_vertically(h).0
+        } else {
+            main
+        }
+    } else {
+        main
+    };
     let chart = canvas.chart(&main, &x, &y, (&map.x_label, &map.y_label), false)?;
     let frame = Frame::of(&chart, x, y);
     let (px, py) = (frame.px.clone(), frame.py.clone());
@@ -293,7 +390,7 @@ pub(crate) fn draw<DB: DrawingBackend>(map: &Heatmap, canvas: &mut Canvas<DB>) -
     };
     canvas.raster(raster)?;
 
-    if grid.color_scale.is_none() && map.categorical.is_none() {
+    if grid.color_scale.is_none() && map.categorical.is_none() && grid.missing {
         let style = text_style(sz.label, TEXT).pos(Pos::new(HPos::Center, VPos::Center));
         let centre = ((px.start + px.end) / 2, (py.start + py.end) / 2);
         canvas.root.draw(&Text::new("no data", centre, style)).map_err(plot_err)?;
@@ -314,6 +411,12 @@ pub(crate) fn draw<DB: DrawingBackend>(map: &Heatmap, canvas: &mut Canvas<DB>) -
         let pts = o.points.iter().map(|&(a, b)| Some((x.display(a)?, y.display(b)?)));
         let lines = frame.bounds().clip_polyline(pts);
         canvas.halo_lines(&frame, &lines, palette_color(o.color))?;
+    }
+    for a in &map.annotations {
+        let (Some(dx), Some(dy)) = (x.display(a.x), y.display(a.y)) else { continue };
+        if frame.bounds().contains((dx, dy)) {
+            canvas.halo_text(&a.text, frame.pixel((dx, dy)), HPos::Center)?;
+        }
     }
     for m in &map.markers {
         canvas.marker(&frame, m)?;
@@ -394,5 +497,65 @@ mod tests {
         assert_eq!(cells, [Some(0), Some(0), Some(1), Some(1), Some(1)]);
         let cells = pixel_cells(&[0.0, 1.0, 2.0], 0.0, 2.0, 5, true);
         assert_eq!(cells, [Some(1), Some(1), Some(1), Some(0), Some(0)]);
+    }
+
+    #[test]
+    fn gaps_take_their_reason_colour_and_legend() {
+        let mut m = map(vec![1.0, 2.0, 3.0, 4.0], vec![1.0], vec![1.0, f64::NAN, f64::NAN, 2.0]);
+        let (a, b) = ((1, 2, 3), (4, 5, 6));
+        m.gaps = Some(Gaps {
+            reasons: vec![("energy".into(), a), ("contrast".into(), b), ("both".into(), (7, 8, 9))],
+            of_cell: vec![Some(1), Some(0), Some(1), None],
+        });
+        let g = m.grid().unwrap();
+        assert_eq!((g.colors[1], g.colors[2]), (a, b));
+        // A reason on a cell with a value does not count, and every gap has one: no "no data".
+        assert!(!g.missing);
+        let labels: Vec<String> = m.legend_entries(&g).into_iter().map(|e| e.label).collect();
+        assert_eq!(labels, ["energy", "contrast"]);
+        m.gaps.as_mut().unwrap().of_cell[1] = Some(3);
+        assert!(matches!(m.grid(), Err(Error::GapReason { index: 1, reason: 3, count: 3 })));
+        m.gaps.as_mut().unwrap().of_cell.pop();
+        assert!(matches!(m.grid(), Err(Error::LengthMismatch { .. })));
+    }
+
+    #[test]
+    fn categories_take_their_given_colours() {
+        let mut m = map(vec![1.0, 2.0], vec![1.0], vec![0.0, 1.0]);
+        m.categorical = Some(vec!["a".into(), "b".into()]);
+        m.category_colors = vec![(1, 1, 1), (2, 2, 2)];
+        assert_eq!(m.grid().unwrap().colors, [(1, 1, 1), (2, 2, 2)]);
+        m.category_colors.pop();
+        assert!(matches!(m.grid(), Err(Error::LengthMismatch { .. })));
+    }
+
+    /// The size of the first embedded raster of an SVG: the plotting area.
+    fn raster_size(svg: &str) -> (f64, f64) {
+        let at = svg.find("<image").expect("a raster");
+        let attr = |name: &str| -> f64 {
+            let key = format!(" {name}=\"");
+            let from = at + svg[at..].find(&key).expect("attribute") + key.len();
+            svg[from..from + svg[from..].find('"').unwrap()].parse().unwrap()
+        };
+        (attr("width"), attr("height"))
+    }
+
+    #[test]
+    fn equal_scale_gives_one_unit_the_same_length_on_both_axes() {
+        // 10 m along x by 4 m along y, cells 1 m × 1 m, in a wide and in a tall plot.
+        let xs: Vec<f64> = (0..10).map(|i| i as f64 + 0.5).collect();
+        let ys: Vec<f64> = (0..4).map(|i| i as f64 + 0.5).collect();
+        let values = (0..40).map(f64::from).collect();
+        let mut m = map(xs, ys, values);
+        m.x_label = "x [m]".into();
+        m.y_label = "y [m]".into();
+        m.equal_scale = true;
+        for (w, h) in [(900, 600), (500, 900)] {
+            let (pw, ph) = raster_size(&crate::Plot::Heat(m.clone()).to_svg(w, h).unwrap());
+            assert!((pw / ph - 2.5).abs() < 2.5 * 3.0 / ph, "{w}×{h}: plotting area {pw} × {ph}");
+        }
+        m.equal_scale = false;
+        let (pw, ph) = raster_size(&crate::Plot::Heat(m).to_svg(500, 900).unwrap());
+        assert!(pw / ph < 1.0, "without equal scale a tall plot stays tall: {pw} × {ph}");
     }
 }

@@ -33,7 +33,7 @@ mod scale;
 pub use check::check_self_contained;
 pub use error::Error;
 pub use file::write_atomic;
-pub use heat::{Contour, Heatmap, Polyline};
+pub use heat::{Annotation, Contour, Gaps, Heatmap, Polyline};
 pub use line::{Band, LinePlot, Marker, RefLine, Series, SeriesKind, Style};
 pub use palette::{NO_DATA, PALETTE, Rgb, palette_color, viridis};
 pub use plot::Plot;

@@ -594,6 +594,7 @@ fn maps(done: &[Done]) -> anyhow::Result<Vec<Figure>> {
                 markers: Vec::new(),
                 overlays: Vec::new(),
                 categorical: None,
+                ..Default::default()
             };
             let name = format!("{}-{}", reading.name, q.key);
             let caption = format!(
