@@ -6,7 +6,7 @@ use uwllf_design::{DesignProblem, FeasibleRegion, SourceDesign};
 use uwllf_model::{Field, FieldGrid, FieldMethod, Model, Progress};
 use uwllf_optics::Level;
 use uwllf_report::{
-    Band, Contour, Heatmap, LinePlot, Marker, NoteKind, Plot, Polyline, RefLine, Report, Series, SeriesKind,
+    Band, Contour, Gaps, Heatmap, LinePlot, Marker, NoteKind, Plot, RefLine, Report, Rgb, Series, SeriesKind,
     Style,
 };
 
@@ -19,6 +19,7 @@ use crate::scenario::resolve::DesignSettings;
 pub const PLOT_SIZE: (u32, u32) = (900, 600);
 
 /// A rendered figure.
+#[derive(Clone)]
 pub struct Figure {
     /// File stem under `plots/`.
     pub name: String,
@@ -36,7 +37,23 @@ pub struct Figure {
 /// an error: it is drawn as empty axes under its title, labelled "nothing to plot" with the
 /// reason, and the caption says so.
 pub fn render_figure(name: &str, caption: &str, plot: Plot) -> anyhow::Result<Figure> {
-    let (w, h) = PLOT_SIZE;
+    render_figure_sized(name, caption, plot, PLOT_SIZE)
+}
+
+/// Size of a map of the x–z plane [px]: taller than [`PLOT_SIZE`], for its legend below it
+/// (the layered map's eight rows).
+pub const PLANE_SIZE: (u32, u32) = (900, 700);
+
+/// [`PLANE_SIZE`] for a map with a legend of three or four rows.
+const PLANE_SIZE_SHORT_LEGEND: (u32, u32) = (900, 590);
+
+/// [`render_figure`] at `(width, height)` px.
+pub fn render_figure_sized(
+    name: &str,
+    caption: &str,
+    plot: Plot,
+    (w, h): (u32, u32),
+) -> anyhow::Result<Figure> {
     let drawn = plot.to_svg(w, h).and_then(|svg| Ok((svg, plot.to_png(w, h)?)));
     let (svg, png, caption) = match drawn {
         Ok((svg, png)) => (svg, png, caption.to_string()),
@@ -96,65 +113,21 @@ pub fn default_field(model: &Model, progress: &dyn Progress) -> anyhow::Result<F
     Ok(model.field(&grid, FieldMethod::Polar { directions: 400, radii: 480 }, progress)?)
 }
 
-/// The level boundaries as arcs of the x–z plane, and each source's beam edges projected on it.
-fn field_overlays(model: &Model, grid: &FieldGrid) -> Vec<Polyline> {
-    let water = &model.scene().water;
-    let (x0, x1) = (grid.xs_m[0], *grid.xs_m.last().expect("grid"));
-    let mut out = Vec::new();
-    for (k, b) in model.options().levels.boundaries_al().iter().enumerate() {
-        let r = water.range_m(*b);
-        let points: Vec<(f64, f64)> = (0..=200)
-            .map(|i| -std::f64::consts::FRAC_PI_2 + std::f64::consts::PI * f64::from(i) / 200.0)
-            .map(|a| (r * a.sin(), r * a.cos()))
-            .filter(|&(x, z)| x >= x0 && x <= x1 && z > 0.0)
-            .collect();
-        let name = Level::ALL[k + 1].name();
-        out.push(Polyline { points, label: format!("{name} from {b} AL"), color: 7 });
-    }
-    for (s, beam) in model.scene().sources.iter().zip(model.beams()) {
-        let p = beam.position_m;
-        let a = beam.cone.axis.get();
-        let half = 0.5 * beam.divergence_rad;
-        // Rotate the aim in the x–z plane by ±φ/2: the beam's edges where it crosses y = p.y.
-        let heading = a.x.atan2(a.z);
-        for sign in [-1.0, 1.0] {
-            let h = heading + sign * half;
-            let len = 30.0;
-            out.push(Polyline {
-                points: vec![(p.x, p.z), (p.x + len * h.sin(), p.z + len * h.cos())],
-                label: if sign < 0.0 { format!("beam of {}", s.name()) } else { String::new() },
-                color: 1 + beam.level.index(),
-            });
-        }
-    }
-    out
-}
-
-/// The field maps: `E_Tsum` (log), `C` and the dominant level, with level arcs and beams.
-pub fn field_figures(model: &Model, field: &Field) -> anyhow::Result<Vec<Figure>> {
-    let g = &field.grid;
-    let overlays = field_overlays(model, g);
+/// The field maps of `model`: `E_Tsum` (log) and `|C|` over the x–z plane at equal scale,
+/// with the level boundaries and the beams ([`crate::layered`]'s layout).
+pub fn field_maps(model: &Model, field: &Field) -> anyhow::Result<Vec<Figure>> {
+    let (lines, notes) = crate::layered::overlays(model, &field.grid, &|_| true);
     let t = model.options().thresholds;
-    let heat = |title: &str, label: &str, values: Vec<f64>, log: bool| Heatmap {
-        title: title.into(),
-        x_label: "x across the axis [m]".into(),
-        y_label: "z along the axis [m]".into(),
-        color_label: label.into(),
-        xs: g.xs_m.clone(),
-        ys: g.zs_m.clone(),
-        values,
-        x_log: false,
-        y_log: false,
-        log_color: log,
-        color_range: None,
-        contours: Vec::new(),
-        markers: Vec::new(),
-        overlays: overlays.clone(),
-        categorical: None,
+    let map = |title: &str, label: &str, values: Vec<f64>| {
+        let mut m = crate::layered::plane_map(field, title, label, &values);
+        m.log_color = true;
+        m.overlays = lines.clone();
+        m.annotations = notes.clone();
+        m.gaps = Some(crate::layered::unlit_gaps(field));
+        m
     };
     let energy: Vec<f64> = field.points.iter().map(|p| p.map_or(f64::NAN, |p| p.e_tsum_lx.total())).collect();
-    let mut e =
-        heat("E_Tsum: illuminance received from a patch at (x, 0, z) (Eq. 1)", "E_Tsum [lx]", energy, true);
+    let mut e = map("E_Tsum: illuminance received from a patch at (x, 0, z) (Eq. 1)", "E_Tsum [lx]", energy);
     e.contours.push(Contour {
         level: t.energy_lx(),
         label: format!("E_th = {} lx", num(t.energy_lx())),
@@ -162,39 +135,74 @@ pub fn field_figures(model: &Model, field: &Field) -> anyhow::Result<Vec<Figure>
     });
     let contrast: Vec<f64> =
         field.points.iter().map(|p| p.and_then(|p| p.contrast).map_or(f64::NAN, f64::abs)).collect();
-    let mut c = heat("|C|: apparent contrast of a patch at (x, 0, z) (Eq. 2)", "|C|", contrast, true);
+    let mut c = map("|C|: apparent contrast of a patch at (x, 0, z) (Eq. 2)", "|C|", contrast);
     c.contours.push(Contour {
         level: t.contrast(),
         label: format!("|C| = C_th = {}", num(t.contrast())),
         color: 0,
     });
-    let levels: Vec<f64> =
-        field.points.iter().map(|p| p.map_or(f64::NAN, |p| p.dominant_level().index() as f64)).collect();
-    let mut l = heat("Which level's sources light each point most", "level", levels, false);
-    l.categorical = Some(Level::ALL.iter().map(|l| l.name().to_string()).collect());
     let method = match field.method {
         FieldMethod::Exact => "every point on its own line of sight".to_string(),
         FieldMethod::Polar { directions, radii } => format!("{directions} shared rays × {radii} ranges"),
     };
     Ok(vec![
-        render_figure(
+        render_figure_sized(
             "field-energy",
             &format!(
-                "E_Tsum over the x–z plane, log colour; arcs: level boundaries; lines: beam edges ({method})."
+                "E_Tsum over the x–z plane at equal scale, log colour, with the E_th contour (cf. paper Fig. 1); black \
+                 arcs: level boundaries; lines: beam edges in their level's colour; dark grey: unlit ({method})."
             ),
             Plot::Heat(e),
+            PLANE_SIZE_SHORT_LEGEND,
         )?,
-        render_figure(
+        render_figure_sized(
             "field-contrast",
-            &format!("|C| over the x–z plane, log colour, with the C_th contour ({method})."),
+            &format!(
+                "|C| over the x–z plane at equal scale, log colour, with the C_th contour; dark grey: unlit ({method})."
+            ),
             Plot::Heat(c),
-        )?,
-        render_figure(
-            "field-level",
-            "The level whose sources send the most light from each point.",
-            Plot::Heat(l),
+            PLANE_SIZE_SHORT_LEGEND,
         )?,
     ])
+}
+
+/// The field maps and the layered map of `model`'s own sources (`uwllf field`).
+pub fn field_figures(model: &Model, field: &Field) -> anyhow::Result<Vec<Figure>> {
+    let mut figures = vec![crate::layered::figure(model, field, "the scenario's light sources")?];
+    figures.extend(field_maps(model, field)?);
+    Ok(figures)
+}
+
+/// The causes of an infeasible sweep cell, as the sweep maps colour them.
+const INFEASIBLE: [(&str, Rgb); 3] = [
+    ("fails energy", (0xC4, 0xC4, 0xC4)),
+    ("fails contrast", (0xEE, 0xB8, 0xB0)),
+    ("fails both", (0x80, 0x80, 0x80)),
+];
+
+/// The index into [`INFEASIBLE`] of why `c` fails, `None` when it is feasible.
+fn infeasible_cause(c: &uwllf_design::Cell) -> Option<usize> {
+    match (c.energy_ok, c.contrast_ok) {
+        (true, true) => None,
+        (false, true) => Some(0),
+        (true, false) => Some(1),
+        (false, false) => Some(2),
+    }
+}
+
+/// `C` on a log axis of `|C|` with its sign shown: solid where `C > 0`, dashed where `C < 0`
+/// (a crossing of the thresholds `±C_th` is then one line `|C| = C_th`).
+pub(crate) fn signed_contrast(xs: &[f64], cs: &[f64], color: usize) -> [Series; 2] {
+    let part = |keep: fn(f64) -> bool| cs.iter().map(|&c| if keep(c) { c.abs() } else { f64::NAN }).collect();
+    [
+        line("C > 0 (solid)", xs.to_vec(), part(|c| c > 0.0), color, SeriesKind::Line),
+        line("C < 0 (dashed: |C|)", xs.to_vec(), part(|c| c < 0.0), color + 1, SeriesKind::Dashed),
+    ]
+}
+
+/// An angle for the plots' axes, which all read in degrees [deg] from one in radians.
+fn deg(rad: f64) -> f64 {
+    rad.to_degrees()
 }
 
 /// The design report's figures.
@@ -204,39 +212,68 @@ pub fn design_figures(
     outcome: Option<&Outcome>,
     paper: Option<&Outcome>,
     s: &DesignSettings,
-    field: Option<&Field>,
+    field: Option<&DesignField>,
     experiment_intensity_cd: f64,
 ) -> anyhow::Result<Vec<Figure>> {
     let water = &problem.scene().water;
     let t = region.thresholds;
     let phis: Vec<f64> = region.rows.iter().map(|r| r.phi_rad).collect();
+    let phis_deg: Vec<f64> = phis.iter().map(|&p| deg(p)).collect();
     let n_i = region.intensities_cd.len();
+    let phi_axis = "divergence φ [deg]";
     let mut markers = Vec::new();
+    // Every plot reads φ in degrees; the captions give the points in radians as well.
+    let mut points = Vec::new();
     if let Some(o) = outcome {
         markers.push(Marker {
-            x: o.phi_rad,
+            x: deg(o.phi_rad),
             y: o.intensity_cd,
             label: format!("chosen ({})", s.policy.name()),
             color: 1,
         });
+        points.push(format!(
+            "the choice φ_A = {} rad = {}°, I_A = {} cd",
+            num(o.phi_rad),
+            num(deg(o.phi_rad)),
+            num(o.intensity_cd)
+        ));
     }
-    markers.push(Marker { x: PAPER_POINT.0, y: PAPER_POINT.1, label: "paper (Eq. 8-9)".into(), color: 2 });
+    markers.push(Marker {
+        x: deg(PAPER_POINT.0),
+        y: PAPER_POINT.1,
+        label: "paper (Eq. 8-9)".into(),
+        color: 2,
+    });
+    points.push(format!(
+        "the paper's φ = {} rad = {}°, I = {} cd (Eq. 8-9)",
+        num(PAPER_POINT.0),
+        num(deg(PAPER_POINT.0)),
+        num(PAPER_POINT.1)
+    ));
+    let points = format!("Stars: {}.", points.join("; "));
+    let sweep_text = format!(
+        "The sweep: φ from {} to {} rad ({}° to {}°), {} steps; I from {} to {} cd, {} steps (log).",
+        num(s.bounds.phi_min_rad),
+        num(s.bounds.phi_max_rad),
+        num(deg(s.bounds.phi_min_rad)),
+        num(deg(s.bounds.phi_max_rad)),
+        s.bounds.phi_steps,
+        num(s.bounds.intensity_min_cd),
+        num(s.bounds.intensity_max_cd),
+        s.bounds.intensity_steps
+    );
     let grid_heat = |title: &str, label: &str, values: Vec<f64>, log: bool| Heatmap {
         title: title.into(),
-        x_label: "divergence φ [rad]".into(),
+        x_label: phi_axis.into(),
         y_label: "intensity I [cd]".into(),
         color_label: label.into(),
-        xs: phis.clone(),
+        xs: phis_deg.clone(),
         ys: region.intensities_cd.clone(),
         values,
-        x_log: false,
         y_log: true,
         log_color: log,
-        color_range: None,
-        contours: Vec::new(),
         markers: markers.clone(),
-        overlays: Vec::new(),
-        categorical: None,
+        ..Default::default()
     };
     // Heat maps are row-major in y (I) then x (φ); the region is φ-major.
     let transpose = |f: &dyn Fn(&uwllf_design::Cell) -> f64| -> Vec<f64> {
@@ -246,18 +283,19 @@ pub fn design_figures(
             .collect()
     };
     let r_al = water.range_al(problem.design_range_m());
+    let at = format!("{} m = {} AL", num(problem.design_range_m()), num(r_al));
     let mut energy = grid_heat(
-        &format!("Figure 4(a): E_Rsum(φ, I) at {} m = {} AL", num(problem.design_range_m()), num(r_al)),
+        &format!("E_Rsum(φ, I) at the design range {at}"),
         "E_Rsum [lx]",
         transpose(&|c| c.e_rsum_lx),
         true,
     );
     energy.contours.push(Contour {
-        level: t.energy_lx(),
-        label: format!("E_th = {} lx", num(t.energy_lx())),
+        level: s.margins.energy() * t.energy_lx(),
+        label: format!("X·E_th = {} lx", num(s.margins.energy() * t.energy_lx())),
         color: 0,
     });
-    let dd = grid_heat(
+    let mut dd = grid_heat(
         "Feasible region, coloured by detection distance",
         "DD [AL]",
         transpose(&|c| {
@@ -269,41 +307,49 @@ pub fn design_figures(
         }),
         false,
     );
+    let causes = transpose(&|c| infeasible_cause(c).map_or(f64::NAN, |k| k as f64));
+    dd.gaps = Some(Gaps {
+        reasons: INFEASIBLE.iter().map(|&(l, c)| (l.to_string(), c)).collect(),
+        of_cell: causes.iter().map(|&k| (!k.is_nan()).then_some(k as usize)).collect(),
+    });
 
-    // Figure 4(b): C(φ) at the design range, at the chosen (or paper's) intensity.
+    // C(φ) at the design range, at the chosen (or paper's) intensity.
     let i_ref = outcome.map_or(PAPER_POINT.1, |o| o.intensity_cd);
     let mut c_phi = empty_line(
-        &format!(
-            "Figure 4(b): C(φ) at {} m = {} AL, I = {} cd",
-            num(problem.design_range_m()),
-            num(r_al),
-            num(i_ref)
-        ),
-        "divergence φ [rad]",
-        "apparent contrast C (log)",
+        &format!("C(φ) at the design range {at}, I = {} cd", num(i_ref)),
+        phi_axis,
+        "apparent contrast |C| (log; sign by line style)",
     );
     c_phi.y_log = true;
     let cs: Vec<f64> =
         (0..phis.len()).map(|i| region.design_response(i, i_ref).contrast().unwrap_or(f64::NAN)).collect();
-    c_phi.series.push(line("C(φ)", phis.clone(), cs, 0, SeriesKind::Line));
+    c_phi.series.extend(signed_contrast(&phis_deg, &cs, 0));
+    let y_th = s.margins.contrast() * t.contrast();
     c_phi.hlines.push(RefLine { value: t.contrast(), label: format!("C_th = {}", num(t.contrast())) });
+    if s.margins.contrast() != 1.0 {
+        c_phi.hlines.push(RefLine { value: y_th, label: format!("Y·C_th = {}", num(y_th)) });
+    }
     if let Some(o) = outcome {
-        c_phi.vlines.push(RefLine { value: o.phi_rad, label: format!("φ_A = {} rad", num(o.phi_rad)) });
+        c_phi.vlines.push(RefLine {
+            value: deg(o.phi_rad),
+            label: format!("φ_A = {}° = {} rad", num(deg(o.phi_rad)), num(o.phi_rad)),
+        });
     }
     if let Some(c) = s.coverage {
         let l = problem.source_to_design_point_m();
         let phi_min = 2.0 * (c.min_width_m / (2.0 * l)).atan();
-        c_phi
-            .vlines
-            .push(RefLine { value: phi_min, label: format!("coverage needs φ >= {} rad", num(phi_min)) });
+        c_phi.vlines.push(RefLine {
+            value: deg(phi_min),
+            label: format!("coverage needs φ >= {}° = {} rad", num(deg(phi_min)), num(phi_min)),
+        });
     }
 
-    // Figure 6(b) shape: DD against divergence for the experiment's intensity fractions of the
-    // light source as built (the experiment's 100 %).
+    // The shape of the paper's Figure 6(b): DD against divergence for the experiment's
+    // intensity fractions of the light source as built (the experiment's 100 %).
     let i_exp = experiment_intensity_cd;
     let mut dd_phi = empty_line(
-        &format!("DD against divergence (Figure 6(b)); 100 % = {} cd", num(i_exp)),
-        "divergence φ [deg]",
+        &format!("DD against divergence; 100 % = {} cd", num(i_exp)),
+        phi_axis,
         "detection distance [AL]",
     );
     for (k, frac) in [1.0, 0.315, 0.215, 0.059, 0.01].into_iter().enumerate() {
@@ -317,45 +363,90 @@ pub fn design_figures(
             .collect();
         dd_phi.series.push(line(
             &format!("{} %", num(100.0 * frac)),
-            phis.iter().map(|p| p.to_degrees()).collect(),
+            phis_deg.clone(),
             ys,
             k,
             SeriesKind::Line,
         ));
     }
 
-    let mut figures = vec![
+    let mut figures = Vec::new();
+    // The rig in its layered field leads the figures (the paper's central picture).
+    if let Some(f) = field {
+        figures.push(f.layered.clone());
+    }
+    figures.extend([
         render_figure(
             "fig4a-energy",
-            "E_Rsum over (φ, I) at the design range with the energy threshold contour (paper Figure 4(a)).",
+            &format!(
+                "E_Rsum over (φ, I) at the design range {at}, log colour, with the energy requirement's contour \
+                 (cf. paper Fig. 4(a)). {points} {sweep_text}"
+            ),
             Plot::Heat(energy),
         )?,
         render_figure(
             "fig4b-contrast",
-            "Contrast against divergence at the design range with the contrast threshold (paper Figure 4(b)).",
+            &format!(
+                "Apparent contrast against divergence at the design range {at} and I = {} cd, on a log axis of |C| \
+                 (solid where C > 0, dashed where C < 0) with the contrast threshold (cf. paper Fig. 4(b)). φ in \
+                 degrees (1° = 0.01745 rad).",
+                num(i_ref)
+            ),
             Plot::Line(c_phi),
         )?,
         render_figure(
             "feasible-region",
-            "The feasible region coloured by detection distance; the policy's choice and the paper's point.",
+            &format!(
+                "The feasible region coloured by detection distance; the cells that fail at the design range are \
+                 coloured by the requirement they fail: energy (E_Rsum < X·E_th), contrast (|C| < Y·C_th) or both, \
+                 with the margins X = {} and Y = {}. \
+                 {points} {sweep_text}",
+                num(s.margins.energy()),
+                num(s.margins.contrast())
+            ),
             Plot::Heat(dd),
         )?,
         render_figure(
             "dd-vs-divergence",
-            "Detection distance against divergence for 100, 31.5, 21.5, 5.9 and 1 % of the light source's intensity as built (the experiment's attenuators; the shape of the paper's Figure 6(b)).",
+            "Detection distance against divergence for 100, 31.5, 21.5, 5.9 and 1 % of the light source's intensity \
+             as built (the experiment's attenuators; cf. paper Fig. 6(b)). φ in degrees (1° = 0.01745 rad).",
             Plot::Line(dd_phi),
         )?,
-    ];
+    ]);
     if let Some(o) = outcome.or(paper) {
         figures.extend(range_figures(o)?);
     }
     if let Some(f) = field {
         let model = outcome.or(paper).map(|o| &o.model);
         if let Some(m) = model {
-            figures.extend(field_figures(m, f)?);
+            figures.extend(field_maps(m, &f.design)?);
         }
     }
     Ok(figures)
+}
+
+/// The fields of the design report: the rig's layered map (drawn), and the design's field.
+pub struct DesignField {
+    /// The layered map of the rig the design belongs to ([`crate::layered`]).
+    pub layered: Figure,
+    /// The designed source's own field, for the `E_Tsum` and `|C|` maps.
+    pub design: Field,
+}
+
+/// Where the target's centre, moving out along the axis, crosses the edge of a beam's
+/// top-hat cone between two scan points: `(range [m], relative step of E_Rsum, entering)`.
+fn cone_edges(m: &Model, ranges: &[f64], e: &[f64]) -> Vec<(f64, f64, bool)> {
+    let mut out = Vec::new();
+    for beam in m.beams() {
+        let inside = |r: f64| beam.cone.contains(uwllf_optics::Vec3::new(0.0, 0.0, r));
+        for k in 1..ranges.len() {
+            let (a, b) = (inside(ranges[k - 1]), inside(ranges[k]));
+            if a != b && e[k - 1] > 0.0 && e[k].is_finite() {
+                out.push((0.5 * (ranges[k - 1] + ranges[k]), e[k] / e[k - 1] - 1.0, b));
+            }
+        }
+    }
+    out
 }
 
 /// `E_Rsum` and `C` against range for one design, with thresholds, DD, DOF and level bands.
@@ -380,24 +471,18 @@ fn range_figures(o: &Outcome) -> anyhow::Result<Vec<Figure>> {
     let x_label = format!("range [m]  (1 AL = {} m)", num(water.range_m(1.0)));
     let mut e = empty_line("E_Rsum against range (Eq. 5)", &x_label, "E_Rsum [lx]");
     e.y_log = true;
-    e.series.push(line(
-        "E_Rsum",
-        ranges.clone(),
-        curve.iter().map(|c| c.e_rsum_lx()).collect(),
-        0,
-        SeriesKind::Line,
-    ));
+    let e_rsum: Vec<f64> = curve.iter().map(|c| c.e_rsum_lx()).collect();
+    e.series.push(line("E_Rsum", ranges.clone(), e_rsum.clone(), 0, SeriesKind::Line));
     e.hlines.push(RefLine { value: t.energy_lx(), label: format!("E_th = {} lx", num(t.energy_lx())) });
-    let mut c = empty_line("Apparent contrast against range (Eq. 7)", &x_label, "C");
-    c.series.push(line(
-        "C",
-        ranges.clone(),
-        curve.iter().map(|e| e.contrast.unwrap_or(f64::NAN)).collect(),
-        0,
-        SeriesKind::Line,
-    ));
-    c.hlines.push(RefLine { value: t.contrast(), label: format!("C_th = {}", num(t.contrast())) });
-    c.hlines.push(RefLine { value: -t.contrast(), label: format!("−C_th = −{}", num(t.contrast())) });
+    let mut c = empty_line(
+        "Apparent contrast against range (Eq. 7)",
+        &x_label,
+        "apparent contrast |C| (log; sign by line style)",
+    );
+    c.y_log = true;
+    let cs: Vec<f64> = curve.iter().map(|e| e.contrast.unwrap_or(f64::NAN)).collect();
+    c.series.extend(signed_contrast(&ranges, &cs, 0));
+    c.hlines.push(RefLine { value: t.contrast(), label: format!("|C| = C_th = {}", num(t.contrast())) });
     for (k, &(a, b)) in o.detection.dof_intervals_m.iter().enumerate() {
         let label = if k == 0 { "detectable (DOF)" } else { "" };
         c.series.push(line(
@@ -423,19 +508,47 @@ fn range_figures(o: &Outcome) -> anyhow::Result<Vec<Figure>> {
         p.bands = bands.iter().filter(|b| b.from < x_max).cloned().collect();
         p.x_range = Some((0.0, x_max));
     }
-    let cs: Vec<f64> = curve.iter().filter_map(|e| e.contrast).collect();
-    let c_hi = cs.iter().copied().fold(t.contrast(), f64::max).min(20.0);
-    let c_lo = cs.iter().copied().fold(-t.contrast(), f64::min).max(-2.0);
-    c.y_range = Some((c_lo * 1.1, c_hi * 1.1));
+    // |C| from a hundredth of the threshold up: the crossings of C_th stay in view, a passage
+    // through C = 0 shows as a dip to the floor.
+    let c_hi = cs.iter().map(|c| c.abs()).filter(|c| c.is_finite()).fold(t.contrast(), f64::max);
+    c.y_range = Some((t.contrast() / 100.0, c_hi * 1.5));
+    let edges = cone_edges(m, &ranges, &e_rsum);
+    let steps = if edges.is_empty() {
+        "The target's centre stays on one side of every beam's edge over the scan.".to_string()
+    } else {
+        let each: Vec<String> = edges
+            .iter()
+            .map(|&(r, step, entering)| {
+                format!(
+                    "{:+} % at {} m, where it {} the cone",
+                    (100.0 * step).round(),
+                    num((r * 100.0).round() / 100.0),
+                    if entering { "enters" } else { "leaves" }
+                )
+            })
+            .collect();
+        format!(
+            "The steps in E_Rsum ({}) are the edge of the top-hat beam: the model's source is uniform inside its cone \
+             and dark outside (docs/model.md §3), so the direct light on the target's centre switches on or off at \
+             once, while the scattered light, which the beam-spread function spreads beyond the cone, changes smoothly. \
+             A real lamp's beam falls off over a few degrees and rounds the step.",
+            each.join("; ")
+        )
+    };
     Ok(vec![
         render_figure(
             "range-energy",
-            "E_Rsum against range for the design, with the energy threshold, DD and the level bands.",
+            &format!(
+                "E_Rsum against range for the design, with the energy threshold, DD and the level bands. {steps}"
+            ),
             Plot::Line(e),
         )?,
         render_figure(
             "range-contrast",
-            "Contrast against range for the design (clipped to [−2, 20]), with ±C_th, DD, the DOF intervals and the level bands.",
+            "Apparent contrast against range for the design on a log axis of |C| (solid where C > 0, dashed where C < 0, \
+             down to C_th / 100), so that both crossings of the threshold read: the near one where the backscatter's \
+             negative contrast gives way, the far one where the target fades (the model's counterpart of the measured \
+             curves, cf. paper Fig. 7-8). With C_th, DD, the DOF intervals and the level bands.",
             Plot::Line(c),
         )?,
     ])

@@ -9,6 +9,7 @@
 pub mod args;
 pub mod commands;
 pub mod figures;
+pub mod layered;
 pub mod lock;
 pub mod output;
 pub mod progress;

@@ -126,13 +126,20 @@ fn default_design_writes_a_self_contained_report() {
         "plots/dd-vs-divergence.svg",
         "plots/field-energy.png",
         "plots/field-contrast.svg",
-        "plots/field-level.png",
+        "plots/layered-field.png",
+        "plots/layered-field.svg",
     ] {
         assert!(run.join(f).is_file(), "missing {f}");
     }
     let html = fs::read_to_string(run.join("report.html")).unwrap();
     uwllf_report::check_self_contained(&html).unwrap();
-    assert!(html.contains("Figure 4(a)") && html.contains("<svg"));
+    // The report numbers its own figures and points to the paper's in the captions.
+    assert!(
+        html.contains("<strong>Figure 1.</strong>")
+            && html.contains("cf. paper Fig. 4(a)")
+            && html.contains("<svg")
+    );
+    assert!(!html.contains("Figure 4(a)"), "the paper's numbering in a title would clash with the report's");
     // The sweep: a header and 256 × 256 rows.
     let sweep = fs::read_to_string(run.join("sweep.csv")).unwrap();
     assert_eq!(sweep.lines().count(), 1 + 256 * 256);
@@ -393,7 +400,8 @@ fn field_map_of_the_multi_level_rig() {
         csv.lines().skip(1).map(|l| l.split(',').map(String::from).collect()).collect();
     assert!(rows.iter().any(|r| r[6] == "LILF" && r[4].parse::<f64>().unwrap() < 3.5));
     assert!(rows.iter().any(|r| r[6] == "PPLF" && r[4].parse::<f64>().unwrap() > 7.0));
-    for f in ["plots/field-energy.svg", "plots/field-contrast.png", "plots/field-level.svg", "report.html"] {
+    for f in ["plots/field-energy.svg", "plots/field-contrast.png", "plots/layered-field.svg", "report.html"]
+    {
         assert!(dir.path().join("f").join(f).is_file(), "missing {f}");
     }
     uwllf_report::check_self_contained(&fs::read_to_string(dir.path().join("f/report.html")).unwrap())
@@ -414,4 +422,60 @@ fn field_on_a_3d_grid() {
     for y in ["-0.5", "0", "0.5"] {
         assert_eq!(csv.lines().skip(1).filter(|l| l.split(',').nth(1) == Some(y)).count(), 120, "plane {y}");
     }
+}
+
+/// The texts of an SVG's `<text>` elements.
+fn svg_texts(svg: &str) -> Vec<String> {
+    svg.split("<text")
+        .skip(1)
+        .filter_map(|t| Some(t[t.find('>')? + 1..t.find("</text>")?].trim().to_string()))
+        .collect()
+}
+
+/// The report leads with the layered field of the rig (paper Fig. 1): the single-level default
+/// drawn in the standard multi-level rig, its five levels named on the map, its boundaries
+/// labelled; and the sweep map says why each failing cell fails.
+#[test]
+fn the_report_draws_the_layered_field_and_names_why_cells_fail() {
+    let dir = TempDir::new().unwrap();
+    // A contrast margin above what the cheapest designs reach: cells fail energy, contrast or both.
+    let args = [
+        "design",
+        "-q",
+        "--phi-steps",
+        "24",
+        "--intensity-steps",
+        "16",
+        "--contrast-margin",
+        "13",
+        "-o",
+        "d",
+    ];
+    let out = uwllf(dir.path(), &args);
+    assert!(matches!(out.status.code(), Some(0 | 1)), "{}", String::from_utf8_lossy(&out.stderr));
+    let run = dir.path().join("d");
+    let layered = fs::read_to_string(run.join("plots/layered-field.svg")).unwrap();
+    let texts = svg_texts(&layered);
+    for level in ["LILF", "HCLF", "RDLF", "PPLF", "BLF"] {
+        assert!(texts.iter().any(|t| t == level), "the level {level} is not named on the map: {texts:?}");
+    }
+    for boundary in ["3.5 AL", "5.25 AL", "7 AL", "10 AL"] {
+        assert!(texts.iter().any(|t| t == boundary), "the boundary {boundary} is not labelled: {texts:?}");
+    }
+    let html = fs::read_to_string(run.join("report.html")).unwrap();
+    let first = html.find("<figure").unwrap();
+    assert!(html[first..].starts_with("<figure id=\"figure-1\""));
+    let caption = &html[html[first..].find("<figcaption>").unwrap() + first..];
+    assert!(
+        caption.contains("cf. paper Fig. 1") && caption.contains("multi-level rig"),
+        "{}",
+        &caption[..400]
+    );
+
+    let sweep = fs::read_to_string(run.join("plots/feasible-region.svg")).unwrap();
+    let texts = svg_texts(&sweep);
+    for cause in ["fails energy", "fails contrast", "fails both"] {
+        assert!(texts.iter().any(|t| t == cause), "the sweep map's legend lacks {cause}: {texts:?}");
+    }
+    assert!(!texts.iter().any(|t| t == "no data"), "an infeasible cell is drawn as no data");
 }

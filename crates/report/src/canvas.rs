@@ -442,6 +442,14 @@ impl<DB: DrawingBackend> Canvas<DB> {
         if lo == 0 { "…".to_string() } else { short(lo) }
     }
 
+    /// Height of the legend [`Canvas::legend`] draws for `entries` (0 when there are none).
+    pub fn legend_height(&self, entries: &[LegendEntry]) -> i32 {
+        if entries.is_empty() {
+            return 0;
+        }
+        (self.sizes.legend * 1.45).round() as i32 * entries.len() as i32 + 2 * self.sizes.px(7.0)
+    }
+
     /// Draws `entries` as a boxed legend whose top-left corner is at (`x`, `y`) image pixels.
     pub fn legend(&self, entries: &[LegendEntry], x: i32, y: i32) -> Result<(), Error> {
         if entries.is_empty() {
@@ -451,7 +459,7 @@ impl<DB: DrawingBackend> Canvas<DB> {
         let row = (sz.legend * 1.45).round() as i32;
         let pad = sz.px(7.0);
         let width = self.legend_width(entries) - sz.px(14.0);
-        let height = row * entries.len() as i32 + 2 * pad;
+        let height = self.legend_height(entries);
         let frame = [(x, y), (x + width, y + height)];
         self.root.draw(&Rectangle::new(frame, WHITE.mix(0.9).filled())).map_err(plot_err)?;
         self.root.draw(&Rectangle::new(frame, rgb((0xBB, 0xBB, 0xBB)).stroke_width(1))).map_err(plot_err)?;

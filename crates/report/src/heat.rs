@@ -326,11 +326,22 @@ pub(crate) fn draw<DB: DrawingBackend>(map: &Heatmap, canvas: &mut Canvas<DB>) -
     let (bw, bh) = body.dim_in_pixel();
     let bar_ticks = grid.color_scale.map(|s| s.ticks(bh as f64 * 0.75, sz.tick * 2.6));
     let bar_w = bar_ticks.as_ref().map_or(0, |t| canvas.color_bar_width(t, &map.color_label));
-    let entries = canvas.fit_legend(map.legend_entries(&grid), bw as i32 / 2 - bar_w);
-    let legend_w = canvas.legend_width(&entries);
+    let equal = map.equal_scale && !map.x_log && !map.y_log;
+    // A wide map at equal scale leaves room below it, not beside it: its legend goes there.
+    let below = equal && (x.hi - x.lo) >= (y.hi - y.lo);
+    let legend_room = if below { bw as i32 - bar_w } else { bw as i32 / 2 - bar_w };
+    let entries = canvas.fit_legend(map.legend_entries(&grid), legend_room);
+    let legend_w = if below { 0 } else { canvas.legend_width(&entries) };
     let side_w = (bar_w + legend_w).min(bw as i32 / 2);
     let main = if side_w > 0 { body.split_horizontally(bw as i32 - side_w).0 } else { body };
-    let main = if map.equal_scale && !map.x_log && !map.y_log {
+    let legend_h = if below && !entries.is_empty() { canvas.legend_height(&entries) + sz.px(8.0) } else { 0 };
+    let main = if legend_h > 0 {
+        let (_, mh) = main.dim_in_pixel();
+        main.split_vertically((mh as i32 - legend_h).max(mh as i32 / 2)).0
+    } else {
+        main
+    };
+    let main = if equal {
         let (mw, mh) = main.dim_in_pixel();
         let (w, h) = canvas.equal_scale_area((mw as i32, mh as i32), &x, &y, (&map.x_label, &map.y_label));
         if w < mw as i32 {
@@ -433,7 +444,12 @@ pub(crate) fn draw<DB: DrawingBackend>(map: &Heatmap, canvas: &mut Canvas<DB>) -
         };
         canvas.color_bar(mx.end + sz.px(4.0), (py.start, py.end - 1), &s, &t, &map.color_label)?;
     }
-    canvas.legend(&entries, mx.end + bar_w, py.start)?;
+    if below {
+        let (_, my) = main.get_pixel_range();
+        canvas.legend(&entries, px.start, my.end)?;
+    } else {
+        canvas.legend(&entries, mx.end + bar_w, py.start)?;
+    }
     Ok(())
 }
 

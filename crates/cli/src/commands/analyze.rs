@@ -542,11 +542,8 @@ pub fn figures(
     divergences.sort_by(f64::total_cmp);
     divergences.dedup();
 
-    let mut fig6 = line_plot(
-        "Figure 6(b): detection distance against divergence",
-        "divergence [deg]",
-        "detection distance [AL]",
-    );
+    let mut fig6 =
+        line_plot("Detection distance against divergence", "divergence [deg]", "detection distance [AL]");
     for (k, &f) in intensities.iter().enumerate() {
         let row: Vec<&ConfigSummary> = summaries.iter().filter(|s| s.intensity_fraction == f).collect();
         let xs: Vec<f64> = row.iter().map(|s| s.divergence_deg).collect();
@@ -605,7 +602,7 @@ pub fn figures(
     let groups = configurations(measured);
     let p7 = nearest(divergences.iter().copied(), m.fig7_divergence_deg).unwrap_or(0.0);
     let mut fig7 = line_plot(
-        &format!("Figure 7: contrast against distance, divergence {}°", num(p7)),
+        &format!("Contrast against distance, divergence {}°", num(p7)),
         "distance [AL]",
         "apparent contrast C",
     );
@@ -615,7 +612,7 @@ pub fn figures(
     }
     let f8 = nearest(intensities.iter().copied(), m.fig8_intensity).unwrap_or(0.0);
     let mut fig8 = line_plot(
-        &format!("Figure 8: contrast against distance, intensity {} %", num(100.0 * f8)),
+        &format!("Contrast against distance, intensity {} %", num(100.0 * f8)),
         "distance [AL]",
         "apparent contrast C",
     );
@@ -634,17 +631,17 @@ pub fn figures(
     Ok(vec![
         crate::figures::render_figure(
             "fig6b-dd-vs-divergence",
-            "Detection distance against divergence per intensity, measured (solid) and the model's (dashed).",
+            "Detection distance against divergence per intensity, measured (solid) and the model's (dashed) (cf. paper Fig. 6(b)). Divergence in degrees (1° = 0.01745 rad).",
             Plot::Line(fig6),
         )?,
         crate::figures::render_figure(
             "fig7-contrast-vs-distance",
-            "Contrast against distance per intensity at one divergence, with standard errors; the model dashed.",
+            "Contrast against distance per intensity at one divergence, with standard errors; the model dashed (cf. paper Fig. 7).",
             Plot::Line(fig7),
         )?,
         crate::figures::render_figure(
             "fig8-contrast-vs-distance",
-            "Contrast against distance per divergence at one intensity; the model dashed.",
+            "Contrast against distance per divergence at one intensity; the model dashed (cf. paper Fig. 8). Divergence in degrees (1° = 0.01745 rad).",
             Plot::Line(fig8),
         )?,
     ])

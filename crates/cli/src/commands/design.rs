@@ -437,9 +437,15 @@ pub fn run(a: &DesignArgs) -> anyhow::Result<ExitCode> {
                 .model_at(problem.swept_source().divergence_rad(), problem.swept_source().intensity_cd())?,
         };
         let bar = Bar::new("field map", crate::progress::quiet());
-        let f = crate::figures::default_field(model, &bar)?;
+        let design = crate::figures::default_field(model, &bar)?;
         bar.finish();
-        Some(f)
+        // The designed source in its rig's layered field (paper Fig. 1), at a coarser grid.
+        let rig = crate::layered::in_context(model)?;
+        let bar = Bar::new("layered field", crate::progress::quiet());
+        let layered = crate::layered::field(&rig.model, &bar)?;
+        bar.finish();
+        let layered = crate::layered::figure(&rig.model, &layered, &rig.what)?;
+        Some(crate::figures::DesignField { layered, design })
     };
     // The experiment's 100 %: the light source as built, else the design point, else the paper's.
     let experiment_intensity =
