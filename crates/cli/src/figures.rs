@@ -115,7 +115,8 @@ pub fn default_field(model: &Model, progress: &dyn Progress) -> anyhow::Result<F
 
 /// The field maps of `model`: `E_Tsum` (log) and `|C|` over the x–z plane at equal scale,
 /// with the level boundaries and the beams ([`crate::layered`]'s layout).
-pub fn field_maps(model: &Model, field: &Field) -> anyhow::Result<Vec<Figure>> {
+/// `whose` names the sources in the captions.
+pub fn field_maps(model: &Model, field: &Field, whose: &str) -> anyhow::Result<Vec<Figure>> {
     let (lines, notes) = crate::layered::overlays(model, &field.grid, &|_| true);
     let t = model.options().thresholds;
     let map = |title: &str, label: &str, values: Vec<f64>| {
@@ -149,8 +150,9 @@ pub fn field_maps(model: &Model, field: &Field) -> anyhow::Result<Vec<Figure>> {
         render_figure_sized(
             "field-energy",
             &format!(
-                "E_Tsum over the x–z plane at equal scale, log colour, with the E_th contour (cf. paper Fig. 1); black \
-                 arcs: level boundaries; lines: beam edges in their level's colour; dark grey: unlit ({method})."
+                "E_Tsum of {whose} over the x–z plane at equal scale, log colour, with the E_th contour (cf. paper \
+                 Fig. 1); black arcs: level boundaries; lines: beam edges projected on the plane, in their level's \
+                 colour; dark grey: unlit ({method})."
             ),
             Plot::Heat(e),
             PLANE_SIZE_SHORT_LEGEND,
@@ -158,7 +160,8 @@ pub fn field_maps(model: &Model, field: &Field) -> anyhow::Result<Vec<Figure>> {
         render_figure_sized(
             "field-contrast",
             &format!(
-                "|C| over the x–z plane at equal scale, log colour, with the C_th contour; dark grey: unlit ({method})."
+                "|C| of {whose} over the x–z plane at equal scale, log colour, with the C_th contour; dark grey: unlit \
+                 ({method})."
             ),
             Plot::Heat(c),
             PLANE_SIZE_SHORT_LEGEND,
@@ -169,7 +172,7 @@ pub fn field_maps(model: &Model, field: &Field) -> anyhow::Result<Vec<Figure>> {
 /// The field maps and the layered map of `model`'s own sources (`uwllf field`).
 pub fn field_figures(model: &Model, field: &Field) -> anyhow::Result<Vec<Figure>> {
     let mut figures = vec![crate::layered::figure(model, field, "the scenario's light sources")?];
-    figures.extend(field_maps(model, field)?);
+    figures.extend(field_maps(model, field, "the scenario's light sources")?);
     Ok(figures)
 }
 
@@ -192,12 +195,20 @@ fn infeasible_cause(c: &uwllf_design::Cell) -> Option<usize> {
 
 /// `C` on a log axis of `|C|` with its sign shown: solid where `C > 0`, dashed where `C < 0`
 /// (a crossing of the thresholds `±C_th` is then one line `|C| = C_th`).
-pub(crate) fn signed_contrast(xs: &[f64], cs: &[f64], color: usize) -> [Series; 2] {
-    let part = |keep: fn(f64) -> bool| cs.iter().map(|&c| if keep(c) { c.abs() } else { f64::NAN }).collect();
-    [
-        line("C > 0 (solid)", xs.to_vec(), part(|c| c > 0.0), color, SeriesKind::Line),
-        line("C < 0 (dashed: |C|)", xs.to_vec(), part(|c| c < 0.0), color + 1, SeriesKind::Dashed),
-    ]
+/// A sign that never occurs has no series (and no legend entry).
+pub(crate) fn signed_contrast(xs: &[f64], cs: &[f64], color: usize) -> Vec<Series> {
+    let part = |keep: fn(f64) -> bool| -> Vec<f64> {
+        cs.iter().map(|&c| if keep(c) { c.abs() } else { f64::NAN }).collect()
+    };
+    let (pos, neg) = (part(|c| c > 0.0), part(|c| c < 0.0));
+    let mut out = Vec::new();
+    if pos.iter().any(|c| c.is_finite()) {
+        out.push(line("C > 0 (solid)", xs.to_vec(), pos, color, SeriesKind::Line));
+    }
+    if neg.iter().any(|c| c.is_finite()) {
+        out.push(line("C < 0 (dashed: |C|)", xs.to_vec(), neg, color + 1, SeriesKind::Dashed));
+    }
+    out
 }
 
 /// An angle for the plots' axes, which all read in degrees [deg] from one in radians.
@@ -290,9 +301,14 @@ pub fn design_figures(
         transpose(&|c| c.e_rsum_lx),
         true,
     );
+    let x_e = if s.margins.energy() == 1.0 {
+        "E_th".to_string()
+    } else {
+        format!("{}·E_th", num(s.margins.energy()))
+    };
     energy.contours.push(Contour {
         level: s.margins.energy() * t.energy_lx(),
-        label: format!("X·E_th = {} lx", num(s.margins.energy() * t.energy_lx())),
+        label: format!("{x_e} = {} lx", num(s.margins.energy() * t.energy_lx())),
         color: 0,
     });
     let mut dd = grid_heat(
@@ -419,7 +435,7 @@ pub fn design_figures(
     if let Some(f) = field {
         let model = outcome.or(paper).map(|o| &o.model);
         if let Some(m) = model {
-            figures.extend(field_maps(m, &f.design)?);
+            figures.extend(field_maps(m, &f.design, "the designed source alone")?);
         }
     }
     Ok(figures)
@@ -441,8 +457,10 @@ fn cone_edges(m: &Model, ranges: &[f64], e: &[f64]) -> Vec<(f64, f64, bool)> {
         let inside = |r: f64| beam.cone.contains(uwllf_optics::Vec3::new(0.0, 0.0, r));
         for k in 1..ranges.len() {
             let (a, b) = (inside(ranges[k - 1]), inside(ranges[k]));
-            if a != b && e[k - 1] > 0.0 && e[k].is_finite() {
-                out.push((0.5 * (ranges[k - 1] + ranges[k]), e[k] / e[k - 1] - 1.0, b));
+            // The relative step from the side with more light: −1 when all light is inside.
+            let (inner, outer) = if b { (e[k], e[k - 1]) } else { (e[k - 1], e[k]) };
+            if a != b && inner > 0.0 && outer.is_finite() {
+                out.push((0.5 * (ranges[k - 1] + ranges[k]), outer / inner - 1.0, b));
             }
         }
     }
@@ -518,21 +536,27 @@ fn range_figures(o: &Outcome) -> anyhow::Result<Vec<Figure>> {
     } else {
         let each: Vec<String> = edges
             .iter()
-            .map(|&(r, step, entering)| {
+            .map(|&(r, outside, entering)| {
                 format!(
-                    "{:+} % at {} m, where it {} the cone",
-                    (100.0 * step).round(),
+                    "at {} m, where the target's centre {} the cone, E_Rsum outside is {:+} % of inside",
                     num((r * 100.0).round() / 100.0),
-                    if entering { "enters" } else { "leaves" }
+                    if entering { "enters" } else { "leaves" },
+                    (100.0 * outside).round(),
                 )
             })
             .collect();
+        let dark = edges.iter().any(|&(_, outside, _)| outside <= -1.0 + 1e-12);
         format!(
-            "The steps in E_Rsum ({}) are the edge of the top-hat beam: the model's source is uniform inside its cone \
+            "The steps in E_Rsum are the edges of the top-hat beam ({}): the model's source is uniform inside its cone \
              and dark outside (docs/model.md §3), so the direct light on the target's centre switches on or off at \
-             once, while the scattered light, which the beam-spread function spreads beyond the cone, changes smoothly. \
-             A real lamp's beam falls off over a few degrees and rounds the step.",
-            each.join("; ")
+             once{}. A real lamp's beam falls off over a few degrees and rounds the step.",
+            each.join("; "),
+            if dark {
+                "; the cone spread keeps the scattered light inside the cone too, so beyond the edge E_Rsum is 0 and \
+                 the curve (log axis) ends"
+            } else {
+                ", while the scattered light, which the beam-spread function spreads beyond the cone, changes smoothly"
+            }
         )
     };
     Ok(vec![
@@ -714,4 +738,38 @@ pub fn design_report(d: &DesignReport, figures: &[Figure]) -> String {
     }
     r.paragraph("Files beside this page: summary.json, sweep.csv (every swept point), range.csv (the design against range), scenario.toml (the resolved scenario), plots/*.svg and *.png.");
     r.to_html()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The default design's source sits 1.35 m off the axis aimed at 5.10 m with φ = 0.14 rad:
+    /// its cone meets the axis where the ray from the source is tilted `atan(1.35 / 5.1) ± φ/2`
+    /// from the axis's normal, which is where the steps of `E_Rsum` must be found.
+    #[test]
+    fn the_cone_edges_lie_where_the_geometry_puts_them() {
+        let loaded =
+            crate::scenario::parse(crate::scenario::DEFAULT_SCENARIO, "default", std::path::Path::new("."))
+                .unwrap();
+        let m = loaded.resolved.model().unwrap();
+        let ranges: Vec<f64> = (300..800).map(|i| f64::from(i) * 0.01).collect();
+        let e: Vec<f64> = m.curve(&ranges).unwrap().iter().map(|c| c.e_rsum_lx()).collect();
+        let edges = cone_edges(&m, &ranges, &e);
+        let tilt = (1.35f64 / 5.1).atan();
+        let (near, far) = (1.35 / (tilt + 0.07).tan(), 1.35 / (tilt - 0.07).tan());
+        assert_eq!(edges.len(), 2, "{edges:?}");
+        assert!(edges[0].2 && (edges[0].0 - near).abs() < 0.01, "{edges:?}, near edge {near} m");
+        assert!(!edges[1].2 && (edges[1].0 - far).abs() < 0.01, "{edges:?}, far edge {far} m");
+    }
+
+    #[test]
+    fn a_sign_that_never_occurs_has_no_series() {
+        let xs = [1.0, 2.0, 3.0];
+        let both = signed_contrast(&xs, &[-0.5, 0.2, 0.3], 0);
+        assert_eq!(both.len(), 2);
+        assert!(both[0].ys[0].is_nan() && both[0].ys[1] == 0.2);
+        assert!(both[1].ys[0] == 0.5 && both[1].ys[1].is_nan());
+        assert_eq!(signed_contrast(&xs, &[0.1, 0.2, f64::NAN], 0).len(), 1);
+    }
 }

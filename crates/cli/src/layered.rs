@@ -58,17 +58,20 @@ pub fn in_context(design: &Model) -> anyhow::Result<Rig> {
 }
 
 /// The grid of the layered map: 3 m either side of the axis, 0.1 m to the end of the
-/// detection scan (at most 12 m), at 6 cm, so that the design report stays fast.
+/// detection scan (at most 12 m), at 8 cm, so that the design report stays fast.
 pub fn grid(model: &Model) -> anyhow::Result<FieldGrid> {
     let z1 = model.options().detection.max_range_m().min(12.0);
-    let columns = 101;
-    let rows = ((z1 - 0.1) / 0.06).ceil().max(2.0) as usize;
-    Ok(FieldGrid::new((-3.0, 3.0), (0.1, z1), 0.0, (columns, rows))?)
+    let rows = ((z1 - 0.1) / 0.08).ceil().max(2.0) as usize + 1;
+    Ok(FieldGrid::new((-3.0, 3.0), (0.1, z1), 0.0, (76, rows))?)
 }
 
-/// The layered map's field of `model` ([`grid`], 256 shared rays × 320 ranges).
+/// The layered map's field of `model` on [`grid`]: the field of `uwllf field`, with few shared
+/// rays. The map draws only `E_Tsum`, which the field evaluates at each point on its own; the
+/// rays carry the path luminance (for `C`), which it does not draw, and they are most of the
+/// cost of a rig of several sources (measured: a 20 × 20 grid of the multi-level rig costs
+/// half of a 101 × 174 one at 256 rays).
 pub fn field(model: &Model, progress: &dyn Progress) -> anyhow::Result<Field> {
-    Ok(model.field(&grid(model)?, FieldMethod::Polar { directions: 256, radii: 320 }, progress)?)
+    Ok(model.field(&grid(model)?, FieldMethod::Polar { directions: 96, radii: 128 }, progress)?)
 }
 
 /// A light tint of a level's palette colour, for the regions it lights (its beams are drawn
@@ -157,8 +160,8 @@ fn boundaries(model: &Model, grid: &FieldGrid, out: &mut Vec<Polyline>, notes: &
     }
 }
 
-/// Each source's beam edges where the beam crosses the source's plane y = const, in map
-/// coordinates (z then x), in the palette colour of the source's level.
+/// Each source's beam edges projected on the x–z plane (its aim turned by ±φ/2 about the y
+/// axis), in map coordinates (z then x), in the palette colour of the source's level.
 /// `label(source)`: whether the source's beam gets a legend entry.
 pub fn beams(model: &Model, label: &dyn Fn(&uwllf_optics::LightSource) -> bool, out: &mut Vec<Polyline>) {
     for (s, beam) in model.scene().sources.iter().zip(model.beams()) {
@@ -239,7 +242,7 @@ pub fn figure(model: &Model, field: &Field, rig: &str) -> anyhow::Result<Figure>
              the camera at the origin (left edge) looking along z. Each point is tinted by the level whose sources send the most light \
              from a patch there to the camera (Eq. 1); points no source lights are dark grey, not counted to any level. \
              Black arcs: the level boundaries at {} (ranges in AL of c_ref, 1 AL = {} m); lines: each source's beam \
-             edges where the beam crosses the source's own height, in its level's colour. A {}×{} grid, {method}.",
+             edges projected on the plane, in its level's colour. A {}×{} grid, {method}.",
             bounds.join(", "),
             num(water.range_m(1.0)),
             field.grid.xs_m.len(),
