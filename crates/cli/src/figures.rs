@@ -538,10 +538,11 @@ fn range_figures(o: &Outcome) -> anyhow::Result<Vec<Figure>> {
             .iter()
             .map(|&(r, outside, entering)| {
                 format!(
-                    "at {} m, where the target's centre {} the cone, E_Rsum outside is {:+} % of inside",
+                    "at {} m, where the target's centre {} the cone, E_Rsum is {} % {} just outside than just inside",
                     num((r * 100.0).round() / 100.0),
                     if entering { "enters" } else { "leaves" },
-                    (100.0 * outside).round(),
+                    (100.0 * outside.abs()).round(),
+                    if outside <= 0.0 { "lower" } else { "higher" },
                 )
             })
             .collect();
@@ -616,7 +617,7 @@ pub fn design_report(d: &DesignReport, figures: &[Figure]) -> String {
     } = *d;
     let mut r = Report::new(&format!("uwllf design — {scenario_name}"));
     r.paragraph(
-        "The design method of Sun et al. (IEEE Access 2018, Section II-B, Figure 2; docs/model.md §8): model energy and \
+        "The design method of Sun et al. (IEEE Access 2018, Section II-B, cf. paper Fig. 2; docs/model.md §8): model energy and \
          contrast, simplify to the divergence φ and intensity I at the design range, sweep them, choose a point, and \
          split it over lens light sources in arrays (Eq. 8-10).",
     );

@@ -78,7 +78,7 @@ pub fn run(a: &FieldArgs) -> anyhow::Result<ExitCode> {
     let figures = crate::figures::field_figures(&model, field)?;
     let mut report = uwllf_report::Report::new(&format!("uwllf field — {}", loaded.resolved.name));
     report.paragraph(
-        "The layered light field as a field (paper Eq. 1-2, Figure 1): at each point of the x-z plane a small \
+        "The layered light field as a field (paper Eq. 1-2, cf. paper Fig. 1): at each point of the x-z plane a small \
          Lambertian patch faces the camera; E_Tsum is the illuminance it sends to the camera, C its apparent contrast \
          along the line of sight through it.",
     );
