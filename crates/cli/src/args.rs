@@ -257,7 +257,8 @@ pub struct DesignArgs {
     /// Units per array.
     #[arg(long, value_name = "N")]
     pub units_per_array: Option<u32>,
-    /// Leave the field map out of the report (faster).
+    /// Leave the field maps out of the report (faster): the rig's layered field (the designed
+    /// source in its rig, cf. paper Fig. 1) and the designed source's E_Tsum and |C| maps.
     #[arg(long)]
     pub no_field: bool,
     /// The water's beam attenuation c [1/m]: a value, or a range `MIN,MAX` the design must
