@@ -23,9 +23,10 @@ const STANDARD_RIG: &str = include_str!("../../../scenarios/multi-level.toml");
 pub const UNLIT: Rgb = (0x4A, 0x4A, 0x4A);
 
 /// A rig to draw and what it is.
-pub struct Rig {
-    /// The rig's model (the design's water, camera, target and options).
-    pub model: Model,
+pub struct Rig<'a> {
+    /// The rig's model (the design's water, camera, target and options): the design's own
+    /// when its sources are the rig.
+    pub model: std::borrow::Cow<'a, Model>,
     /// What the rig is, for a caption.
     pub what: String,
 }
@@ -33,12 +34,14 @@ pub struct Rig {
 /// The rig the design's model `design` belongs to: its own sources when they serve more than
 /// one level, else the standard multi-level rig with the design's sources in the place of
 /// that rig's sources of their level.
-pub fn in_context(design: &Model) -> anyhow::Result<Rig> {
+pub fn in_context(design: &Model) -> anyhow::Result<Rig<'_>> {
     let scene = design.scene();
     let level = scene.sources[0].level();
     if scene.sources.iter().any(|s| s.level() != level) {
-        let model = Model::new(scene.clone(), *design.options()).context("the rig's model")?;
-        return Ok(Rig { model, what: "the scenario's light sources".into() });
+        return Ok(Rig {
+            model: std::borrow::Cow::Borrowed(design),
+            what: "the scenario's light sources".into(),
+        });
     }
     let standard =
         crate::scenario::parse(STANDARD_RIG, "scenarios/multi-level.toml", std::path::Path::new("."))
@@ -50,6 +53,7 @@ pub fn in_context(design: &Model) -> anyhow::Result<Rig> {
     rig.sources = others;
     rig.sources.extend(scene.sources.iter().cloned());
     let model = Model::new(rig, *design.options()).context("the standard rig around the designed source")?;
+    let model = std::borrow::Cow::Owned(model);
     let what = format!(
         "the standard multi-level rig of scenarios/multi-level.toml ({}) with the designed source in the place of its {level} sources, in the design's water",
         kept.join(", ")
