@@ -256,3 +256,54 @@ pub fn figure(model: &Model, field: &Field, rig: &str) -> anyhow::Result<Figure>
         PLANE_SIZE,
     )
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The default design's model under Duntley's cone spread, where no light leaves a cone.
+    fn cone_model() -> Model {
+        let loaded =
+            crate::scenario::parse(crate::scenario::DEFAULT_SCENARIO, "default", std::path::Path::new("."))
+                .unwrap();
+        let mut options = loaded.resolved.options;
+        options.scattering = uwllf_model::Scattering::Duntley;
+        options.spread = uwllf_model::Spread::Cone;
+        Model::new(loaded.resolved.scene, options).unwrap()
+    }
+
+    #[test]
+    fn unlit_points_are_unlit_not_a_level() {
+        let model = cone_model();
+        let grid = FieldGrid::new((-3.0, 3.0), (0.5, 8.0), 0.0, (9, 7)).unwrap();
+        let field = model
+            .field(&grid, FieldMethod::Polar { directions: 16, radii: 16 }, &uwllf_model::Silent)
+            .unwrap();
+        let unlit: Vec<bool> =
+            field.points.iter().map(|p| p.as_ref().is_some_and(|p| p.e_tsum_lx.total() <= 0.0)).collect();
+        assert!(unlit.iter().any(|&u| u) && unlit.iter().any(|&u| !u), "the cone lights part of the grid");
+        // The gaps are laid out as the map's cells: x up, z across.
+        let gaps = unlit_gaps(&field);
+        for ix in 0..9 {
+            for iz in 0..7 {
+                assert_eq!(gaps.of_cell[ix * 7 + iz].is_some(), unlit[iz * 9 + ix], "x {ix}, z {iz}");
+            }
+        }
+        let map = plane_map(&field, "", "", &field.points.iter().map(|_| 0.0).collect::<Vec<_>>());
+        assert_eq!((map.xs.len(), map.ys.len()), (7, 9));
+    }
+
+    #[test]
+    fn a_single_level_design_is_drawn_in_the_standard_rig() {
+        let model = cone_model();
+        let rig = in_context(&model).unwrap();
+        let levels: Vec<Level> = rig.model.scene().sources.iter().map(|s| s.level()).collect();
+        assert_eq!(levels, [Level::Lilf, Level::Hclf, Level::Pplf, Level::Rdlf]);
+        // The designed source, as designed, in the RDLF place.
+        let designed = rig.model.scene().sources.last().unwrap();
+        assert_eq!(designed.name(), model.scene().sources[0].name());
+        assert!(rig.what.contains("multi-level"));
+        // A rig of several levels is its own.
+        assert!(matches!(in_context(&rig.model).unwrap().model, std::borrow::Cow::Borrowed(_)));
+    }
+}
