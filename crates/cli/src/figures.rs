@@ -119,12 +119,13 @@ pub fn default_field(model: &Model, progress: &dyn Progress) -> anyhow::Result<F
 pub fn field_maps(model: &Model, field: &Field, whose: &str) -> anyhow::Result<Vec<Figure>> {
     let (lines, notes) = crate::layered::overlays(model, &field.grid, &|_| true);
     let t = model.options().thresholds;
+    let unlit = crate::layered::field_unlit(field);
     let map = |title: &str, label: &str, values: Vec<f64>| {
-        let mut m = crate::layered::plane_map(field, title, label, &values);
+        let mut m = crate::layered::plane_map(&field.grid, title, label, &values);
         m.log_color = true;
         m.overlays = lines.clone();
         m.annotations = notes.clone();
-        m.gaps = Some(crate::layered::unlit_gaps(field));
+        m.gaps = Some(crate::layered::unlit_gaps(&field.grid, &unlit));
         m
     };
     let energy: Vec<f64> = field.points.iter().map(|p| p.map_or(f64::NAN, |p| p.e_tsum_lx.total())).collect();
@@ -171,7 +172,8 @@ pub fn field_maps(model: &Model, field: &Field, whose: &str) -> anyhow::Result<V
 
 /// The field maps and the layered map of `model`'s own sources (`uwllf field`).
 pub fn field_figures(model: &Model, field: &Field) -> anyhow::Result<Vec<Figure>> {
-    let mut figures = vec![crate::layered::figure(model, field, "the scenario's light sources")?];
+    let light = crate::layered::LightMap::new(model, field.grid.clone());
+    let mut figures = vec![crate::layered::figure(model, &light, "the scenario's light sources")?];
     figures.extend(field_maps(model, field, "the scenario's light sources")?);
     Ok(figures)
 }

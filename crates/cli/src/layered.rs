@@ -8,7 +8,8 @@
 //! level) of the standard multi-level rig, `scenarios/multi-level.toml`, in the design's water.
 
 use anyhow::Context;
-use uwllf_model::{Field, FieldGrid, FieldMethod, Model, Progress};
+use rayon::prelude::*;
+use uwllf_model::{Field, FieldGrid, Model, PerLevel};
 use uwllf_optics::Level;
 use uwllf_report::{Annotation, Gaps, Heatmap, Plot, Polyline, Rgb, palette_color};
 
@@ -61,21 +62,36 @@ pub fn in_context(design: &Model) -> anyhow::Result<Rig<'_>> {
     Ok(Rig { model, what })
 }
 
-/// The grid of the layered map: 3 m either side of the axis, 0.1 m to the end of the
-/// detection scan (at most 12 m), at 8 cm, so that the design report stays fast.
-pub fn grid(model: &Model) -> anyhow::Result<FieldGrid> {
-    let z1 = model.options().detection.max_range_m().min(12.0);
-    let rows = ((z1 - 0.1) / 0.08).ceil().max(2.0) as usize + 1;
-    Ok(FieldGrid::new((-3.0, 3.0), (0.1, z1), 0.0, (76, rows))?)
+/// What lights each point of a grid, per level ([`Model::light_at`]): the layered map's values.
+pub struct LightMap {
+    /// The grid, row-major in z as a [`Field`]'s.
+    pub grid: FieldGrid,
+    /// The illuminance per level at each point \[lx\]; `None` at a source.
+    pub lights: Vec<Option<PerLevel>>,
 }
 
-/// The layered map's field of `model` on [`grid`]: the field of `uwllf field`, with few shared
-/// rays. The map draws only `E_Tsum`, which the field evaluates at each point on its own; the
-/// rays carry the path luminance (for `C`), which it does not draw, and they are most of the
-/// cost of a rig of several sources (measured: a 20 × 20 grid of the multi-level rig costs
-/// half of a 101 × 174 one at 256 rays).
-pub fn field(model: &Model, progress: &dyn Progress) -> anyhow::Result<Field> {
-    Ok(model.field(&grid(model)?, FieldMethod::Polar { directions: 96, radii: 128 }, progress)?)
+impl LightMap {
+    /// What lights the points of `grid` in `model`, in parallel.
+    pub fn new(model: &Model, grid: FieldGrid) -> Self {
+        let nx = grid.xs_m.len();
+        let lights =
+            (0..grid.len()).into_par_iter().map(|i| model.light_at(grid.point(i % nx, i / nx))).collect();
+        LightMap { grid, lights }
+    }
+
+    /// Whether no source lights each point (at a source included).
+    fn unlit(&self) -> Vec<bool> {
+        self.lights.iter().map(|l| l.is_none_or(|l| l.total() <= 0.0)).collect()
+    }
+}
+
+/// The layered map of `model` in the design report: 3 m either side of the axis, 0.1 m to the
+/// end of the detection scan (at most 12 m), at 4 cm. Each point is one look-up per source
+/// ([`Model::light_at`]), so the map costs little beside the design.
+pub fn light_map(model: &Model) -> anyhow::Result<LightMap> {
+    let z1 = model.options().detection.max_range_m().min(12.0);
+    let rows = ((z1 - 0.1) / 0.04).ceil().max(2.0) as usize + 1;
+    Ok(LightMap::new(model, FieldGrid::new((-3.0, 3.0), (0.1, z1), 0.0, (151, rows))?))
 }
 
 /// A light tint of a level's palette colour, for the regions it lights (its beams are drawn
@@ -88,8 +104,7 @@ fn tint(level: Level) -> Rgb {
 
 /// A heat map of `values` (laid out as `field.points`) over the x–z plane with the range `z`
 /// across and `x` up, at equal scale: the camera looks to the right, as in the paper's Fig. 1.
-pub fn plane_map(field: &Field, title: &str, color_label: &str, values: &[f64]) -> Heatmap {
-    let g = &field.grid;
+pub fn plane_map(g: &FieldGrid, title: &str, color_label: &str, values: &[f64]) -> Heatmap {
     let (nx, nz) = (g.xs_m.len(), g.zs_m.len());
     // The field is row-major in z; the map is row-major in its y axis, here x.
     let transposed: Vec<f64> = (0..nx).flat_map(|ix| (0..nz).map(move |iz| values[iz * nx + ix])).collect();
@@ -106,21 +121,23 @@ pub fn plane_map(field: &Field, title: &str, color_label: &str, values: &[f64]) 
     }
 }
 
-/// Where no source sends light, transposed as [`plane_map`] lays out cells: the gap reason
-/// "unlit" for a map whose unlit points hold no value.
-pub fn unlit_gaps(field: &Field) -> Gaps {
-    let g = &field.grid;
+/// Where no source sends light (`unlit`, laid out as the grid's points), transposed as
+/// [`plane_map`] lays out cells: the gap reason "unlit" for a map whose unlit points hold no
+/// value.
+pub fn unlit_gaps(g: &FieldGrid, unlit: &[bool]) -> Gaps {
     let (nx, nz) = (g.xs_m.len(), g.zs_m.len());
-    let unlit = |p: &Option<_>| {
-        p.as_ref().is_some_and(|p: &uwllf_model::field::FieldPoint| p.e_tsum_lx.total() <= 0.0)
-    };
     Gaps {
-        reasons: vec![("unlit (E_Tsum = 0)".into(), UNLIT)],
+        reasons: vec![("unlit (no source lights it)".into(), UNLIT)],
         of_cell: (0..nx)
             .flat_map(|ix| (0..nz).map(move |iz| (ix, iz)))
-            .map(|(ix, iz)| unlit(&field.points[iz * nx + ix]).then_some(0))
+            .map(|(ix, iz)| unlit[iz * nx + ix].then_some(0))
             .collect(),
     }
+}
+
+/// Whether no source lights each point of `field` (`E_Tsum = 0`).
+pub fn field_unlit(field: &Field) -> Vec<bool> {
+    field.points.iter().map(|p| p.as_ref().is_some_and(|p| p.e_tsum_lx.total() <= 0.0)).collect()
 }
 
 /// The level boundaries as arcs of the x–z plane (in map coordinates, z then x), each labelled
@@ -205,32 +222,29 @@ pub fn overlays(
 
 /// The layered map: which level's sources light each point most, unlit points dark, the
 /// boundaries labelled, the beams in their level's colour, at equal x/z scale.
-pub fn figure(model: &Model, field: &Field, rig: &str) -> anyhow::Result<Figure> {
-    let levels: Vec<f64> = field
-        .points
+pub fn figure(model: &Model, map: &LightMap, rig: &str) -> anyhow::Result<Figure> {
+    let levels: Vec<f64> = map
+        .lights
         .iter()
-        .map(|p| match p {
-            Some(p) if p.e_tsum_lx.total() > 0.0 => p.dominant_level().index() as f64,
+        .map(|l| match l {
+            Some(l) if l.total() > 0.0 => l.largest().index() as f64,
             _ => f64::NAN,
         })
         .collect();
-    let mut map = plane_map(
-        field,
+    let field = map;
+    let mut heat = plane_map(
+        &field.grid,
         "The layered light field: which level's sources light each point most",
         "level",
         &levels,
     );
-    map.categorical = Some(Level::ALL.iter().map(|l| format!("{} sources light most", l.name())).collect());
-    map.category_colors = Level::ALL.iter().map(|&l| tint(l)).collect();
-    map.gaps = Some(unlit_gaps(field));
+    heat.categorical = Some(Level::ALL.iter().map(|l| format!("{} sources light most", l.name())).collect());
+    heat.category_colors = Level::ALL.iter().map(|&l| tint(l)).collect();
+    heat.gaps = Some(unlit_gaps(&field.grid, &field.unlit()));
     // The beams take the colours of the levels' legend swatches; the caption says so.
     let (lines, notes) = overlays(model, &field.grid, &|_| false);
-    map.overlays = lines;
-    map.annotations = notes;
-    let method = match field.method {
-        FieldMethod::Exact => "every point on its own line of sight".to_string(),
-        FieldMethod::Polar { directions, radii } => format!("{directions} shared rays × {radii} ranges"),
-    };
+    heat.overlays = lines;
+    heat.annotations = notes;
     let water = &model.scene().water;
     let bounds: Vec<String> = model
         .options()
@@ -243,16 +257,16 @@ pub fn figure(model: &Model, field: &Field, rig: &str) -> anyhow::Result<Figure>
         "layered-field",
         &format!(
             "The layered light field of {rig} (cf. paper Fig. 1): the x–z plane through the camera at equal scale, \
-             the camera at the origin (left edge) looking along z. Each point is tinted by the level whose sources send the most light \
-             from a patch there to the camera (Eq. 1); points no source lights are dark grey, not counted to any level. \
+             the camera at the origin (left edge) looking along z. Each point is tinted by the level whose sources light it most (the illuminance on a patch \
+             there facing the camera, unscattered and scattered); points no source lights are dark grey, not counted to any level. \
              Black arcs: the level boundaries at {} (ranges in AL of c_ref, 1 AL = {} m); lines: each source's beam \
-             edges projected on the plane, in its level's colour. A {}×{} grid, {method}.",
+             edges projected on the plane, in its level's colour. A {}×{} grid.",
             bounds.join(", "),
             num(water.range_m(1.0)),
             field.grid.xs_m.len(),
             field.grid.zs_m.len()
         ),
-        Plot::Heat(map),
+        Plot::Heat(heat),
         PLANE_SIZE,
     )
 }
@@ -276,20 +290,22 @@ mod tests {
     fn unlit_points_are_unlit_not_a_level() {
         let model = cone_model();
         let grid = FieldGrid::new((-3.0, 3.0), (0.5, 8.0), 0.0, (9, 7)).unwrap();
-        let field = model
-            .field(&grid, FieldMethod::Polar { directions: 16, radii: 16 }, &uwllf_model::Silent)
-            .unwrap();
-        let unlit: Vec<bool> =
-            field.points.iter().map(|p| p.as_ref().is_some_and(|p| p.e_tsum_lx.total() <= 0.0)).collect();
+        let light = LightMap::new(&model, grid.clone());
+        let unlit = light.unlit();
         assert!(unlit.iter().any(|&u| u) && unlit.iter().any(|&u| !u), "the cone lights part of the grid");
+        // The points the map calls unlit are those the field sends no light from.
+        let field = model
+            .field(&grid, uwllf_model::FieldMethod::Polar { directions: 16, radii: 16 }, &uwllf_model::Silent)
+            .unwrap();
+        assert_eq!(field_unlit(&field), unlit);
         // The gaps are laid out as the map's cells: x up, z across.
-        let gaps = unlit_gaps(&field);
+        let gaps = unlit_gaps(&grid, &unlit);
         for ix in 0..9 {
             for iz in 0..7 {
                 assert_eq!(gaps.of_cell[ix * 7 + iz].is_some(), unlit[iz * 9 + ix], "x {ix}, z {iz}");
             }
         }
-        let map = plane_map(&field, "", "", &field.points.iter().map(|_| 0.0).collect::<Vec<_>>());
+        let map = plane_map(&grid, "", "", &vec![0.0; grid.len()]);
         assert_eq!((map.xs.len(), map.ys.len()), (7, 9));
     }
 

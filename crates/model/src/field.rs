@@ -130,10 +130,7 @@ pub struct FieldPoint {
 impl FieldPoint {
     /// The level whose sources send the most light from here.
     pub fn dominant_level(&self) -> Level {
-        self.e_tsum_lx
-            .iter()
-            .fold((Level::Lilf, f64::NEG_INFINITY), |b, (l, v)| if v > b.1 { (l, v) } else { b })
-            .0
+        self.e_tsum_lx.largest()
     }
 }
 

@@ -302,6 +302,43 @@ impl Model {
         Ok((received, luminance))
     }
 
+    /// The illuminance \[lx\] per level on a small patch at `p` facing the camera, as the model
+    /// lights a target there: `E_src` under Duntley's model (Eq. 3–5, by the cosine of the
+    /// incidence only with [`ModelOptions::board_cosine`]); under the multiple-scattering model
+    /// each unscattered cone by that cosine plus the lamps' scattered light there
+    /// (docs/multiple-scattering.md §3). What lights the point, before any of it returns to
+    /// the camera: the map of the levels (paper Fig. 1) needs no more. `None` at a source.
+    pub fn light_at(&self, p: Vec3) -> Option<PerLevel> {
+        match self.options.scattering {
+            Scattering::Multiple => {
+                self.sources_to(p, p.length()).ok()?;
+                Some(self.face_irradiance(p, -p.normalize_or_zero()).1)
+            }
+            Scattering::Duntley => self.source_irradiance(p).ok(),
+        }
+    }
+
+    /// Under the multiple-scattering model, the irradiance per level at `q` on a face towards
+    /// `facing` (a unit vector into the water it faces): (the unscattered beams by the cosine of
+    /// their incidence, that plus the lamps' scattered light); nothing from a source `q` is at.
+    #[inline]
+    fn face_irradiance(&self, q: Vec3, facing: Vec3) -> (PerLevel, PerLevel) {
+        let (mut core, mut all) = (PerLevel::ZERO, PerLevel::ZERO);
+        for beam in &self.beams {
+            let d = q - beam.position_m;
+            let l = d.length();
+            if l < AT_SOURCE_M {
+                continue;
+            }
+            let direct = beam.irradiance_at(d, l) * (-d.dot(facing) / l).max(0.0);
+            core.add_to(beam.level, direct);
+            let scattered =
+                beam.multiple.as_ref().map_or(0.0, |m| beam.intensity_cd * m.planar_per_cd(d, l, facing));
+            all.add_to(beam.level, direct + scattered);
+        }
+        (core, all)
+    }
+
     /// [`Model::surface_luminance`] under the multiple-scattering model: a target facing the
     /// camera at `p`, lit by each lamp's unscattered cone (by the cosine of its incidence) and
     /// its scattered light on the face (docs/multiple-scattering.md §3); the camera sees its
@@ -321,22 +358,7 @@ impl Model {
         // unscattered beams by the cosine of their incidence on a face towards the camera, plus
         // the lamps' scattered light there; nothing from a source the point is at (the centre
         // is checked below).
-        let irradiance = |q: Vec3| -> (PerLevel, PerLevel) {
-            let (mut core, mut all) = (PerLevel::ZERO, PerLevel::ZERO);
-            for beam in &self.beams {
-                let d = q - beam.position_m;
-                let l = d.length();
-                if l < AT_SOURCE_M {
-                    continue;
-                }
-                let direct = beam.irradiance_at(d, l) * (-d.dot(facing) / l).max(0.0);
-                core.add_to(beam.level, direct);
-                let scattered =
-                    beam.multiple.as_ref().map_or(0.0, |m| beam.intensity_cd * m.planar_per_cd(d, l, facing));
-                all.add_to(beam.level, direct + scattered);
-            }
-            (core, all)
-        };
+        let irradiance = |q: Vec3| self.face_irradiance(q, facing);
         self.sources_to(p, r)?;
         let camera = &self.scene.camera;
         let factor = rho * camera.tau() * camera.aperture_ratio() * camera.aperture_ratio() / 4.0;

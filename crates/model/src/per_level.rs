@@ -27,6 +27,11 @@ impl PerLevel {
         self.0.iter().map(|v| v.abs()).sum()
     }
 
+    /// The level with the most (the first of equals; LILF when all are zero).
+    pub fn largest(&self) -> Level {
+        self.iter().fold((Level::Lilf, f64::NEG_INFINITY), |b, (l, v)| if v > b.1 { (l, v) } else { b }).0
+    }
+
     /// `(level, value)` pairs.
     pub fn iter(&self) -> impl Iterator<Item = (Level, f64)> + '_ {
         Level::ALL.into_iter().zip(self.0.iter().copied())

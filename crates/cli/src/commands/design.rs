@@ -441,10 +441,7 @@ pub fn run(a: &DesignArgs) -> anyhow::Result<ExitCode> {
         bar.finish();
         // The designed source in its rig's layered field (paper Fig. 1), at a coarser grid.
         let rig = crate::layered::in_context(model)?;
-        let bar = Bar::new("layered field", crate::progress::quiet());
-        let layered = crate::layered::field(&rig.model, &bar)?;
-        bar.finish();
-        let layered = crate::layered::figure(&rig.model, &layered, &rig.what)?;
+        let layered = crate::layered::figure(&rig.model, &crate::layered::light_map(&rig.model)?, &rig.what)?;
         Some(crate::figures::DesignField { layered, design })
     };
     // The experiment's 100 %: the light source as built, else the design point, else the paper's.
