@@ -1,7 +1,7 @@
 //! The scenario file format, `schema_version = 1` (TOML; keys carry their units).
 //!
 //! Every section mirrors a library type of `uwllf-optics` or `uwllf-model`; optional keys have
-//! the defaults [`super::resolve`] fills in, and a quantity that can be given in two units
+//! the defaults [`crate::resolve`] fills in, and a quantity that can be given in two units
 //! (`divergence_deg` or `divergence_rad`) takes exactly one of them. Unknown keys are errors.
 
 use serde::{Deserialize, Serialize};

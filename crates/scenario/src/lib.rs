@@ -1,5 +1,12 @@
-//! Scenario files: the format ([`file`](mod@file)), their resolution into the library's types
-//! ([`resolve`]), and errors that name the file, line, key, value and unit ([`error`]).
+//! Scenario files (docs/scenario.md): the format ([`file`](mod@file)), their resolution into the
+//! library's types ([`resolve`]), and errors that name the file, line, key, value and unit
+//! ([`error`]).
+//!
+//! Changes to a scenario (a command-line flag, a Python keyword) are applied to the file
+//! before it is resolved ([`Edit`], [`load_edited`]), so there is one validation path and the
+//! filled-in file is the one that ran. Nothing here prints: what is allowed but likely a
+//! mistake comes back as [`Loaded::warnings`].
+#![deny(missing_docs)]
 
 pub mod error;
 pub mod file;
@@ -12,7 +19,7 @@ pub use file::ScenarioFile;
 pub use resolve::Resolved;
 
 /// The embedded default scenario: the paper's design case (Table 2, Eq. 8–9).
-pub const DEFAULT_SCENARIO: &str = include_str!("../../../../scenarios/default.toml");
+pub const DEFAULT_SCENARIO: &str = include_str!("../../../scenarios/default.toml");
 
 /// Name shown for the embedded default.
 pub const DEFAULT_ORIGIN: &str = "embedded default scenario";
@@ -58,11 +65,20 @@ pub fn load_edited(path: Option<&Path>, edit: &Edit) -> Result<Loaded, ScenarioE
             parse_edited(&text, &origin, base, edit)
         }
     }
-    .inspect(|loaded| {
-        for (key, message) in &loaded.resolved.warnings {
-            eprintln!("warning: {}: {key}: {}", loaded.origin, error::printable(message, MESSAGE_CHARS));
-        }
-    })
+}
+
+impl Loaded {
+    /// The resolved scenario's warnings as lines naming the origin and the key
+    /// (`scenario.toml: sources[0].position_m: …`), each message cut to a printable length.
+    pub fn warnings(&self) -> Vec<String> {
+        self.resolved
+            .warnings
+            .iter()
+            .map(|(key, message)| {
+                format!("{}: {key}: {}", self.origin, error::printable(message, MESSAGE_CHARS))
+            })
+            .collect()
+    }
 }
 
 /// Most characters of a message about a scenario (a quoted value is cut short).

@@ -8,8 +8,8 @@ use uwllf_optics::{
     Phase, Pulse, Scene, Tabulated, Target, Vec3, Water,
 };
 
-use super::error::KeyPath;
-use super::file::{PhaseItem, PhaseSection, PhaseSpec, SCHEMA_VERSION, ScenarioFile};
+use crate::error::KeyPath;
+use crate::file::{PhaseItem, PhaseSection, PhaseSpec, SCHEMA_VERSION, ScenarioFile};
 use uwllf_design::{Coverage, Interval, Margins, Policy, SweepBounds, Unit, WaterRange};
 
 /// Default exposure \[s\]: 25 frames a second.
@@ -316,7 +316,7 @@ pub fn resolve(file: &ScenarioFile, base_dir: &std::path::Path) -> Result<Resolv
     let w = &file.water;
     let phases = resolve_phases(&w.phase, &at.key("phase"), base_dir)?;
     let phase = phases[0].1.clone();
-    let visibility = w.visibility_m.map(super::file::Uncertain::Value);
+    let visibility = w.visibility_m.map(crate::file::Uncertain::Value);
     let c_range = match one_of(&at, ("c_per_m", w.c_per_m), ("visibility_m", visibility))? {
         Some(Ok(u)) => {
             let (lo, hi) = u.bounds();
