@@ -10,6 +10,7 @@
 //! - [`layer`]: the five levels by range in attenuation lengths (docs/model.md §2).
 //! - [`detection`]: thresholds, detection distance and depth of field (docs/model.md §7).
 //! - [`field`]: `E_Tsum` and `C` over a grid of points (Eq. 1–2 as a field, Figure 1).
+//! - [`record`]: results as flat records with unit-suffixed keys (the CLI's JSON, Python's dicts).
 //! - [`Model`] ties them together for one [`uwllf_optics::Scene`].
 #![deny(missing_docs)]
 
@@ -26,6 +27,7 @@ pub mod path;
 pub mod per_level;
 pub mod progress;
 pub mod quadrature;
+pub mod record;
 pub mod scattering;
 pub mod warning;
 

@@ -10,6 +10,7 @@
 
 pub mod error;
 pub mod file;
+pub mod provenance;
 pub mod resolve;
 
 use std::path::Path;

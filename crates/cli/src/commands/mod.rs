@@ -90,13 +90,7 @@ pub(crate) fn load_edited(
 
 /// Provenance of a result from `loaded`.
 pub(crate) fn provenance(loaded: &Loaded) -> Provenance<'_> {
-    Provenance {
-        uwllf_version: env!("CARGO_PKG_VERSION"),
-        scenario_name: &loaded.resolved.name,
-        scenario_origin: &loaded.origin,
-        scattering: loaded.resolved.options.scattering.name(),
-        spread: loaded.resolved.options.spread.name(),
-    }
+    loaded.provenance()
 }
 
 /// Prints the model's warnings to stderr for people reading a table (JSON and CSV carry
