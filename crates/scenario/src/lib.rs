@@ -45,9 +45,9 @@ pub fn load(path: Option<&Path>) -> Result<Loaded, ScenarioError> {
 pub struct Edit<'a> {
     /// Sets the keys in the file as read.
     pub apply: Option<&'a dyn Fn(&mut ScenarioFile)>,
-    /// `(key, flag)`: an error at `key` (`water.c_per_m`) names `flag`, not a line of the
-    /// file.
-    pub flags: Vec<(&'static str, &'static str)>,
+    /// `(key, flag)`: an error at `key` (`water.c_per_m`) names `flag` (`--c-per-m`,
+    /// `with_water(c_per_m=…)`), not a line of the file.
+    pub flags: Vec<(&'a str, &'a str)>,
 }
 
 /// [`load`], with `edit` applied to the file before it is resolved.
@@ -92,7 +92,7 @@ pub fn parse(text: &str, origin: &str, base_dir: &Path) -> Result<Loaded, Scenar
 }
 
 /// [`parse`], with `edit` applied to the file before it is resolved.
-fn parse_edited(text: &str, origin: &str, base_dir: &Path, edit: &Edit) -> Result<Loaded, ScenarioError> {
+pub fn parse_edited(text: &str, origin: &str, base_dir: &Path, edit: &Edit) -> Result<Loaded, ScenarioError> {
     let origin_text = error::printable(origin, MESSAGE_CHARS);
     let mut file: ScenarioFile = toml::from_str(text).map_err(|e| ScenarioError {
         origin: origin_text.clone(),

@@ -1,0 +1,43 @@
+//! `uwllf._uwllf`: the Python module, a thin front over the library crates (the `uwllf` binary
+//! is the other). It converts arguments and results and nothing more: the scenario is parsed,
+//! changed and resolved by `uwllf-scenario` (one validation path, docs/scenario.md), the
+//! numbers come from `uwllf-model` and `uwllf-render`, and the dicts of `model` and `detect`
+//! are the records the CLI prints as JSON (`uwllf_model::record`), so the two agree to the last
+//! digit.
+//!
+//! Long work (building the model's tables, a curve, a detection scan, a render) runs with the
+//! GIL released (`Python::detach`), so other Python threads go on meanwhile.
+#![deny(missing_docs)]
+
+mod evaluate;
+mod image;
+mod scenario;
+
+use pyo3::prelude::*;
+
+pyo3::create_exception!(
+    uwllf,
+    ScenarioError,
+    pyo3::exceptions::PyValueError,
+    "A scenario that cannot be used: the message names the file (and line), the key, the value \
+     and its unit."
+);
+
+/// A `ValueError` for a bad argument or a request the model refuses (a range out of the
+/// model's domain): `message` names the argument, its value and its unit.
+pub(crate) fn value_error(message: impl std::fmt::Display) -> PyErr {
+    pyo3::exceptions::PyValueError::new_err(message.to_string())
+}
+
+/// The Python module `uwllf._uwllf` (re-exported by the package `uwllf`).
+#[pymodule]
+fn _uwllf(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("ScenarioError", m.py().get_type::<ScenarioError>())?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add_class::<scenario::Scenario>()?;
+    m.add_function(wrap_pyfunction!(evaluate::model, m)?)?;
+    m.add_function(wrap_pyfunction!(evaluate::curve, m)?)?;
+    m.add_function(wrap_pyfunction!(evaluate::detect, m)?)?;
+    m.add_function(wrap_pyfunction!(image::render, m)?)?;
+    Ok(())
+}

@@ -1,0 +1,75 @@
+"""Type stubs of the uwllf module (the extension ``uwllf._uwllf``)."""
+
+from os import PathLike
+from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
+
+import numpy as np
+import numpy.typing as npt
+
+__version__: str
+
+class ScenarioError(ValueError):
+    """A scenario that cannot be used: the message names the file (and line), the key, the
+    value and its unit."""
+
+class Scenario:
+    """A resolved scenario file (docs/scenario.md), every default filled in. Immutable: the
+    ``with_*`` methods return a changed copy."""
+
+    @staticmethod
+    def default() -> "Scenario":
+        """The embedded default scenario: the paper's design case (Table 2, Eq. 8-9)."""
+    @staticmethod
+    def load(path: Union[str, "PathLike[str]"]) -> "Scenario":
+        """Reads the scenario file at ``path``; ``OSError`` if unreadable, ``ScenarioError`` if
+        invalid."""
+    @staticmethod
+    def from_toml(text: str, base_dir: Optional[Union[str, "PathLike[str]"]] = None) -> "Scenario":
+        """Reads a scenario from TOML ``text``; phase tables are found relative to ``base_dir``."""
+    def to_toml(self) -> str:
+        """The scenario as TOML with every default filled in, changes included."""
+    def with_water(
+        self,
+        *,
+        c_per_m: Optional[float] = None,
+        albedo: Optional[float] = None,
+        phase: Optional[Union[str, Sequence[str]]] = None,
+    ) -> "Scenario":
+        """A copy with the beam attenuation ``c_per_m`` [1/m] (k follows as c / 2.7), the
+        single-scattering ``albedo`` and the Petzold ``phase`` water(s) changed."""
+    def with_source(
+        self,
+        i: int,
+        *,
+        divergence_rad: Optional[float] = None,
+        intensity_cd: Optional[float] = None,
+    ) -> "Scenario":
+        """A copy with source ``i``'s full divergence [rad] and on-axis intensity [cd] changed."""
+    @property
+    def name(self) -> str: ...
+    @property
+    def origin(self) -> str: ...
+    @property
+    def warnings(self) -> List[str]: ...
+
+def model(scenario: Scenario, *, range_m: Optional[float] = None) -> Dict[str, Any]:
+    """The model at ``range_m`` [m] on the axis: the dict ``uwllf model --format json`` prints."""
+
+def curve(scenario: Scenario, ranges_m: npt.ArrayLike) -> Dict[str, Any]:
+    """The model at each of ``ranges_m`` [m] (1-D, increasing): a dict of 1-D numpy arrays
+    (``range_m``, ``e_rsum_lx``, ``contrast`` NaN where undefined, ``contrast_defined``, ...)
+    and ``warnings``."""
+
+def detect(scenario: Scenario) -> Dict[str, Any]:
+    """The detection scan: the dict ``uwllf detect --format json`` prints."""
+
+def render(
+    scenario: Scenario,
+    *,
+    range_m: Optional[float] = None,
+    resolution_px: Optional[Tuple[int, int]] = None,
+    noise: bool = True,
+    seed: int = 1,
+) -> Dict[str, Any]:
+    """One rendered frame: ``image`` (uint16 DN), ``mask`` (uint8), ``radiance`` (float64
+    cd/m²), each of shape (height, width), and the exposure and contrasts."""
