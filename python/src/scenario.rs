@@ -175,13 +175,20 @@ impl Scenario {
     /// Reads the scenario file at `path` (TOML, docs/scenario.md); a phase table named in it
     /// is found relative to the file.
     ///
-    /// Raises `OSError` when the file cannot be read and `ScenarioError` (naming the line, the
-    /// key, the value and its unit) when it is not a valid scenario.
+    /// Raises `OSError` (`FileNotFoundError`, …) when the file cannot be read and
+    /// `ScenarioError` (naming the line, the key, the value and its unit) when it is not a
+    /// valid scenario (or not UTF-8 text).
     #[staticmethod]
     fn load(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
-        let text = std::fs::read_to_string(&path)?;
+        let origin = path.display().to_string();
+        let text = std::fs::read_to_string(&path).map_err(|e| match e.raw_os_error() {
+            // `OSError(errno, strerror, filename)` is the subclass of the errno
+            // (`FileNotFoundError`, `PermissionError`) and names the file.
+            Some(errno) => pyo3::exceptions::PyOSError::new_err((errno, e.to_string(), origin.clone())),
+            None => ScenarioError::new_err(format!("{origin}: cannot read the scenario: {e}")),
+        })?;
         let base = path.parent().unwrap_or(Path::new(".")).to_path_buf();
-        Scenario::make(py, text.into(), path.display().to_string(), base, Vec::new())
+        Scenario::make(py, text.into(), origin, base, Vec::new())
     }
 
     /// Reads a scenario from TOML `text`; a phase table named in it is found relative to
