@@ -10,6 +10,7 @@
 #![deny(missing_docs)]
 
 mod evaluate;
+mod field;
 mod image;
 mod scenario;
 
@@ -38,6 +39,7 @@ fn _uwllf(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(evaluate::model, m)?)?;
     m.add_function(wrap_pyfunction!(evaluate::curve, m)?)?;
     m.add_function(wrap_pyfunction!(evaluate::detect, m)?)?;
+    m.add_function(wrap_pyfunction!(field::field, m)?)?;
     m.add_function(wrap_pyfunction!(image::render, m)?)?;
     Ok(())
 }

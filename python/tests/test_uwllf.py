@@ -110,6 +110,25 @@ def test_render_is_the_cli_render(default, tmp_path):
     assert summary["background_pixels"] == int((r["mask"] == 128).sum())
 
 
+def test_field_is_the_cli_field_csv(default, tmp_path):
+    f = uwllf.field(default, points=(16, 12))
+    out = tmp_path / "field"
+    cli_json("field", "--resolution", "16x12", "-o", str(out))
+    rows = (out / "field.csv").read_text().splitlines()
+    header = rows[0].split(",")
+    table = [dict(zip(header, r.split(","))) for r in rows[1:]]
+    assert len(table) == 16 * 12
+    for i, row in enumerate(table):
+        iz, ix = divmod(i, 16)
+        assert float(row["x_m"]) == f["x_m"][ix] and float(row["z_m"]) == f["z_m"][iz]
+        for key in ["e_tsum_lx", "e_lilf_lx", "e_hclf_lx", "e_rdlf_lx", "e_pplf_lx", "e_blf_lx",
+                    "target_luminance_cd_m2", "path_luminance_cd_m2", "background_luminance_cd_m2"]:
+            assert float(row[key]) == f[key][iz, ix], (key, ix, iz)
+        assert (row["contrast"] == "") == bool(np.isnan(f["contrast"][iz, ix]))
+        if row["contrast"]:
+            assert float(row["contrast"]) == f["contrast"][iz, ix]
+
+
 # --- shapes, dtypes, units ---------------------------------------------------------------------
 
 
@@ -122,6 +141,18 @@ def test_render_arrays_have_shape_height_by_width(default):
     assert set(np.unique(r["mask"])) <= {0, 128, 255}
     assert (r["mask"] == 255).any() and (r["mask"] == 128).any()
     assert np.isfinite(r["radiance"]).all() and (r["radiance"] > 0).all()
+
+
+def test_field_arrays_are_rows_by_columns_with_coordinates(default):
+    f = uwllf.field(default, x_m=(-1.0, 1.0), z_m=(0.5, 6.0), points=(9, 7), exact=True)
+    assert np.allclose(f["x_m"], np.linspace(-1.0, 1.0, 9), rtol=0, atol=1e-15)
+    assert f["x_m"].shape == (9,) and f["z_m"].shape == (7,) and f["y_m"] == 0.0
+    assert f["z_m"][0] == 0.5 and f["z_m"][-1] == 6.0
+    for key in ["e_tsum_lx", "e_pplf_lx", "target_luminance_cd_m2", "contrast", "defined"]:
+        assert f[key].shape == (7, 9), key
+    assert f["defined"].all()
+    total = sum(f[f"e_{l}_lx"] for l in ["lilf", "hclf", "rdlf", "pplf", "blf"])
+    assert np.allclose(total, f["e_tsum_lx"], rtol=1e-12, atol=0)
 
 
 def test_noise_off_is_deterministic_and_noise_follows_the_seed(default):
@@ -212,6 +243,9 @@ BAD_ARGUMENTS = [
     (lambda s: uwllf.render(s, resolution_px=(0, 10)), ValueError, "resolution_px"),
     (lambda s: uwllf.render(s, resolution_px=(100000, 10)), ValueError, "resolution_px"),
     (lambda s: uwllf.render(s, range_m=0.0), ValueError, "range_m"),
+    (lambda s: uwllf.field(s, z_m=(-1.0, 3.0)), ValueError, "field"),
+    (lambda s: uwllf.field(s, x_m=(float("nan"), 1.0)), ValueError, "field"),
+    (lambda s: uwllf.field(s, points=(0, 4)), ValueError, "field"),
     (lambda s: uwllf.Scenario.load("/nonexistent/uwllf/scenario.toml"), FileNotFoundError, "scenario.toml"),
     (lambda s: uwllf.Scenario.load(REPO / "scenarios"), IsADirectoryError, "scenarios"),
 ]

@@ -63,6 +63,19 @@ def curve(scenario: Scenario, ranges_m: npt.ArrayLike) -> Dict[str, Any]:
 def detect(scenario: Scenario) -> Dict[str, Any]:
     """The detection scan: the dict ``uwllf detect --format json`` prints."""
 
+def field(
+    scenario: Scenario,
+    *,
+    x_m: Tuple[float, float] = (-2.5, 2.5),
+    z_m: Optional[Tuple[float, float]] = None,
+    y_m: float = 0.0,
+    points: Tuple[int, int] = (512, 512),
+    exact: bool = False,
+) -> Dict[str, Any]:
+    """E_Tsum and C over the plane y = y_m (Eq. 1-2, Figure 1): ``x_m`` (columns,), ``z_m``
+    (rows,) and arrays of shape (rows, columns): ``e_tsum_lx``, ``e_<level>_lx``, the
+    luminances [cd/m²], ``contrast`` (NaN where undefined), ``defined``."""
+
 def render(
     scenario: Scenario,
     *,

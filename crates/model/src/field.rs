@@ -110,6 +110,15 @@ pub enum FieldMethod {
     },
 }
 
+impl FieldMethod {
+    /// The polar method for a grid of `(columns, rows)` points: one ray a column and one range
+    /// a row, at least 256 each (the interpolation error depends on the ray density, measured
+    /// in crates/model/tests/field.rs).
+    pub fn polar_for((columns, rows): (usize, usize)) -> Self {
+        FieldMethod::Polar { directions: columns.max(256), radii: rows.max(256) }
+    }
+}
+
 /// The field at one point.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FieldPoint {

@@ -21,13 +21,7 @@ pub fn run(a: &FieldArgs) -> anyhow::Result<ExitCode> {
         .map(|&y| FieldGrid::new(a.x_m, z, y, a.resolution))
         .collect::<Result<_, _>>()
         .context("the field grid (--x-m, --z-m, --y-m, --y-planes, --resolution)")?;
-    let method = if a.exact {
-        FieldMethod::Exact
-    } else {
-        // One ray per column and one range per row (at least 256 each): the interpolation error
-        // depends on the ray density, measured in crates/model/tests/field.rs.
-        FieldMethod::Polar { directions: a.resolution.0.max(256), radii: a.resolution.1.max(256) }
-    };
+    let method = if a.exact { FieldMethod::Exact } else { FieldMethod::polar_for(a.resolution) };
     let mut staging = Staging::begin(&a.output_dir, "field", a.force.force)?;
     let start = std::time::Instant::now();
     let mut fields = Vec::with_capacity(grids.len());
