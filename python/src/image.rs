@@ -14,6 +14,19 @@ use uwllf_render::{Board, Pattern, Pinhole, RenderScene, RenderSettings, render 
 use crate::scenario::Scenario;
 use crate::value_error;
 
+/// The board `uwllf render` and `uwllf montecarlo` use by default: plain, the size and
+/// reflectance of the scenario's target, facing the camera at the target's range.
+pub(crate) fn plain_board(t: &uwllf_optics::Target) -> Board {
+    Board {
+        centre_m: uwllf_optics::Vec3::new(0.0, 0.0, t.range_m()),
+        width_m: t.width_m(),
+        height_m: t.height_m(),
+        tilt_rad: 0.0,
+        reflectance: t.reflectance(),
+        pattern: Pattern::Plain,
+    }
+}
+
 /// `data` (row after row) as a numpy array of shape `(height, width)`.
 fn image<'py, T: numpy::Element>(
     py: Python<'py>,
@@ -64,15 +77,7 @@ pub fn render<'py>(
         )));
     }
     let (w, h) = (w as u32, h as u32);
-    let t = &scene.target;
-    let board = Board {
-        centre_m: uwllf_optics::Vec3::new(0.0, 0.0, t.range_m()),
-        width_m: t.width_m(),
-        height_m: t.height_m(),
-        tilt_rad: 0.0,
-        reflectance: t.reflectance(),
-        pattern: Pattern::Plain,
-    };
+    let board = plain_board(&scene.target);
     let sensor = Sensor { noise, ..Sensor::default() }.validated().map_err(value_error)?;
     let settings = RenderSettings::new(w, h);
     let options = resolved.options;

@@ -1,7 +1,7 @@
 //! `uwllf._uwllf`: the Python module, a thin front over the library crates (the `uwllf` binary
 //! is the other). It converts arguments and results and nothing more: the scenario is parsed,
 //! changed and resolved by `uwllf-scenario` (one validation path, docs/scenario.md), the
-//! numbers come from `uwllf-model` and `uwllf-render`, and the dicts of `model` and `detect`
+//! numbers come from `uwllf-model`, `uwllf-render` and `uwllf-montecarlo`, and the dicts of `model` and `detect`
 //! are the records the CLI prints as JSON (`uwllf_model::record`), so the two agree to the last
 //! digit.
 //!
@@ -12,6 +12,7 @@
 mod evaluate;
 mod field;
 mod image;
+mod montecarlo;
 mod scenario;
 
 use pyo3::prelude::*;
@@ -41,5 +42,6 @@ fn _uwllf(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(evaluate::detect, m)?)?;
     m.add_function(wrap_pyfunction!(field::field, m)?)?;
     m.add_function(wrap_pyfunction!(image::render, m)?)?;
+    m.add_function(wrap_pyfunction!(montecarlo::montecarlo, m)?)?;
     Ok(())
 }

@@ -129,6 +129,26 @@ def test_field_is_the_cli_field_csv(default, tmp_path):
             assert float(row["contrast"]) == f["contrast"][iz, ix]
 
 
+def test_montecarlo_is_the_cli_montecarlo(default):
+    ours = uwllf.montecarlo(default, samples=4000, seed=3)
+    cli = cli_json("montecarlo", "--axis", "--samples", "4000", "--seed", "3")
+    assert set(ours) <= set(cli), set(ours) - set(cli)
+    for key, value in ours.items():
+        assert value == cli[key], key
+    at = uwllf.montecarlo(default, range_m=3.0, samples=2000, seed=5, max_scatter=8)
+    cli_at = cli_json("montecarlo", "--axis", "--range-m", "3", "--samples", "2000", "--seed", "5", "--max-scatter", "8")
+    assert {k: cli_at[k] for k in at} == at
+
+
+def test_montecarlo_values_come_with_standard_errors(default):
+    m = uwllf.montecarlo(default, samples=2000, seed=1)
+    for key in ["target_luminance_cd_m2", "path_luminance_cd_m2", "background_luminance_cd_m2", "contrast",
+                "received_illuminance_lx"]:
+        assert m[key] > 0 and m[f"{key}_stderr"] > 0, key
+    parts = m["single_scatter_path_luminance_cd_m2"] + m["multiple_scatter_path_luminance_cd_m2"]
+    assert parts == pytest.approx(m["path_luminance_cd_m2"], rel=1e-9)
+
+
 # --- shapes, dtypes, units ---------------------------------------------------------------------
 
 
@@ -244,6 +264,9 @@ BAD_ARGUMENTS = [
     (lambda s: uwllf.render(s, resolution_px=(100000, 10)), ValueError, "resolution_px"),
     (lambda s: uwllf.render(s, range_m=0.0), ValueError, "range_m"),
     (lambda s: uwllf.field(s, z_m=(-1.0, 3.0)), ValueError, "field"),
+    (lambda s: uwllf.montecarlo(s, samples=1), ValueError, "samples"),
+    (lambda s: uwllf.montecarlo(s, range_m=-2.0), ValueError, "range_m"),
+    (lambda s: uwllf.montecarlo(s, samples=10, max_scatter=0), ValueError, "max_scatter"),
     (lambda s: uwllf.field(s, x_m=(float("nan"), 1.0)), ValueError, "field"),
     (lambda s: uwllf.field(s, points=(0, 4)), ValueError, "field"),
     (lambda s: uwllf.Scenario.load("/nonexistent/uwllf/scenario.toml"), FileNotFoundError, "scenario.toml"),

@@ -10,6 +10,6 @@ directly: results are dicts of numbers and numpy arrays whose keys carry their u
 >>> uwllf.curve(s, ranges_m=np.linspace(1, 10, 91))    # doctest: +SKIP
 """
 
-from ._uwllf import Scenario, ScenarioError, __version__, curve, detect, field, model, render
+from ._uwllf import Scenario, ScenarioError, __version__, curve, detect, field, model, montecarlo, render
 
-__all__ = ["Scenario", "ScenarioError", "__version__", "curve", "detect", "field", "model", "render"]
+__all__ = ["Scenario", "ScenarioError", "__version__", "curve", "detect", "field", "model", "montecarlo", "render"]

@@ -86,3 +86,14 @@ def render(
 ) -> Dict[str, Any]:
     """One rendered frame: ``image`` (uint16 DN), ``mask`` (uint8), ``radiance`` (float64
     cd/m²), each of shape (height, width), and the exposure and contrasts."""
+
+def montecarlo(
+    scenario: Scenario,
+    *,
+    range_m: Optional[float] = None,
+    samples: int = 1_000_000,
+    seed: int = 1,
+    max_scatter: int = 64,
+) -> Dict[str, Any]:
+    """Photon transport on the camera axis (``uwllf montecarlo --axis``): L_T, L(0, r0),
+    L(0, r2), C and their parts [cd/m²], each with ``<key>_stderr``."""

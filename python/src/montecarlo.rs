@@ -1,0 +1,117 @@
+//! `uwllf.montecarlo`: photon transport on the camera axis (`uwllf montecarlo --axis`), the
+//! independent check on the model: the quantities of Eq. 7 with their standard errors, split
+//! by scattering order.
+
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use uwllf_montecarlo::line_of_sight::{AXIS_STREAM, Estimator};
+use uwllf_montecarlo::{Estimate, LineOfSightEstimate, McScene, Strategies, TraceSettings};
+use uwllf_optics::UnitVec3;
+
+use crate::image::plain_board;
+use crate::scenario::Scenario;
+use crate::value_error;
+
+/// Most paths a run (each of the two runs, with and without the target): the CLI's cap,
+/// about an hour of tracing.
+const MAX_SAMPLES: u64 = 1_000_000_000;
+
+/// Backward path tracing along the camera axis, to the scenario's target at `range_m` [m]
+/// (default the scenario's) and, for the background, past it: `samples` paths each (at least
+/// 2), `max_scatter` events at most, random streams keyed by `seed` (so the result does not
+/// depend on the thread count, and equals `uwllf montecarlo --axis` with the same seed).
+///
+/// Returns a dict of means [cd/m², lx] each with its standard error under `<key>_stderr`:
+/// `target_luminance_cd_m2` (L_T), `path_luminance_cd_m2` (L(0, r0)),
+/// `background_luminance_cd_m2` (L(0, r2)), `apparent_target_luminance_cd_m2`, `contrast`
+/// (None without background light), the single- and multiple-scattering parts, the direct and
+/// scattered target luminance, `received_illuminance_lx`; and `range_m`, `samples`, `seed`,
+/// `max_scatter`, the largest path's shares (a heavy tail when large), and the provenance
+/// (`uwllf_version`, `scenario_name`, `scenario_origin`).
+///
+/// Raises `ValueError` for a bad range, sample count or scatter limit.
+#[pyfunction]
+#[pyo3(signature = (scenario, *, range_m = None, samples = 1_000_000, seed = 1, max_scatter = 64))]
+pub fn montecarlo<'py>(
+    py: Python<'py>,
+    scenario: &Scenario,
+    range_m: Option<f64>,
+    samples: u64,
+    seed: u64,
+    max_scatter: u32,
+) -> PyResult<Bound<'py, PyDict>> {
+    let mut scene = scenario.loaded.resolved.scene.clone();
+    if let Some(r) = range_m {
+        let max = uwllf_model::model::MAX_RANGE_M;
+        if !(r.is_finite() && r > 0.0 && r <= max) {
+            return Err(value_error(format!("montecarlo: range_m must lie in (0, {max}] m, got {r} m")));
+        }
+        scene.target =
+            scene.target.at_range(r).map_err(|e| value_error(format!("montecarlo: range_m = {r} m: {e}")))?;
+    }
+    if !(2..=MAX_SAMPLES).contains(&samples) {
+        return Err(value_error(format!(
+            "montecarlo: samples must lie in 2 … {MAX_SAMPLES} (a standard error needs two), got {samples}"
+        )));
+    }
+    let trace = TraceSettings::new(max_scatter, Strategies::default())
+        .map_err(|e| value_error(format!("montecarlo: max_scatter = {max_scatter}: {e}")))?;
+    let mc = McScene::new(
+        scene.water.clone(),
+        &scene.sources,
+        scene.camera.exposure_s(),
+        Some(plain_board(&scene.target)),
+        None,
+        scene.backdrop,
+    )
+    .map_err(|e| value_error(format!("montecarlo: the Monte Carlo scene: {e}")))?;
+    let r = py.detach(|| {
+        LineOfSightEstimate::run(
+            &mc,
+            trace,
+            Estimator::Backward,
+            UnitVec3::Z,
+            samples,
+            seed,
+            AXIS_STREAM,
+            |_, _, _| {},
+        )
+    });
+    let out = PyDict::new(py);
+    let provenance = scenario.loaded.provenance();
+    out.set_item("uwllf_version", provenance.uwllf_version)?;
+    out.set_item("scenario_name", provenance.scenario_name)?;
+    out.set_item("scenario_origin", provenance.scenario_origin)?;
+    let put = |key: &str, e: Estimate| -> PyResult<()> {
+        out.set_item(key, e.mean)?;
+        out.set_item(format!("{key}_stderr"), e.stderr)
+    };
+    put("target_luminance_cd_m2", r.target_luminance())?;
+    put("path_luminance_cd_m2", r.path_luminance())?;
+    put("background_luminance_cd_m2", r.background_luminance())?;
+    put("apparent_target_luminance_cd_m2", r.apparent_luminance())?;
+    match r.contrast() {
+        Some(c) => put("contrast", c)?,
+        None => {
+            out.set_item("contrast", py.None())?;
+            out.set_item("contrast_stderr", py.None())?;
+        }
+    }
+    put("single_scatter_path_luminance_cd_m2", r.with_target.path_single)?;
+    put("multiple_scatter_path_luminance_cd_m2", r.with_target.path_multiple)?;
+    put("target_direct_luminance_cd_m2", r.with_target.target_direct)?;
+    put("target_scattered_luminance_cd_m2", r.with_target.target_scattered)?;
+    put("single_scatter_background_luminance_cd_m2", r.background.path_single)?;
+    put("multiple_scatter_background_luminance_cd_m2", r.background.path_multiple)?;
+    let k = scene.camera.luminance_to_illuminance();
+    let e = r.target_luminance();
+    put("received_illuminance_lx", Estimate { mean: e.mean * k, stderr: e.stderr * k })?;
+    out.set_item("largest_path_share_with_target", r.with_target.largest_share)?;
+    out.set_item("largest_path_share_background", r.background.largest_share)?;
+    out.set_item("range_m", scene.target.range_m())?;
+    out.set_item("range_al", scene.water.range_al(scene.target.range_m()))?;
+    out.set_item("samples", samples)?;
+    out.set_item("seed", seed)?;
+    out.set_item("max_scatter", max_scatter)?;
+    Ok(out)
+}
