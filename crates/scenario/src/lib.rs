@@ -1,8 +1,16 @@
-//! Scenario files: the format ([`file`](mod@file)), their resolution into the library's types
-//! ([`resolve`]), and errors that name the file, line, key, value and unit ([`error`]).
+//! Scenario files (docs/scenario.md): the format ([`file`](mod@file)), their resolution into the
+//! library's types ([`resolve`]), and errors that name the file, line, key, value and unit
+//! ([`error`]).
+//!
+//! Changes to a scenario (a command-line flag, a Python keyword) are applied to the file
+//! before it is resolved ([`Edit`], [`load_edited`]), so there is one validation path and the
+//! filled-in file is the one that ran. Nothing here prints: what is allowed but likely a
+//! mistake comes back as [`Loaded::warnings`].
+#![deny(missing_docs)]
 
 pub mod error;
 pub mod file;
+pub mod provenance;
 pub mod resolve;
 
 use std::path::Path;
@@ -12,7 +20,7 @@ pub use file::ScenarioFile;
 pub use resolve::Resolved;
 
 /// The embedded default scenario: the paper's design case (Table 2, Eq. 8–9).
-pub const DEFAULT_SCENARIO: &str = include_str!("../../../../scenarios/default.toml");
+pub const DEFAULT_SCENARIO: &str = include_str!("../../../scenarios/default.toml");
 
 /// Name shown for the embedded default.
 pub const DEFAULT_ORIGIN: &str = "embedded default scenario";
@@ -37,9 +45,9 @@ pub fn load(path: Option<&Path>) -> Result<Loaded, ScenarioError> {
 pub struct Edit<'a> {
     /// Sets the keys in the file as read.
     pub apply: Option<&'a dyn Fn(&mut ScenarioFile)>,
-    /// `(key, flag)`: an error at `key` (`water.c_per_m`) names `flag`, not a line of the
-    /// file.
-    pub flags: Vec<(&'static str, &'static str)>,
+    /// `(key, flag)`: an error at `key` (`water.c_per_m`) names `flag` (`--c-per-m`,
+    /// `with_water(c_per_m=…)`), not a line of the file.
+    pub flags: Vec<(&'a str, &'a str)>,
 }
 
 /// [`load`], with `edit` applied to the file before it is resolved.
@@ -58,11 +66,20 @@ pub fn load_edited(path: Option<&Path>, edit: &Edit) -> Result<Loaded, ScenarioE
             parse_edited(&text, &origin, base, edit)
         }
     }
-    .inspect(|loaded| {
-        for (key, message) in &loaded.resolved.warnings {
-            eprintln!("warning: {}: {key}: {}", loaded.origin, error::printable(message, MESSAGE_CHARS));
-        }
-    })
+}
+
+impl Loaded {
+    /// The resolved scenario's warnings as lines naming the origin and the key
+    /// (`scenario.toml: sources[0].position_m: …`), each message cut to a printable length.
+    pub fn warnings(&self) -> Vec<String> {
+        self.resolved
+            .warnings
+            .iter()
+            .map(|(key, message)| {
+                format!("{}: {key}: {}", self.origin, error::printable(message, MESSAGE_CHARS))
+            })
+            .collect()
+    }
 }
 
 /// Most characters of a message about a scenario (a quoted value is cut short).
@@ -75,7 +92,7 @@ pub fn parse(text: &str, origin: &str, base_dir: &Path) -> Result<Loaded, Scenar
 }
 
 /// [`parse`], with `edit` applied to the file before it is resolved.
-fn parse_edited(text: &str, origin: &str, base_dir: &Path, edit: &Edit) -> Result<Loaded, ScenarioError> {
+pub fn parse_edited(text: &str, origin: &str, base_dir: &Path, edit: &Edit) -> Result<Loaded, ScenarioError> {
     let origin_text = error::printable(origin, MESSAGE_CHARS);
     let mut file: ScenarioFile = toml::from_str(text).map_err(|e| ScenarioError {
         origin: origin_text.clone(),
