@@ -143,6 +143,18 @@ impl PencilField {
 
     /// [`PencilField::build`] with `photons` photons (a multiple of 10 000; fewer for tests).
     pub fn build_with(albedo: f64, phase: &Phase, photons: usize) -> PencilField {
+        PencilField::build_source(albedo, phase, photons, 0.0)
+    }
+
+    /// The same table for a top-hat cone of half-angle `alpha_rad` about `+z` instead of the
+    /// pencil, of unit power, traced directly: the check of a lamp's sum over its pencils
+    /// (`LampField`), which must give this table times the cone's solid angle.
+    pub fn build_cone_with(albedo: f64, phase: &Phase, photons: usize, alpha_rad: f64) -> PencilField {
+        PencilField::build_source(albedo, phase, photons, alpha_rad)
+    }
+
+    /// The table of a source into the cone of half-angle `alpha_rad` about `+z` (0: the pencil).
+    fn build_source(albedo: f64, phase: &Phase, photons: usize, alpha_rad: f64) -> PencilField {
         let tau_edges = tau_edges();
         let psi_edges: Vec<f64> =
             (0..=PSI_CELLS).map(|j| std::f64::consts::PI * (j as f64 / PSI_CELLS as f64).powi(2)).collect();
@@ -178,7 +190,7 @@ impl PencilField {
         pilot.set_stream(0);
         let mut pilot_collisions = 0u64;
         for _ in 0..BATCH {
-            trace_photon(&mut pilot, &sampler, albedo, |_, _, _, _| pilot_collisions += 1);
+            trace_photon(&mut pilot, &sampler, albedo, alpha_rad, |_, _, _, _| pilot_collisions += 1);
         }
         let per_batch = pilot_collisions.max(1);
         let affordable = (COLLISION_BUDGET / per_batch).max(1) as usize;
@@ -193,7 +205,7 @@ impl PencilField {
                 let mut planar = vec![0.0; cells];
                 let mut shadow = vec![0.0; 3 * cells];
                 for _ in 0..BATCH {
-                    trace_photon(&mut rng, &sampler, albedo, |pos, tau, dir, w| {
+                    trace_photon(&mut rng, &sampler, albedo, alpha_rad, |pos, tau, dir, w| {
                         let (cos_gamma, phi) = local_angles(pos, tau, dir);
                         let base = (tau_cell(tau) * PSI_CELLS + psi_cell(pos[2] / tau)) * DIRECTIONS;
                         response.tally(
@@ -427,17 +439,23 @@ impl Response {
     }
 }
 
-/// Traces one photon of the pencil from the origin along `+z` to [`MAX_OPTICAL_DISTANCE`] or
-/// its end by roulette, calling `collide(pos, τ, dir, w)` at every collision after the first
-/// (with the weight and direction it arrives with).
+/// Traces one photon from the origin along `+z` (or, with `alpha_rad > 0`, along a direction
+/// drawn uniformly in the cone of that half-angle about `+z`) to [`MAX_OPTICAL_DISTANCE`] or its
+/// end by roulette, calling `collide(pos, τ, dir, w)` at every collision after the first (with
+/// the weight and direction it arrives with).
 fn trace_photon(
     rng: &mut ChaCha8Rng,
     sampler: &AngleSampler,
     albedo: f64,
+    alpha_rad: f64,
     mut collide: impl FnMut([f64; 3], f64, [f64; 3], f64),
 ) {
     let mut pos = [0.0f64; 3];
     let mut dir = [0.0, 0.0, 1.0];
+    if alpha_rad > 0.0 {
+        let cos = 1.0 - rng.random::<f64>() * (1.0 - alpha_rad.cos());
+        dir = turn(dir, cos.clamp(-1.0, 1.0).acos(), std::f64::consts::TAU * rng.random::<f64>());
+    }
     let mut w = 1.0;
     let mut first = true;
     loop {
