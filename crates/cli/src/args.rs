@@ -455,6 +455,11 @@ pub struct TransportArgs {
     /// Switch off glow-directed scattering directions (drawn ∝ the glow about a lamp).
     #[arg(long)]
     pub no_glow_directed: bool,
+    /// Switch off splitting at the board: a camera's ray that ends on the target board then
+    /// goes on from the board only when its free flight reaches it (e^{−c R} of the paths),
+    /// not from both the board and the water.
+    #[arg(long)]
+    pub no_board_splitting: bool,
     /// On a line of sight: backward path tracing (the default; the image is always traced
     /// backward) or combined (light tracing for the lamps' forward glow, backward tracing for
     /// the rest), the cross-check.

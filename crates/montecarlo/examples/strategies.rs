@@ -53,6 +53,7 @@ fn main() {
         ),
         ("no free-flight NEE", Strategies { free_flight: false, ..all }, None),
         ("no equiangular", Strategies { equiangular: false, ..all }, None),
+        ("no splitting at the board", Strategies { board_splitting: false, ..all }, None),
         (
             "free flight only",
             Strategies {
@@ -61,6 +62,7 @@ fn main() {
                 lamp_directed: false,
                 phase_equiangular: false,
                 glow_directed: false,
+                board_splitting: false,
             },
             None,
         ),

@@ -20,6 +20,15 @@
 //!   scatters in the water (weight `ω₀`); otherwise it reflects off the surface (weight `ρ`)
 //!   or ends (open water, the water's surface).
 //!
+//! **Splitting at the board.** On the camera's own ray, where it ends on the target board at
+//! `R`, the path takes both branches instead of one: it goes on from the board with the weight
+//! `e^{−c R}` (the chance the free flight gave it) and scatters in the water at a distance
+//! drawn from the exponential cut at `R`, with the weight `1 − e^{−c R}`. Each branch's
+//! expectation is the unsplit path's on that branch, so the sum is unbiased; but the board's
+//! scattered light, which the free flight reached with probability `e^{−7}` at the paper's
+//! design range, is now gathered by every path that sees the board (`L_T` where the board is
+//! lit by scattered light only; BENCHMARKS.md, "Splitting at the board").
+//!
 //! A new direction, in the water or off a surface, is drawn from the vertex's own lobe (the
 //! phase function; the cosine) with probability [`LOBE_SHARE`], or about the direction to a
 //! lamp: the angle uniform in `[0, 0.5 rad]`, or **glow-directed**, `∝ P(α) = ∫_α^π p dθ`,
@@ -56,7 +65,7 @@ use crate::error::McError;
 use crate::glow::{AngularInterval, GLOW_OFFSET_MAX_RAD, GlowSampler};
 use crate::light_tracing::Split;
 use crate::sampling::{PhaseSampler, cosine_direction, orthonormal_basis};
-use crate::scene::{McScene, SurfaceKind, beam_interval};
+use crate::scene::{McScene, Surface, SurfaceKind, beam_interval};
 
 /// Which sampling strategies a run uses; all on by default. Turning one off measures what it
 /// buys (`cargo run --release -p uwllf-montecarlo --example strategies`).
@@ -74,6 +83,13 @@ pub struct Strategies {
     /// Half of the lamp-directed directions drawn `∝ P(ψ)` about the lamp, for its forward
     /// glow ([`GlowSampler::sample_offset`]); needs `lamp_directed`.
     pub glow_directed: bool,
+    /// Splitting at the board: a path whose first stretch (the camera's ray) ends on the
+    /// target board goes on from both ends of the choice the free flight makes there, from
+    /// the board with the stretch's transmittance `e^{−c R}` as its weight and in the water at
+    /// a distance drawn short of the board with weight `1 − e^{−c R}`. Without it the free
+    /// flight picks one, and at the paper's 7 optical lengths only `e^{−7}` of the paths
+    /// reach the board to gather its scattered light.
+    pub board_splitting: bool,
 }
 
 impl Default for Strategies {
@@ -84,6 +100,7 @@ impl Default for Strategies {
             lamp_directed: true,
             phase_equiangular: true,
             glow_directed: true,
+            board_splitting: true,
         }
     }
 }
@@ -181,6 +198,9 @@ struct History {
 }
 
 impl History {
+    /// A path at the camera.
+    const START: History = History { events: 0, volume_events: 0, surface_events: 0, met_target: false };
+
     /// Adds `x`, which has one event more than the history: in the water or at a surface.
     fn tally(&self, tally: &mut Tally, x: f64, in_water: bool, at_target: bool) {
         let (volume, surface) =
@@ -197,6 +217,19 @@ impl History {
             tally.path_multiple += x;
         }
     }
+}
+
+/// A path on its way: the stretch it is about to draw, its weight and its roulette floor, and
+/// what it has done so far.
+#[derive(Debug, Clone, Copy)]
+struct Walk {
+    ray: Ray,
+    beta: f64,
+    floor: f64,
+    history: History,
+    /// Whether the glow is left to the light tracer: not on paths whose first turn, on the
+    /// camera's ray, is small (see [`Tracer::with_split`]).
+    glow_elsewhere: bool,
 }
 
 /// The transport context of a scene: the scene and its phase sampler.
@@ -241,81 +274,118 @@ impl<'a> Tracer<'a> {
     /// One sample of the radiance arriving at `origin` from `direction` (the path runs along
     /// `direction`, the light against it).
     pub fn radiance(&self, origin: Vec3, direction: UnitVec3, rng: &mut impl Rng) -> Tally {
+        let mut tally = Tally::default();
+        let start = Walk {
+            ray: Ray { origin, direction },
+            beta: 1.0,
+            floor: ROULETTE_WEIGHT,
+            history: History::START,
+            glow_elsewhere: true,
+        };
+        self.walk(start, &mut tally, rng);
+        tally
+    }
+
+    /// Follows a path from `walk` to its end, adding its light to `tally`. With
+    /// [`Strategies::board_splitting`] the first stretch, if it ends on the target board, also
+    /// hands the board's branch to a second call (which never splits again).
+    fn walk(&self, mut walk: Walk, tally: &mut Tally, rng: &mut impl Rng) {
         let scene = self.scene;
         let water = scene.water();
         let (c, albedo) = (water.c_per_m(), water.albedo());
         let max = self.settings.max_scatter;
-        let mut tally = Tally::default();
-        let mut history = History { events: 0, volume_events: 0, surface_events: 0, met_target: false };
-        let mut ray = Ray { origin, direction };
-        let mut beta = 1.0;
-        // Whether the glow is left to the light tracer: not on paths whose first turn, on the
-        // camera's ray, is small (see `with_split`).
-        let mut glow_elsewhere = true;
         loop {
             tally.vertices += 1;
+            let ray = walk.ray;
             let boundary = scene.boundary(&ray);
             let length = boundary.distance_m;
             // One free-flight distance: the next vertex and the second in-water strategy.
             let flight = -(1.0 - rng.random::<f64>()).ln() / c;
             if albedo > 0.0 {
-                let x =
-                    self.in_water_estimate(&ray, length, flight, history.events > 0 && glow_elsewhere, rng);
-                history.tally(&mut tally, beta * x, true, false);
+                let later = walk.history.events > 0 && walk.glow_elsewhere;
+                let x = self.in_water_estimate(&ray, length, flight, later, rng);
+                walk.history.tally(tally, walk.beta * x, true, false);
             }
             if let Some(surface) = boundary.surface {
                 let point = ray.at(length);
-                let x = beta * (-c * length).exp() * self.surface_estimate(point, surface.normal);
-                history.tally(
-                    &mut tally,
+                let x = walk.beta * (-c * length).exp() * self.surface_estimate(point, surface.normal);
+                walk.history.tally(
+                    tally,
                     x * surface.reflectance,
                     false,
                     surface.kind == SurfaceKind::Target,
                 );
             }
-            history.events += 1;
-            if history.events >= max {
+            walk.history.events += 1;
+            if walk.history.events >= max {
                 break;
             }
             // Roulette decides whether the path goes on, after the estimates of the stretch
             // it has just drawn: a direction of small weight aimed into a lamp's glow gets
             // its estimate with that weight, not with a survivor's floor.
-            if beta < ROULETTE_WEIGHT {
-                if rng.random::<f64>() * ROULETTE_WEIGHT >= beta {
+            if walk.beta < walk.floor {
+                if rng.random::<f64>() * walk.floor >= walk.beta {
                     break;
                 }
-                beta = ROULETTE_WEIGHT;
+                walk.beta = walk.floor;
             }
-            if flight < length {
+            let board = boundary.surface.filter(|s| {
+                s.kind == SurfaceKind::Target
+                    && walk.history.events == 1
+                    && self.settings.strategies.board_splitting
+            });
+            let (flight, in_water) = if let Some(surface) = board {
+                // Both branches: the board's, weighted by the transmittance (its roulette
+                // floor too, so that its paths play as the unsplit ones that reached the
+                // board did), and the water's, at a distance drawn on [0, R) by the
+                // exponential cut there.
+                let transmittance = (-c * length).exp();
+                let mut branch = Walk {
+                    beta: walk.beta * transmittance,
+                    floor: walk.floor * transmittance,
+                    ..walk
+                };
+                self.reflect(&mut branch, length, surface, rng);
+                self.walk(branch, tally, rng);
+                walk.beta *= 1.0 - transmittance;
+                (-(1.0 - rng.random::<f64>() * (1.0 - transmittance)).ln() / c, true)
+            } else {
+                (flight, flight < length)
+            };
+            if in_water {
                 if albedo == 0.0 {
                     break;
                 }
-                beta *= albedo;
-                history.volume_events += 1;
+                walk.beta *= albedo;
+                walk.history.volume_events += 1;
                 let point = ray.at(flight);
                 let (next, weight) =
                     self.new_direction(point, Lobe::Phase { incoming: ray.direction.get() }, rng);
-                if history.events == 1
+                if walk.history.events == 1
                     && angle_between(next.get(), ray.direction.get()) < self.split.camera_angle_rad
                 {
-                    glow_elsewhere = false;
+                    walk.glow_elsewhere = false;
                 }
-                beta *= weight;
-                ray = Ray { origin: point, direction: next };
+                walk.beta *= weight;
+                walk.ray = Ray { origin: point, direction: next };
             } else if let Some(surface) = boundary.surface {
-                beta *= surface.reflectance;
-                history.surface_events += 1;
-                history.met_target |= surface.kind == SurfaceKind::Target;
-                let point = ray.at(length) + surface.normal * SURFACE_OFFSET_M;
-                let (reflected, weight) =
-                    self.new_direction(point, Lobe::Lambert { normal: surface.normal }, rng);
-                beta *= weight;
-                ray = Ray { origin: point, direction: reflected };
+                self.reflect(&mut walk, length, surface, rng);
             } else {
                 break;
             }
         }
-        tally
+    }
+
+    /// Turns `walk` off `surface`, met at `length` along its ray: the reflectance, a new
+    /// direction from the cosine lobe (or about a lamp) and its weight.
+    fn reflect(&self, walk: &mut Walk, length: f64, surface: Surface, rng: &mut impl Rng) {
+        walk.beta *= surface.reflectance;
+        walk.history.surface_events += 1;
+        walk.history.met_target |= surface.kind == SurfaceKind::Target;
+        let point = walk.ray.at(length) + surface.normal * SURFACE_OFFSET_M;
+        let (reflected, weight) = self.new_direction(point, Lobe::Lambert { normal: surface.normal }, rng);
+        walk.beta *= weight;
+        walk.ray = Ray { origin: point, direction: reflected };
     }
 
     /// The lamps' direct beams scattered once towards the path on `ray`'s stretch

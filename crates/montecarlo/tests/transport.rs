@@ -376,3 +376,34 @@ fn a_camera_angle_of_pi_leaves_no_path_to_the_photons() {
     let both = combined(&scene, settings, UnitVec3::Z, 5_000, 5_000, split, 6, 0, |_, _, _| {});
     assert_eq!(both.total.mean, backward.total.mean);
 }
+
+/// Splitting at the board changes how the paths that reach the board are drawn, not what
+/// they estimate: with it on and off, each part of the line of sight agrees within 3 standard
+/// errors of the difference (a false alarm 0.27 % a comparison), on a board in a wide beam
+/// (`benign`) and on the paper's board at 1.5 m, outside the narrow beam and lit by
+/// scattered light only. And it is the less noisy on the light that met the board.
+#[test]
+fn splitting_at_the_board_leaves_the_means_as_they_were() {
+    let cases = [("benign, 2 m", benign(true), 20_000), ("paper, 1.5 m", paper_scene(1.5), 20_000)];
+    for (name, scene, paths) in cases {
+        let run = |board_splitting: bool, seed: u64| {
+            let strategies = Strategies { board_splitting, ..Strategies::default() };
+            let tracer = Tracer::new(&scene, TraceSettings::new(16, strategies).unwrap());
+            estimate_ray(&tracer, UnitVec3::Z, paths, seed, AXIS_STREAM, |_| {})
+        };
+        let (off, on) = (run(false, 21), run(true, 22));
+        for (what, a, b) in [
+            ("target direct", off.target_direct, on.target_direct),
+            ("target scattered", off.target_scattered, on.target_scattered),
+            ("path", off.path, on.path),
+        ] {
+            let z = (a.mean - b.mean) / a.stderr.hypot(b.stderr);
+            eprintln!("{name}, {what}: off {a:?}, on {b:?} (z = {z:+.2})");
+            assert!(z.abs() < 3.0, "{name}, {what}: off {a:?}, on {b:?}, z = {z}");
+        }
+        assert!(
+            on.target_scattered.stderr < off.target_scattered.stderr,
+            "{name}: splitting is the less noisy on the board's scattered light: {on:?} vs {off:?}"
+        );
+    }
+}

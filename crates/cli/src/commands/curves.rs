@@ -503,12 +503,13 @@ fn options(a: &CurvesArgs, loaded: &Loaded, plan: &Plan, effort: &Effort) -> Vec
             (
                 "strategies",
                 format!(
-                    "equiangular {}, free flight {}, lamp directed {}, phase equiangular {}, glow directed {}",
+                    "equiangular {}, free flight {}, lamp directed {}, phase equiangular {}, glow directed {}, board splitting {}",
                     !t.no_equiangular,
                     !t.no_free_flight,
                     !t.no_lamp_directed,
                     !t.no_phase_equiangular,
-                    !t.no_glow_directed
+                    !t.no_glow_directed,
+                    !t.no_board_splitting
                 ),
             ),
             ("--estimator", format!("{:?}", t.estimator).to_lowercase()),

@@ -121,6 +121,7 @@ fn head(a: &MonteCarloArgs, loaded: &crate::scenario::Loaded, scene: &Scene, tra
             "equiangular": trace.strategies.equiangular,
             "free_flight": trace.strategies.free_flight,
             "lamp_directed": trace.strategies.lamp_directed,
+            "board_splitting": trace.strategies.board_splitting,
         },
         "threads": rayon::current_num_threads(),
     })
@@ -263,8 +264,13 @@ pub fn put(out: &mut Value, name: &str, e: Estimate) {
 fn strategies_note(trace: &TraceSettings) -> String {
     let s = trace.strategies;
     let on: Vec<&str> =
-        [(s.equiangular, "equiangular"), (s.free_flight, "free flight"), (s.lamp_directed, "lamp-directed")]
-            .into_iter()
+        [
+            (s.equiangular, "equiangular"),
+            (s.free_flight, "free flight"),
+            (s.lamp_directed, "lamp-directed"),
+            (s.board_splitting, "board splitting"),
+        ]
+        .into_iter()
             .filter_map(|(b, n)| b.then_some(n))
             .collect();
     on.join(" + ")

@@ -19,6 +19,7 @@ pub fn settings(t: &TransportArgs) -> anyhow::Result<TraceSettings> {
         lamp_directed: !t.no_lamp_directed,
         phase_equiangular: !t.no_phase_equiangular,
         glow_directed: !t.no_glow_directed && !t.no_lamp_directed,
+        board_splitting: !t.no_board_splitting,
     };
     TraceSettings::new(t.max_scatter, strategies).context("--max-scatter / strategies")
 }
