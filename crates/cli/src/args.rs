@@ -657,6 +657,28 @@ pub enum ExperimentCommand {
     /// photon transport (with standard errors) or the analytic model: curves.csv, curves.json
     /// (DD, DOF and the negative-contrast zone per configuration); rerun to resume.
     Curves(CurvesArgs),
+    /// A transport curves run set beside the paper's stated results (DD at 100 % and 1 %, its
+    /// spread over divergence, the negative-contrast zone, full DOF, near-area contrast
+    /// against intensity) and the analytic model's curves runs: findings.md, findings.json,
+    /// plots and report.html, written into the run directory.
+    Compare(CompareArgs),
+}
+
+/// `uwllf experiment compare`.
+#[derive(Debug, Args)]
+pub struct CompareArgs {
+    /// The run directory of `uwllf experiment curves --engine montecarlo` to judge; the
+    /// comparison is written into it (report.html, findings.md, findings.json, plots/).
+    #[arg(value_name = "RUN_DIR")]
+    pub run_dir: PathBuf,
+    /// The run directory of `uwllf experiment curves --engine model` on the same scenario and
+    /// plan, one for each scattering model to set beside the transport (repeat the flag:
+    /// typically one `--scattering multiple` and one `--scattering duntley`).
+    #[arg(long = "model-run", value_name = "DIR")]
+    pub model_runs: Vec<PathBuf>,
+    /// Output format of the findings on stdout.
+    #[arg(long, value_enum, default_value_t = Format::Table)]
+    pub format: Format,
 }
 
 /// `--engine` of `experiment curves`.

@@ -163,7 +163,7 @@ pub fn check_replaceable(target: &Path, command: &str, force: bool) -> anyhow::R
 }
 
 /// The command named by the marker of the directory `dir`, if it has a readable one.
-fn marker_command(dir: &Path) -> Option<String> {
+pub(crate) fn marker_command(dir: &Path) -> Option<String> {
     let text = fs::read_to_string(dir.join(MARKER)).ok()?;
     let v: serde_json::Value = serde_json::from_str(&text).ok()?;
     v.get("command")?.as_str().map(String::from)

@@ -504,7 +504,8 @@ pub fn summarise(
     Ok(out)
 }
 
-fn nearest(values: impl Iterator<Item = f64>, want: f64) -> Option<f64> {
+/// The value of `values` nearest `want` (the first of a tie).
+pub(crate) fn nearest(values: impl Iterator<Item = f64>, want: f64) -> Option<f64> {
     values.fold(None, |best: Option<f64>, v| match best {
         Some(b) if (b - want).abs() <= (v - want).abs() => Some(b),
         _ => Some(v),

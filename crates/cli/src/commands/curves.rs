@@ -37,10 +37,10 @@ use crate::progress::Bar;
 use crate::scenario::Loaded;
 
 /// The files of a run.
-const CSV: &str = "curves.csv";
-const JSON: &str = "curves.json";
+pub(super) const CSV: &str = "curves.csv";
+pub(super) const JSON: &str = "curves.json";
 /// The command's name, in the run directory's marker and options.
-const COMMAND: &str = "experiment curves";
+pub(super) const COMMAND: &str = "experiment curves";
 
 /// Paths of a point's first round (and of the background's): enough for a first standard
 /// error to plan the next round by.
@@ -126,19 +126,22 @@ struct TargetRun {
     run: RayEstimate,
 }
 
-/// One point of the curves: a row of curves.csv.
-#[derive(Debug, Clone, Serialize)]
-struct PointRow {
+/// One point of the curves: a row of curves.csv (and of curves.json's `points`, which
+/// `experiment compare` reads back).
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub(super) struct PointRow {
+    #[serde(skip_deserializing)]
     uwllf_version: &'static str,
+    #[serde(skip_deserializing)]
     engine: &'static str,
-    distance_m: f64,
-    distance_al: f64,
-    intensity_fraction: f64,
-    divergence_deg: f64,
-    contrast: Option<f64>,
-    contrast_stderr: Option<f64>,
-    e_rsum_lx: f64,
-    e_rsum_lx_stderr: Option<f64>,
+    pub(super) distance_m: f64,
+    pub(super) distance_al: f64,
+    pub(super) intensity_fraction: f64,
+    pub(super) divergence_deg: f64,
+    pub(super) contrast: Option<f64>,
+    pub(super) contrast_stderr: Option<f64>,
+    pub(super) e_rsum_lx: f64,
+    pub(super) e_rsum_lx_stderr: Option<f64>,
     target_luminance_cd_m2: f64,
     target_luminance_cd_m2_stderr: Option<f64>,
     path_luminance_cd_m2: f64,
@@ -146,34 +149,34 @@ struct PointRow {
     background_luminance_cd_m2: f64,
     background_luminance_cd_m2_stderr: Option<f64>,
     /// Paths of the run with the board and of the background run.
-    paths_target: Option<u64>,
-    paths_background: Option<u64>,
+    pub(super) paths_target: Option<u64>,
+    pub(super) paths_background: Option<u64>,
     /// The largest single path's share of either run: a heavy tail where it stays large.
-    largest_path_share: Option<f64>,
+    pub(super) largest_path_share: Option<f64>,
     /// The standard error of `C` asked for, and whether it was reached.
-    target_se: Option<f64>,
-    target_met: Option<bool>,
+    pub(super) target_se: Option<f64>,
+    pub(super) target_met: Option<bool>,
 }
 
 /// What one configuration's curve says.
-#[derive(Debug, Clone, Serialize)]
-struct ConfigRow {
-    intensity_fraction: f64,
-    divergence_deg: f64,
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub(super) struct ConfigRow {
+    pub(super) intensity_fraction: f64,
+    pub(super) divergence_deg: f64,
     /// The last distance where `|C| ≥ C_th` and `E ≥ E_th`, interpolated (validate's rule).
-    detection_distance_m: Option<f64>,
-    detection_distance_al: Option<f64>,
+    pub(super) detection_distance_m: Option<f64>,
+    pub(super) detection_distance_al: Option<f64>,
     /// Monte Carlo: the detection distance with `|C|` moved by ∓2 standard errors.
-    detection_distance_low_m: Option<f64>,
-    detection_distance_high_m: Option<f64>,
+    pub(super) detection_distance_low_m: Option<f64>,
+    pub(super) detection_distance_high_m: Option<f64>,
     /// Still detectable at the plan's farthest distance: the DD is at least that.
-    beyond_last_distance: bool,
+    pub(super) beyond_last_distance: bool,
     /// Intervals of `|C| ≥ C_th` (and `E ≥ E_th`) [m] and their total length.
-    dof_intervals_m: Vec<[f64; 2]>,
-    dof_m: f64,
+    pub(super) dof_intervals_m: Vec<[f64; 2]>,
+    pub(super) dof_m: f64,
     /// Where a negative contrast at the nearest distance turns non-negative [m].
-    negative_contrast_until_m: Option<f64>,
-    negative_contrast_until_al: Option<f64>,
+    pub(super) negative_contrast_until_m: Option<f64>,
+    pub(super) negative_contrast_until_al: Option<f64>,
 }
 
 /// The transport of one run directory.

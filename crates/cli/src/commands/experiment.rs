@@ -27,6 +27,7 @@ pub fn run(c: &ExperimentCommand) -> anyhow::Result<ExitCode> {
         ExperimentCommand::Analyze(a) => super::analyze::run(a),
         ExperimentCommand::Loop(a) => closed_loop(&a.simulate),
         ExperimentCommand::Curves(a) => super::curves::run(a),
+        ExperimentCommand::Compare(a) => super::compare::run(a),
     }
 }
 

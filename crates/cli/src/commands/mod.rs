@@ -1,6 +1,7 @@
 //! One module a command; each returns the process exit code.
 
 pub(crate) mod analyze;
+mod compare;
 mod curves;
 pub(crate) mod design;
 mod detect;
