@@ -40,7 +40,7 @@ fn main() {
         McScene::new(case.water.clone(), &case.sources, exposure, Some(board), None, None).expect("scene");
     let open = with_board.without_board();
     let all = Strategies::default();
-    let configs: [(&str, Strategies, Option<f64>); 9] = [
+    let configs: [(&str, Strategies, Option<f64>); 10] = [
         ("all strategies", all, None),
         ("combined: + light tracing, glow 0.3 rad", all, Some(0.3)),
         ("no phase-weighted equiangular", Strategies { phase_equiangular: false, ..all }, None),

@@ -176,9 +176,16 @@ mod tests {
                 (0..labels.len() as u32).filter(|&i| labels[i as usize] == region).collect();
             assert!(!pixels.is_empty(), "{region:?} has pixels");
             let full = region_mean(&image, &labels, region).unwrap();
-            let direct =
-                region_estimate(&tracer, &pinhole, &pixels, RegionEffort::Fixed(8192), 5, stream, |_, _| {})
-                    .total;
+            let direct = region_estimate(
+                &tracer,
+                &pinhole,
+                &pixels,
+                RegionEffort::Fixed(32_768),
+                5,
+                stream,
+                |_, _| {},
+            )
+            .total;
             let sigma = (full.stderr.powi(2) + direct.stderr.powi(2)).sqrt();
             assert!(
                 (full.mean - direct.mean).abs() <= 3.0 * sigma,

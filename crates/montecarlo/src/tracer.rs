@@ -340,11 +340,8 @@ impl<'a> Tracer<'a> {
                 // board did), and the water's, at a distance drawn on [0, R) by the
                 // exponential cut there.
                 let transmittance = (-c * length).exp();
-                let mut branch = Walk {
-                    beta: walk.beta * transmittance,
-                    floor: walk.floor * transmittance,
-                    ..walk
-                };
+                let mut branch =
+                    Walk { beta: walk.beta * transmittance, floor: walk.floor * transmittance, ..walk };
                 self.reflect(&mut branch, length, surface, rng);
                 self.walk(branch, tally, rng);
                 walk.beta *= 1.0 - transmittance;

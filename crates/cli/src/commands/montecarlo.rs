@@ -263,16 +263,15 @@ pub fn put(out: &mut Value, name: &str, e: Estimate) {
 
 fn strategies_note(trace: &TraceSettings) -> String {
     let s = trace.strategies;
-    let on: Vec<&str> =
-        [
-            (s.equiangular, "equiangular"),
-            (s.free_flight, "free flight"),
-            (s.lamp_directed, "lamp-directed"),
-            (s.board_splitting, "board splitting"),
-        ]
-        .into_iter()
-            .filter_map(|(b, n)| b.then_some(n))
-            .collect();
+    let on: Vec<&str> = [
+        (s.equiangular, "equiangular"),
+        (s.free_flight, "free flight"),
+        (s.lamp_directed, "lamp-directed"),
+        (s.board_splitting, "board splitting"),
+    ]
+    .into_iter()
+    .filter_map(|(b, n)| b.then_some(n))
+    .collect();
     on.join(" + ")
 }
 

@@ -13,7 +13,8 @@ use crate::figures::{Figure, render_figure};
 use crate::output::num;
 
 /// The paper's DD points (Section III): (divergence [deg], DD [AL], label).
-const PAPER_DD: [(f64, f64, &str); 2] = [(7.6, 7.9, "paper: 7.9 AL at 100 %, 7.6°"), (7.6, 6.8, "paper: 6.8 AL at 1 %, 7.6°")];
+const PAPER_DD: [(f64, f64, &str); 2] =
+    [(7.6, 7.9, "paper: 7.9 AL at 100 %, 7.6°"), (7.6, 6.8, "paper: 6.8 AL at 1 %, 7.6°")];
 /// Palette index of the paper's marks.
 const PAPER_COLOR: usize = 6;
 
@@ -71,8 +72,13 @@ pub(super) fn figures(transport: &CurvesRun, models: &[CurvesRun]) -> anyhow::Re
     for (k, (f, label)) in distinct_curves(transport, p.divergence_deg).into_iter().enumerate() {
         let d = p.divergence_deg;
         c_plot.series.push(
-            Series::new(format!("transport, {label}"), xs_al(transport, f, d), cs(transport, f, d), Style::new(k, SeriesKind::ErrorBars))
-                .with_errors(errors(transport, f, d)),
+            Series::new(
+                format!("transport, {label}"),
+                xs_al(transport, f, d),
+                cs(transport, f, d),
+                Style::new(k, SeriesKind::ErrorBars),
+            )
+            .with_errors(errors(transport, f, d)),
         );
     }
     for (j, m) in models.iter().enumerate() {
@@ -88,7 +94,10 @@ pub(super) fn figures(transport: &CurvesRun, models: &[CurvesRun]) -> anyhow::Re
     }
     c_plot.hlines.push(RefLine::new(c_th, format!("C_th = {}", num(c_th))));
     c_plot.hlines.push(RefLine::new(0.0, ""));
-    c_plot.vlines.push(RefLine::new(PAPER_NEGATIVE_AL, format!("paper: C < 0 within ≈ {} AL", num(PAPER_NEGATIVE_AL))));
+    c_plot.vlines.push(RefLine::new(
+        PAPER_NEGATIVE_AL,
+        format!("paper: C < 0 within ≈ {} AL", num(PAPER_NEGATIVE_AL)),
+    ));
     for (_, dd, label) in PAPER_DD {
         c_plot.markers.push(Marker::new(dd, c_th, label, PAPER_COLOR));
     }
@@ -97,7 +106,11 @@ pub(super) fn figures(transport: &CurvesRun, models: &[CurvesRun]) -> anyhow::Re
     zoom.title = format!("The same near the threshold (C ≤ 1, distances over {} AL)", num(NEAR_AREA_AL.1));
     zoom.x_range = Some((NEAR_AREA_AL.1, last_al + 0.3));
     zoom.y_range = Some((-0.3, 1.0));
-    let c_max = transport.points.iter().filter_map(|p| p.contrast.map(|c| c + SIGMAS * p.contrast_stderr.unwrap_or(0.0))).fold(1.0f64, f64::max);
+    let c_max = transport
+        .points
+        .iter()
+        .filter_map(|p| p.contrast.map(|c| c + SIGMAS * p.contrast_stderr.unwrap_or(0.0)))
+        .fold(1.0f64, f64::max);
     c_plot.y_range = Some((-1.2, c_max.min(20.0) * 1.05));
 
     // Near-area contrast against intensity.
@@ -120,10 +133,9 @@ pub(super) fn figures(transport: &CurvesRun, models: &[CurvesRun]) -> anyhow::Re
         fractions
             .iter()
             .map(|&f| {
-                run.curve(f, d7)
-                    .into_iter()
-                    .find(|p| p.distance_m == d)
-                    .map_or((f64::NAN, 0.0), |p| (p.contrast.unwrap_or(f64::NAN), p.contrast_stderr.unwrap_or(0.0)))
+                run.curve(f, d7).into_iter().find(|p| p.distance_m == d).map_or((f64::NAN, 0.0), |p| {
+                    (p.contrast.unwrap_or(f64::NAN), p.contrast_stderr.unwrap_or(0.0))
+                })
             })
             .collect()
     };
@@ -132,8 +144,13 @@ pub(super) fn figures(transport: &CurvesRun, models: &[CurvesRun]) -> anyhow::Re
         let label = format!("{} AL", num(transport.al(d)));
         let v = at(transport, d);
         near.series.push(
-            Series::new(format!("transport, {label}"), pct.clone(), v.iter().map(|x| x.0).collect(), Style::new(k, SeriesKind::ErrorBars))
-                .with_errors(v.iter().map(|x| SIGMAS * x.1).collect()),
+            Series::new(
+                format!("transport, {label}"),
+                pct.clone(),
+                v.iter().map(|x| x.0).collect(),
+                Style::new(k, SeriesKind::ErrorBars),
+            )
+            .with_errors(v.iter().map(|x| SIGMAS * x.1).collect()),
         );
         for (j, m) in models.iter().enumerate() {
             near.series.push(Series::new(
@@ -174,8 +191,13 @@ pub(super) fn figures(transport: &CurvesRun, models: &[CurvesRun]) -> anyhow::Re
         let label = format!("{} %", num(100.0 * f));
         let v = dd_of(transport, f);
         dd.series.push(
-            Series::new(format!("transport, {label}"), divergences.clone(), v.iter().map(|x| x.0).collect(), Style::new(k, SeriesKind::ErrorBars))
-                .with_errors(v.iter().map(|x| x.1.max(x.2)).collect()),
+            Series::new(
+                format!("transport, {label}"),
+                divergences.clone(),
+                v.iter().map(|x| x.0).collect(),
+                Style::new(k, SeriesKind::ErrorBars),
+            )
+            .with_errors(v.iter().map(|x| x.1.max(x.2)).collect()),
         );
         for (j, m) in models.iter().enumerate() {
             dd.series.push(Series::new(
@@ -194,8 +216,11 @@ pub(super) fn figures(transport: &CurvesRun, models: &[CurvesRun]) -> anyhow::Re
     let models_line = if models.is_empty() {
         "No model run was given.".to_string()
     } else {
-        let names: Vec<String> =
-            models.iter().enumerate().map(|(j, m)| format!("{} {}", m.scattering, if j == 0 { "solid" } else { "dashed" })).collect();
+        let names: Vec<String> = models
+            .iter()
+            .enumerate()
+            .map(|(j, m)| format!("{} {}", m.scattering, if j == 0 { "solid" } else { "dashed" }))
+            .collect();
         format!("Models: {}.", names.join(", "))
     };
     Ok(vec![

@@ -177,15 +177,7 @@ fn configuration_name(fraction: f64, paper_fraction: f64, divergence_deg: f64) -
 pub(super) fn findings(transport: &CurvesRun, models: &[CurvesRun]) -> Vec<Finding> {
     let p = Picks::of(transport);
     let mut out = vec![
-        dd_finding(
-            "dd_full_intensity",
-            transport,
-            models,
-            p.full,
-            p.divergence_deg,
-            1.0,
-            PAPER_DD_FULL_AL,
-        ),
+        dd_finding("dd_full_intensity", transport, models, p.full, p.divergence_deg, 1.0, PAPER_DD_FULL_AL),
         dd_finding(
             "dd_lowest_intensity",
             transport,
@@ -291,7 +283,11 @@ fn finding_with(
         .iter()
         .map(|m| {
             let reading = read(m);
-            ModelReading { scattering: m.scattering.clone(), vs_transport: model_vs_transport(&t, &reading), reading }
+            ModelReading {
+                scattering: m.scattering.clone(),
+                vs_transport: model_vs_transport(&t, &reading),
+                reading,
+            }
         })
         .collect();
     Finding {
@@ -342,7 +338,11 @@ fn model_vs_transport(t: &Reading, m: &Reading) -> Verdict {
 /// `a … b` of a value with its interval, or the value alone where the interval is nothing.
 fn with_interval(v: f64, lo: f64, hi: f64, unit: &str) -> String {
     let u = if unit.is_empty() { String::new() } else { format!(" {unit}") };
-    if lo == v && hi == v { format!("{}{u}", num(v)) } else { format!("{}{u} ({} … {})", num(v), num(lo), num(hi)) }
+    if lo == v && hi == v {
+        format!("{}{u}", num(v))
+    } else {
+        format!("{}{u} ({} … {})", num(v), num(lo), num(hi))
+    }
 }
 
 /// The DD row of (`fraction`, `divergence_deg`) against the paper's `paper_al` at its
@@ -418,7 +418,10 @@ fn spread(run: &CurvesRun, fraction: f64) -> Reading {
     }
     let value = |r: &Reading| r.value.unwrap_or(f64::NAN);
     let (imax, imin) = (0..dds.len()).fold((0, 0), |(a, b), i| {
-        (if value(&dds[i]) > value(&dds[a]) { i } else { a }, if value(&dds[i]) < value(&dds[b]) { i } else { b })
+        (
+            if value(&dds[i]) > value(&dds[a]) { i } else { a },
+            if value(&dds[i]) < value(&dds[b]) { i } else { b },
+        )
     });
     let sigma = |r: &Reading| (r.high.unwrap_or(0.0) - r.low.unwrap_or(0.0)) / (2.0 * SIGMAS);
     let s = value(&dds[imax]) - value(&dds[imin]);
@@ -431,7 +434,9 @@ fn spread(run: &CurvesRun, fraction: f64) -> Reading {
         return Reading {
             available: true,
             holds: Some(falling),
-            ..Reading::missing(format!("every DD is only a bound (at least the plan's last distance) {range}"))
+            ..Reading::missing(format!(
+                "every DD is only a bound (at least the plan's last distance) {range}"
+            ))
         };
     }
     let (lo, hi) = ((s - SIGMAS * se).max(0.0), s + SIGMAS * se);
@@ -458,7 +463,8 @@ fn shifted(points: &[&PointRow], k: f64) -> Vec<CurvePoint> {
     points
         .iter()
         .filter_map(|p| {
-            p.contrast.map(|c| CurvePoint::contrast_only(p.distance_m, c + k * p.contrast_stderr.unwrap_or(0.0)))
+            p.contrast
+                .map(|c| CurvePoint::contrast_only(p.distance_m, c + k * p.contrast_stderr.unwrap_or(0.0)))
         })
         .collect()
 }
@@ -513,9 +519,7 @@ fn full_dof(run: &CurvesRun, fraction: f64, divergence_deg: f64) -> Reading {
             run.curve(fraction, divergence_deg)
                 .into_iter()
                 .filter(|p| p.distance_m <= dd)
-                .filter(|p| {
-                    !p.contrast.is_some_and(|c| c.abs() >= run.c_th) || p.e_rsum_lx < run.e_th_lx
-                })
+                .filter(|p| !p.contrast.is_some_and(|c| c.abs() >= run.c_th) || p.e_rsum_lx < run.e_th_lx)
                 .map(|p| (p.distance_m, p.contrast.unwrap_or(f64::NAN)))
                 .collect(),
         )
@@ -527,14 +531,27 @@ fn full_dof(run: &CurvesRun, fraction: f64, divergence_deg: f64) -> Reading {
         .count();
     let of_all = format!("; full in {full_count} of {} configurations", run.configurations.len());
     let Some(fails) = failing(fraction, divergence_deg) else {
-        return Reading { available: true, holds: Some(false), ..Reading::missing(format!("nothing detectable{of_all}")) };
+        return Reading {
+            available: true,
+            holds: Some(false),
+            ..Reading::missing(format!("nothing detectable{of_all}"))
+        };
     };
-    let within = run.curve(fraction, divergence_deg).iter().filter(|p| c.detection_distance_m.is_some_and(|d| p.distance_m <= d)).count();
+    let within = run
+        .curve(fraction, divergence_deg)
+        .iter()
+        .filter(|p| c.detection_distance_m.is_some_and(|d| p.distance_m <= d))
+        .count();
     let text = if fails.is_empty() {
         format!("full: all {within} distances up to the DD detectable{of_all}")
     } else {
-        let list: Vec<String> = fails.iter().map(|(d, c)| format!("C = {} at {} AL", num(*c), num(run.al(*d)))).collect();
-        format!("not full: {} of {within} distances up to the DD below threshold ({}){of_all}", fails.len(), list.join(", "))
+        let list: Vec<String> =
+            fails.iter().map(|(d, c)| format!("C = {} at {} AL", num(*c), num(run.al(*d)))).collect();
+        format!(
+            "not full: {} of {within} distances up to the DD below threshold ({}){of_all}",
+            fails.len(),
+            list.join(", ")
+        )
     };
     Reading { available: true, holds: Some(fails.is_empty()), ..Reading::missing(text) }
 }
@@ -572,11 +589,8 @@ fn near_trend(run: &CurvesRun, low: f64, high: f64, divergence_deg: f64) -> Read
     let shared = a.iter().zip(&b).all(|(x, y)| x.0.to_bits() == y.0.to_bits());
     let change = 100.0 * (mb - ma) / ma.abs();
     // The ratio's error to first order; none where one solution serves both fractions.
-    let sigma = if shared {
-        0.0
-    } else {
-        100.0 * (se(&b).powi(2) + (mb / ma * se(&a)).powi(2)).sqrt() / ma.abs()
-    };
+    let sigma =
+        if shared { 0.0 } else { 100.0 * (se(&b).powi(2) + (mb / ma * se(&a)).powi(2)).sqrt() / ma.abs() };
     let (lo, hi) = (change - SIGMAS * sigma, change + SIGMAS * sigma);
     let mut text = format!(
         "{} % (C̄ {} → {} over {} distances)",
@@ -604,7 +618,8 @@ pub(super) fn markdown(findings: &[Finding], models: &[String]) -> String {
 
 /// The findings table: a header and a row each.
 pub(super) fn table(findings: &[Finding], models: &[String]) -> (Vec<String>, Vec<Vec<String>>) {
-    let mut header = vec!["finding".to_string(), "paper".into(), "transport (∓2σ)".into(), "transport vs paper".into()];
+    let mut header =
+        vec!["finding".to_string(), "paper".into(), "transport (∓2σ)".into(), "transport vs paper".into()];
     for m in models {
         header.push(format!("model {m}"));
         header.push(format!("{m} vs transport"));
@@ -612,7 +627,12 @@ pub(super) fn table(findings: &[Finding], models: &[String]) -> (Vec<String>, Ve
     let rows = findings
         .iter()
         .map(|f| {
-            let mut row = vec![f.finding.clone(), f.paper.clone(), f.transport.text.clone(), f.transport_vs_paper.word().into()];
+            let mut row = vec![
+                f.finding.clone(),
+                f.paper.clone(),
+                f.transport.text.clone(),
+                f.transport_vs_paper.word().into(),
+            ];
             for name in models {
                 match f.models.iter().find(|m| &m.scattering == name) {
                     Some(m) => {
@@ -648,7 +668,10 @@ mod tests {
         assert_eq!(model_vs_transport(&bound, &r(9.0, 9.0, 9.0, false)), Verdict::Consistent);
         assert_eq!(model_vs_transport(&bound, &r(6.0, 6.0, 6.0, false)), Verdict::Disagrees);
         // A change of exactly 0 against a rounding of 0.
-        assert_eq!(model_vs_transport(&r(0.0, 0.0, 0.0, false), &r(1e-13, 1e-13, 1e-13, false)), Verdict::Agrees);
+        assert_eq!(
+            model_vs_transport(&r(0.0, 0.0, 0.0, false), &r(1e-13, 1e-13, 1e-13, false)),
+            Verdict::Agrees
+        );
         assert_eq!(model_vs_transport(&Reading::missing("x"), &t), Verdict::Undetermined);
     }
 
@@ -658,6 +681,9 @@ mod tests {
         assert_eq!(spread_verdict(&falling(1.5, 1.2, 1.8)), Verdict::Agrees);
         assert_eq!(spread_verdict(&falling(0.9, 0.6, 1.2)), Verdict::Consistent);
         assert_eq!(spread_verdict(&falling(0.5, 0.3, 0.7)), Verdict::Disagrees);
-        assert_eq!(spread_verdict(&Reading { holds: Some(false), ..r(1.5, 1.2, 1.8, false) }), Verdict::Disagrees);
+        assert_eq!(
+            spread_verdict(&Reading { holds: Some(false), ..r(1.5, 1.2, 1.8, false) }),
+            Verdict::Disagrees
+        );
     }
 }

@@ -90,12 +90,22 @@ impl CurvesRun {
             ),
         }
         let path = dir.join(JSON);
-        let text = std::fs::read_to_string(&path)
-            .with_context(|| format!("{}: cannot read the run's curves (has the run written any?)", path.display()))?;
+        let text = std::fs::read_to_string(&path).with_context(|| {
+            format!("{}: cannot read the run's curves (has the run written any?)", path.display())
+        })?;
         let f: File = serde_json::from_str(&text)
             .with_context(|| format!("{}: not the curves.json of `uwllf {COMMAND}`", path.display()))?;
-        ensure!(f.command == COMMAND, "{}: written by `uwllf {}`, not `uwllf {COMMAND}`", path.display(), f.command);
-        ensure!(!f.points.is_empty(), "{}: holds no points (no divergence of the plan finished)", path.display());
+        ensure!(
+            f.command == COMMAND,
+            "{}: written by `uwllf {}`, not `uwllf {COMMAND}`",
+            path.display(),
+            f.command
+        );
+        ensure!(
+            !f.points.is_empty(),
+            "{}: holds no points (no divergence of the plan finished)",
+            path.display()
+        );
         let m_per_al = f
             .points
             .iter()
@@ -186,7 +196,9 @@ impl CurvesRun {
 
     /// The configuration (`fraction`, `divergence_deg`), where the run has it.
     pub fn configuration(&self, fraction: f64, divergence_deg: f64) -> Option<&ConfigRow> {
-        self.configurations.iter().find(|c| c.intensity_fraction == fraction && c.divergence_deg == divergence_deg)
+        self.configurations
+            .iter()
+            .find(|c| c.intensity_fraction == fraction && c.divergence_deg == divergence_deg)
     }
 
     /// The points of (`fraction`, `divergence_deg`), by distance.
