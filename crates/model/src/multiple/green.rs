@@ -29,6 +29,7 @@ use rayon::prelude::*;
 use uwllf_optics::{Phase, PhaseFunction, Water};
 
 use super::azimuth::{Azimuthal, PencilRows};
+use super::forward_share::ForwardShare;
 use super::kernel::AngleSampler;
 
 /// Farthest optical distance tabulated.
@@ -86,6 +87,9 @@ pub struct PencilField {
     shadow: Vec<f64>,
     /// The cells azimuth-major, for the lamps' sums over their cones (made on first use).
     rows: PencilRows,
+    /// The phase function's share of scattering within an angle, for the shadow's caps
+    /// (not stored on disk: made from the phase function in milliseconds).
+    share: ForwardShare,
 }
 
 /// Where the tables were found or how they were made, for a note in the results.
@@ -117,7 +121,7 @@ impl PencilField {
             return (f.clone(), Provenance::Cached(PathBuf::new()));
         }
         let path = cache_dir().map(|d| d.join(format!("pencil-{:016x}.bin", fnv1a(key.as_bytes()))));
-        let (field, provenance) = match path.as_deref().map(|p| (p, read(p, &key))) {
+        let (field, provenance) = match path.as_deref().map(|p| (p, read(p, &key, water.phase()))) {
             Some((p, Ok(f))) => (f, Provenance::Cached(p.to_path_buf())),
             Some((p, Err(reason))) => {
                 let f = PencilField::build(water.albedo(), water.phase());
@@ -168,6 +172,7 @@ impl PencilField {
                 planar: vec![0.0; cells],
                 shadow: vec![0.0; 3 * cells],
                 rows: PencilRows::default(),
+                share: ForwardShare::new(phase),
             };
         }
         let response = Response::new(phase);
@@ -237,6 +242,7 @@ impl PencilField {
             planar,
             shadow,
             rows: PencilRows::default(),
+            share: ForwardShare::new(phase),
         };
         for i in 0..TAU_CELLS {
             for j in 0..PSI_CELLS {
@@ -291,6 +297,12 @@ impl PencilField {
     pub fn shadow(&self, i: usize, j: usize) -> &[f64] {
         let at = 3 * (i * PSI_CELLS + j) * DIRECTIONS;
         &self.shadow[at..at + 3 * DIRECTIONS]
+    }
+
+    /// The water's share of scattering within an angle (the target's shadow below and
+    /// between [`SHADOW_CAPS_RAD`]).
+    pub fn forward_share(&self) -> &ForwardShare {
+        &self.share
     }
 
     /// Cell `(i, j)` azimuth-major (made for the whole table on first use).
@@ -354,7 +366,7 @@ struct Response {
 const NODE_CAP_RAD: f64 = std::f64::consts::PI / (2.0 * (CHI_NODES - 1) as f64);
 
 /// The phase function averaged over a cap of half-angle [`NODE_CAP_RAD`], on a grid of angles.
-fn cap_averaged(phase: &Phase) -> Vec<f64> {
+pub(super) fn cap_averaged(phase: &Phase) -> Vec<f64> {
     const RINGS: usize = 16;
     const SPOKES: usize = 32;
     (0..CAP_GRID)
@@ -377,6 +389,11 @@ fn cap_averaged(phase: &Phase) -> Vec<f64> {
 }
 
 const CAP_GRID: usize = 721;
+
+/// The angle \[rad\] of point `i` of [`cap_averaged`]'s grid.
+pub(super) fn cap_grid_angle_rad(i: usize) -> f64 {
+    std::f64::consts::PI * i as f64 / (CAP_GRID - 1) as f64
+}
 
 impl Response {
     fn new(phase: &Phase) -> Self {
@@ -522,7 +539,7 @@ fn fnv1a(bytes: &[u8]) -> u64 {
 
 const NOT_FOUND: &str = "not found";
 
-fn read(path: &Path, key: &str) -> Result<PencilField, String> {
+fn read(path: &Path, key: &str, phase: &Phase) -> Result<PencilField, String> {
     let meta = match std::fs::metadata(path) {
         Err(_) => return Err(NOT_FOUND.into()),
         Ok(m) => m,
@@ -563,6 +580,7 @@ fn read(path: &Path, key: &str) -> Result<PencilField, String> {
         planar,
         shadow,
         rows: PencilRows::default(),
+        share: ForwardShare::new(phase),
     })
 }
 
@@ -651,14 +669,14 @@ mod tests {
         let f = PencilField::build_with(0.8, &hg(0.9), 10_000);
         let key = cache_key(0.8, &hg(0.9));
         write(&path, &key, &f).unwrap();
-        assert_eq!(read(&path, &key).unwrap(), f);
-        assert!(read(&path, &cache_key(0.7, &hg(0.9))).unwrap_err().contains("another water"));
+        assert_eq!(read(&path, &key, &hg(0.9)).unwrap(), f);
+        assert!(read(&path, &cache_key(0.7, &hg(0.9)), &hg(0.9)).unwrap_err().contains("another water"));
         let mut bytes = std::fs::read(&path).unwrap();
         bytes[100] ^= 0xff;
         std::fs::write(&path, &bytes).unwrap();
-        assert!(read(&path, &key).unwrap_err().contains("checksum"));
+        assert!(read(&path, &key, &hg(0.9)).unwrap_err().contains("checksum"));
         std::fs::write(&path, &bytes[..bytes.len() / 2]).unwrap();
-        assert!(read(&path, &key).unwrap_err().contains("bytes"));
-        assert_eq!(read(&dir.path().join("none.bin"), &key).unwrap_err(), NOT_FOUND);
+        assert!(read(&path, &key, &hg(0.9)).unwrap_err().contains("bytes"));
+        assert_eq!(read(&dir.path().join("none.bin"), &key, &hg(0.9)).unwrap_err(), NOT_FOUND);
     }
 }

@@ -280,6 +280,19 @@ impl AngleSampler {
         AngleSampler { angles_rad, forward_fraction: acc.min(1.0), cdf }
     }
 
+    /// `∫_0^θ p 2π sin` \[dimensionless\] of the table, interpolated linearly in the angle
+    /// (the share of scattering below `theta_rad`, for `theta_rad` up to the sampler's limit).
+    pub(crate) fn share_below(&self, theta_rad: f64) -> f64 {
+        let n = self.angles_rad.len();
+        if theta_rad >= self.angles_rad[n - 1] {
+            return self.cdf[n - 1];
+        }
+        let i = self.angles_rad.partition_point(|&a| a <= theta_rad).clamp(1, n - 1);
+        let (a0, a1) = (self.angles_rad[i - 1], self.angles_rad[i]);
+        let f = if a1 > a0 { (theta_rad - a0) / (a1 - a0) } else { 0.0 };
+        self.cdf[i - 1] + f * (self.cdf[i] - self.cdf[i - 1])
+    }
+
     /// The angle \[rad\] at the quantile `u` in [0, 1).
     pub(crate) fn sample(&self, u: f64) -> f64 {
         let target = u * self.cdf[self.cdf.len() - 1];

@@ -182,19 +182,34 @@ impl LampField {
 
     /// The part of [`LampField::emission_per_cd`] \[cd/m³ per cd\] from light scattered by
     /// less than `cap_rad`: the light that arrives from within `cap_rad` of `out` and that a
-    /// surface there would block (interpolated linearly in the angle between the tabulated caps,
-    /// 0 at 0 and the whole emission at π).
+    /// surface there would block. The table holds it at three caps; at any other angle it is
+    /// the caps' mean radiance, `E_k / F̄_k` (the emission within a cap over the water's share
+    /// of scattering within it, constant below the first cap and linear in the angle between
+    /// caps, the whole emission at π), times the share `F(β)` within `cap_rad`
+    /// ([`super::forward_share`]): a forward peak puts most of the blocked light within a few
+    /// degrees, where a share linear in the angle would miss it.
     pub fn emission_within_per_cd(&self, d: Vec3, l: f64, out: Vec3, cap_rad: f64) -> f64 {
-        let caps = [0.0, SHADOW_CAPS_RAD[0], SHADOW_CAPS_RAD[1], SHADOW_CAPS_RAD[2], std::f64::consts::PI];
-        let (c, f) = bracket(&caps, cap_rad);
+        if cap_rad <= 0.0 {
+            return 0.0;
+        }
         let Some(at) = self.locate(d, l, out) else { return 0.0 };
-        let level = |c: usize| match c {
-            0 => 0.0,
-            4 => self.read(Quantity::Emission, &at),
-            c => self.read(Quantity::Shadow(c - 1), &at),
+        let share = self.pencil.forward_share();
+        let radiance = |k: usize| match k {
+            3 => self.read(Quantity::Emission, &at),
+            k => {
+                let f = share.tallied_at_cap(k);
+                if f > 0.0 { self.read(Quantity::Shadow(k), &at) / f } else { 0.0 }
+            }
+        };
+        let caps = [SHADOW_CAPS_RAD[0], SHADOW_CAPS_RAD[1], SHADOW_CAPS_RAD[2], std::f64::consts::PI];
+        let mean = if cap_rad <= caps[0] {
+            radiance(0)
+        } else {
+            let (k, f) = bracket(&caps, cap_rad);
+            (1.0 - f) * radiance(k) + if f > 0.0 { f * radiance(k + 1) } else { 0.0 }
         };
         let c3 = self.c * self.c * self.c;
-        c3 * ((1.0 - f) * level(c) + if f > 0.0 { f * level(c + 1) } else { 0.0 })
+        c3 * mean * share.within(cap_rad)
     }
 
     /// Scattered light's irradiance \[lx/cd\] on a surface at `d`, `l` facing `normal` (a unit

@@ -19,6 +19,7 @@
 //! scattering) and of the lamps' scattered light (the tables).
 
 mod azimuth;
+pub mod forward_share;
 pub mod green;
 pub mod kernel;
 pub mod lamp_field;
