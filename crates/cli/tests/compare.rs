@@ -8,6 +8,8 @@ use std::path::{Path, PathBuf};
 use serde_json::Value;
 use tempfile::TempDir;
 
+// The shared bad-input check wants an empty directory; these runs need run directories to refuse.
+#[allow(dead_code)]
 mod common;
 use common::{ok_json, uwllf};
 
@@ -141,6 +143,7 @@ fn runs_that_cannot_be_compared_are_refused_naming_the_file() {
         let err = String::from_utf8_lossy(&out.stderr);
         assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
         assert!(err.contains(message), "{args:?}: {err}");
+        assert!(!err.contains("panicked"), "{args:?}: {err}");
     }
     assert!(!d.join("model/report.html").exists(), "a refused run writes nothing");
 }
