@@ -12,11 +12,25 @@ use uwllf_montecarlo::light_tracing::{Split, combined};
 use uwllf_montecarlo::line_of_sight::{AXIS_STREAM, Estimator, estimate_ray};
 use uwllf_montecarlo::scene::Lamp;
 use uwllf_montecarlo::single_scatter::path_luminance;
-use uwllf_montecarlo::{LineOfSightEstimate, McScene, Strategies, TraceSettings, Tracer};
+use uwllf_montecarlo::{Estimate, LineOfSightEstimate, McScene, Strategies, TraceSettings, Tracer};
 use uwllf_optics::{
     Aim, Board, Cone, FournierForand, HenyeyGreenstein, Level, LightSource, Pattern, Phase, Pinhole,
     UnitVec3, Vec3, Water, paper,
 };
+
+/// The difference of two independent estimates in standard errors of the difference; a part
+/// without noise (the board's direct light is an expected value) must be the same number
+/// (0, else infinite).
+fn z_score(a: Estimate, b: Estimate) -> f64 {
+    let sigma = a.stderr.hypot(b.stderr);
+    if sigma > 0.0 {
+        (a.mean - b.mean) / sigma
+    } else if a.mean == b.mean {
+        0.0
+    } else {
+        f64::INFINITY
+    }
+}
 
 fn narrow(x: f64, y: f64, aim_z: f64, phi: f64) -> LightSource {
     LightSource::new(
@@ -340,16 +354,7 @@ fn light_tracing_and_backward_tracing_agree() {
                 if a.mean == 0.0 && b.mean == 0.0 {
                     continue;
                 }
-                // A part without noise (the board's direct light is an expected value) must be
-                // the same number.
-                let sigma = a.stderr.hypot(b.stderr);
-                let z = if sigma > 0.0 {
-                    (a.mean - b.mean) / sigma
-                } else if a.mean == b.mean {
-                    0.0
-                } else {
-                    f64::INFINITY
-                };
+                let z = z_score(a, b);
                 eprintln!("board {with_board}, {split:?}, {what}: {a:?} vs {b:?} (z = {z:+.2})");
                 assert!(z.abs() < 3.0, "board {with_board}, {split:?}, {what}: z = {z}");
                 // Light tracing alone is the noisier of the two (tracks running along the line
@@ -411,16 +416,7 @@ fn splitting_at_the_board_leaves_the_means_as_they_were() {
             ("target scattered", off.target_scattered, on.target_scattered),
             ("path", off.path, on.path),
         ] {
-            // A part without noise (the board's direct light is an expected value) must be
-            // the same number.
-            let sigma = a.stderr.hypot(b.stderr);
-            let z = if sigma > 0.0 {
-                (a.mean - b.mean) / sigma
-            } else if a.mean == b.mean {
-                0.0
-            } else {
-                f64::INFINITY
-            };
+            let z = z_score(a, b);
             eprintln!("{name}, {what}: off {a:?}, on {b:?} (z = {z:+.2})");
             assert!(z.abs() < 3.0, "{name}, {what}: off {a:?}, on {b:?}, z = {z}");
         }
