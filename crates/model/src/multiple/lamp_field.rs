@@ -478,4 +478,30 @@ mod tests {
             worst.1
         );
     }
+
+    /// The light a target blocks follows the water's share of scattering within its angular
+    /// radius below the first cap, is nothing at 0 and the whole emission at π, and grows with
+    /// the radius.
+    #[test]
+    fn the_blocked_light_follows_the_waters_forward_share() {
+        let phase = uwllf_optics::Phase::HenyeyGreenstein(uwllf_optics::HenyeyGreenstein::new(0.9).unwrap());
+        let pencil = Arc::new(PencilField::build_with(0.8, &phase, 20_000));
+        let share = pencil.forward_share().clone();
+        let cone = Cone::new(Vec3::ZERO, UnitVec3::new("axis", Vec3::Z).unwrap(), 0.3);
+        let lamp = LampField::new(cone, 0.3, 1.0, &pencil);
+        let d = Vec3::new(0.4, 0.0, 1.5);
+        let (l, out) = (d.length(), Vec3::new(0.0, 0.0, -1.0));
+        let within = |b: f64| lamp.emission_within_per_cd(d, l, out, b);
+        let (small, first) = (0.05_f64, super::SHADOW_CAPS_RAD[0]);
+        let expected = share.within(small) / share.within(first);
+        assert!((within(small) / within(first) / expected - 1.0).abs() < 1e-12);
+        assert_eq!(within(0.0), 0.0);
+        assert!((within(std::f64::consts::PI) / lamp.emission_per_cd(d, l, out) - 1.0).abs() < 1e-12);
+        let mut last = 0.0;
+        for k in 1..=180 {
+            let b = std::f64::consts::PI * k as f64 / 180.0;
+            assert!(within(b) >= last * (1.0 - 1e-9), "β = {b}: {} < {last}", within(b));
+            last = within(b);
+        }
+    }
 }
