@@ -8,8 +8,8 @@
 //! with `L̄ = E_k / F̄_k` the cap's mean radiance. Below the first cap and between caps, the
 //! model takes `L̄` from the caps (constant below 10°, linear in `β` between) and multiplies by
 //! `F(β)`. A forward-peaked phase function puts most of its scattering within a few degrees
-//! (Petzold's turbid harbour: 34 % within 2°, 51 % within 5°, 66 % within 10°), so the share a small target
-//! blocks is far from linear in `β`.
+//! (Petzold's turbid harbour: 34 % within 2°, 51 % within 5°, 66 % within 10°), so the share
+//! a small target blocks is far from linear in `β`.
 //!
 //! `F̄_k` is the same share for the phase function as the table tallied it, averaged over the
 //! direction nodes' caps ([`super::green`]), so that `E_k / F̄_k` is the radiance and not the
@@ -48,11 +48,9 @@ impl ForwardShare {
         let density = |i: usize| averaged[i] * std::f64::consts::TAU * cap_grid_angle_rad(i).sin();
         let mut tallied_at_caps = [0.0; 3];
         let (mut acc, mut k) = (0.0, 0);
-        let mut norm = 0.0;
         for i in 1..averaged.len() {
             let (a, b) = (cap_grid_angle_rad(i - 1), cap_grid_angle_rad(i));
             let piece = 0.5 * (density(i - 1) + density(i)) * (b - a);
-            norm += piece;
             while k < 3 && SHADOW_CAPS_RAD[k] <= b {
                 let f = (SHADOW_CAPS_RAD[k] - a) / (b - a);
                 tallied_at_caps[k] = acc + f * piece;
@@ -60,8 +58,9 @@ impl ForwardShare {
             }
             acc += piece;
         }
+        // Shares of the whole, as the cap-averaged function integrates it.
         for t in &mut tallied_at_caps {
-            *t /= norm;
+            *t /= acc;
         }
         ForwardShare { ln_angles, cumulative, tallied_at_caps }
     }
