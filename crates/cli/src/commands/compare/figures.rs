@@ -6,7 +6,7 @@
 
 use uwllf_report::{LinePlot, Marker, Plot, RefLine, Series, SeriesKind, Style};
 
-use super::findings::{NEAR_AREA_AL, PAPER_NEGATIVE_AL, Picks};
+use super::findings::{self, NEAR_AREA_AL, PAPER_NEGATIVE_AL, Picks};
 use super::run::CurvesRun;
 use crate::commands::validate::SIGMAS;
 use crate::figures::{Figure, render_figure};
@@ -171,19 +171,13 @@ pub(super) fn figures(transport: &CurvesRun, models: &[CurvesRun]) -> anyhow::Re
     );
     let mut divergences = transport.divergences_deg.clone();
     divergences.sort_by(f64::total_cmp);
+    // The DD [AL] and how far its interval reaches below and above, as the findings read it.
     let dd_of = |run: &CurvesRun, f: f64| -> Vec<(f64, f64, f64)> {
         divergences
             .iter()
             .map(|&d| {
-                run.configuration(f, d).and_then(|c| c.detection_distance_m.map(|m| (c, m))).map_or(
-                    (f64::NAN, 0.0, 0.0),
-                    |(c, m)| {
-                        let v = run.al(m);
-                        let lo = c.detection_distance_low_m.map_or(v, |x| run.al(x));
-                        let hi = c.detection_distance_high_m.map_or(v, |x| run.al(x));
-                        (v, v - lo, hi - v)
-                    },
-                )
+                let r = findings::dd(run, f, d);
+                r.value.map_or((f64::NAN, 0.0, 0.0), |v| (v, v - r.low.unwrap_or(v), r.high.unwrap_or(v) - v))
             })
             .collect()
     };

@@ -382,7 +382,7 @@ fn dd_finding(
 
 /// The DD of a configuration [AL], with its interval; "at least" the last distance where the
 /// target is still detectable there.
-fn dd(run: &CurvesRun, fraction: f64, divergence_deg: f64) -> Reading {
+pub(super) fn dd(run: &CurvesRun, fraction: f64, divergence_deg: f64) -> Reading {
     let Some(c) = run.configuration(fraction, divergence_deg) else {
         return Reading::missing("not in the plan");
     };
