@@ -371,7 +371,7 @@ pub(super) fn cap_averaged(phase: &Phase) -> Vec<f64> {
     const SPOKES: usize = 32;
     (0..CAP_GRID)
         .map(|i| {
-            let theta0 = std::f64::consts::PI * i as f64 / (CAP_GRID - 1) as f64;
+            let theta0 = cap_grid_angle_rad(i);
             let (mut sum, mut weight) = (0.0, 0.0);
             for r in 0..RINGS {
                 // Rings equal in area.
