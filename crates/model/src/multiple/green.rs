@@ -67,7 +67,7 @@ const DELTA_NODES: usize = 37;
 const SEED: u64 = 0x6772_6565_6e5f_7431;
 /// Bumped whenever the table's meaning or layout changes: a cache of another version is
 /// rebuilt.
-const FORMAT_VERSION: u32 = 4;
+const FORMAT_VERSION: u32 = 5;
 const MAGIC: &[u8; 8] = b"UWLLFGRN";
 
 /// The tabulated field of a pencil beam (see the module docs).
@@ -365,27 +365,52 @@ struct Response {
 /// peak that is singular at 0 stays finite.
 const NODE_CAP_RAD: f64 = std::f64::consts::PI / (2.0 * (CHI_NODES - 1) as f64);
 
-/// The phase function averaged over a cap of half-angle [`NODE_CAP_RAD`], on a grid of angles.
+/// The phase function averaged over a cap of half-angle [`NODE_CAP_RAD`], on a grid of angles
+/// ([`cap_grid_angle_rad`]).
+///
+/// The average is taken against the water's cumulative share `F(θ)` rather than by sampling
+/// the function inside the cap: `p̄(θ₀) = (1/Ω) ∫ f(θ; θ₀) dF(θ)`, where `f` is the share of the
+/// ring at scattering angle `θ` that lies inside the cap about `θ₀` and `Ω` the cap's solid
+/// angle. Sampling misses a forward peak that is steep within the cap's first degree (Petzold's
+/// turbid harbour scatters 34 % within 2°): the average of the table's nodes lost 9 % of the
+/// scattering that way. Against `F`, the average integrates to 1 over the sphere, as the
+/// phase function does.
 pub(super) fn cap_averaged(phase: &Phase) -> Vec<f64> {
-    const RINGS: usize = 16;
-    const SPOKES: usize = 32;
+    // Sub-intervals of the annulus of scattering angles the cap cuts partly.
+    const STEPS: usize = 256;
+    let sampler = AngleSampler::new(phase, std::f64::consts::PI);
+    let total = sampler.share_below(std::f64::consts::PI);
+    let share = |theta: f64| sampler.share_below(theta) / total;
+    let cap = NODE_CAP_RAD;
+    let solid_angle = std::f64::consts::TAU * (1.0 - cap.cos());
     (0..CAP_GRID)
         .map(|i| {
             let theta0 = cap_grid_angle_rad(i);
-            let (mut sum, mut weight) = (0.0, 0.0);
-            for r in 0..RINGS {
-                // Rings equal in area.
-                let rho = NODE_CAP_RAD * ((r as f64 + 0.5) / RINGS as f64).sqrt();
-                for a in 0..SPOKES {
-                    let az = std::f64::consts::TAU * (a as f64 + 0.5) / SPOKES as f64;
-                    let mu = theta0.cos() * rho.cos() + theta0.sin() * rho.sin() * az.cos();
-                    sum += phase.value(mu.clamp(-1.0, 1.0));
-                    weight += 1.0;
-                }
+            // Scattering angles below `cap − θ₀` lie wholly inside the cap.
+            let inside = if theta0 < cap { share(cap - theta0) } else { 0.0 };
+            let (lo, hi) = ((theta0 - cap).abs(), (theta0 + cap).min(std::f64::consts::PI));
+            let step = (hi - lo) / STEPS as f64;
+            let mut partly = 0.0;
+            for s in 0..STEPS {
+                let (a, b) = (lo + step * s as f64, lo + step * (s + 1) as f64);
+                partly += ring_share_inside_cap(0.5 * (a + b), theta0, cap) * (share(b) - share(a));
             }
-            sum / weight
+            (inside + partly) / solid_angle
         })
         .collect()
+}
+
+/// The share of the ring at angle `theta` from the pole that lies within `cap` of the
+/// direction at angle `theta0` from it.
+fn ring_share_inside_cap(theta: f64, theta0: f64, cap: f64) -> f64 {
+    let across = theta.sin() * theta0.sin();
+    if across <= 0.0 {
+        return if (theta - theta0).abs() <= cap { 1.0 } else { 0.0 };
+    }
+    // The ring's point at azimuth φ from the plane of the pole and the centre is inside when
+    // cos φ ≥ (cos cap − cos θ cos θ₀) / (sin θ sin θ₀).
+    let bound = (cap.cos() - theta.cos() * theta0.cos()) / across;
+    bound.clamp(-1.0, 1.0).acos() / std::f64::consts::PI
 }
 
 const CAP_GRID: usize = 721;
@@ -621,6 +646,43 @@ mod tests {
 
     fn hg(g: f64) -> Phase {
         Phase::HenyeyGreenstein(HenyeyGreenstein::new(g).unwrap())
+    }
+
+    #[test]
+    fn the_cap_average_is_the_phase_functions_mean_over_the_cap() {
+        // X-Val: at the pole the cap holds Henyey-Greenstein's closed-form share F(ρ) of the
+        // scattering, so p̄(0) = F(ρ) / 2π(1 − cos ρ); far from the peak a smooth function's mean
+        // elsewhere a smooth function's mean over the cap, sampled finely in rings of equal area
+        // (to 2e-3: the cumulative's logarithmic grid is coarsest near π, 0.8° apart).
+        let g: f64 = 0.9;
+        let averaged = cap_averaged(&hg(g));
+        let rho = NODE_CAP_RAD;
+        let share =
+            (1.0 - g * g) / (2.0 * g) * (1.0 / (1.0 - g) - 1.0 / (1.0 + g * g - 2.0 * g * rho.cos()).sqrt());
+        let exact = share / (std::f64::consts::TAU * (1.0 - rho.cos()));
+        assert!((averaged[0] / exact - 1.0).abs() < 1e-3, "{} vs {exact}", averaged[0]);
+        let smooth = hg(0.3);
+        let smooth_averaged = cap_averaged(&smooth);
+        for i in [40, 180, 360, 540, 720] {
+            let theta0 = cap_grid_angle_rad(i);
+            let (rings, spokes) = (200, 200);
+            let mut sum = 0.0;
+            for r in 0..rings {
+                let rho = NODE_CAP_RAD * ((r as f64 + 0.5) / rings as f64).sqrt();
+                for a in 0..spokes {
+                    let az = std::f64::consts::TAU * (a as f64 + 0.5) / spokes as f64;
+                    let mu = theta0.cos() * rho.cos() + theta0.sin() * rho.sin() * az.cos();
+                    sum += smooth.value(mu.clamp(-1.0, 1.0));
+                }
+            }
+            let sampled = sum / (rings * spokes) as f64;
+            assert!(
+                (smooth_averaged[i] / sampled - 1.0).abs() < 2e-3,
+                "point {i}: {} vs {sampled}",
+                smooth_averaged[i]
+            );
+        }
+        assert!(averaged.iter().all(|p| p.is_finite() && *p > 0.0));
     }
 
     /// Net outward flux of the scattered light through the sphere through the middle of radial
