@@ -26,7 +26,7 @@ use std::sync::{Arc, Mutex, OnceLock};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
-use uwllf_optics::{Phase, PhaseFunction, Water};
+use uwllf_optics::{Phase, Water};
 
 use super::azimuth::{Azimuthal, PencilRows};
 use super::forward_share::ForwardShare;
@@ -642,7 +642,7 @@ fn write(path: &Path, key: &str, field: &PencilField) -> std::io::Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use uwllf_optics::HenyeyGreenstein;
+    use uwllf_optics::{HenyeyGreenstein, PhaseFunction};
 
     fn hg(g: f64) -> Phase {
         Phase::HenyeyGreenstein(HenyeyGreenstein::new(g).unwrap())
