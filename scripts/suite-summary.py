@@ -5,7 +5,11 @@ Usage: scripts/suite-summary.py DIR
 
 For each scenario of DIR/suite.csv and each model reading: the share of points within 10 % of
 the Monte Carlo, and the median |relative error| of the background, L_T and C; then the
-detection distances of DIR/detection.csv (Monte Carlo with its interval, and each reading).
+detection distances of DIR/detection.csv (Monte Carlo with its interval, and each reading);
+then, for the multiple-scattering reading, the goals of docs/multiple-scattering.md §6 over the
+ranges from 0.5 AL to 1 AL past each run's Monte Carlo detection distance (`L_T` and the
+background within 10 %, `E_Rsum` within 5 %, `C` within 10 % where |C| >= 0.05), and the median
+ratio of its path luminance to the Monte Carlo's at each range in AL.
 """
 import csv
 import statistics
@@ -60,6 +64,46 @@ def main(d):
         print(f"\n{rd}: {sum(e <= 0.1 for e in v)} of {len(v)} points within 10 % "
               f"({100 * sum(e <= 0.1 for e in v) / len(v):.0f} %), median error {100 * statistics.median(v):.0f} %", end="")
     print()
+    goals(rows, det)
+
+
+# quantity: (tolerance, least |Monte Carlo value| judged)
+GOALS = {
+    "target_luminance_cd_m2": (0.10, 0.0),
+    "background_luminance_cd_m2": (0.10, 0.0),
+    "e_rsum_lx": (0.05, 0.0),
+    "contrast": (0.10, 0.05),
+}
+
+
+def goals(rows, det):
+    """The multiple reading against the goals, from 0.5 AL to 1 AL past the Monte Carlo's DD."""
+    met, judged, path = defaultdict(int), defaultdict(int), defaultdict(list)
+    for r in rows:
+        if r["reading"] != "multiple":
+            continue
+        name = r["scenario"] + (" (pool)" if r["pool"] == "true" else "")
+        try:
+            model, mc = float(r["model"]), float(r["mc"])
+        except ValueError:
+            continue
+        al = float(r["range_al"])
+        if r["quantity"] == "path_luminance_cd_m2" and mc > 0:
+            path[al].append(model / mc)
+        d = det.get(name)
+        if r["quantity"] not in GOALS or d is None or not (0.5 <= al <= float(d["mc_dd_al"]) + 1.0):
+            continue
+        tol, least = GOALS[r["quantity"]]
+        if abs(mc) < least or mc == 0:
+            continue
+        judged[r["quantity"]] += 1
+        met[r["quantity"]] += abs(model / mc - 1.0) <= tol
+    names = {"target_luminance_cd_m2": "L_T (10 %)", "background_luminance_cd_m2": "background (10 %)",
+             "e_rsum_lx": "E_Rsum (5 %)", "contrast": "C (10 %, |C| >= 0.05)"}
+    print("\nmultiple against the goals, 0.5 AL to the Monte Carlo's DD + 1 AL: " +
+          ", ".join(f"{names[q]} {met[q]}/{judged[q]}" for q in GOALS))
+    print("multiple's path luminance / Monte Carlo's, median by range: " +
+          ", ".join(f"{al:g} AL {statistics.median(v):.2f}" for al, v in sorted(path.items())))
 
 
 if __name__ == "__main__":
