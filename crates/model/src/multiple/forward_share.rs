@@ -43,11 +43,12 @@ impl ForwardShare {
         let ln_angles: Vec<f64> = (0..ANGLES).map(|i| FIRST_ANGLE_RAD.ln() + ratio * i as f64).collect();
         let total = sampler.share_below(std::f64::consts::PI);
         let cumulative = ln_angles.iter().map(|a| (sampler.share_below(a.exp()) / total).min(1.0)).collect();
-        // F̄ by the trapezoid over the cap-averaged grid (quarter-degree steps), as a share of
-        // the whole scattering, not of what the cap-averaged function holds: the table's caps
-        // tallied that function as it is, so E_k / F̄_k is the radiance only with F̄_k its own
-        // integral. (It holds 0.91 of the whole for Petzold's turbid harbour, green::cap_averaged.)
-        let averaged = cap_averaged(phase);
+        // F̄_k: the trapezoid of the cap-averaged function within cap k (quarter-degree steps),
+        // not divided by what that function holds over the sphere (0.91 of the scattering in
+        // Petzold's turbid harbour, green::cap_averaged): the caps tallied the function as it
+        // is, so E_k / F̄_k is the radiance. Computed up to the last cap only: the average costs
+        // some 512 phase evaluations a point, paid on every start that reads a cached table.
+        let averaged = cap_averaged(phase, SHADOW_CAPS_RAD[2]);
         let density = |i: usize| averaged[i] * std::f64::consts::TAU * cap_grid_angle_rad(i).sin();
         let mut tallied_at_caps = [0.0; 3];
         let (mut acc, mut k) = (0.0, 0);
@@ -61,6 +62,7 @@ impl ForwardShare {
             }
             acc += piece;
         }
+        debug_assert_eq!(k, 3, "the averaged grid reaches the last cap");
         ForwardShare { ln_angles, cumulative, tallied_at_caps }
     }
 

@@ -374,10 +374,15 @@ const NODE_CAP_RAD: f64 = std::f64::consts::PI / (2.0 * (CHI_NODES - 1) as f64);
 /// above the Monte Carlo's: the background within 10 % at 48 instead of 91 of 134 points, all
 /// quantities at 47 % instead of 58 % (docs/multiple-scattering.md §5). The excess it would
 /// uncover lies elsewhere and is not found, so the table keeps this average until it is.
-pub(super) fn cap_averaged(phase: &Phase) -> Vec<f64> {
+///
+/// The grid's points from 0 to one step beyond `up_to_rad` (the whole grid for π).
+pub(super) fn cap_averaged(phase: &Phase, up_to_rad: f64) -> Vec<f64> {
     const RINGS: usize = 16;
     const SPOKES: usize = 32;
-    (0..CAP_GRID)
+    let step = cap_grid_angle_rad(1);
+    // One point more than the ceiling, so rounding never leaves `up_to_rad` off the grid.
+    let points = ((up_to_rad / step).ceil() as usize + 2).min(CAP_GRID);
+    (0..points)
         .map(|i| {
             let theta0 = cap_grid_angle_rad(i);
             let (mut sum, mut weight) = (0.0, 0.0);
@@ -405,7 +410,7 @@ pub(super) fn cap_grid_angle_rad(i: usize) -> f64 {
 
 impl Response {
     fn new(phase: &Phase) -> Self {
-        let averaged = cap_averaged(phase);
+        let averaged = cap_averaged(phase, std::f64::consts::PI);
         let value = |mu: f64| {
             let x = mu.clamp(-1.0, 1.0).acos() / std::f64::consts::PI * (CAP_GRID - 1) as f64;
             let i = (x as usize).min(CAP_GRID - 2);
