@@ -3,6 +3,8 @@
 use std::path::PathBuf;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
+use uwllf_workflow::geometry::{BoardPattern, GeometryOptions};
+use uwllf_workflow::transport::{EstimatorKind, TransportOptions};
 
 use crate::output::Format;
 use crate::scenario::file::Uncertain;
@@ -418,16 +420,25 @@ pub struct GeometryArgs {
 impl GeometryArgs {
     /// The flags as a run's option record (`.uwllf-run`, resume checks).
     pub fn options(&self) -> [(&'static str, String); 8] {
-        [
-            ("--pattern", format!("{:?}", self.pattern).to_lowercase()),
-            ("--band-m", self.band_m.to_string()),
-            ("--board-width-m", format!("{:?}", self.board_width_m)),
-            ("--board-height-m", format!("{:?}", self.board_height_m)),
-            ("--tilt-deg", self.tilt_deg.to_string()),
-            ("--pool", self.pool.to_string()),
-            ("--pool-reflectance", self.pool_reflectance.to_string()),
-            ("--camera-from-wall-m", self.camera_from_wall_m.to_string()),
-        ]
+        GeometryOptions::from(self).options()
+    }
+}
+
+impl From<&GeometryArgs> for GeometryOptions {
+    fn from(g: &GeometryArgs) -> Self {
+        GeometryOptions {
+            pattern: match g.pattern {
+                PatternArg::Plain => BoardPattern::Plain,
+                PatternArg::Strips => BoardPattern::Strips,
+            },
+            band_m: g.band_m,
+            board_width_m: g.board_width_m,
+            board_height_m: g.board_height_m,
+            tilt_deg: g.tilt_deg,
+            pool: g.pool,
+            pool_reflectance: g.pool_reflectance,
+            camera_from_wall_m: g.camera_from_wall_m,
+        }
     }
 }
 
@@ -473,6 +484,27 @@ pub struct TransportArgs {
     /// less than this stay with backward tracing [rad] (0: none).
     #[arg(long, value_name = "RAD", default_value_t = 0.3)]
     pub camera_angle_rad: f64,
+}
+
+impl From<&TransportArgs> for TransportOptions {
+    fn from(t: &TransportArgs) -> Self {
+        TransportOptions {
+            max_scatter: t.max_scatter,
+            seed: t.seed,
+            no_equiangular: t.no_equiangular,
+            no_free_flight: t.no_free_flight,
+            no_lamp_directed: t.no_lamp_directed,
+            no_phase_equiangular: t.no_phase_equiangular,
+            no_glow_directed: t.no_glow_directed,
+            no_board_splitting: t.no_board_splitting,
+            estimator: match t.estimator {
+                EstimatorArg::Backward => EstimatorKind::Backward,
+                EstimatorArg::Combined => EstimatorKind::Combined,
+            },
+            glow_angle_rad: t.glow_angle_rad,
+            camera_angle_rad: t.camera_angle_rad,
+        }
+    }
 }
 
 /// `--estimator`.

@@ -1,13 +1,11 @@
 //! The plots and HTML of the design and field reports: data from the libraries turned into
 //! `uwllf-report` plots (the paper's Figures 1, 4 and 6(b), computed).
 
-use anyhow::Context;
 use uwllf_design::{DesignProblem, FeasibleRegion, SourceDesign};
 use uwllf_model::{Field, FieldGrid, FieldMethod, Model, Progress};
 use uwllf_optics::Level;
 use uwllf_report::{
-    Band, Contour, Gaps, Heatmap, LinePlot, Marker, NoteKind, Plot, RefLine, Report, Rgb, Series, SeriesKind,
-    Style,
+    Band, Contour, Gaps, Heatmap, Marker, NoteKind, Plot, RefLine, Report, Rgb, Series, SeriesKind, Style,
 };
 
 use crate::commands::design::{Outcome, PAPER_POINT};
@@ -15,30 +13,7 @@ use crate::output::num;
 use crate::record::DetectionRecord;
 use crate::scenario::resolve::DesignSettings;
 
-/// Size of every plot [px].
-pub const PLOT_SIZE: (u32, u32) = (900, 600);
-
-/// A rendered figure.
-#[derive(Clone)]
-pub struct Figure {
-    /// File stem under `plots/`.
-    pub name: String,
-    /// Caption.
-    pub caption: String,
-    /// SVG text.
-    pub svg: String,
-    /// PNG bytes.
-    pub png: Vec<u8>,
-}
-
-/// Renders `plot` as SVG and PNG at [`PLOT_SIZE`].
-///
-/// A plot with nothing to draw (no finite values: nothing detectable, nothing feasible) is not
-/// an error: it is drawn as empty axes under its title, labelled "nothing to plot" with the
-/// reason, and the caption says so.
-pub fn render_figure(name: &str, caption: &str, plot: Plot) -> anyhow::Result<Figure> {
-    render_figure_sized(name, caption, plot, PLOT_SIZE)
-}
+pub use uwllf_report::{Figure, PLOT_SIZE, empty_line, render_figure, render_figure_sized};
 
 /// Size of a map of the x–z plane [px]: taller than [`PLOT_SIZE`], for its legend below it
 /// (the layered map's eight rows).
@@ -46,37 +21,6 @@ pub const PLANE_SIZE: (u32, u32) = (900, 700);
 
 /// [`PLANE_SIZE`] for a map with a legend of three or four rows.
 const PLANE_SIZE_SHORT_LEGEND: (u32, u32) = (900, 590);
-
-/// [`render_figure`] at `(width, height)` px.
-pub fn render_figure_sized(
-    name: &str,
-    caption: &str,
-    plot: Plot,
-    (w, h): (u32, u32),
-) -> anyhow::Result<Figure> {
-    let drawn = plot.to_svg(w, h).and_then(|svg| Ok((svg, plot.to_png(w, h)?)));
-    let (svg, png, caption) = match drawn {
-        Ok((svg, png)) => (svg, png, caption.to_string()),
-        Err(uwllf_report::Error::Empty(why)) => {
-            let (title, x, y) = match &plot {
-                Plot::Line(p) => (p.title.clone(), p.x_label.clone(), p.y_label.clone()),
-                Plot::Heat(p) => (p.title.clone(), p.x_label.clone(), p.y_label.clone()),
-            };
-            let mut empty = empty_line(&format!("{title} (nothing to plot)"), &x, &y);
-            empty.x_range = Some((0.0, 1.0));
-            empty.y_range = Some((0.0, 1.0));
-            empty.hlines.push(RefLine { value: 0.5, label: format!("nothing to plot: {why}") });
-            let empty = Plot::Line(empty);
-            (
-                empty.to_svg(w, h).with_context(|| format!("drawing {name}"))?,
-                empty.to_png(w, h).with_context(|| format!("drawing {name}"))?,
-                format!("{caption} Nothing to plot: {why}."),
-            )
-        }
-        Err(e) => return Err(e).with_context(|| format!("drawing {name}")),
-    };
-    Ok(Figure { name: name.into(), caption, svg, png })
-}
 
 /// The ranges of `m`'s detection scan, ending before a backdrop as [`Model::detect`] does.
 pub(crate) fn scan_ranges(m: &Model) -> Vec<f64> {
@@ -86,23 +30,6 @@ pub(crate) fn scan_ranges(m: &Model) -> Vec<f64> {
 
 pub(crate) fn line(label: &str, xs: Vec<f64>, ys: Vec<f64>, color: usize, kind: SeriesKind) -> Series {
     Series { label: label.into(), xs, ys, errs: None, style: Style { color, kind } }
-}
-
-pub(crate) fn empty_line(title: &str, x: &str, y: &str) -> LinePlot {
-    LinePlot {
-        title: title.into(),
-        x_label: x.into(),
-        y_label: y.into(),
-        x_log: false,
-        y_log: false,
-        series: Vec::new(),
-        markers: Vec::new(),
-        bands: Vec::new(),
-        hlines: Vec::new(),
-        vlines: Vec::new(),
-        x_range: None,
-        y_range: None,
-    }
 }
 
 /// The field of the design report and of `uwllf field` by default: 2.5 m either side of the

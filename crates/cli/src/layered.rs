@@ -253,7 +253,7 @@ pub fn figure(model: &Model, map: &LightMap, rig: &str) -> anyhow::Result<Figure
         .iter()
         .map(|&b| format!("{b} AL = {} m", num(water.range_m(b))))
         .collect();
-    render_figure_sized(
+    Ok(render_figure_sized(
         "layered-field",
         &format!(
             "The layered light field of {rig} (cf. paper Fig. 1): the x–z plane through the camera at equal scale, \
@@ -268,7 +268,7 @@ pub fn figure(model: &Model, map: &LightMap, rig: &str) -> anyhow::Result<Figure
         ),
         Plot::Heat(heat),
         PLANE_SIZE,
-    )
+    )?)
 }
 
 #[cfg(test)]

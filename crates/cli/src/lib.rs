@@ -10,10 +10,9 @@ pub mod args;
 pub mod commands;
 pub mod figures;
 pub mod layered;
-pub mod lock;
 pub mod output;
 pub mod progress;
 pub mod record;
-pub mod resume;
 pub mod scenario;
-pub mod staging;
+// The run directories are the workflow crate's; the commands reach them by their old paths.
+pub use uwllf_workflow::{lock, resume, staging};

@@ -139,51 +139,10 @@ pub fn csv_text<T: serde::Serialize>(records: &[T]) -> anyhow::Result<String> {
         w.serialize(r).context("formatting CSV")?;
     }
     let bytes = w.into_inner().context("formatting CSV")?;
-    safe_csv(&String::from_utf8(bytes).expect("CSV of UTF-8 fields is UTF-8"))
+    Ok(safe_csv(&String::from_utf8(bytes).expect("CSV of UTF-8 fields is UTF-8"))?)
 }
 
-/// A cell as written into CSV: one that begins with `=`, `+`, `-`, `@`, a tab or a carriage
-/// return and is not a number gets a leading `'`, so that a spreadsheet shows it as text
-/// instead of running it as a formula (OWASP, "CSV Injection"); numbers such as `-0.5` or
-/// `-inf` stay as they are.
-pub fn escape_formula(cell: &str) -> std::borrow::Cow<'_, str> {
-    let risky = cell.starts_with(['=', '+', '-', '@', '\t', '\r']);
-    if risky && cell.parse::<f64>().is_err() {
-        std::borrow::Cow::Owned(format!("'{cell}"))
-    } else {
-        std::borrow::Cow::Borrowed(cell)
-    }
-}
-
-/// Undoes [`escape_formula`] on a cell read back from uwllf's own CSV (to resume from it).
-pub fn unescape_formula(cell: &str) -> &str {
-    match cell.strip_prefix('\'') {
-        Some(rest) if rest.starts_with(['=', '+', '-', '@', '\t', '\r']) && rest.parse::<f64>().is_err() => {
-            rest
-        }
-        _ => cell,
-    }
-}
-
-/// One CSV line (with its newline) of `fields`, each escaped by [`escape_formula`].
-pub fn csv_record<S: AsRef<str>>(fields: &[S]) -> String {
-    let mut w = csv::Writer::from_writer(Vec::new());
-    w.write_record(fields.iter().map(|f| escape_formula(f.as_ref()).into_owned()))
-        .expect("writing to memory");
-    String::from_utf8(w.into_inner().expect("flush to memory")).expect("UTF-8")
-}
-
-/// `text` (CSV written by the csv crate) with every cell escaped by [`escape_formula`]: the
-/// last step of every CSV writer of the CLI.
-pub fn safe_csv(text: &str) -> anyhow::Result<String> {
-    let mut r = csv::ReaderBuilder::new().has_headers(false).flexible(true).from_reader(text.as_bytes());
-    let mut out = String::with_capacity(text.len());
-    for record in r.records() {
-        let record = record.context("formatting CSV")?;
-        out.push_str(&csv_record(&record.iter().collect::<Vec<_>>()));
-    }
-    Ok(out)
-}
+pub use uwllf_workflow::table::{csv_record, escape_formula, safe_csv, unescape_formula};
 
 /// A JSON object as CSV: its keys as the header, one row of values (text as is, `null`
 /// empty, lists and objects as compact JSON), so that `--format csv` of a command whose
@@ -203,26 +162,7 @@ pub fn json_csv(value: &serde_json::Value) -> anyhow::Result<String> {
     Ok(csv_record(&keys) + &csv_record(&row))
 }
 
-/// A number for a table: 6 significant digits, trailing zeros dropped (`0.005`, `5.1`,
-/// `2.24e5` stays `224000`; below 1e-3 or from 1e6 up, scientific: `1.5e-4`).
-pub fn num(v: f64) -> String {
-    if v == 0.0 {
-        return "0".into();
-    }
-    let trim = |s: String| -> String {
-        if s.contains('.') { s.trim_end_matches('0').trim_end_matches('.').to_string() } else { s }
-    };
-    if (1e-3..1e6).contains(&v.abs()) {
-        let digits = (5 - v.abs().log10().floor() as i32).max(0) as usize;
-        trim(format!("{v:.digits$}"))
-    } else {
-        let s = format!("{v:.5e}");
-        match s.split_once('e') {
-            Some((mantissa, exp)) => format!("{}e{exp}", trim(mantissa.to_string())),
-            None => s,
-        }
-    }
-}
+pub use uwllf_report::num;
 
 /// An optional number for a table.
 pub fn opt_num(v: Option<f64>) -> String {
@@ -262,38 +202,5 @@ mod tests {
         let e = super::check_distinct(&[("-o", &a), ("--mask", &b)]).unwrap_err().to_string();
         assert!(e.contains("same file"), "{e}");
         super::check_distinct(&[("-o", &a), ("--mask", Path::new("m.png"))]).unwrap();
-    }
-
-    #[test]
-    fn formula_cells_are_escaped_and_numbers_kept() {
-        use super::{escape_formula, safe_csv, unescape_formula};
-        for (cell, written) in [
-            ("=1+2", "'=1+2"),
-            ("+cmd", "'+cmd"),
-            ("-x", "'-x"),
-            ("@SUM(A1)", "'@SUM(A1)"),
-            ("\tx", "'\tx"),
-            ("-0.5", "-0.5"),
-            ("+3", "+3"),
-            ("-inf", "-inf"),
-            ("plain", "plain"),
-            ("", ""),
-        ] {
-            assert_eq!(escape_formula(cell), written);
-            assert_eq!(unescape_formula(&escape_formula(cell)), cell);
-        }
-        assert_eq!(safe_csv("a,b\n=1+2,\"-x,y\"\n").unwrap(), "a,b\n'=1+2,\"'-x,y\"\n");
-    }
-
-    #[test]
-    fn numbers_read_well() {
-        use super::num;
-        assert_eq!(num(0.005), "0.005");
-        assert_eq!(num(5.1), "5.1");
-        assert_eq!(num(7.292999999999999), "7.293");
-        assert_eq!(num(2.24e5), "224000");
-        assert_eq!(num(1.5e-4), "1.5e-4");
-        assert_eq!(num(2.624e6), "2.624e6");
-        assert_eq!(num(-0.1), "-0.1");
     }
 }

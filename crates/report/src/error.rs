@@ -17,6 +17,14 @@ pub enum Error {
         /// The operating system's message.
         message: String,
     },
+    /// A figure could not be drawn; `message` is the drawing library's reason.
+    #[error("drawing {name}: {message}")]
+    Drawing {
+        /// The figure's name (its file stem).
+        name: String,
+        /// Why it could not be drawn.
+        message: String,
+    },
     /// There is nothing to draw; the text names what is missing.
     #[error("nothing to plot: {0}")]
     Empty(&'static str),

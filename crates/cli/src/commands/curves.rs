@@ -28,8 +28,10 @@ use uwllf_montecarlo::{Estimate, LineOfSightEstimate, RayEstimate, TraceSettings
 use uwllf_optics::{Scene, UnitVec3};
 use uwllf_render::experiment::{Plan, configured_scene, shares_intensity};
 
-use super::imaging::surfaces;
-use super::transport::{estimator, mc_scene, settings};
+use uwllf_workflow::geometry::GeometryOptions;
+use uwllf_workflow::transport::TransportOptions;
+
+use super::transport::mc_scene;
 use super::validate::{CurveSample, SampledDetection};
 use crate::args::{CurvesArgs, EngineArg};
 use crate::output::{self, Format, num, opt_num};
@@ -184,7 +186,7 @@ struct Transport<'a> {
     scene: &'a Scene,
     source_index: usize,
     distances_m: &'a [f64],
-    geometry: &'a crate::args::GeometryArgs,
+    geometry: GeometryOptions,
     trace: TraceSettings,
     estimator: Estimator,
     seed: u64,
@@ -207,7 +209,7 @@ impl Transport<'_> {
     ) -> anyhow::Result<Solution> {
         let configured =
             configured_scene(self.scene, self.source_index, fraction, divergence_deg.to_radians())?;
-        let (_, pool) = surfaces(self.geometry, &configured)?;
+        let (_, pool) = self.geometry.surfaces(&configured)?;
         let open = mc_scene(&configured, None, pool)?;
         let boards = self
             .distances_m
@@ -215,8 +217,8 @@ impl Transport<'_> {
             .map(|&d| {
                 let mut at = configured.clone();
                 at.target = at.target.at_range(d).with_context(|| format!("the board at {} m", num(d)))?;
-                let (board, pool) = surfaces(self.geometry, &at)?;
-                mc_scene(&at, Some(board), pool)
+                let (board, pool) = self.geometry.surfaces(&at)?;
+                Ok(mc_scene(&at, Some(board), pool)?)
             })
             .collect::<anyhow::Result<Vec<_>>>()?;
         let run = |scene: &uwllf_montecarlo::McScene, paths: u64, what: u64, round: u64| {
@@ -544,8 +546,9 @@ pub fn run(a: &CurvesArgs) -> anyhow::Result<ExitCode> {
     distances.sort_by(f64::total_cmp);
     distances.dedup();
     // Everything is checked before the run directory is touched.
-    let (trace, estimator) = (settings(&a.transport)?, estimator(&a.transport)?);
-    surfaces(&a.geometry, &scene)?;
+    let (trace, estimator) =
+        (TransportOptions::from(&a.transport).settings()?, TransportOptions::from(&a.transport).estimator()?);
+    GeometryOptions::from(&a.geometry).surfaces(&scene)?;
     let th = loaded.resolved.options.thresholds;
     let (e_th, c_th) = (th.energy_lx(), th.contrast());
 
@@ -569,7 +572,7 @@ pub fn run(a: &CurvesArgs) -> anyhow::Result<ExitCode> {
         scene: &scene,
         source_index,
         distances_m: &distances,
-        geometry: &a.geometry,
+        geometry: (&a.geometry).into(),
         trace,
         estimator,
         seed: a.transport.seed,

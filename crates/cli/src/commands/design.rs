@@ -12,6 +12,8 @@ use uwllf_design::{
 };
 use uwllf_model::{Detection, Evaluation, Model};
 
+use uwllf_workflow::transport::TransportOptions;
+
 use crate::args::{DesignArgs, PolicyArg};
 use crate::output::{self, Format, num, opt_num};
 use crate::progress::Bar;
@@ -297,8 +299,8 @@ pub fn run(a: &DesignArgs) -> anyhow::Result<ExitCode> {
     if a.verify {
         // The check's arguments before anything is swept or written.
         super::verify::check_samples(verify_samples)?;
-        super::transport::settings(&a.transport)?;
-        super::transport::estimator(&a.transport)?;
+        TransportOptions::from(&a.transport).settings()?;
+        TransportOptions::from(&a.transport).estimator()?;
     }
     let r = &loaded.resolved;
     let problem = DesignProblem::new(r.scene.clone(), r.options, s.source_index, s.range_m)
@@ -866,9 +868,10 @@ fn verify_design(
         });
     }
     let required = problem.required_thresholds();
+    let transport = TransportOptions::from(&a.transport);
     let settings = Settings {
         samples,
-        transport: &a.transport,
+        transport: &transport,
         options: *problem.options(),
         design_range_m: problem.design_range_m(),
         required_energy_lx: required.energy_lx(),

@@ -15,8 +15,10 @@ use uwllf_montecarlo::region::RegionEffort;
 use uwllf_montecarlo::{Estimate, LineOfSightEstimate, RayEstimate, TraceSettings, Tracer};
 use uwllf_optics::{Pinhole, Scene, UnitVec3};
 
-use super::imaging::surfaces;
-use super::transport::{mc_scene, scene_json, settings};
+use uwllf_workflow::geometry::GeometryOptions;
+use uwllf_workflow::transport::TransportOptions;
+
+use super::transport::{mc_scene, scene_json};
 use crate::args::MonteCarloArgs;
 use crate::output::{self, Format, num};
 use crate::progress::Bar;
@@ -50,8 +52,8 @@ pub fn run(a: &MonteCarloArgs) -> anyhow::Result<ExitCode> {
         "--resolution {w}x{h} px is outside 1 … {MAX_SIDE_PX} px a side"
     );
     let pinhole = Pinhole::new(&scene.camera, w as u32, h as u32);
-    let trace = settings(&a.transport)?;
-    let (board, pool) = surfaces(&a.geometry, &scene)?;
+    let trace = TransportOptions::from(&a.transport).settings()?;
+    let (board, pool) = GeometryOptions::from(&a.geometry).surfaces(&scene)?;
     let mc = mc_scene(&scene, Some(board), pool)?;
     let line = a.axis || a.pixel.is_some();
     if let (true, Some(o)) = (line || a.regions_only, &a.output) {
@@ -160,7 +162,7 @@ fn regions_only(
     let start = Instant::now();
     let r = solve(
         mc,
-        || mc_scene(scene, None, pool),
+        || Ok(mc_scene(scene, None, pool)?),
         pinhole,
         &target,
         &ring,
@@ -286,7 +288,7 @@ fn line_of_sight(
     samples: u64,
     luminance_to_illuminance: f64,
 ) -> anyhow::Result<ExitCode> {
-    let estimator = super::transport::estimator(&a.transport)?;
+    let estimator = TransportOptions::from(&a.transport).estimator()?;
     let bar = Bar::new("montecarlo", crate::progress::quiet());
     let start = Instant::now();
     let r = LineOfSightEstimate::run(

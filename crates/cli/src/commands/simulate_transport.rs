@@ -83,7 +83,7 @@ impl<'a> McTransport<'a> {
 /// The transport scene of a render scene: the same water, lamps, board (where it is in the
 /// water) and pool.
 fn transport_scene(scene: &RenderScene) -> anyhow::Result<uwllf_montecarlo::McScene> {
-    mc_scene(scene.model.scene(), scene.board_in_water.then_some(scene.board), scene.pool)
+    Ok(mc_scene(scene.model.scene(), scene.board_in_water.then_some(scene.board), scene.pool)?)
 }
 
 impl Transport for McTransport<'_> {

@@ -1,51 +1,11 @@
-//! The Monte Carlo engine's scene and settings from a scenario and the command line, shared
-//! by `uwllf montecarlo` and `uwllf validate`, and the scene description peers read
-//! (`scene.json`, for `bench/peers/mitsuba_pool.py`).
+//! The scene description peers read (`scene.json`, for `bench/peers/mitsuba_pool.py`); the
+//! Monte Carlo engine's scene and settings are `uwllf_workflow::transport`'s.
 
-use anyhow::Context;
 use serde_json::{Value, json};
-use uwllf_montecarlo::light_tracing::Split;
-use uwllf_montecarlo::line_of_sight::Estimator;
-use uwllf_montecarlo::{McScene, Strategies, TraceSettings};
-use uwllf_optics::{Board, Pattern, Phase, PhaseFunction, Pinhole, Pool, Scene};
+use uwllf_montecarlo::{McScene, TraceSettings};
+use uwllf_optics::{Pattern, Phase, PhaseFunction, Pinhole};
 
-use crate::args::{EstimatorArg, TransportArgs};
-
-/// The trace settings of `t`.
-pub fn settings(t: &TransportArgs) -> anyhow::Result<TraceSettings> {
-    let strategies = Strategies {
-        equiangular: !t.no_equiangular,
-        free_flight: !t.no_free_flight,
-        lamp_directed: !t.no_lamp_directed,
-        phase_equiangular: !t.no_phase_equiangular,
-        glow_directed: !t.no_glow_directed && !t.no_lamp_directed,
-        board_splitting: !t.no_board_splitting,
-    };
-    TraceSettings::new(t.max_scatter, strategies).context("--max-scatter / strategies")
-}
-
-/// The line-of-sight estimator of `t`.
-pub fn estimator(t: &TransportArgs) -> anyhow::Result<Estimator> {
-    for (flag, g) in [("--glow-angle-rad", t.glow_angle_rad), ("--camera-angle-rad", t.camera_angle_rad)] {
-        anyhow::ensure!(
-            g.is_finite() && (0.0..=std::f64::consts::PI).contains(&g),
-            "{flag} must lie in [0, π] rad, got {g} rad"
-        );
-    }
-    Ok(match t.estimator {
-        EstimatorArg::Backward => Estimator::Backward,
-        EstimatorArg::Combined => Estimator::Combined(Split {
-            glow_angle_rad: t.glow_angle_rad,
-            camera_angle_rad: t.camera_angle_rad,
-        }),
-    })
-}
-
-/// The transport scene of `scene` with `board` (None: open water) and `pool`.
-pub fn mc_scene(scene: &Scene, board: Option<Board>, pool: Option<Pool>) -> anyhow::Result<McScene> {
-    McScene::new(scene.water.clone(), &scene.sources, scene.camera.exposure_s(), board, pool, scene.backdrop)
-        .context("the Monte Carlo scene")
-}
+pub use uwllf_workflow::transport::mc_scene;
 
 /// `p(θ)` on a grid dense in the forward peak: 0, then 1e-7 to 0.1 rad logarithmically
 /// (100 nodes a decade), then every 0.0025 rad to π; the table holds the whole mass.

@@ -11,259 +11,24 @@
 use std::process::ExitCode;
 use std::time::Instant;
 
-use anyhow::{Context, ensure};
+use anyhow::ensure;
 use serde::Serialize;
-use serde::ser::SerializeMap;
-use uwllf_model::{Evaluation, Model, ModelOptions, Scattering, Spread};
+use uwllf_model::{Evaluation, Model};
 use uwllf_montecarlo::Estimate;
-use uwllf_montecarlo::line_of_sight::{BACKGROUND_STREAM, RayEstimate};
-use uwllf_optics::{Scene, UnitVec3};
+use uwllf_optics::Scene;
 use uwllf_report::{LinePlot, NoteKind, Plot, RefLine, Report, SeriesKind};
+pub(crate) use uwllf_workflow::check::{
+    AGREEMENT, Check, Checked, CurveSample, DEFAULT_SAMPLES, Detection, MAX_SAMPLES, Point, QUANTITIES,
+    READINGS, Row, SIGMAS, SampledDetection, Shift, TAIL_SHARE, Verdict, cell, point, sampled_dd,
+};
+use uwllf_workflow::geometry::GeometryOptions;
+use uwllf_workflow::transport::TransportOptions;
 
-use super::imaging::surfaces;
-use super::transport::{mc_scene, settings};
-use crate::args::{GeometryArgs, TransportArgs, ValidateArgs};
+use crate::args::ValidateArgs;
 use crate::figures::{empty_line, line, render_figure};
 use crate::output::{self, num};
 use crate::progress::Bar;
 use crate::staging::Staging;
-
-/// An approximation "holds" where the model is within this fraction of Monte Carlo.
-pub const AGREEMENT: f64 = 0.10;
-/// Standard errors a Monte Carlo value may be off when deciding that the model fails.
-pub(crate) const SIGMAS: f64 = 2.0;
-/// A range whose largest single path holds more than this share of a run's total is
-/// heavy-tailed there: its standard errors are themselves uncertain, so the model is not
-/// said to hold there, only to fail by more than the share allows.
-pub const TAIL_SHARE: f64 = 0.1;
-/// Most paths per range and run: a documented cap (about an hour of tracing per range).
-pub const MAX_SAMPLES: u64 = 100_000_000;
-
-/// Paths per range and run when `--samples` is not given: `validate` on one scenario.
-pub const DEFAULT_SAMPLES: u64 = 400_000;
-
-/// One reading of the analytic model that is compared with Monte Carlo: a name and the
-/// model options it takes from the scenario's.
-#[derive(Debug, Clone, Copy)]
-pub(crate) struct Reading {
-    /// The name in columns, keys and reports (`<reading>_<quantity>`).
-    pub name: &'static str,
-    /// The options of this reading from the scenario's own.
-    pub options: fn(ModelOptions) -> ModelOptions,
-    /// A phrase for reports.
-    pub description: &'static str,
-}
-
-fn duntley_hemisphere(o: ModelOptions) -> ModelOptions {
-    ModelOptions { scattering: Scattering::Duntley, spread: Spread::Hemisphere, ..o }
-}
-
-fn duntley_cone(o: ModelOptions) -> ModelOptions {
-    ModelOptions { scattering: Scattering::Duntley, spread: Spread::Cone, ..o }
-}
-
-fn multiple(o: ModelOptions) -> ModelOptions {
-    ModelOptions { scattering: Scattering::Multiple, ..o }
-}
-
-/// Every reading compared, in order: the one list `validate` and `validate --suite` use (a
-/// new reading of the model is one more entry here).
-pub(crate) const READINGS: &[Reading] = &[
-    Reading {
-        name: "duntley-hemisphere",
-        options: duntley_hemisphere,
-        description: "Duntley's beam spread, spread light in front of the source (docs/model.md §4)",
-    },
-    Reading {
-        name: "duntley-cone",
-        options: duntley_cone,
-        description: "Duntley's beam spread, spread light inside the beam cone (docs/model.md §4)",
-    },
-    Reading {
-        name: "multiple",
-        options: multiple,
-        description: "the multiple-scattering model (docs/multiple-scattering.md)",
-    },
-];
-
-impl Reading {
-    /// The model of `scene` under this reading of `base`.
-    pub fn model(&self, scene: &Scene, base: ModelOptions) -> anyhow::Result<Model> {
-        Model::new(scene.clone(), (self.options)(base)).with_context(|| format!("the model, {}", self.name))
-    }
-}
-
-/// The model's values at one range under one reading.
-#[derive(Debug, Clone, Copy, Serialize)]
-pub(crate) struct ModelValues {
-    e_rsum_lx: f64,
-    target_luminance_cd_m2: f64,
-    path_luminance_cd_m2: f64,
-    background_luminance_cd_m2: f64,
-    contrast: Option<f64>,
-}
-
-impl ModelValues {
-    fn of(e: &Evaluation) -> Self {
-        ModelValues {
-            e_rsum_lx: e.e_rsum_lx(),
-            target_luminance_cd_m2: e.target_luminance.total(),
-            path_luminance_cd_m2: e.path_luminance.total(),
-            background_luminance_cd_m2: e.background_luminance.total(),
-            contrast: e.contrast,
-        }
-    }
-}
-
-/// The Monte Carlo values at one range.
-#[derive(Debug, Clone, Copy, Serialize)]
-pub(crate) struct McValues {
-    pub e_rsum_lx: Estimate,
-    target_luminance_cd_m2: Estimate,
-    target_direct_luminance_cd_m2: Estimate,
-    path_luminance_cd_m2: Estimate,
-    single_scatter_path_luminance_cd_m2: Estimate,
-    background_luminance_cd_m2: Estimate,
-    single_scatter_background_luminance_cd_m2: Estimate,
-    pub contrast: Option<Estimate>,
-    /// The largest single path's (or photon's) share of a run's total, the worse of the two
-    /// runs: above [`TAIL_SHARE`] the estimate is dominated by a few paths.
-    pub largest_path_share: f64,
-}
-
-/// One range of the check.
-#[derive(Debug, Clone, Serialize)]
-pub(crate) struct Row {
-    pub range_m: f64,
-    pub range_al: f64,
-    pub monte_carlo: McValues,
-    /// One value set a reading, in the order of [`READINGS`]; written as a map by name.
-    #[serde(rename = "model", serialize_with = "by_reading")]
-    pub models: Vec<ModelValues>,
-}
-
-fn by_reading<S: serde::Serializer>(values: &[ModelValues], s: S) -> Result<S::Ok, S::Error> {
-    let mut m = s.serialize_map(Some(values.len()))?;
-    for (r, v) in READINGS.iter().zip(values) {
-        m.serialize_entry(r.name, v)?;
-    }
-    m.end()
-}
-
-/// One compared quantity: its name, its column key, and where the model and Monte Carlo
-/// keep it.
-pub(crate) struct Quantity {
-    /// The name in reports.
-    pub name: &'static str,
-    /// The key in columns (`mc_<key>`, `<reading>_<key>`).
-    pub key: &'static str,
-    pub model: fn(&ModelValues) -> Option<f64>,
-    pub mc: fn(&McValues) -> Option<Estimate>,
-}
-
-/// The quantities compared, in order.
-pub(crate) const QUANTITIES: [Quantity; 5] = [
-    Quantity { name: "E_Rsum", key: "e_rsum_lx", model: |v| Some(v.e_rsum_lx), mc: |m| Some(m.e_rsum_lx) },
-    Quantity {
-        name: "L_T",
-        key: "target_luminance_cd_m2",
-        model: |v| Some(v.target_luminance_cd_m2),
-        mc: |m| Some(m.target_luminance_cd_m2),
-    },
-    Quantity {
-        name: "L(0, r0)",
-        key: "path_luminance_cd_m2",
-        model: |v| Some(v.path_luminance_cd_m2),
-        mc: |m| Some(m.path_luminance_cd_m2),
-    },
-    Quantity {
-        name: "background",
-        key: "background_luminance_cd_m2",
-        model: |v| Some(v.background_luminance_cd_m2),
-        mc: |m| Some(m.background_luminance_cd_m2),
-    },
-    Quantity { name: "C", key: "contrast", model: |v| v.contrast, mc: |m| m.contrast },
-];
-
-/// How the model compares with Monte Carlo on one quantity at one range.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "kebab-case")]
-pub(crate) enum Verdict {
-    /// Within [`AGREEMENT`].
-    Holds,
-    /// Off by more than [`AGREEMENT`] even allowing [`SIGMAS`] standard errors.
-    Fails,
-    /// Neither: the Monte Carlo error is too large to tell.
-    Undecided,
-}
-
-impl Verdict {
-    /// The name in columns and reports.
-    pub fn name(self) -> &'static str {
-        match self {
-            Verdict::Holds => "holds",
-            Verdict::Fails => "fails",
-            Verdict::Undecided => "undecided",
-        }
-    }
-}
-
-/// `model / mc` and the verdict, given the largest single path's share `tail` of the Monte
-/// Carlo value. Removing that path would move the value by about that fraction, so the
-/// Monte Carlo value is taken as known to `u = max(SIGMAS σ, tail |mc|)`. The model holds
-/// within [`AGREEMENT`] of it (and only where `tail` ≤ [`TAIL_SHARE`] and `SIGMAS σ` ≤
-/// [`AGREEMENT`] of it, so that 10 % can be told apart). It fails where it
-/// is further off than that even after `u`.
-fn compare(model: f64, mc: Estimate, tail: f64) -> (Option<f64>, Verdict) {
-    if mc.mean == 0.0 {
-        return (None, if model == 0.0 { Verdict::Holds } else { Verdict::Fails });
-    }
-    let scale = mc.mean.abs();
-    let u = (SIGMAS * mc.stderr).max(tail * scale);
-    let off = (model - mc.mean).abs();
-    // Holding needs a Monte Carlo value known well enough to tell 10 % apart.
-    let verdict = if off <= AGREEMENT * scale && tail <= TAIL_SHARE && SIGMAS * mc.stderr <= AGREEMENT * scale
-    {
-        Verdict::Holds
-    } else if off - u > AGREEMENT * scale {
-        Verdict::Fails
-    } else {
-        Verdict::Undecided
-    };
-    (Some(model / mc.mean), verdict)
-}
-
-/// One quantity of one reading at one range, compared.
-#[derive(Debug, Clone, Copy)]
-pub(crate) struct Point {
-    pub model: Option<f64>,
-    pub mc: Option<Estimate>,
-    /// `model / mc`, where both exist and `mc ≠ 0`.
-    pub ratio: Option<f64>,
-    /// Where there is nothing to compare (no model or Monte Carlo value): `Undecided`.
-    pub verdict: Verdict,
-}
-
-impl Point {
-    /// `(model − mc) / |mc|`.
-    pub fn relative_error(&self) -> Option<f64> {
-        let (m, mc) = (self.model?, self.mc?);
-        (mc.mean != 0.0).then(|| (m - mc.mean) / mc.mean.abs())
-    }
-}
-
-/// Quantity `q` of reading `k` at `row`.
-pub(crate) fn point(row: &Row, q: &Quantity, k: usize) -> Point {
-    let model = (q.model)(&row.models[k]).filter(|x| x.is_finite());
-    let mc = (q.mc)(&row.monte_carlo);
-    match (model, mc) {
-        (Some(m), Some(e)) => {
-            let (ratio, verdict) = compare(m, e, row.monte_carlo.largest_path_share);
-            Point { model, mc, ratio, verdict }
-        }
-        _ => Point { model, mc, ratio: None, verdict: Verdict::Undecided },
-    }
-}
 
 /// One finding: a quantity under a reading over all ranges.
 #[derive(Debug, Clone, Serialize)]
@@ -276,285 +41,6 @@ struct Finding {
     ratio_min: Option<f64>,
     ratio_max: Option<f64>,
     text: String,
-}
-
-/// How a sampled detection distance moves the Monte Carlo values (for bounds): `|C|` and `E`
-/// by that many standard errors each.
-#[derive(Debug, Clone, Copy, Default)]
-pub(crate) struct Shift {
-    pub contrast: f64,
-    pub energy: f64,
-}
-
-/// One sampled range of a Monte Carlo curve, as its detection distance reads it.
-#[derive(Debug, Clone, Copy)]
-pub(crate) struct CurveSample {
-    pub range_m: f64,
-    pub contrast: Option<Estimate>,
-    /// The received illuminance `E_Rsum` [lx] and its standard error.
-    pub e_lx: Estimate,
-}
-
-impl Row {
-    pub(crate) fn sample(&self) -> CurveSample {
-        CurveSample {
-            range_m: self.range_m,
-            contrast: self.monte_carlo.contrast,
-            e_lx: self.monte_carlo.e_rsum_lx,
-        }
-    }
-}
-
-/// The detection distance of a sampled curve (docs/model.md §7), the last range where `E ≥ E_th` and
-/// `|C| ≥ C_th`, refined by linear interpolation towards the next, undetectable range;
-/// `shift` moves `|C|` and `E` by so many standard errors (for bounds).
-pub(crate) fn sampled_dd(points: &[CurveSample], e_th: f64, c_th: f64, shift: Shift) -> Option<f64> {
-    let mut dd = None;
-    for (k, r) in points.iter().enumerate() {
-        let Some(m) = margin(r, e_th, c_th, shift) else { continue };
-        if m >= 0.0 {
-            dd = Some(match points.get(k + 1).and_then(|n| margin(n, e_th, c_th, shift).map(|mn| (n, mn))) {
-                Some((n, mn)) if mn < 0.0 => r.range_m + (n.range_m - r.range_m) * m / (m - mn),
-                _ => r.range_m,
-            });
-        }
-    }
-    dd
-}
-
-/// How far the Monte Carlo values at `r` are above both thresholds (the smaller relative
-/// margin; negative: undetectable), `|C|` and `E` moved by `shift`.
-fn margin(r: &CurveSample, e_th: f64, c_th: f64, shift: Shift) -> Option<f64> {
-    let c = r.contrast?;
-    let e = r.e_lx;
-    Some(
-        ((c.mean.abs() + shift.contrast * c.stderr) / c_th - 1.0)
-            .min((e.mean + shift.energy * e.stderr) / e_th - 1.0),
-    )
-}
-
-/// The detection distance of a Monte Carlo curve sampled at ranges (sorted), with the
-/// interval that moving `|C|` by ∓[`SIGMAS`] standard errors gives.
-#[derive(Debug, Clone, Copy, Serialize)]
-pub(crate) struct SampledDetection {
-    pub monte_carlo_m: Option<f64>,
-    pub monte_carlo_low_m: Option<f64>,
-    pub monte_carlo_high_m: Option<f64>,
-    /// Still detectable at the last sampled range: the detection distance is at least that.
-    pub beyond_last_range: bool,
-}
-
-impl SampledDetection {
-    /// The detection of `points` at the thresholds `e_th` [lx] and `c_th`.
-    pub fn of(points: &[CurveSample], e_th: f64, c_th: f64) -> Self {
-        let contrast = |k: f64| Shift { contrast: k * SIGMAS, energy: 0.0 };
-        SampledDetection {
-            monte_carlo_m: sampled_dd(points, e_th, c_th, Shift::default()),
-            monte_carlo_low_m: sampled_dd(points, e_th, c_th, contrast(-1.0)),
-            monte_carlo_high_m: sampled_dd(points, e_th, c_th, contrast(1.0)),
-            beyond_last_range: points
-                .last()
-                .and_then(|l| margin(l, e_th, c_th, Shift::default()))
-                .is_some_and(|m| m >= 0.0),
-        }
-    }
-}
-
-/// The detection distances of one check: each reading's (the model's own scan) and Monte
-/// Carlo's over the sampled ranges.
-#[derive(Debug, Clone, Serialize)]
-pub(crate) struct Detection {
-    /// Each reading's, in the order of [`READINGS`] (by name in JSON).
-    #[serde(serialize_with = "dd_by_reading")]
-    pub models_m: Vec<Option<f64>>,
-    pub monte_carlo_m: Option<f64>,
-    pub monte_carlo_low_m: Option<f64>,
-    pub monte_carlo_high_m: Option<f64>,
-    /// Monte Carlo's target is still detectable at the last sampled range: its detection
-    /// distance is at least [`Detection::last_range_m`], not the number above.
-    pub beyond_last_range: bool,
-    pub last_range_m: f64,
-    pub monte_carlo_note: String,
-}
-
-fn dd_by_reading<S: serde::Serializer>(values: &[Option<f64>], s: S) -> Result<S::Ok, S::Error> {
-    let mut m = s.serialize_map(Some(values.len()))?;
-    for (r, v) in READINGS.iter().zip(values) {
-        m.serialize_entry(r.name, v)?;
-    }
-    m.end()
-}
-
-impl Detection {
-    fn of(rows: &[Row], models: &[Model], options: &ModelOptions) -> anyhow::Result<Self> {
-        let th = options.thresholds;
-        let (e_th, c_th) = (th.energy_lx(), th.contrast());
-        let models_m = models
-            .iter()
-            .map(|m| Ok(m.detect()?.detection_distance_m))
-            .collect::<anyhow::Result<Vec<_>>>()?;
-        let last = rows.last().context("no ranges")?;
-        let points: Vec<CurveSample> = rows.iter().map(Row::sample).collect();
-        let sampled = SampledDetection::of(&points, e_th, c_th);
-        Ok(Detection {
-            models_m,
-            monte_carlo_m: sampled.monte_carlo_m,
-            monte_carlo_low_m: sampled.monte_carlo_low_m,
-            monte_carlo_high_m: sampled.monte_carlo_high_m,
-            beyond_last_range: sampled.beyond_last_range,
-            last_range_m: last.range_m,
-            monte_carlo_note: format!(
-                "interpolated between the {} sampled ranges; low/high: |C| moved by ∓{SIGMAS} standard errors",
-                rows.len()
-            ),
-        })
-    }
-
-    /// Monte Carlo's detection distance in words: a number with its interval, or "at least R".
-    pub fn monte_carlo_text(&self) -> String {
-        let dd = |v: Option<f64>| v.map_or("none".to_string(), |x| format!("{} m", num(x)));
-        if self.beyond_last_range {
-            format!("at least {} m (still detectable at the last range)", num(self.last_range_m))
-        } else {
-            format!(
-                "{} ({} … {})",
-                dd(self.monte_carlo_m),
-                dd(self.monte_carlo_low_m),
-                dd(self.monte_carlo_high_m)
-            )
-        }
-    }
-}
-
-/// One check of the readings against Monte Carlo on one scene.
-pub(crate) struct Check<'a> {
-    pub scene: &'a Scene,
-    pub options: ModelOptions,
-    pub ranges_m: &'a [f64],
-    /// Paths of the background run, and of each range's run unless `range_samples` says.
-    pub samples: u64,
-    /// Paths of each range's run with the board, one a range (`None`: `samples` each).
-    pub range_samples: Option<&'a [u64]>,
-    pub transport: &'a TransportArgs,
-    pub geometry: &'a GeometryArgs,
-}
-
-/// What a check found.
-pub(crate) struct Checked {
-    pub rows: Vec<Row>,
-    /// One model a reading, in the order of [`READINGS`].
-    pub models: Vec<Model>,
-    pub detection: Detection,
-}
-
-impl Check<'_> {
-    /// Paths the check traces (what its progress counts to).
-    pub fn paths(&self) -> u64 {
-        let per_run = |n: u64| {
-            if self.transport.estimator == crate::args::EstimatorArg::Combined { 2 * n } else { n }
-        };
-        per_run(self.samples) + (0..self.ranges_m.len()).map(|k| per_run(self.samples_at(k))).sum::<u64>()
-    }
-
-    /// Paths of range `k`'s run with the board.
-    fn samples_at(&self, k: usize) -> u64 {
-        self.range_samples.and_then(|s| s.get(k).copied()).unwrap_or(self.samples)
-    }
-
-    /// Runs the check; `progress(done, note)` counts the paths traced so far.
-    pub fn run(&self, progress: &(dyn Fn(u64, &str) + Sync)) -> anyhow::Result<Checked> {
-        let scene = self.scene;
-        ensure!(!self.ranges_m.is_empty(), "no ranges to check");
-        for &r in self.ranges_m {
-            ensure!(r.is_finite() && r > 0.0, "every range must be positive and finite, got {r} m");
-        }
-        if let Some(s) = self.range_samples {
-            ensure!(s.len() == self.ranges_m.len(), "one path count a range is needed");
-        }
-        for n in std::iter::once(self.samples).chain((0..self.ranges_m.len()).map(|k| self.samples_at(k))) {
-            ensure!(n >= 2, "--samples must be at least 2 (a standard error needs two), got {n}");
-            ensure!(
-                n <= MAX_SAMPLES,
-                "--samples {n} is more than the limit of {MAX_SAMPLES} paths per range and run"
-            );
-        }
-        let trace = settings(self.transport)?;
-        let models =
-            READINGS.iter().map(|r| r.model(scene, self.options)).collect::<anyhow::Result<Vec<_>>>()?;
-        let per_run = |n: u64| {
-            if self.transport.estimator == crate::args::EstimatorArg::Combined { 2 * n } else { n }
-        };
-
-        // The background has no target: one run serves every range.
-        let (_, pool) = surfaces(self.geometry, scene)?;
-        let open = mc_scene(scene, None, pool)?;
-        let estimator = super::transport::estimator(self.transport)?;
-        let seed = self.transport.seed;
-        let background = estimator.estimate(
-            &open,
-            trace,
-            UnitVec3::Z,
-            self.samples,
-            seed,
-            BACKGROUND_STREAM,
-            |done, _, s| {
-                progress(
-                    done,
-                    &format!("background ±{:.1} %", 100.0 * RayEstimate::from_sums(s).total.relative_error()),
-                )
-            },
-        );
-        let l2e = scene.camera.luminance_to_illuminance();
-        let mut rows = Vec::with_capacity(self.ranges_m.len());
-        for (k, &r) in self.ranges_m.iter().enumerate() {
-            let mut at = scene.clone();
-            at.target = at.target.at_range(r).with_context(|| format!("the target at {} m", num(r)))?;
-            let (board, pool) = surfaces(self.geometry, &at)?;
-            let mc = mc_scene(&at, Some(board), pool)?;
-            let done = per_run(self.samples) + (0..k).map(|j| per_run(self.samples_at(j))).sum::<u64>();
-            let with_target = estimator.estimate(
-                &mc,
-                trace,
-                UnitVec3::Z,
-                self.samples_at(k),
-                seed,
-                2 * k as u64,
-                |d, _, s| {
-                    progress(
-                        done + d,
-                        &format!(
-                            "{} m ±{:.1} %",
-                            num(r),
-                            100.0 * RayEstimate::from_sums(s).total.relative_error()
-                        ),
-                    )
-                },
-            );
-            let los = uwllf_montecarlo::LineOfSightEstimate { with_target, background };
-            let lt = los.target_luminance();
-            rows.push(Row {
-                range_m: r,
-                range_al: scene.water.range_al(r),
-                monte_carlo: McValues {
-                    e_rsum_lx: Estimate { mean: lt.mean * l2e, stderr: lt.stderr * l2e },
-                    target_luminance_cd_m2: lt,
-                    target_direct_luminance_cd_m2: with_target.target_direct,
-                    path_luminance_cd_m2: los.path_luminance(),
-                    single_scatter_path_luminance_cd_m2: with_target.path_single,
-                    background_luminance_cd_m2: los.background_luminance(),
-                    single_scatter_background_luminance_cd_m2: background.path_single,
-                    contrast: los.contrast(),
-                    largest_path_share: with_target.largest_share.max(background.largest_share),
-                },
-                models: models
-                    .iter()
-                    .map(|m| Ok(ModelValues::of(&m.evaluate_range(r)?)))
-                    .collect::<anyhow::Result<Vec<_>>>()?,
-            });
-        }
-        let detection = Detection::of(&rows, &models, &self.options)?;
-        Ok(Checked { rows, models, detection })
-    }
 }
 
 /// The ranges of `a` [m]: `--ranges-m`, `--ranges-al` in AL of the scenario's `c_ref`, or
@@ -584,14 +70,16 @@ pub fn run(a: &ValidateArgs) -> anyhow::Result<ExitCode> {
         ensure!(r.is_finite() && r > 0.0, "--ranges-m: every range must be positive and finite, got {r} m");
     }
     let samples = a.samples.unwrap_or(DEFAULT_SAMPLES);
+    let transport = TransportOptions::from(&a.transport);
+    let geometry = GeometryOptions::from(&a.geometry);
     let check = Check {
         scene: &scene,
         options,
         ranges_m: &ranges,
         samples,
         range_samples: None,
-        transport: &a.transport,
-        geometry: &a.geometry,
+        transport: &transport,
+        geometry: &geometry,
     };
     // Checks the arguments before anything is written.
     ensure!(samples >= 2, "--samples must be at least 2 (a standard error needs two), got {samples}");
@@ -600,9 +88,9 @@ pub fn run(a: &ValidateArgs) -> anyhow::Result<ExitCode> {
         "--samples {samples} is more than the limit of {MAX_SAMPLES} paths per range and run \
          (about an hour of tracing per range)"
     );
-    settings(&a.transport)?;
-    super::transport::estimator(&a.transport)?;
-    surfaces(&a.geometry, &scene)?;
+    transport.settings()?;
+    transport.estimator()?;
+    geometry.surfaces(&scene)?;
     let mut staging = Staging::begin(&a.output, "validate", a.force.force)?;
     let bar = Bar::new("validate", crate::progress::quiet());
     let start = Instant::now();
@@ -703,11 +191,6 @@ fn findings(rows: &[Row]) -> Vec<Finding> {
         }
     }
     out
-}
-
-/// A number for a CSV cell: empty where it is not finite.
-pub(crate) fn cell(x: f64) -> String {
-    if x.is_finite() { format!("{x:e}") } else { String::new() }
 }
 
 fn csv(rows: &[Row]) -> anyhow::Result<String> {
@@ -921,30 +404,4 @@ fn report(
     let header: Vec<&str> = header.iter().map(String::as_str).collect();
     r.table(&header, &body);
     r.to_html()
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn verdicts_allow_for_the_monte_carlo_error() {
-        let e = |mean, stderr| Estimate { mean, stderr };
-        assert_eq!(compare(1.05, e(1.0, 0.01), 0.0).1, Verdict::Holds);
-        assert_eq!(compare(2.0, e(1.0, 0.01), 0.0).1, Verdict::Fails);
-        // 30 % off but the Monte Carlo value is only known to 20 %: cannot tell.
-        assert_eq!(compare(1.3, e(1.0, 0.2), 0.0).1, Verdict::Undecided);
-        assert_eq!(compare(0.0, e(0.0, 0.0), 0.0).1, Verdict::Holds);
-        assert_eq!(compare(1.0, e(0.0, 0.0), 0.0), (None, Verdict::Fails));
-        // A heavy tail: within 10 % is not good enough to hold, a factor 4 still fails.
-        assert_eq!(compare(1.05, e(1.0, 0.01), 0.3).1, Verdict::Undecided);
-        assert_eq!(compare(4.0, e(1.0, 0.05), 0.3).1, Verdict::Fails);
-        assert_eq!(compare(1.3, e(1.0, 0.01), 0.3).1, Verdict::Undecided);
-        // Equal means, but the Monte Carlo value is known to ±100 %: cannot tell.
-        assert_eq!(compare(0.07, e(0.068, 0.067), 0.03).1, Verdict::Undecided);
-        // One path holding nearly all of a value with a huge error: nothing can be said.
-        assert_eq!(compare(8.0, e(331.0, 320.0), 0.97).1, Verdict::Undecided);
-        // A contrast of the wrong sign, known well, fails.
-        assert_eq!(compare(0.5, e(-0.7, 0.05), 0.05).1, Verdict::Fails);
-    }
 }

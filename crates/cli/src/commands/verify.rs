@@ -15,11 +15,12 @@ use uwllf_model::ModelOptions;
 use uwllf_montecarlo::Estimate;
 use uwllf_optics::Scene;
 use uwllf_report::{NoteKind, Report};
+use uwllf_workflow::geometry::GeometryOptions;
+use uwllf_workflow::transport::TransportOptions;
 
 use super::validate::{
     Check, Checked, Point, QUANTITIES, READINGS, SIGMAS, Shift, Verdict, point, sampled_dd,
 };
-use crate::args::{GeometryArgs, TransportArgs};
 use crate::output::num;
 
 /// Paths per range and run when `--samples` is not given: about 5 % standard error on every
@@ -143,7 +144,7 @@ pub struct DetectionCheck {
 /// The checks' settings from the command line.
 pub struct Settings<'a> {
     pub samples: u64,
-    pub transport: &'a TransportArgs,
+    pub transport: &'a TransportOptions,
     pub options: ModelOptions,
     pub design_range_m: f64,
     /// The required thresholds (margins included): `X·E_th` [lx], `Y·C_th`.
@@ -178,14 +179,10 @@ pub fn ranges(design_range_m: f64, model_dd_m: Option<f64>) -> Vec<f64> {
     vec![near, 0.5 * (near + r), r, r + 0.5 * (far - r), far]
 }
 
-/// The geometry of the check: the board the scenario's target, plain, in open water.
-fn open_water() -> GeometryArgs {
-    #[derive(clap::Parser)]
-    struct Defaults {
-        #[command(flatten)]
-        geometry: GeometryArgs,
-    }
-    <Defaults as clap::Parser>::parse_from(["design"]).geometry
+/// The geometry of the check: the board the scenario's target, plain, in open water (the
+/// command line's defaults).
+fn open_water() -> GeometryOptions {
+    GeometryOptions::default()
 }
 
 /// The index in [`READINGS`] of the reading that is `options` itself.

@@ -8,7 +8,7 @@ use std::io::Write;
 use std::os::unix::fs::MetadataExt as _;
 use std::path::{Path, PathBuf};
 
-use anyhow::{Context, bail};
+use crate::error::{Error, IoContext, Result};
 use rustix::fs::{FlockOperation, flock};
 
 /// A held lock on one run directory; dropping it removes the lock file and releases it.
@@ -20,14 +20,14 @@ pub struct RunLock {
 }
 
 /// The directory `target` lies in (`.` for a bare name) and its file name.
-pub fn parent_and_name(target: &Path) -> anyhow::Result<(PathBuf, String)> {
+pub fn parent_and_name(target: &Path) -> Result<(PathBuf, String)> {
     let parent = match target.parent() {
         Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
         _ => PathBuf::from("."),
     };
     let name = target
         .file_name()
-        .with_context(|| format!("the output directory {} needs a name", target.display()))?
+        .ok_or_else(|| Error::OutputDir(format!("the output directory {} needs a name", target.display())))?
         .to_string_lossy()
         .to_string();
     Ok((parent, name))
@@ -36,9 +36,9 @@ pub fn parent_and_name(target: &Path) -> anyhow::Result<(PathBuf, String)> {
 impl RunLock {
     /// Takes the lock of `target` (the file `NAME.lock` beside it, created with its parent
     /// directory if missing), or fails naming `target` when another run holds it.
-    pub fn take(target: &Path) -> anyhow::Result<Self> {
+    pub fn take(target: &Path) -> Result<Self> {
         let (parent, name) = parent_and_name(target)?;
-        fs::create_dir_all(&parent).with_context(|| format!("creating {}", parent.display()))?;
+        fs::create_dir_all(&parent).io(|| format!("creating {}", parent.display()))?;
         let path = parent.join(format!("{name}.lock"));
         // A holder removes the file before it lets go, so the file we locked may be gone or
         // replaced; then we lock whatever is there now. Each turn means another run finished.
@@ -49,7 +49,7 @@ impl RunLock {
                 .create(true)
                 .truncate(false)
                 .open(&path)
-                .with_context(|| format!("opening the lock {}", path.display()))?;
+                .io(|| format!("opening the lock {}", path.display()))?;
             match flock(&file, FlockOperation::NonBlockingLockExclusive) {
                 Ok(()) => {}
                 Err(e) if e == rustix::io::Errno::WOULDBLOCK => {
@@ -58,17 +58,16 @@ impl RunLock {
                         "" => String::new(),
                         p => format!(" (process {p})"),
                     };
-                    bail!(
+                    return Err(Error::OutputDir(format!(
                         "another run{who} is writing {}; wait for it or choose another -o",
                         target.display()
-                    );
+                    )));
                 }
                 Err(e) => {
-                    return Err(std::io::Error::from(e))
-                        .with_context(|| format!("locking {}", path.display()));
+                    return Err(std::io::Error::from(e)).io(|| format!("locking {}", path.display()));
                 }
             }
-            let locked = file.metadata().with_context(|| format!("reading {}", path.display()))?;
+            let locked = file.metadata().io(|| format!("reading {}", path.display()))?;
             let current = fs::metadata(&path);
             if current.is_ok_and(|m| m.dev() == locked.dev() && m.ino() == locked.ino()) {
                 // For people reading the lock: who holds it.
@@ -77,7 +76,7 @@ impl RunLock {
                 return Ok(RunLock { _held: file, path });
             }
         }
-        bail!("cannot take the lock {}", path.display())
+        Err(Error::OutputDir(format!("cannot take the lock {}", path.display())))
     }
 }
 

@@ -11,7 +11,7 @@ use std::fs;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-use anyhow::{Context, bail};
+use crate::error::{Error, IoContext, Result};
 
 use crate::lock::{RunLock, parent_and_name};
 
@@ -35,13 +35,13 @@ impl Staging {
     /// lock (refusing a live run's), refuses a `target` that is not replaceable
     /// ([`check_replaceable`]), removes what killed runs of `target` left, and creates the
     /// temporary directory beside it with the marker.
-    pub fn begin(target: &Path, command: &str, force: bool) -> anyhow::Result<Self> {
+    pub fn begin(target: &Path, command: &str, force: bool) -> Result<Self> {
         let lock = RunLock::take(target)?;
         check_replaceable(target, command, force)?;
         let (parent, name) = parent_and_name(target)?;
         remove_leftovers(&parent, &name)?;
         let temp = parent.join(format!(".{name}.partial-{}", std::process::id()));
-        fs::create_dir_all(&temp).with_context(|| format!("creating {}", temp.display()))?;
+        fs::create_dir_all(&temp).io(|| format!("creating {}", temp.display()))?;
         let s = Staging {
             target: target.to_path_buf(),
             temp,
@@ -55,13 +55,13 @@ impl Staging {
     }
 
     /// Writes `bytes` as `name` (a relative path) inside the run.
-    pub fn write(&mut self, name: &str, bytes: &[u8]) -> anyhow::Result<()> {
+    pub fn write(&mut self, name: &str, bytes: &[u8]) -> Result<()> {
         let path = self.temp.join(name);
         if let Some(dir) = path.parent() {
-            fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+            fs::create_dir_all(dir).io(|| format!("creating {}", dir.display()))?;
         }
-        let mut f = fs::File::create(&path).with_context(|| format!("writing {}", path.display()))?;
-        f.write_all(bytes).with_context(|| format!("writing {}", path.display()))?;
+        let mut f = fs::File::create(&path).io(|| format!("writing {}", path.display()))?;
+        f.write_all(bytes).io(|| format!("writing {}", path.display()))?;
         self.written.push(PathBuf::from(name));
         Ok(())
     }
@@ -73,7 +73,7 @@ impl Staging {
 
     /// Moves the finished run into place (replacing what [`check_replaceable`] allows, checked
     /// again now) and releases the lock.
-    pub fn commit(self) -> anyhow::Result<PathBuf> {
+    pub fn commit(self) -> Result<PathBuf> {
         check_replaceable(&self.target, &self.command, self.force)?;
         let old = self.temp.with_file_name(format!(
             "{}.old",
@@ -82,10 +82,10 @@ impl Staging {
         let earlier = fs::symlink_metadata(&self.target).is_ok();
         if earlier {
             fs::rename(&self.target, &old)
-                .with_context(|| format!("moving the earlier {} aside", self.target.display()))?;
+                .io(|| format!("moving the earlier {} aside", self.target.display()))?;
         }
         fs::rename(&self.temp, &self.target)
-            .with_context(|| format!("moving the run into {}", self.target.display()))?;
+            .io(|| format!("moving the run into {}", self.target.display()))?;
         if earlier {
             remove_any(&old)?;
         }
@@ -106,13 +106,13 @@ impl Drop for Staging {
 /// simulate`): the lock, then the same rule as [`Staging::begin`]; a directory replaced with
 /// `--force` is removed, and the directory is created with its marker. Hold the lock while
 /// writing.
-pub fn claim_in_place(target: &Path, command: &str, force: bool) -> anyhow::Result<RunLock> {
+pub fn claim_in_place(target: &Path, command: &str, force: bool) -> Result<RunLock> {
     let lock = RunLock::take(target)?;
     match check_replaceable(target, command, force)? {
         Existing::Foreign => remove_any(target)?,
         Existing::None | Existing::Empty | Existing::Own => {}
     }
-    fs::create_dir_all(target).with_context(|| format!("creating {}", target.display()))?;
+    fs::create_dir_all(target).io(|| format!("creating {}", target.display()))?;
     write_marker(target, command)?;
     Ok(lock)
 }
@@ -133,14 +133,14 @@ pub enum Existing {
 /// Whether `command` may replace what is at `target`: nothing, an empty directory or a
 /// directory with `command`'s marker, or anything at all with `force`. Refusals name `target`
 /// and `--force`.
-pub fn check_replaceable(target: &Path, command: &str, force: bool) -> anyhow::Result<Existing> {
+pub fn check_replaceable(target: &Path, command: &str, force: bool) -> Result<Existing> {
     let meta = match fs::symlink_metadata(target) {
         Ok(m) => m,
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Existing::None),
-        Err(e) => return Err(e).with_context(|| format!("reading {}", target.display())),
+        Err(e) => return Err(e).io(|| format!("reading {}", target.display())),
     };
     let what = if meta.is_dir() {
-        let mut entries = fs::read_dir(target).with_context(|| format!("reading {}", target.display()))?;
+        let mut entries = fs::read_dir(target).io(|| format!("reading {}", target.display()))?;
         if entries.next().is_none() {
             return Ok(Existing::Empty);
         }
@@ -155,38 +155,38 @@ pub fn check_replaceable(target: &Path, command: &str, force: bool) -> anyhow::R
     if force {
         return Ok(Existing::Foreign);
     }
-    bail!(
+    Err(Error::OutputDir(format!(
         "{} exists and is {what}; refusing to replace it with the output of `uwllf {command}`: \
          choose another -o, or pass --force to replace it",
         target.display()
-    )
+    )))
 }
 
 /// The command named by the marker of the directory `dir`, if it has a readable one.
-pub(crate) fn marker_command(dir: &Path) -> Option<String> {
+pub fn marker_command(dir: &Path) -> Option<String> {
     let text = fs::read_to_string(dir.join(MARKER)).ok()?;
     let v: serde_json::Value = serde_json::from_str(&text).ok()?;
     v.get("command")?.as_str().map(String::from)
 }
 
-fn write_marker(dir: &Path, command: &str) -> anyhow::Result<()> {
+fn write_marker(dir: &Path, command: &str) -> Result<()> {
     let text = serde_json::json!({ "uwllf_version": env!("CARGO_PKG_VERSION"), "command": command });
     let path = dir.join(MARKER);
-    fs::write(&path, format!("{text}\n")).with_context(|| format!("writing {}", path.display()))
+    fs::write(&path, format!("{text}\n")).io(|| format!("writing {}", path.display()))
 }
 
 /// Removes a file, a link or a whole directory.
-fn remove_any(path: &Path) -> anyhow::Result<()> {
+fn remove_any(path: &Path) -> Result<()> {
     let is_dir = fs::symlink_metadata(path).is_ok_and(|m| m.is_dir());
     if is_dir { fs::remove_dir_all(path) } else { fs::remove_file(path) }
-        .with_context(|| format!("removing {}", path.display()))
+        .io(|| format!("removing {}", path.display()))
 }
 
 /// Removes the `.NAME.partial-PID` directories (and their `.old` siblings) that killed runs of
 /// `NAME` left in `parent`; called holding the lock, so no live run owns any of them.
-fn remove_leftovers(parent: &Path, name: &str) -> anyhow::Result<()> {
+fn remove_leftovers(parent: &Path, name: &str) -> Result<()> {
     let prefix = format!(".{name}.partial-");
-    let entries = fs::read_dir(parent).with_context(|| format!("reading {}", parent.display()))?;
+    let entries = fs::read_dir(parent).io(|| format!("reading {}", parent.display()))?;
     for entry in entries.flatten() {
         if entry.file_name().to_string_lossy().starts_with(&prefix) {
             remove_any(&entry.path())?;

@@ -5,7 +5,7 @@
 
 use std::path::Path;
 
-use anyhow::Context;
+use crate::error::{Error, Result};
 
 /// The file in a run directory that records the options of its run: JSON
 /// `{"uwllf_version": …, "command": …, "options": {"--seed": "1", …}}`.
@@ -29,42 +29,65 @@ pub fn check_and_record(
     command: &str,
     options: &[(&str, String)],
     force: bool,
-) -> anyhow::Result<Resume> {
-    let path = dir.join(OPTIONS_FILE);
-    let recorded: Option<serde_json::Value> =
-        std::fs::read_to_string(&path).ok().and_then(|t| serde_json::from_str(&t).ok());
-    let resume = match recorded.as_ref().and_then(|v| v.get("options")).and_then(|o| o.as_object()) {
+) -> Result<Resume> {
+    let resume = match differences(dir, options) {
         None => Resume::StartOver,
-        Some(old) => {
-            let mut changed = Vec::new();
-            for (flag, new) in options {
-                let was = old.get(*flag).and_then(|v| v.as_str());
-                if was != Some(new.as_str()) {
-                    changed.push(format!("{flag} was {} and is now {new}", was.unwrap_or("not recorded")));
-                }
-            }
-            match (changed.is_empty(), force) {
-                (true, _) => Resume::Same,
-                (false, true) => Resume::StartOver,
-                (false, false) => anyhow::bail!(
-                    "{} holds a run of `uwllf {command}` with other options: {}; resuming would mix \
-                     the two. Rerun with the run's options to resume it, or pass --force to start over",
-                    dir.display(),
-                    changed.join("; ")
-                ),
-            }
-        }
+        Some(changed) => match (changed.is_empty(), force) {
+            (true, _) => Resume::Same,
+            (false, true) => Resume::StartOver,
+            (false, false) => return Err(refusal(dir, command, &changed)),
+        },
     };
+    let path = dir.join(OPTIONS_FILE);
     let options: serde_json::Map<String, serde_json::Value> =
         options.iter().map(|(k, v)| (k.to_string(), serde_json::Value::String(v.clone()))).collect();
     let text = serde_json::to_string_pretty(&serde_json::json!({
         "uwllf_version": env!("CARGO_PKG_VERSION"),
         "command": command,
         "options": options,
-    }))? + "\n";
-    crate::output::write_atomic(&path, &text)
-        .with_context(|| format!("recording the options in {}", dir.display()))?;
+    }))
+    .expect("JSON of strings")
+        + "\n";
+    crate::error::write_atomic(&path, text.as_bytes())?;
     Ok(resume)
+}
+
+/// Refuses `dir` unless it records exactly `options` (a worker of a run that another process
+/// started checks this before it writes into the run); records nothing.
+pub fn check_recorded(dir: &Path, command: &str, options: &[(&str, String)]) -> Result<()> {
+    match differences(dir, options) {
+        Some(changed) if changed.is_empty() => Ok(()),
+        Some(changed) => Err(refusal(dir, command, &changed)),
+        None => Err(Error::OutputDir(format!(
+            "{} records no options of `uwllf {command}` ({OPTIONS_FILE}): open the run first",
+            dir.display()
+        ))),
+    }
+}
+
+/// Each option of `options` whose recorded value in `dir` differs, in words; `None` where
+/// `dir` records no options.
+fn differences(dir: &Path, options: &[(&str, String)]) -> Option<Vec<String>> {
+    let recorded: serde_json::Value =
+        std::fs::read_to_string(dir.join(OPTIONS_FILE)).ok().and_then(|t| serde_json::from_str(&t).ok())?;
+    let old = recorded.get("options")?.as_object()?;
+    let mut changed = Vec::new();
+    for (flag, new) in options {
+        let was = old.get(*flag).and_then(|v| v.as_str());
+        if was != Some(new.as_str()) {
+            changed.push(format!("{flag} was {} and is now {new}", was.unwrap_or("not recorded")));
+        }
+    }
+    Some(changed)
+}
+
+fn refusal(dir: &Path, command: &str, changed: &[String]) -> Error {
+    Error::OutputDir(format!(
+        "{} holds a run of `uwllf {command}` with other options: {}; resuming would mix \
+         the two. Rerun with the run's options to resume it, or pass --force to start over",
+        dir.display(),
+        changed.join("; ")
+    ))
 }
 
 #[cfg(test)]
