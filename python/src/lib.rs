@@ -14,6 +14,7 @@ mod field;
 mod image;
 mod montecarlo;
 mod scenario;
+mod suite;
 
 use pyo3::prelude::*;
 
@@ -43,5 +44,10 @@ fn _uwllf(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(field::field, m)?)?;
     m.add_function(wrap_pyfunction!(image::render, m)?)?;
     m.add_function(wrap_pyfunction!(montecarlo::montecarlo, m)?)?;
+    m.add_function(wrap_pyfunction!(suite::suite_configurations, m)?)?;
+    m.add_function(wrap_pyfunction!(suite::suite_open, m)?)?;
+    m.add_function(wrap_pyfunction!(suite::suite_run_configuration, m)?)?;
+    m.add_function(wrap_pyfunction!(suite::suite_record_failure, m)?)?;
+    m.add_function(wrap_pyfunction!(suite::suite_assemble, m)?)?;
     Ok(())
 }

@@ -8,8 +8,44 @@ directly: results are dicts of numbers and numpy arrays whose keys carry their u
 >>> s = uwllf.Scenario.default().with_water(c_per_m=1.2)
 >>> uwllf.model(s, range_m=5.1)["contrast"]            # doctest: +SKIP
 >>> uwllf.curve(s, ranges_m=np.linspace(1, 10, 91))    # doctest: +SKIP
+
+The validation suite runs one configuration at a time (``suite_open``,
+``suite_run_configuration``, ``suite_assemble``), and ``uwllf.distributed.validate_suite`` spreads
+it over a Dask cluster.
 """
 
-from ._uwllf import Scenario, ScenarioError, __version__, curve, detect, field, model, montecarlo, render
+from ._uwllf import (
+    Scenario,
+    ScenarioError,
+    __version__,
+    curve,
+    detect,
+    field,
+    model,
+    montecarlo,
+    render,
+    suite_assemble,
+    suite_configurations,
+    suite_open,
+    suite_record_failure,
+    suite_run_configuration,
+)
 
-__all__ = ["Scenario", "ScenarioError", "__version__", "curve", "detect", "field", "model", "montecarlo", "render"]
+# `uwllf.distributed` (the suite on a Dask cluster) is imported on its own: it needs no Dask
+# to import, but it is no part of the core API.
+__all__ = [
+    "Scenario",
+    "ScenarioError",
+    "__version__",
+    "curve",
+    "detect",
+    "field",
+    "model",
+    "montecarlo",
+    "render",
+    "suite_assemble",
+    "suite_configurations",
+    "suite_open",
+    "suite_record_failure",
+    "suite_run_configuration",
+]

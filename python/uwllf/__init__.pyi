@@ -97,3 +97,79 @@ def montecarlo(
 ) -> Dict[str, Any]:
     """Photon transport on the camera axis (``uwllf montecarlo --axis``): L_T, L(0, r0),
     L(0, r2), C and their parts [cd/m²], each with ``<key>_stderr``."""
+
+def suite_configurations(
+    suite_dir: Union[str, "PathLike[str]"],
+    *,
+    only: Optional[Sequence[str]] = None,
+    ranges_al: Optional[Sequence[float]] = None,
+    pool: bool = False,
+) -> List[Dict[str, Any]]:
+    """The configurations of a validation suite (``suite.toml``, or every ``*.toml``): dicts
+    ``name``, ``file``, ``pool``, ``ranges_al`` [AL]."""
+
+def suite_open(
+    suite_dir: Union[str, "PathLike[str]"],
+    output_dir: Union[str, "PathLike[str]"],
+    *,
+    samples: int = 500_000,
+    seed: int = 1,
+    max_scatter: int = 64,
+    estimator: str = "backward",
+    ranges_al: Optional[Sequence[float]] = None,
+    pool: bool = False,
+    only: Optional[Sequence[str]] = None,
+    force: bool = False,
+) -> List[str]:
+    """Claims ``output_dir`` for the suite with these options (as ``uwllf validate --suite -o``:
+    a run with the same options is resumed, other options are refused unless ``force``) and
+    returns the names of the configurations not yet done."""
+
+def suite_run_configuration(
+    suite_dir: Union[str, "PathLike[str]"],
+    output_dir: Union[str, "PathLike[str]"],
+    name: str,
+    *,
+    samples: int = 500_000,
+    seed: int = 1,
+    max_scatter: int = 64,
+    estimator: str = "backward",
+    ranges_al: Optional[Sequence[float]] = None,
+    pool: bool = False,
+    threads: int = 1,
+) -> Dict[str, Any]:
+    """Runs one configuration into a directory ``suite_open`` claimed with the same options, on
+    ``threads`` threads of its own, GIL released: writes ``runs/NAME.json`` (or
+    ``failed/NAME.json``) and returns ``name``, ``done``, ``error``, ``wall_s``."""
+
+def suite_record_failure(
+    suite_dir: Union[str, "PathLike[str]"],
+    output_dir: Union[str, "PathLike[str]"],
+    name: str,
+    error: str,
+    *,
+    samples: int = 500_000,
+    seed: int = 1,
+    max_scatter: int = 64,
+    estimator: str = "backward",
+    ranges_al: Optional[Sequence[float]] = None,
+    pool: bool = False,
+) -> None:
+    """Records that a configuration failed for good (a row of ``errors.csv``); it stays
+    pending."""
+
+def suite_assemble(
+    suite_dir: Union[str, "PathLike[str]"],
+    output_dir: Union[str, "PathLike[str]"],
+    *,
+    samples: int = 500_000,
+    seed: int = 1,
+    max_scatter: int = 64,
+    estimator: str = "backward",
+    ranges_al: Optional[Sequence[float]] = None,
+    pool: bool = False,
+    only: Optional[Sequence[str]] = None,
+) -> Dict[str, Any]:
+    """Writes ``suite.csv``, ``suite.json``, ``detection.csv``, ``errors.csv``, ``maps/`` and
+    ``report.html`` from the configurations' files and returns ``rows`` (suite.csv's rows as
+    dicts), ``errors``, ``wall_s`` and ``written``."""

@@ -1,0 +1,249 @@
+//! `uwllf.suite_*`: the validation suite (`uwllf validate --suite`) one configuration at a
+//! time, for `uwllf.distributed` (or any scheduler): list the configurations, claim the
+//! output directory and learn what is pending, run one configuration into it (a task on a
+//! worker), record a task that failed for good, and assemble the tables. The files are the
+//! CLI's (`runs/NAME.json`, `failed/NAME.json`, `suite.csv`, …, `uwllf_workflow::suite`), so a
+//! run the CLI began can be finished here and the other way round.
+
+use std::path::PathBuf;
+
+use pyo3::prelude::*;
+use serde::Serialize;
+use uwllf_workflow::Error;
+use uwllf_workflow::suite::{self, Configuration, Outcome, SuiteDir, SuiteOptions};
+use uwllf_workflow::transport::EstimatorKind;
+
+use crate::{ScenarioError, value_error};
+
+/// The library's error as Python sees it: `ScenarioError` for a scenario that cannot be read,
+/// `OSError` for a file, `ValueError` for everything a caller can fix by changing arguments
+/// (an option, the suite, the output directory), `RuntimeError` for the rest.
+fn py_error(e: Error) -> PyErr {
+    match e {
+        Error::Scenario(s) => ScenarioError::new_err(s.to_string()),
+        Error::Io { .. } | Error::Record { .. } => pyo3::exceptions::PyOSError::new_err(e.to_string()),
+        Error::InvalidOption(_) | Error::Suite(_) | Error::OutputDir(_) => value_error(e),
+        e => pyo3::exceptions::PyRuntimeError::new_err(e.to_string()),
+    }
+}
+
+/// `value` as Python objects (through JSON: the keys and numbers of the CLI's files).
+fn to_python<'py, T: Serialize>(py: Python<'py>, value: &T) -> PyResult<Bound<'py, PyAny>> {
+    let text =
+        serde_json::to_string(value).map_err(|e| value_error(format!("serialising the result: {e}")))?;
+    py.import("json")?.call_method1("loads", (text,))
+}
+
+/// The suite's options from the keywords every `suite_*` function takes.
+#[allow(clippy::too_many_arguments)]
+fn options(
+    suite_dir: PathBuf,
+    samples: u64,
+    seed: u64,
+    max_scatter: u32,
+    estimator: &str,
+    ranges_al: Option<Vec<f64>>,
+    pool: bool,
+    only: Option<Vec<String>>,
+) -> PyResult<SuiteOptions> {
+    let mut o = SuiteOptions::new(suite_dir);
+    o.samples = samples;
+    o.transport.seed = seed;
+    o.transport.max_scatter = max_scatter;
+    o.transport.estimator = match estimator {
+        "backward" => EstimatorKind::Backward,
+        "combined" => EstimatorKind::Combined,
+        other => {
+            return Err(value_error(format!(
+                "estimator must be \"backward\" or \"combined\", got {other:?}"
+            )));
+        }
+    };
+    o.ranges_al = ranges_al;
+    o.geometry.pool = pool;
+    o.only = only.unwrap_or_default();
+    o.check().map_err(py_error)?;
+    Ok(o)
+}
+
+/// The configuration `name` of `o`'s suite.
+fn configuration(o: &SuiteOptions, name: &str) -> PyResult<Configuration> {
+    let all = suite::configurations(o).map_err(py_error)?;
+    let names: Vec<&str> = all.iter().map(|c| c.name.as_str()).collect();
+    all.iter().find(|c| c.name == name).cloned().ok_or_else(|| {
+        value_error(format!("name: no configuration `{name}` in the suite (it has {})", names.join(", ")))
+    })
+}
+
+/// The configurations of the suite in `suite_dir` (its `suite.toml`, or every `*.toml`),
+/// `only` and `ranges_al` [AL] applied: a list of dicts `name`, `file`, `pool`, `ranges_al`.
+///
+/// Raises `ValueError` for a suite that cannot be read or an unknown name in `only`.
+#[pyfunction]
+#[pyo3(signature = (suite_dir, *, only = None, ranges_al = None, pool = false))]
+pub fn suite_configurations<'py>(
+    py: Python<'py>,
+    suite_dir: PathBuf,
+    only: Option<Vec<String>>,
+    ranges_al: Option<Vec<f64>>,
+    pool: bool,
+) -> PyResult<Bound<'py, PyAny>> {
+    let o = options(suite_dir, 2, 1, 64, "backward", ranges_al, pool, only)?;
+    to_python(py, &suite::configurations(&o).map_err(py_error)?)
+}
+
+/// Claims `output_dir` for the suite with these options (as `uwllf validate --suite -o`: a new
+/// or empty directory, or a suite run of the same options, which is resumed; other options,
+/// or a directory uwllf did not write, are refused unless `force`) and returns the names of
+/// the configurations not yet done, in the suite's order. The lock is released on return: run
+/// the pending configurations with [`suite_run_configuration`], then [`suite_assemble`].
+///
+/// Raises `ValueError` for bad options or a refused directory.
+#[pyfunction]
+#[pyo3(signature = (suite_dir, output_dir, *, samples = suite::SUITE_SAMPLES, seed = 1, max_scatter = 64,
+    estimator = "backward", ranges_al = None, pool = false, only = None, force = false))]
+#[allow(clippy::too_many_arguments)]
+pub fn suite_open(
+    suite_dir: PathBuf,
+    output_dir: PathBuf,
+    samples: u64,
+    seed: u64,
+    max_scatter: u32,
+    estimator: &str,
+    ranges_al: Option<Vec<f64>>,
+    pool: bool,
+    only: Option<Vec<String>>,
+    force: bool,
+) -> PyResult<Vec<String>> {
+    let o = options(suite_dir, samples, seed, max_scatter, estimator, ranges_al, pool, only)?;
+    let all = suite::configurations(&o).map_err(py_error)?;
+    let dir = SuiteDir::open(&output_dir, &o, force).map_err(py_error)?;
+    Ok(dir.pending(&all).into_iter().map(|c| c.name).collect())
+}
+
+/// Runs the configuration `name` into `output_dir`, a directory [`suite_open`] claimed with the
+/// same options (refused otherwise), on `threads` threads of its own (a Dask worker uses its
+/// share of the cores; the result does not depend on the count: the random streams are keyed
+/// by seed and path). Writes `runs/NAME.json`, or `failed/NAME.json` when the scenario cannot
+/// be read or run, and returns a dict `name`, `done` (bool), `error` (None when done),
+/// `wall_s`. The GIL is released meanwhile.
+///
+/// Raises `ValueError` for bad arguments or a directory not claimed with these options.
+#[pyfunction]
+#[pyo3(signature = (suite_dir, output_dir, name, *, samples = suite::SUITE_SAMPLES, seed = 1, max_scatter = 64,
+    estimator = "backward", ranges_al = None, pool = false, threads = 1))]
+#[allow(clippy::too_many_arguments)]
+pub fn suite_run_configuration<'py>(
+    py: Python<'py>,
+    suite_dir: PathBuf,
+    output_dir: PathBuf,
+    name: &str,
+    samples: u64,
+    seed: u64,
+    max_scatter: u32,
+    estimator: &str,
+    ranges_al: Option<Vec<f64>>,
+    pool: bool,
+    threads: usize,
+) -> PyResult<Bound<'py, PyAny>> {
+    if !(1..=1024).contains(&threads) {
+        return Err(value_error(format!("threads must lie in 1 … 1024, got {threads}")));
+    }
+    let o = options(suite_dir, samples, seed, max_scatter, estimator, ranges_al, pool, None)?;
+    let c = configuration(&o, name)?;
+    let workers = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(format!("starting {threads} threads: {e}")))?;
+    let outcome = py
+        .detach(|| workers.install(|| suite::run_configuration(&output_dir, &c, &o, &|_, _| {})))
+        .map_err(py_error)?;
+    #[derive(Serialize)]
+    struct Ran<'a> {
+        name: &'a str,
+        done: bool,
+        error: Option<&'a str>,
+        wall_s: Option<f64>,
+    }
+    let ran = match &outcome {
+        Outcome::Done(run) => Ran { name, done: true, error: None, wall_s: Some(run.wall_s) },
+        Outcome::Failed(f) => Ran { name, done: false, error: Some(&f.error), wall_s: None },
+    };
+    to_python(py, &ran)
+}
+
+/// Records that the configuration `name` failed with `error` (`failed/NAME.json`, a row of
+/// `errors.csv`): for a task that still failed after its retries (a worker that died), so
+/// that nothing is dropped silently. The configuration stays pending.
+///
+/// Raises `ValueError` for bad arguments or a directory not claimed with these options.
+#[pyfunction]
+#[pyo3(signature = (suite_dir, output_dir, name, error, *, samples = suite::SUITE_SAMPLES, seed = 1,
+    max_scatter = 64, estimator = "backward", ranges_al = None, pool = false))]
+#[allow(clippy::too_many_arguments)]
+pub fn suite_record_failure(
+    suite_dir: PathBuf,
+    output_dir: PathBuf,
+    name: &str,
+    error: &str,
+    samples: u64,
+    seed: u64,
+    max_scatter: u32,
+    estimator: &str,
+    ranges_al: Option<Vec<f64>>,
+    pool: bool,
+) -> PyResult<()> {
+    let o = options(suite_dir, samples, seed, max_scatter, estimator, ranges_al, pool, None)?;
+    let c = configuration(&o, name)?;
+    suite::record_failure(&output_dir, &c, &o, error).map_err(py_error)?;
+    Ok(())
+}
+
+/// Assembles the suite in `output_dir` (claimed by [`suite_open`] with the same options) from
+/// the files its configurations left: writes `suite.csv`, `suite.json`, `detection.csv`,
+/// `errors.csv`, `maps/` and `report.html` as `uwllf validate --suite` does, and returns a
+/// dict `rows` (the rows of suite.csv as dicts: `scenario`, `pool`, `range_m`, `range_al`,
+/// `quantity`, `reading`, `model`, `mc`, `mc_stderr`, `relative_error`, `verdict`,
+/// `mc_largest_path_share`), `errors` (dicts `scenario`, `file`, `error`; a configuration
+/// that never ran is there as `not run`), `wall_s` (summed over the configurations) and
+/// `written` (the directory).
+///
+/// Raises `ValueError` for bad options or a directory with another run's options.
+#[pyfunction]
+#[pyo3(signature = (suite_dir, output_dir, *, samples = suite::SUITE_SAMPLES, seed = 1, max_scatter = 64,
+    estimator = "backward", ranges_al = None, pool = false, only = None))]
+#[allow(clippy::too_many_arguments)]
+pub fn suite_assemble<'py>(
+    py: Python<'py>,
+    suite_dir: PathBuf,
+    output_dir: PathBuf,
+    samples: u64,
+    seed: u64,
+    max_scatter: u32,
+    estimator: &str,
+    ranges_al: Option<Vec<f64>>,
+    pool: bool,
+    only: Option<Vec<String>>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let o = options(suite_dir, samples, seed, max_scatter, estimator, ranges_al, pool, only)?;
+    let all = suite::configurations(&o).map_err(py_error)?;
+    let assembled = py
+        .detach(|| SuiteDir::open(&output_dir, &o, false).and_then(|dir| dir.assemble(&all, &o)))
+        .map_err(py_error)?;
+    #[derive(Serialize)]
+    struct Assembled<'a> {
+        rows: &'a [suite::SuiteRow],
+        errors: &'a [suite::Failure],
+        wall_s: f64,
+        written: String,
+    }
+    to_python(
+        py,
+        &Assembled {
+            rows: &assembled.rows,
+            errors: &assembled.failures,
+            wall_s: assembled.wall_s,
+            written: assembled.written.display().to_string(),
+        },
+    )
+}
