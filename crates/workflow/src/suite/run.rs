@@ -94,7 +94,7 @@ impl Prepared {
         let water = &models[0].scene().water;
         Ok(ConfigurationRun {
             uwllf_version: env!("CARGO_PKG_VERSION").into(),
-            configuration: self.configuration.clone(),
+            configuration: canonical(&self.configuration),
             scenario_name: self.scenario_name.clone(),
             monte_carlo_dd_al: detection.monte_carlo_m.map(|m| water.range_al(m)),
             last_range_al: water.range_al(detection.last_range_m),
@@ -318,7 +318,7 @@ fn write_failure(dir: &Path, c: &Configuration, error: &str) -> Result<Failure> 
     std::fs::create_dir_all(&failed).io(|| format!("creating {}", failed.display()))?;
     let record = FailureRecord {
         uwllf_version: env!("CARGO_PKG_VERSION").into(),
-        configuration: c.clone(),
+        configuration: canonical(c),
         error: error.into(),
     };
     let text = serde_json::to_string_pretty(&record)
@@ -337,10 +337,18 @@ fn read_run(dir: &Path, c: &Configuration) -> Option<ConfigurationRun> {
 }
 
 fn same_configuration(a: &Configuration, b: &Configuration) -> bool {
-    let canonical = |p: &Path| std::fs::canonicalize(p).unwrap_or_else(|_| p.to_path_buf());
+    let (a, b) = (canonical(a), canonical(b));
     a.name == b.name
         && a.pool == b.pool
         && a.ranges_al.len() == b.ranges_al.len()
         && a.ranges_al.iter().zip(&b.ranges_al).all(|(x, y)| x.to_bits() == y.to_bits())
-        && canonical(&a.file) == canonical(&b.file)
+        && a.file == b.file
+}
+
+/// `c` with its scenario file's canonical path, as the files record it: a run begun from one
+/// working directory (`uwllf validate --suite-dir scenarios/validation`) is recognised from
+/// another (a Dask driver's absolute paths).
+fn canonical(c: &Configuration) -> Configuration {
+    let file = std::fs::canonicalize(&c.file).unwrap_or_else(|_| c.file.clone());
+    Configuration { file, ..c.clone() }
 }
