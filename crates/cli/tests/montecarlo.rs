@@ -321,3 +321,41 @@ fn a_bad_scenario_in_the_suite_is_recorded_and_the_rest_goes_on() {
     let html = fs::read_to_string(dir.path().join("s/report.html")).unwrap();
     assert!(html.contains("bad.toml") && html.contains("missing.toml"));
 }
+
+/// `validate --suite` on a directory that holds a suite run with the same options resumes it:
+/// the scenarios already done are not run again and the tables come out the same; other
+/// options are refused (exit 2) unless `--force`.
+#[test]
+fn the_suite_resumes_a_run_with_the_same_options() {
+    let dir = TempDir::new().unwrap();
+    let suite = suite_dir();
+    let run = |samples: &str, force: bool| {
+        let mut args = vec!["validate", "--suite", "--suite-dir", suite.to_str().unwrap()];
+        args.extend(["--only", "hg-0.8", "--only", "offset-2", "--ranges-al", "1,3,2", "--max-scatter", "8"]);
+        args.extend(["--samples", samples, "-o", "s", "-q"]);
+        if force {
+            args.push("--force");
+        }
+        uwllf(dir.path(), &args, None)
+    };
+    let first = run("500", false);
+    assert_eq!(first.status.code(), Some(0), "{}", String::from_utf8_lossy(&first.stderr));
+    let record = dir.path().join("s/runs/hg-0.8.json");
+    let stamp = fs::metadata(&record).unwrap().modified().unwrap();
+    let table = fs::read(dir.path().join("s/suite.csv")).unwrap();
+
+    let again = run("500", false);
+    assert_eq!(again.status.code(), Some(0));
+    let stdout = String::from_utf8_lossy(&again.stdout);
+    assert!(stdout.contains("2 of 2 configurations were already done"), "{stdout}");
+    assert_eq!(fs::metadata(&record).unwrap().modified().unwrap(), stamp, "not run again");
+    assert_eq!(fs::read(dir.path().join("s/suite.csv")).unwrap(), table);
+
+    let other = run("600", false);
+    assert_eq!(other.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&other.stderr);
+    assert!(stderr.contains("--samples was 500 and is now 600") && stderr.contains("--force"), "{stderr}");
+    assert_eq!(fs::read(dir.path().join("s/suite.csv")).unwrap(), table, "a refused run writes nothing");
+    assert_eq!(run("600", true).status.code(), Some(0));
+    assert_ne!(fs::metadata(&record).unwrap().modified().unwrap(), stamp, "forced: run again");
+}
