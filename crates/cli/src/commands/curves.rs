@@ -27,12 +27,11 @@ use uwllf_montecarlo::line_of_sight::{BACKGROUND_STREAM, Estimator};
 use uwllf_montecarlo::{Estimate, LineOfSightEstimate, RayEstimate, TraceSettings};
 use uwllf_optics::{Scene, UnitVec3};
 use uwllf_render::experiment::{Plan, configured_scene, shares_intensity};
-
+use uwllf_workflow::check::{CurveSample, SampledDetection};
 use uwllf_workflow::geometry::GeometryOptions;
 use uwllf_workflow::transport::TransportOptions;
 
 use super::transport::mc_scene;
-use super::validate::{CurveSample, SampledDetection};
 use crate::args::{CurvesArgs, EngineArg};
 use crate::output::{self, Format, num, opt_num};
 use crate::progress::Bar;

@@ -11,7 +11,6 @@ use uwllf_design::{
     smallest_source,
 };
 use uwllf_model::{Detection, Evaluation, Model};
-
 use uwllf_workflow::transport::TransportOptions;
 
 use crate::args::{DesignArgs, PolicyArg};

@@ -14,7 +14,6 @@ use uwllf_montecarlo::line_of_sight::{AXIS_STREAM, Estimator};
 use uwllf_montecarlo::region::RegionEffort;
 use uwllf_montecarlo::{Estimate, LineOfSightEstimate, RayEstimate, TraceSettings, Tracer};
 use uwllf_optics::{Pinhole, Scene, UnitVec3};
-
 use uwllf_workflow::geometry::GeometryOptions;
 use uwllf_workflow::transport::TransportOptions;
 

@@ -1,12 +1,9 @@
 //! `uwllf validate`: the analytic model beside Monte Carlo transport along the range (issue:
-//! Monte Carlo, "the check on the model"). For every reading of the model in [`READINGS`]
-//! (Duntley's beam spread with both spread options of docs/model.md §4, and the
-//! multiple-scattering model of docs/multiple-scattering.md) it sets the model's
-//! `E_Rsum`, `L_T`, `L(0, r0)`, the background `L(0, r2)` and `C` (Eq. 1–7) against the Monte
-//! Carlo values with standard errors, and the detection distance each implies (docs/model.md §7); it
-//! states where each reading holds (within [`AGREEMENT`]) and where it fails, and writes
-//! validation.csv, validation.json, plots and report.html. `--suite` runs the same check over
-//! a directory of scenarios (`super::suite`).
+//! Monte Carlo, "the check on the model"), on one scenario. The check itself (every reading of
+//! the model in [`READINGS`] against the Monte Carlo values with standard errors, the verdicts
+//! within [`AGREEMENT`], the detection distances) is `uwllf_workflow::check`; this front reads
+//! the arguments and writes validation.csv, validation.json, plots and report.html with the
+//! findings. `--suite` runs the same check over a directory of scenarios (`super::suite`).
 
 use std::process::ExitCode;
 use std::time::Instant;
@@ -17,9 +14,9 @@ use uwllf_model::{Evaluation, Model};
 use uwllf_montecarlo::Estimate;
 use uwllf_optics::Scene;
 use uwllf_report::{LinePlot, NoteKind, Plot, RefLine, Report, SeriesKind};
-pub(crate) use uwllf_workflow::check::{
-    AGREEMENT, Check, Checked, CurveSample, DEFAULT_SAMPLES, Detection, MAX_SAMPLES, Point, QUANTITIES,
-    READINGS, Row, SIGMAS, SampledDetection, Shift, TAIL_SHARE, Verdict, cell, point, sampled_dd,
+use uwllf_workflow::check::{
+    AGREEMENT, Check, Checked, DEFAULT_SAMPLES, Detection, MAX_SAMPLES, QUANTITIES, READINGS, Row, SIGMAS,
+    TAIL_SHARE, Verdict, cell, point,
 };
 use uwllf_workflow::geometry::GeometryOptions;
 use uwllf_workflow::transport::TransportOptions;

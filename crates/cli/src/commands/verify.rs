@@ -1,6 +1,6 @@
 //! `uwllf design --verify`: the Monte Carlo's check of a design (issue 12, "the Monte Carlo's
 //! check of the chosen design"). The chosen point `(φ_A, I_A)` and the light source Eq. 10
-//! builds are each traced by `validate`'s line-of-sight check (`super::validate::Check`):
+//! builds are each traced by `validate`'s line-of-sight check (`uwllf_workflow::check::Check`):
 //! `E_Rsum`, `L_T`, `L(0, r0)`, the background `L(0, r2)` and `C` of Eq. 1–7 (docs/model.md
 //! §2–6) with standard errors at the design range, set beside the design's own reading of the
 //! model with `validate`'s verdict, and the detection distance (docs/model.md §7) from the
@@ -18,10 +18,10 @@ use uwllf_report::{NoteKind, Report};
 use uwllf_workflow::geometry::GeometryOptions;
 use uwllf_workflow::transport::TransportOptions;
 
-use super::validate::{
+use crate::output::num;
+use uwllf_workflow::check::{
     Check, Checked, Point, QUANTITIES, READINGS, SIGMAS, Shift, Verdict, point, sampled_dd,
 };
-use crate::output::num;
 
 /// Paths per range and run when `--samples` is not given: about 5 % standard error on every
 /// quantity at the design range for the default scenario's design (BENCHMARKS.md, "design
@@ -162,9 +162,9 @@ pub fn check_samples(samples: u64) -> anyhow::Result<()> {
         "--samples must be at least 2 paths per range and run (a standard error needs two), got {samples} paths"
     );
     anyhow::ensure!(
-        samples <= super::validate::MAX_SAMPLES,
+        samples <= uwllf_workflow::check::MAX_SAMPLES,
         "--samples must be at most {} paths per range and run (about an hour of tracing per range), got {samples} paths",
-        super::validate::MAX_SAMPLES
+        uwllf_workflow::check::MAX_SAMPLES
     );
     Ok(())
 }
@@ -250,7 +250,7 @@ pub fn run(
         max_scatter: s.transport.max_scatter,
         reading: READINGS[k].name,
         water: s.water.clone(),
-        agreement: super::validate::AGREEMENT,
+        agreement: uwllf_workflow::check::AGREEMENT,
         sigmas: SIGMAS,
         wall_s: start.elapsed().as_secs_f64(),
         designs,
@@ -294,7 +294,7 @@ fn verified(c: &Candidate, s: &Settings, k: usize, ranges: &[f64], checked: &Che
     let text = if below_first_range {
         format!("below {} m (not detectable at the nearest range traced)", num(ranges[0]))
     } else {
-        super::validate::Detection { monte_carlo_low_m: low, monte_carlo_high_m: high, ..d.clone() }
+        uwllf_workflow::check::Detection { monte_carlo_low_m: low, monte_carlo_high_m: high, ..d.clone() }
             .monte_carlo_text()
     };
     let per_range = range_samples(s.samples);
@@ -336,7 +336,7 @@ fn verified(c: &Candidate, s: &Settings, k: usize, ranges: &[f64], checked: &Che
 /// Whether Monte Carlo's `E` and `|C|` at the design range meet the required thresholds,
 /// each judged by [`SIGMAS`] standard errors: `meets` when both are above by more, `fails`
 /// when either is below by more, else `undecided`.
-fn thresholds(row: &super::validate::Row, s: &Settings) -> (&'static str, String) {
+fn thresholds(row: &uwllf_workflow::check::Row, s: &Settings) -> (&'static str, String) {
     let e = row.monte_carlo.e_rsum_lx;
     let (e_req, c_req) = (s.required_energy_lx, s.required_contrast);
     let e_text = format!("E = {} ± {} lx against {} lx", num(e.mean), num(e.stderr), num(e_req));
@@ -505,6 +505,6 @@ mod tests {
         let e = check_samples(0).unwrap_err().to_string();
         assert!(e.contains("--samples") && e.contains("got 0 paths"), "{e}");
         assert!(check_samples(2).is_ok());
-        assert!(check_samples(super::super::validate::MAX_SAMPLES + 1).is_err());
+        assert!(check_samples(uwllf_workflow::check::MAX_SAMPLES + 1).is_err());
     }
 }

@@ -5,10 +5,10 @@
 //! per intensity (cf. paper Fig. 6(b)).
 
 use uwllf_report::{LinePlot, Marker, Plot, RefLine, Series, SeriesKind, Style};
+use uwllf_workflow::check::SIGMAS;
 
 use super::findings::{self, NEAR_AREA_AL, PAPER_NEGATIVE_AL, Picks};
 use super::run::CurvesRun;
-use crate::commands::validate::SIGMAS;
 use crate::figures::{Figure, render_figure};
 use crate::output::num;
 

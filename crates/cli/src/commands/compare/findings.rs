@@ -10,11 +10,11 @@
 
 use serde::Serialize;
 use uwllf_lab::curve::{CurvePoint, analyse};
+use uwllf_workflow::check::SIGMAS;
 
 use super::run::CurvesRun;
 use crate::commands::analyze::nearest;
 use crate::commands::curves::PointRow;
-use crate::commands::validate::SIGMAS;
 use crate::output::num;
 
 /// The divergence the paper designed and states its DD at (Section III): 7.6°.
