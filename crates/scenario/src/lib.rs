@@ -69,6 +69,11 @@ pub fn load_edited(path: Option<&Path>, edit: &Edit) -> Result<Loaded, ScenarioE
 }
 
 impl Loaded {
+    /// The [`fingerprint`] of the resolved scenario, every default filled in.
+    pub fn fingerprint(&self) -> String {
+        fingerprint(&to_toml(&self.resolved.filled))
+    }
+
     /// The resolved scenario's warnings as lines naming the origin and the key
     /// (`scenario.toml: sources[0].position_m: …`), each message cut to a printable length.
     pub fn warnings(&self) -> Vec<String> {
@@ -125,6 +130,15 @@ pub fn parse_edited(text: &str, origin: &str, base_dir: &Path, edit: &Edit) -> R
 /// The filled-in scenario as TOML, a valid file a user can edit.
 pub fn to_toml(file: &ScenarioFile) -> String {
     toml::to_string(file).expect("a scenario file always serialises")
+}
+
+/// A fingerprint of a scenario's text that every uwllf computes alike (FNV-1a, 64 bits, as 16
+/// hex digits): of [`to_toml`]'s filled-in file, it tells whether two runs used the same
+/// scenario, whatever file or defaults gave it.
+pub fn fingerprint(text: &str) -> String {
+    let h =
+        text.bytes().fold(0xcbf2_9ce4_8422_2325u64, |h, b| (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3));
+    format!("{h:016x}")
 }
 
 #[cfg(test)]

@@ -67,6 +67,25 @@ fn a_rerun_skips_done_configurations_and_keeps_their_files() {
 }
 
 #[test]
+fn a_scenario_edited_since_its_run_runs_again() {
+    let root = tempfile::tempdir().unwrap();
+    let dir = suite_dir(root.path(), false);
+    let o = options(&dir);
+    let out = root.path().join("out");
+    assert_eq!(run(&out, &o, false).unwrap(), ["coastal-c0.4", "hg-0.8"]);
+    // A comment changes the file but not the scenario: still done.
+    let file = dir.join("hg-0.8.toml");
+    let text = std::fs::read_to_string(&file).unwrap();
+    std::fs::write(&file, format!("# a note\n{text}")).unwrap();
+    assert!(run(&out, &o, false).unwrap().is_empty());
+    // Another albedo is another scenario: its run is stale.
+    let edited = text.replace("albedo = 0.7\n", "albedo = 0.75\n");
+    assert_ne!(edited, text, "hg-0.8.toml sets the albedo");
+    std::fs::write(&file, edited).unwrap();
+    assert_eq!(run(&out, &o, false).unwrap(), ["hg-0.8"]);
+}
+
+#[test]
 fn other_options_are_refused_unless_forced() {
     let root = tempfile::tempdir().unwrap();
     let o = options(&suite_dir(root.path(), false));

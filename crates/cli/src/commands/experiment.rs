@@ -235,12 +235,7 @@ fn regions_simulation(
     Simulation { rows, json, plan, ok: run.failed.is_empty(), _lock: lock }
 }
 
-/// FNV-1a, 64 bits: a fingerprint of the resolved scenario that every uwllf computes alike.
-pub(super) fn fingerprint(text: &str) -> String {
-    let h =
-        text.bytes().fold(0xcbf2_9ce4_8422_2325u64, |h, b| (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3));
-    format!("{h:016x}")
-}
+pub(super) use uwllf_scenario::fingerprint;
 
 /// The options that shape a simulation's images, as a user would type them: a resume with
 /// any of them changed would mix two experiments.

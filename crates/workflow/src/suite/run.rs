@@ -34,6 +34,8 @@ pub struct Prepared {
     pub scenario_name: String,
     /// The scenario's warnings (for the front to show).
     pub warnings: Vec<String>,
+    /// The resolved scenario's [`uwllf_scenario::fingerprint`].
+    fingerprint: String,
     scene: Scene,
     options: ModelOptions,
     ranges_m: Vec<f64>,
@@ -62,6 +64,7 @@ pub fn prepare(c: &Configuration, o: &SuiteOptions) -> Result<Prepared> {
         configuration: c.clone(),
         scenario_name: loaded.resolved.name.clone(),
         warnings: loaded.warnings(),
+        fingerprint: loaded.fingerprint(),
         scene,
         options: loaded.resolved.options,
         ranges_m,
@@ -96,6 +99,7 @@ impl Prepared {
             uwllf_version: env!("CARGO_PKG_VERSION").into(),
             configuration: canonical(&self.configuration),
             scenario_name: self.scenario_name.clone(),
+            scenario_fingerprint: self.fingerprint.clone(),
             monte_carlo_dd_al: detection.monte_carlo_m.map(|m| water.range_al(m)),
             last_range_al: water.range_al(detection.last_range_m),
             detection,
@@ -115,6 +119,9 @@ pub struct ConfigurationRun {
     pub configuration: Configuration,
     /// The scenario's own name.
     pub scenario_name: String,
+    /// The [`uwllf_scenario::fingerprint`] of the scenario as resolved when it ran: a scenario
+    /// file edited since runs again.
+    pub scenario_fingerprint: String,
     /// Monte Carlo's detection distance [AL of the scenario's `c_ref`].
     pub monte_carlo_dd_al: Option<f64>,
     /// The last range [AL of the scenario's `c_ref`].
@@ -329,11 +336,16 @@ fn write_failure(dir: &Path, c: &Configuration, error: &str) -> Result<Failure> 
 }
 
 /// The run file of `c` in `dir`, if there is a readable one for this very configuration
-/// (same name, file, pool and ranges; the file compared canonically).
+/// (same name, file, pool and ranges; the file compared canonically) of the scenario as it
+/// reads now (same fingerprint; a scenario that no longer reads is not done).
 fn read_run(dir: &Path, c: &Configuration) -> Option<ConfigurationRun> {
     let text = std::fs::read_to_string(run_path(dir, c)).ok()?;
     let run: ConfigurationRun = serde_json::from_str(&text).ok()?;
-    same_configuration(&run.configuration, c).then_some(run)
+    if !same_configuration(&run.configuration, c) {
+        return None;
+    }
+    let now = uwllf_scenario::load(Some(&c.file)).ok()?.fingerprint();
+    (run.scenario_fingerprint == now).then_some(run)
 }
 
 fn same_configuration(a: &Configuration, b: &Configuration) -> bool {
