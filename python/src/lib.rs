@@ -1,7 +1,8 @@
 //! `uwllf._uwllf`: the Python module, a thin front over the library crates (the `uwllf` binary
 //! is the other). It converts arguments and results and nothing more: the scenario is parsed,
 //! changed and resolved by `uwllf-scenario` (one validation path, docs/scenario.md), the
-//! numbers come from `uwllf-model`, `uwllf-render` and `uwllf-montecarlo`, and the dicts of `model` and `detect`
+//! numbers come from `uwllf-model`, `uwllf-render`, `uwllf-montecarlo` and the workflows of
+//! `uwllf-workflow` (the design method, the validation suite), and the dicts of `model` and `detect`
 //! are the records the CLI prints as JSON (`uwllf_model::record`), so the two agree to the last
 //! digit.
 //!
@@ -9,6 +10,7 @@
 //! GIL released (`Python::detach`), so other Python threads go on meanwhile.
 #![deny(missing_docs)]
 
+mod design;
 mod evaluate;
 mod field;
 mod image;
@@ -41,6 +43,7 @@ fn _uwllf(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(evaluate::model, m)?)?;
     m.add_function(wrap_pyfunction!(evaluate::curve, m)?)?;
     m.add_function(wrap_pyfunction!(evaluate::detect, m)?)?;
+    m.add_function(wrap_pyfunction!(design::design, m)?)?;
     m.add_function(wrap_pyfunction!(field::field, m)?)?;
     m.add_function(wrap_pyfunction!(image::render, m)?)?;
     m.add_function(wrap_pyfunction!(montecarlo::montecarlo, m)?)?;

@@ -18,7 +18,7 @@ use crate::{ScenarioError, value_error};
 /// The library's error as Python sees it: `ScenarioError` for a scenario that cannot be read,
 /// `OSError` for a file, `ValueError` for everything a caller can fix by changing arguments
 /// (an option, the suite, the output directory), `RuntimeError` for the rest.
-fn py_error(e: Error) -> PyErr {
+pub(crate) fn py_error(e: Error) -> PyErr {
     match e {
         Error::Scenario(s) => ScenarioError::new_err(s.to_string()),
         Error::Io { .. } | Error::Record { .. } => pyo3::exceptions::PyOSError::new_err(e.to_string()),

@@ -8,6 +8,7 @@ directly: results are dicts of numbers and numpy arrays whose keys carry their u
 >>> s = uwllf.Scenario.default().with_water(c_per_m=1.2)
 >>> uwllf.model(s, range_m=5.1)["contrast"]            # doctest: +SKIP
 >>> uwllf.curve(s, ranges_m=np.linspace(1, 10, 91))    # doctest: +SKIP
+>>> uwllf.design(s, energy_margin=2.0)["phi_a_rad"]    # doctest: +SKIP
 
 The validation suite runs one configuration at a time (``suite_open``,
 ``suite_run_configuration``, ``suite_assemble``), and ``uwllf.distributed.validate_suite`` spreads
@@ -19,6 +20,7 @@ from ._uwllf import (
     ScenarioError,
     __version__,
     curve,
+    design,
     detect,
     field,
     model,
@@ -38,6 +40,7 @@ __all__ = [
     "ScenarioError",
     "__version__",
     "curve",
+    "design",
     "detect",
     "field",
     "model",

@@ -63,6 +63,30 @@ def curve(scenario: Scenario, ranges_m: npt.ArrayLike) -> Dict[str, Any]:
 def detect(scenario: Scenario) -> Dict[str, Any]:
     """The detection scan: the dict ``uwllf detect --format json`` prints."""
 
+def design(
+    scenario: Scenario,
+    *,
+    energy_margin: Optional[float] = None,
+    contrast_margin: Optional[float] = None,
+    policy: Optional[str] = None,
+    budget_cd: Optional[float] = None,
+    coverage_width_m: Optional[float] = None,
+    phi_rad: Optional[float] = None,
+    intensity_cd: Optional[float] = None,
+    field: bool = True,
+    report_dir: Optional[Union[str, "PathLike[str]"]] = None,
+    force: bool = False,
+) -> Dict[str, Any]:
+    """The design method (docs/model.md §8, Eq. 8-10): the dict ``uwllf design --format json``
+    prints (``feasible``, ``phi_a_rad``, ``i_a_cd``, ``detection_distance_m``, ``water``, ...)
+    plus ``sweep``: ``phi_rad`` (n_phi,) [rad], ``intensity_cd`` (n_i,) [cd] and, of shape
+    (n_phi, n_i), ``e_rsum_lx`` [lx], ``contrast`` (NaN where undefined), ``feasible`` (bool),
+    ``detection_distance_m`` [m] (NaN where never detectable). ``policy`` is ``"min-flux"``,
+    ``"min-intensity"`` or ``"max-range"``; ``phi_rad`` and ``intensity_cd`` go together (a
+    given point, verified). ``field=False`` skips the field maps. With ``report_dir`` the CLI's
+    report directory is written (report.html, summary.json, sweep.csv, ...). Raises
+    ``ValueError`` for a bad argument or an unusable report directory."""
+
 def field(
     scenario: Scenario,
     *,

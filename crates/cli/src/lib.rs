@@ -8,11 +8,11 @@
 
 pub mod args;
 pub mod commands;
-pub mod figures;
-pub mod layered;
 pub mod output;
 pub mod progress;
 pub mod record;
 pub mod scenario;
 // The run directories are the workflow crate's; the commands reach them by their old paths.
 pub use uwllf_workflow::{lock, resume, staging};
+// The figures the reports share are the workflow crate's (beside the design report's).
+pub use uwllf_workflow::{figures, layered};

@@ -131,18 +131,7 @@ pub fn column_table(header: &[&str], rows: &[Vec<String>]) -> String {
     out
 }
 
-/// CSV text of serialisable records, header first, every cell that a spreadsheet would take
-/// for a formula escaped ([`escape_formula`]).
-pub fn csv_text<T: serde::Serialize>(records: &[T]) -> anyhow::Result<String> {
-    let mut w = csv::Writer::from_writer(Vec::new());
-    for r in records {
-        w.serialize(r).context("formatting CSV")?;
-    }
-    let bytes = w.into_inner().context("formatting CSV")?;
-    Ok(safe_csv(&String::from_utf8(bytes).expect("CSV of UTF-8 fields is UTF-8"))?)
-}
-
-pub use uwllf_workflow::table::{csv_record, escape_formula, safe_csv, unescape_formula};
+pub use uwllf_workflow::table::{csv_record, csv_text, escape_formula, safe_csv, unescape_formula};
 
 /// A JSON object as CSV: its keys as the header, one row of values (text as is, `null`
 /// empty, lists and objects as compact JSON), so that `--format csv` of a command whose
@@ -162,12 +151,7 @@ pub fn json_csv(value: &serde_json::Value) -> anyhow::Result<String> {
     Ok(csv_record(&keys) + &csv_record(&row))
 }
 
-pub use uwllf_report::num;
-
-/// An optional number for a table.
-pub fn opt_num(v: Option<f64>) -> String {
-    v.map_or_else(|| "-".into(), num)
-}
+pub use uwllf_report::{num, opt_num};
 
 #[cfg(test)]
 mod tests {

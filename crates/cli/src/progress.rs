@@ -79,3 +79,34 @@ impl Bar {
         self.0.inc(1);
     }
 }
+
+/// The design's stages ([`uwllf_workflow::design::Observer`]) as bars, one a stage, cleared
+/// when the stage ends.
+pub struct Stages;
+
+/// One stage's bar, cleared when dropped.
+struct StageBar(Bar);
+
+impl Drop for StageBar {
+    fn drop(&mut self) {
+        self.0.finish();
+    }
+}
+
+impl uwllf_model::Progress for StageBar {
+    fn advance(&self, done: usize, total: usize) {
+        self.0.advance(done, total);
+    }
+}
+
+impl uwllf_workflow::design::Stage for StageBar {
+    fn note(&self, done: u64, total: u64, note: &str) {
+        self.0.set(done, total, note);
+    }
+}
+
+impl uwllf_workflow::design::Observer for Stages {
+    fn stage(&self, what: &str) -> Box<dyn uwllf_workflow::design::Stage + '_> {
+        Box::new(StageBar(Bar::new(what, quiet())))
+    }
+}

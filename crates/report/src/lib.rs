@@ -38,7 +38,7 @@ pub use figure::{Figure, PLOT_SIZE, empty_line, render_figure, render_figure_siz
 pub use file::write_atomic;
 pub use heat::{Annotation, Contour, Gaps, Heatmap, Polyline};
 pub use line::{Band, LinePlot, Marker, RefLine, Series, SeriesKind, Style};
-pub use number::num;
+pub use number::{num, opt_num};
 pub use palette::{NO_DATA, PALETTE, Rgb, palette_color, viridis};
 pub use plot::Plot;
 pub use report::{NoteKind, Report};

@@ -21,6 +21,11 @@ pub fn num(v: f64) -> String {
     }
 }
 
+/// An optional number for a table: [`num`], or `-` when absent.
+pub fn opt_num(v: Option<f64>) -> String {
+    v.map_or_else(|| "-".into(), num)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -23,6 +23,9 @@ pub enum Error {
         /// The library's reason.
         message: String,
     },
+    /// The design method refused its problem or a point (a sweep bound, a light source unit).
+    #[error(transparent)]
+    Design(#[from] uwllf_design::Error),
     /// A figure could not be drawn.
     #[error(transparent)]
     Drawing(#[from] uwllf_report::Error),
@@ -52,6 +55,12 @@ impl Error {
     /// [`Error::Model`] from a step and the library's error.
     pub(crate) fn model(context: impl Into<String>, e: impl std::fmt::Display) -> Self {
         Error::Model { context: context.into(), message: e.to_string() }
+    }
+}
+
+impl From<uwllf_model::Error> for Error {
+    fn from(e: uwllf_model::Error) -> Self {
+        Error::model("the model", e)
     }
 }
 

@@ -1,18 +1,23 @@
-//! The workflows of uwllf as library calls that return data and never print: the check of
+//! The workflows of uwllf as library calls that return data and never print: the design
+//! method end to end with its report ([`design`], `uwllf design`; docs/model.md §8), the check of
 //! the analytic model against Monte Carlo on one scenario ([`check`], `uwllf validate`), the
 //! validation suite over many ([`suite`], `uwllf validate --suite`), resumable configuration
 //! by configuration and spread over machines by `uwllf.distributed`, and the run directories
-//! they write ([`staging`], [`lock`], [`resume`]). Progress goes through a callback; the
+//! they write ([`staging`], [`lock`], [`resume`]), and the figures the reports share
+//! ([`figures`], [`layered`]). Progress goes through a callback; the
 //! fronts (the `uwllf` binary, the Python module) draw it.
 //!
-//! Dependencies go one way: this crate uses `uwllf-optics`, `uwllf-model`,
+//! Dependencies go one way: this crate uses `uwllf-optics`, `uwllf-model`, `uwllf-design`,
 //! `uwllf-montecarlo`, `uwllf-scenario` and `uwllf-report`, and the fronts use it.
 
 #![deny(missing_docs)]
 
 pub mod check;
+pub mod design;
 mod error;
+pub mod figures;
 pub mod geometry;
+pub mod layered;
 pub mod lock;
 pub mod resume;
 pub mod staging;

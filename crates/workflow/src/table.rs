@@ -46,6 +46,19 @@ pub fn safe_csv(text: &str) -> Result<String> {
     Ok(out)
 }
 
+/// CSV text of serialisable records, header first, every cell that a spreadsheet would take
+/// for a formula escaped ([`escape_formula`]).
+pub fn csv_text<T: serde::Serialize>(records: &[T]) -> Result<String> {
+    let format = |e: csv::Error| Error::Io { what: "formatting CSV".into(), error: e.into() };
+    let mut w = csv::Writer::from_writer(Vec::new());
+    for r in records {
+        w.serialize(r).map_err(format)?;
+    }
+    let bytes =
+        w.into_inner().map_err(|e| Error::Io { what: "formatting CSV".into(), error: e.into_error() })?;
+    safe_csv(&String::from_utf8(bytes).expect("CSV of UTF-8 fields is UTF-8"))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -19,7 +19,6 @@ mod simulate_transport;
 mod suite;
 mod transport;
 pub(crate) mod validate;
-pub(crate) mod verify;
 
 use std::process::ExitCode;
 

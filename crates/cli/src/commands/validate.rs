@@ -18,8 +18,8 @@ use uwllf_montecarlo::Estimate;
 use uwllf_optics::Scene;
 use uwllf_report::{LinePlot, NoteKind, Plot, RefLine, Report, SeriesKind};
 pub(crate) use uwllf_workflow::check::{
-    AGREEMENT, Check, Checked, CurveSample, DEFAULT_SAMPLES, Detection, MAX_SAMPLES, Point, QUANTITIES,
-    READINGS, Row, SIGMAS, SampledDetection, Shift, TAIL_SHARE, Verdict, cell, point, sampled_dd,
+    AGREEMENT, Check, Checked, CurveSample, DEFAULT_SAMPLES, Detection, MAX_SAMPLES, QUANTITIES, READINGS,
+    Row, SIGMAS, SampledDetection, TAIL_SHARE, Verdict, cell, point,
 };
 use uwllf_workflow::geometry::GeometryOptions;
 use uwllf_workflow::transport::TransportOptions;

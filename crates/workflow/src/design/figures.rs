@@ -1,109 +1,16 @@
-//! The plots and HTML of the design and field reports: data from the libraries turned into
-//! `uwllf-report` plots (the paper's Figures 1, 4 and 6(b), computed).
+//! The design report's figures (docs/model.md §8): the sweep over divergence and intensity
+//! (the paper's Figure 4(a) and (b), computed), the feasible region, the detection distance
+//! against divergence (the shape of Figure 6(b)), and the design against range (Eq. 5, Eq. 7).
 
-use uwllf_design::{DesignProblem, FeasibleRegion, SourceDesign};
-use uwllf_model::{Field, FieldGrid, FieldMethod, Model, Progress};
+use uwllf_design::{DesignProblem, FeasibleRegion};
+use uwllf_model::{Field, Model};
 use uwllf_optics::Level;
-use uwllf_report::{
-    Band, Contour, Gaps, Heatmap, Marker, NoteKind, Plot, RefLine, Report, Rgb, Series, SeriesKind, Style,
-};
+use uwllf_report::{Band, Contour, Gaps, Heatmap, Marker, Plot, RefLine, Rgb, SeriesKind, num};
+use uwllf_scenario::resolve::DesignSettings;
 
-use crate::commands::design::{Outcome, PAPER_POINT};
-use crate::output::num;
-use crate::record::DetectionRecord;
-use crate::scenario::resolve::DesignSettings;
-
-pub use uwllf_report::{Figure, PLOT_SIZE, empty_line, render_figure, render_figure_sized};
-
-/// Size of a map of the x–z plane [px]: taller than [`PLOT_SIZE`], for its legend below it
-/// (the layered map's eight rows).
-pub const PLANE_SIZE: (u32, u32) = (900, 700);
-
-/// [`PLANE_SIZE`] for a map with a legend of three or four rows.
-const PLANE_SIZE_SHORT_LEGEND: (u32, u32) = (900, 590);
-
-/// The ranges of `m`'s detection scan, ending before a backdrop as [`Model::detect`] does.
-pub(crate) fn scan_ranges(m: &Model) -> Vec<f64> {
-    let limit = m.scene().backdrop.map_or(f64::INFINITY, |b| b.range_m() * (1.0 - 1e-9));
-    m.options().detection.ranges(limit)
-}
-
-pub(crate) fn line(label: &str, xs: Vec<f64>, ys: Vec<f64>, color: usize, kind: SeriesKind) -> Series {
-    Series { label: label.into(), xs, ys, errs: None, style: Style { color, kind } }
-}
-
-/// The field of the design report and of `uwllf field` by default: 2.5 m either side of the
-/// axis, 0.1 m to the end of the detection scan (at most 12 m), shared rays.
-pub fn default_field(model: &Model, progress: &dyn Progress) -> anyhow::Result<Field> {
-    let z1 = model.options().detection.max_range_m().min(12.0);
-    let grid = FieldGrid::new((-2.5, 2.5), (0.1, z1), 0.0, (200, 240))?;
-    Ok(model.field(&grid, FieldMethod::Polar { directions: 400, radii: 480 }, progress)?)
-}
-
-/// The field maps of `model`: `E_Tsum` (log) and `|C|` over the x–z plane at equal scale,
-/// with the level boundaries and the beams ([`crate::layered`]'s layout).
-/// `whose` names the sources in the captions.
-pub fn field_maps(model: &Model, field: &Field, whose: &str) -> anyhow::Result<Vec<Figure>> {
-    let (lines, notes) = crate::layered::overlays(model, &field.grid, &|_| true);
-    let t = model.options().thresholds;
-    let unlit = crate::layered::field_unlit(field);
-    let map = |title: &str, label: &str, values: Vec<f64>| {
-        let mut m = crate::layered::plane_map(&field.grid, title, label, &values);
-        m.log_color = true;
-        m.overlays = lines.clone();
-        m.annotations = notes.clone();
-        m.gaps = Some(crate::layered::unlit_gaps(&field.grid, &unlit));
-        m
-    };
-    let energy: Vec<f64> = field.points.iter().map(|p| p.map_or(f64::NAN, |p| p.e_tsum_lx.total())).collect();
-    let mut e = map("E_Tsum: illuminance received from a patch at (x, 0, z) (Eq. 1)", "E_Tsum [lx]", energy);
-    e.contours.push(Contour {
-        level: t.energy_lx(),
-        label: format!("E_th = {} lx", num(t.energy_lx())),
-        color: 0,
-    });
-    let contrast: Vec<f64> =
-        field.points.iter().map(|p| p.and_then(|p| p.contrast).map_or(f64::NAN, f64::abs)).collect();
-    let mut c = map("|C|: apparent contrast of a patch at (x, 0, z) (Eq. 2)", "|C|", contrast);
-    c.contours.push(Contour {
-        level: t.contrast(),
-        label: format!("|C| = C_th = {}", num(t.contrast())),
-        color: 0,
-    });
-    let method = match field.method {
-        FieldMethod::Exact => "every point on its own line of sight".to_string(),
-        FieldMethod::Polar { directions, radii } => format!("{directions} shared rays × {radii} ranges"),
-    };
-    Ok(vec![
-        render_figure_sized(
-            "field-energy",
-            &format!(
-                "E_Tsum of {whose} over the x–z plane at equal scale, log colour, with the E_th contour (cf. paper \
-                 Fig. 1); black arcs: level boundaries; lines: beam edges projected on the plane, in their level's \
-                 colour; dark grey: unlit ({method})."
-            ),
-            Plot::Heat(e),
-            PLANE_SIZE_SHORT_LEGEND,
-        )?,
-        render_figure_sized(
-            "field-contrast",
-            &format!(
-                "|C| of {whose} over the x–z plane at equal scale, log colour, with the C_th contour; dark grey: unlit \
-                 ({method})."
-            ),
-            Plot::Heat(c),
-            PLANE_SIZE_SHORT_LEGEND,
-        )?,
-    ])
-}
-
-/// The field maps and the layered map of `model`'s own sources (`uwllf field`).
-pub fn field_figures(model: &Model, field: &Field) -> anyhow::Result<Vec<Figure>> {
-    let light = crate::layered::LightMap::new(model, field.grid.clone());
-    let mut figures = vec![crate::layered::figure(model, &light, "the scenario's light sources")?];
-    figures.extend(field_maps(model, field, "the scenario's light sources")?);
-    Ok(figures)
-}
+use super::{Outcome, PAPER_POINT};
+use crate::error::Result;
+use crate::figures::{Figure, empty_line, field_maps, line, render_figure, scan_ranges, signed_contrast};
 
 /// The causes of an infeasible sweep cell, as the sweep maps colour them.
 const INFEASIBLE: [(&str, Rgb); 3] = [
@@ -122,24 +29,6 @@ fn infeasible_cause(c: &uwllf_design::Cell) -> Option<usize> {
     }
 }
 
-/// `C` on a log axis of `|C|` with its sign shown: solid where `C > 0`, dashed where `C < 0`
-/// (a crossing of the thresholds `±C_th` is then one line `|C| = C_th`).
-/// A sign that never occurs has no series (and no legend entry).
-pub(crate) fn signed_contrast(xs: &[f64], cs: &[f64], color: usize) -> Vec<Series> {
-    let part = |keep: fn(f64) -> bool| -> Vec<f64> {
-        cs.iter().map(|&c| if keep(c) { c.abs() } else { f64::NAN }).collect()
-    };
-    let (pos, neg) = (part(|c| c > 0.0), part(|c| c < 0.0));
-    let mut out = Vec::new();
-    if pos.iter().any(|c| c.is_finite()) {
-        out.push(line("C > 0 (solid)", xs.to_vec(), pos, color, SeriesKind::Line));
-    }
-    if neg.iter().any(|c| c.is_finite()) {
-        out.push(line("C < 0 (dashed: |C|)", xs.to_vec(), neg, color + 1, SeriesKind::Dashed));
-    }
-    out
-}
-
 /// An angle for the plots' axes, which all read in degrees [deg] from one in radians.
 fn deg(rad: f64) -> f64 {
     rad.to_degrees()
@@ -154,7 +43,7 @@ pub fn design_figures(
     s: &DesignSettings,
     field: Option<&DesignField>,
     experiment_intensity_cd: f64,
-) -> anyhow::Result<Vec<Figure>> {
+) -> Result<Vec<Figure>> {
     let water = &problem.scene().water;
     let t = region.thresholds;
     let phis: Vec<f64> = region.rows.iter().map(|r| r.phi_rad).collect();
@@ -397,7 +286,7 @@ fn cone_edges(m: &Model, ranges: &[f64], e: &[f64]) -> Vec<(f64, f64, bool)> {
 }
 
 /// `E_Rsum` and `C` against range for one design, with thresholds, DD, DOF and level bands.
-fn range_figures(o: &Outcome) -> anyhow::Result<Vec<Figure>> {
+fn range_figures(o: &Outcome) -> Result<Vec<Figure>> {
     let m = &o.model;
     let water = &m.scene().water;
     let t = m.options().thresholds;
@@ -508,168 +397,6 @@ fn range_figures(o: &Outcome) -> anyhow::Result<Vec<Figure>> {
     ])
 }
 
-/// What the design report shows besides its figures.
-pub struct DesignReport<'a> {
-    /// The summary rows.
-    pub rows: &'a [(String, String)],
-    /// Why the design is infeasible (empty when it is feasible).
-    pub infeasible: &'a [String],
-    /// Caveats.
-    pub warnings: &'a [String],
-    /// The detection scan of the design.
-    pub detection: Option<&'a DetectionRecord>,
-    /// The light source in arrays (Eq. 10): as the scenario's `units_per_array` makes it, and
-    /// the smallest build that meets the need.
-    pub source: Option<(&'a SourceDesign, &'a SourceDesign)>,
-    /// The design point's per-level breakdown at the design range.
-    pub per_level: Option<&'a std::collections::BTreeMap<&'static str, crate::record::LevelRecord>>,
-    /// The scenario's name.
-    pub scenario_name: &'a str,
-    /// With the water as a range: how it was sampled, and a row a sampled water.
-    pub water: Option<(String, Vec<Vec<String>>)>,
-    /// The Monte Carlo's check (`--verify`): the report leads with it.
-    pub verify: Option<&'a crate::commands::verify::VerifyRecord>,
-}
-
-/// The design report's HTML.
-pub fn design_report(d: &DesignReport, figures: &[Figure]) -> String {
-    let DesignReport {
-        rows,
-        infeasible,
-        warnings,
-        detection,
-        source,
-        per_level,
-        scenario_name,
-        ref water,
-        verify,
-    } = *d;
-    let mut r = Report::new(&format!("uwllf design — {scenario_name}"));
-    r.paragraph(
-        "The design method of Sun et al. (IEEE Access 2018, Section II-B, cf. paper Fig. 2; docs/model.md §8): model energy and \
-         contrast, simplify to the divergence φ and intensity I at the design range, sweep them, choose a point, and \
-         split it over lens light sources in arrays (Eq. 8-10).",
-    );
-    if let Some(v) = verify {
-        v.report_section(&mut r);
-    }
-    if infeasible.is_empty() {
-        r.note("The design meets the energy and contrast thresholds at the design range.", NoteKind::Info);
-    } else {
-        for why in infeasible {
-            r.note(&format!("Infeasible — {why}"), NoteKind::Failure);
-        }
-    }
-    for w in warnings {
-        r.note(w, NoteKind::Warning);
-    }
-    r.heading("Result");
-    r.key_values(rows);
-    if let Some((given, smallest)) = source {
-        r.heading("Light source (Eq. 10)");
-        let row = |what: &str, d: &SourceDesign| {
-            vec![
-                what.to_string(),
-                num(d.unit.intensity_cd),
-                num(d.unit.divergence_rad),
-                d.units_per_array.to_string(),
-                d.units.to_string(),
-                d.arrays.to_string(),
-                num(d.total_intensity_cd),
-                format!("×{}", num(d.excess_ratio())),
-                d.divergence_ok.to_string(),
-                d.intensity_ok.to_string(),
-            ]
-        };
-        r.table(
-            &[
-                "build",
-                "unit I' [cd]",
-                "unit φ' [rad]",
-                "units per array",
-                "units N",
-                "arrays",
-                "I_n [cd]",
-                "I_n / I_A",
-                "φ' <= φ_A",
-                "I_n >= I_A",
-            ],
-            &[
-                row("as the scenario's units_per_array makes it", given),
-                row("smallest that meets I_A", smallest),
-            ],
-        );
-    }
-    if let Some((sampling, body)) = water {
-        r.heading("The water as a range");
-        r.paragraph(&format!(
-            "The design must meet the thresholds (with their margins) in every sampled water; the one with the \
-             least margin binds. Sampling: {sampling}. The sweep's feasible region is the worst case over the waters; \
-             its detection distances, the curves and the field map are the nominal water's (the centre)."
-        ));
-        r.table(
-            &[
-                "c [1/m]",
-                "albedo",
-                "phase",
-                "",
-                "E_Rsum [lx]",
-                "C",
-                "energy margin",
-                "contrast margin",
-                "DD [m]",
-                "",
-            ],
-            body,
-        );
-    }
-    if let Some(levels) = per_level {
-        r.heading("Per level at the design range (Eq. 1-2)");
-        let body: Vec<Vec<String>> = levels
-            .iter()
-            .map(|(name, l)| {
-                vec![
-                    name.to_string(),
-                    num(l.e_rsum_lx),
-                    num(l.target_luminance_cd_m2),
-                    num(l.path_luminance_cd_m2),
-                    num(l.background_luminance_cd_m2),
-                ]
-            })
-            .collect();
-        r.table(&["level", "E_Rsum [lx]", "L_T [cd/m²]", "L(0, r0) [cd/m²]", "L(0, r2) [cd/m²]"], &body);
-    }
-    if let Some(d) = detection {
-        r.heading("Detection");
-        let dof: Vec<String> =
-            d.dof_intervals_m.iter().map(|[a, b]| format!("[{}, {}] m", num(*a), num(*b))).collect();
-        r.key_values(&[
-            (
-                "detection distance".into(),
-                format!(
-                    "{} m = {} AL",
-                    crate::output::opt_num(d.detection_distance_m),
-                    crate::output::opt_num(d.detection_distance_al)
-                ),
-            ),
-            ("limited by".into(), d.limited_by.into()),
-            ("depth of field".into(), dof.join(", ")),
-            ("full DOF".into(), d.full_dof.to_string()),
-            ("energy-only limit".into(), format!("{} m", crate::output::opt_num(d.energy_limit_m))),
-            (
-                "negative contrast until".into(),
-                format!("{} m", crate::output::opt_num(d.negative_contrast_until_m)),
-            ),
-        ]);
-    }
-    r.heading("Figures");
-    for f in figures {
-        r.figure(&f.svg, &f.caption);
-    }
-    r.paragraph("Files beside this page: summary.json, sweep.csv (every swept point), range.csv (the design against range), scenario.toml (the resolved scenario), plots/*.svg and *.png.");
-    r.to_html()
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -680,7 +407,7 @@ mod tests {
     #[test]
     fn the_cone_edges_lie_where_the_geometry_puts_them() {
         let loaded =
-            crate::scenario::parse(crate::scenario::DEFAULT_SCENARIO, "default", std::path::Path::new("."))
+            uwllf_scenario::parse(uwllf_scenario::DEFAULT_SCENARIO, "default", std::path::Path::new("."))
                 .unwrap();
         let m = loaded.resolved.model().unwrap();
         let ranges: Vec<f64> = (300..800).map(|i| f64::from(i) * 0.01).collect();
@@ -691,15 +418,5 @@ mod tests {
         assert_eq!(edges.len(), 2, "{edges:?}");
         assert!(edges[0].2 && (edges[0].0 - near).abs() < 0.01, "{edges:?}, near edge {near} m");
         assert!(!edges[1].2 && (edges[1].0 - far).abs() < 0.01, "{edges:?}, far edge {far} m");
-    }
-
-    #[test]
-    fn a_sign_that_never_occurs_has_no_series() {
-        let xs = [1.0, 2.0, 3.0];
-        let both = signed_contrast(&xs, &[-0.5, 0.2, 0.3], 0);
-        assert_eq!(both.len(), 2);
-        assert!(both[0].ys[0].is_nan() && both[0].ys[1] == 0.2);
-        assert!(both[1].ys[0] == 0.5 && both[1].ys[1].is_nan());
-        assert_eq!(signed_contrast(&xs, &[0.1, 0.2, f64::NAN], 0).len(), 1);
     }
 }

@@ -1,6 +1,6 @@
-//! `uwllf design --verify`: the Monte Carlo's check of a design (issue 12, "the Monte Carlo's
+//! The Monte Carlo's check of a design (`uwllf design --verify` (issue 12, "the Monte Carlo's
 //! check of the chosen design"). The chosen point `(φ_A, I_A)` and the light source Eq. 10
-//! builds are each traced by `validate`'s line-of-sight check (`super::validate::Check`):
+//! builds are each traced by `validate`'s line-of-sight check ([`crate::check::Check`]):
 //! `E_Rsum`, `L_T`, `L(0, r0)`, the background `L(0, r2)` and `C` of Eq. 1–7 (docs/model.md
 //! §2–6) with standard errors at the design range, set beside the design's own reading of the
 //! model with `validate`'s verdict, and the detection distance (docs/model.md §7) from the
@@ -9,19 +9,20 @@
 //! The check runs in the water the design binds in (the nominal one without a range), in open
 //! water (no pool), the board plain, as the model assumes.
 
-use anyhow::Context;
 use serde::Serialize;
 use uwllf_model::ModelOptions;
 use uwllf_montecarlo::Estimate;
 use uwllf_optics::Scene;
+use uwllf_report::num;
 use uwllf_report::{NoteKind, Report};
-use uwllf_workflow::geometry::GeometryOptions;
-use uwllf_workflow::transport::TransportOptions;
 
-use super::validate::{
-    Check, Checked, Point, QUANTITIES, READINGS, SIGMAS, Shift, Verdict, point, sampled_dd,
+use crate::check::{
+    AGREEMENT, Check, Checked, MAX_SAMPLES, Point, QUANTITIES, READINGS, SIGMAS, Shift, Verdict, point,
+    sampled_dd,
 };
-use crate::output::num;
+use crate::error::{Error, Result};
+use crate::geometry::GeometryOptions;
+use crate::transport::TransportOptions;
 
 /// Paths per range and run when `--samples` is not given: about 5 % standard error on every
 /// quantity at the design range for the default scenario's design (BENCHMARKS.md, "design
@@ -64,7 +65,9 @@ pub struct VerifyRecord {
     pub samples_per_run: u64,
     /// Paths of each bracketing range's run (there for the detection distance).
     pub bracket_samples_per_run: u64,
+    /// The seed of the random streams.
     pub seed: u64,
+    /// Scattering events a path may take.
     pub max_scatter: u32,
     /// The reading of the model the design uses (the scenario's `[model]`), compared.
     pub reading: &'static str,
@@ -74,16 +77,22 @@ pub struct VerifyRecord {
     pub agreement: f64,
     /// Standard errors a verdict allows.
     pub sigmas: f64,
+    /// Seconds the check took.
     pub wall_s: f64,
+    /// One result a design checked.
     pub designs: Vec<VerifiedDesign>,
 }
 
 /// One design checked.
 #[derive(Debug, Clone, Serialize)]
 pub struct VerifiedDesign {
+    /// What was checked (`chosen point`, `given point`, `built source (Eq. 10)`).
     pub design: &'static str,
+    /// Its divergence [rad].
     pub phi_rad: f64,
+    /// Its intensity [cd].
     pub intensity_cd: f64,
+    /// The design range [m].
     pub design_range_m: f64,
     /// The ranges traced [m] (the design range among them).
     pub ranges_m: Vec<f64>,
@@ -100,29 +109,39 @@ pub struct VerifiedDesign {
     pub thresholds: &'static str,
     /// [`VerifiedDesign::thresholds`] in words, with the numbers.
     pub thresholds_text: String,
+    /// The detection distance, the model's and Monte Carlo's.
     pub detection_distance: DetectionCheck,
 }
 
 /// Monte Carlo's values at one range traced.
 #[derive(Debug, Clone, Serialize)]
 pub struct RangeValues {
+    /// The range [m].
     pub range_m: f64,
     /// Paths of the run with the board.
     pub samples: u64,
+    /// `E_Rsum` [lx].
     pub e_rsum_lx: Estimate,
+    /// `C` (`None` without background light).
     pub contrast: Option<Estimate>,
+    /// The largest single path's share of the run.
     pub largest_path_share: f64,
 }
 
 /// One quantity at the design range.
 #[derive(Debug, Clone, Serialize)]
 pub struct QuantityCheck {
+    /// The quantity's name (`E_Rsum`, `C`, …).
     pub quantity: &'static str,
+    /// Its key with the unit (`e_rsum_lx`).
     pub key: &'static str,
+    /// The model's value.
     pub model: Option<f64>,
+    /// Monte Carlo's, with its standard error.
     pub monte_carlo: Option<Estimate>,
     /// `monte_carlo.stderr / |monte_carlo.mean|`.
     pub relative_stderr: Option<f64>,
+    /// `model / monte_carlo`.
     pub model_over_monte_carlo: Option<f64>,
     pub(crate) verdict: Verdict,
 }
@@ -130,25 +149,35 @@ pub struct QuantityCheck {
 /// The detection distance: the model's and Monte Carlo's with its interval.
 #[derive(Debug, Clone, Serialize)]
 pub struct DetectionCheck {
+    /// The model's [m].
     pub model_m: Option<f64>,
+    /// Monte Carlo's, interpolated between the ranges traced [m].
     pub monte_carlo_m: Option<f64>,
+    /// The low end of its interval [m].
     pub monte_carlo_low_m: Option<f64>,
+    /// The high end of its interval [m].
     pub monte_carlo_high_m: Option<f64>,
     /// Monte Carlo's target is still detectable at the furthest range traced.
     pub beyond_last_range: bool,
     /// Monte Carlo's target is not detectable even at the nearest range traced.
     pub below_first_range: bool,
+    /// The distance in words.
     pub text: String,
 }
 
-/// The checks' settings from the command line.
+/// The checks' settings.
 pub struct Settings<'a> {
+    /// Paths at the design range and for the background.
     pub samples: u64,
+    /// The transport's options (seed, scattering events, estimator).
     pub transport: &'a TransportOptions,
+    /// The design's model options (the reading compared).
     pub options: ModelOptions,
+    /// The design range [m].
     pub design_range_m: f64,
     /// The required thresholds (margins included): `X·E_th` [lx], `Y·C_th`.
     pub required_energy_lx: f64,
+    /// `Y·C_th`.
     pub required_contrast: f64,
     /// The water's name in the record.
     pub water: String,
@@ -156,16 +185,17 @@ pub struct Settings<'a> {
 
 /// `--samples` checked before anything runs: at least 2 paths (a standard error needs two),
 /// at most validate's cap.
-pub fn check_samples(samples: u64) -> anyhow::Result<()> {
-    anyhow::ensure!(
-        samples >= 2,
-        "--samples must be at least 2 paths per range and run (a standard error needs two), got {samples} paths"
-    );
-    anyhow::ensure!(
-        samples <= super::validate::MAX_SAMPLES,
-        "--samples must be at most {} paths per range and run (about an hour of tracing per range), got {samples} paths",
-        super::validate::MAX_SAMPLES
-    );
+pub fn check_samples(samples: u64) -> Result<()> {
+    if samples < 2 {
+        return Err(Error::InvalidOption(format!(
+            "--samples must be at least 2 paths per range and run (a standard error needs two), got {samples} paths"
+        )));
+    }
+    if samples > MAX_SAMPLES {
+        return Err(Error::InvalidOption(format!(
+            "--samples must be at most {MAX_SAMPLES} paths per range and run (about an hour of tracing per range), got {samples} paths"
+        )));
+    }
     Ok(())
 }
 
@@ -186,11 +216,10 @@ fn open_water() -> GeometryOptions {
 }
 
 /// The index in [`READINGS`] of the reading that is `options` itself.
-fn reading_of(options: ModelOptions) -> anyhow::Result<usize> {
-    READINGS
-        .iter()
-        .position(|r| (r.options)(options) == options)
-        .context("the design's model options match no reading that validate compares")
+fn reading_of(options: ModelOptions) -> Result<usize> {
+    READINGS.iter().position(|r| (r.options)(options) == options).ok_or_else(|| {
+        Error::InvalidOption("the design's model options match no reading that validate compares".into())
+    })
 }
 
 /// Paths all the checks of `candidates` trace (what the progress bar counts to).
@@ -219,7 +248,7 @@ pub fn run(
     s: &Settings,
     candidates: &[Candidate],
     progress: &(dyn Fn(u64, &str) + Sync),
-) -> anyhow::Result<VerifyRecord> {
+) -> Result<VerifyRecord> {
     let start = std::time::Instant::now();
     let k = reading_of(s.options)?;
     let geometry = open_water();
@@ -239,7 +268,7 @@ pub fn run(
         };
         let checked = check
             .run(&|done, note| progress(offset + done, &format!("{}: {note}", c.what)))
-            .with_context(|| format!("the Monte Carlo check of the {}", c.what))?;
+            .map_err(|e| Error::model(format!("the Monte Carlo check of the {}", c.what), e))?;
         offset += check.paths();
         designs.push(verified(c, s, k, &ranges, &checked));
     }
@@ -250,7 +279,7 @@ pub fn run(
         max_scatter: s.transport.max_scatter,
         reading: READINGS[k].name,
         water: s.water.clone(),
-        agreement: super::validate::AGREEMENT,
+        agreement: AGREEMENT,
         sigmas: SIGMAS,
         wall_s: start.elapsed().as_secs_f64(),
         designs,
@@ -294,7 +323,7 @@ fn verified(c: &Candidate, s: &Settings, k: usize, ranges: &[f64], checked: &Che
     let text = if below_first_range {
         format!("below {} m (not detectable at the nearest range traced)", num(ranges[0]))
     } else {
-        super::validate::Detection { monte_carlo_low_m: low, monte_carlo_high_m: high, ..d.clone() }
+        crate::check::Detection { monte_carlo_low_m: low, monte_carlo_high_m: high, ..d.clone() }
             .monte_carlo_text()
     };
     let per_range = range_samples(s.samples);
@@ -336,7 +365,7 @@ fn verified(c: &Candidate, s: &Settings, k: usize, ranges: &[f64], checked: &Che
 /// Whether Monte Carlo's `E` and `|C|` at the design range meet the required thresholds,
 /// each judged by [`SIGMAS`] standard errors: `meets` when both are above by more, `fails`
 /// when either is below by more, else `undecided`.
-fn thresholds(row: &super::validate::Row, s: &Settings) -> (&'static str, String) {
+fn thresholds(row: &crate::check::Row, s: &Settings) -> (&'static str, String) {
     let e = row.monte_carlo.e_rsum_lx;
     let (e_req, c_req) = (s.required_energy_lx, s.required_contrast);
     let e_text = format!("E = {} ± {} lx against {} lx", num(e.mean), num(e.stderr), num(e_req));
@@ -505,6 +534,6 @@ mod tests {
         let e = check_samples(0).unwrap_err().to_string();
         assert!(e.contains("--samples") && e.contains("got 0 paths"), "{e}");
         assert!(check_samples(2).is_ok());
-        assert!(check_samples(super::super::validate::MAX_SAMPLES + 1).is_err());
+        assert!(check_samples(super::MAX_SAMPLES + 1).is_err());
     }
 }

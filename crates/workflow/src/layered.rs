@@ -7,14 +7,14 @@
 //! scenario's other levels when it has them, else in the RDLF place (the place of its own
 //! level) of the standard multi-level rig, `scenarios/multi-level.toml`, in the design's water.
 
-use anyhow::Context;
 use rayon::prelude::*;
 use uwllf_model::{Field, FieldGrid, Model, PerLevel};
 use uwllf_optics::Level;
 use uwllf_report::{Annotation, Gaps, Heatmap, Plot, Polyline, Rgb, palette_color};
 
+use crate::error::{Error, Result};
 use crate::figures::{Figure, PLANE_SIZE, render_figure_sized};
-use crate::output::num;
+use uwllf_report::num;
 
 /// The standard multi-level rig: LILF flood lamp, HCLF lens source, the paper's RDLF arrays,
 /// PPLF pulsed source (paper Fig. 1-2).
@@ -35,7 +35,7 @@ pub struct Rig<'a> {
 /// The rig the design's model `design` belongs to: its own sources when they serve more than
 /// one level, else the standard multi-level rig with the design's sources in the place of
 /// that rig's sources of their level.
-pub fn in_context(design: &Model) -> anyhow::Result<Rig<'_>> {
+pub fn in_context(design: &Model) -> Result<Rig<'_>> {
     let scene = design.scene();
     let level = scene.sources[0].level();
     if scene.sources.iter().any(|s| s.level() != level) {
@@ -45,15 +45,16 @@ pub fn in_context(design: &Model) -> anyhow::Result<Rig<'_>> {
         });
     }
     let standard =
-        crate::scenario::parse(STANDARD_RIG, "scenarios/multi-level.toml", std::path::Path::new("."))
-            .context("the standard multi-level rig (scenarios/multi-level.toml)")?;
+        uwllf_scenario::parse(STANDARD_RIG, "scenarios/multi-level.toml", std::path::Path::new("."))
+            .map_err(|e| Error::model("the standard multi-level rig (scenarios/multi-level.toml)", e))?;
     let mut rig = scene.clone();
     let others: Vec<_> =
         standard.resolved.scene.sources.iter().filter(|s| s.level() != level).cloned().collect();
     let kept: Vec<String> = others.iter().map(|s| format!("{} ({})", s.name(), s.level())).collect();
     rig.sources = others;
     rig.sources.extend(scene.sources.iter().cloned());
-    let model = Model::new(rig, *design.options()).context("the standard rig around the designed source")?;
+    let model = Model::new(rig, *design.options())
+        .map_err(|e| Error::model("the standard rig around the designed source", e))?;
     let model = std::borrow::Cow::Owned(model);
     let what = format!(
         "the standard multi-level rig of scenarios/multi-level.toml ({}) with the designed source in the place of its {level} sources, in the design's water",
@@ -88,7 +89,7 @@ impl LightMap {
 /// The layered map of `model` in the design report: 3 m either side of the axis, 0.1 m to the
 /// end of the detection scan (at most 12 m), at 4 cm. Each point is one look-up per source
 /// ([`Model::light_at`]), so the map costs little beside the design.
-pub fn light_map(model: &Model) -> anyhow::Result<LightMap> {
+pub fn light_map(model: &Model) -> Result<LightMap> {
     let z1 = model.options().detection.max_range_m().min(12.0);
     let rows = ((z1 - 0.1) / 0.04).ceil().max(2.0) as usize + 1;
     Ok(LightMap::new(model, FieldGrid::new((-3.0, 3.0), (0.1, z1), 0.0, (151, rows))?))
@@ -222,7 +223,7 @@ pub fn overlays(
 
 /// The layered map: which level's sources light each point most, unlit points dark, the
 /// boundaries labelled, the beams in their level's colour, at equal x/z scale.
-pub fn figure(model: &Model, map: &LightMap, rig: &str) -> anyhow::Result<Figure> {
+pub fn figure(model: &Model, map: &LightMap, rig: &str) -> Result<Figure> {
     let levels: Vec<f64> = map
         .lights
         .iter()
@@ -278,7 +279,7 @@ mod tests {
     /// The default design's model under Duntley's cone spread, where no light leaves a cone.
     fn cone_model() -> Model {
         let loaded =
-            crate::scenario::parse(crate::scenario::DEFAULT_SCENARIO, "default", std::path::Path::new("."))
+            uwllf_scenario::parse(uwllf_scenario::DEFAULT_SCENARIO, "default", std::path::Path::new("."))
                 .unwrap();
         let mut options = loaded.resolved.options;
         options.scattering = uwllf_model::Scattering::Duntley;
