@@ -118,7 +118,7 @@ fn bad_montecarlo_input_exits_2_and_leaves_nothing() {
 }
 
 /// The multiple-scattering model's verdict on the default scenario at a reduced but unbiased
-/// Monte Carlo effort (every scattering order): its background, 1.40 cd/m², is within 10 % of the
+/// Monte Carlo effort (every scattering order): its background, 1.33 cd/m², is within 10 % of the
 /// Monte Carlo's (1.35 ± 0.05 at 1e6 paths), so it never fails; Duntley's hemisphere reading
 /// (3.95) always does (docs/multiple-scattering.md §6).
 #[test]
@@ -139,7 +139,7 @@ fn validate_finds_the_multiple_scattering_background_and_duntley_s_apart() {
     };
     for row in v["rows"].as_array().unwrap() {
         let model = row["model"]["multiple"]["background_luminance_cd_m2"].as_f64().unwrap();
-        assert!((model / 1.40 - 1.0).abs() < 0.02, "{row}");
+        assert!((model / 1.33 - 1.0).abs() < 0.02, "{row}");
     }
     let (m, h) = (finding("multiple"), finding("duntley-hemisphere"));
     assert!(m["fails_at_m"].as_array().unwrap().is_empty(), "{m}");

@@ -67,7 +67,7 @@ const DELTA_NODES: usize = 37;
 const SEED: u64 = 0x6772_6565_6e5f_7431;
 /// Bumped whenever the table's meaning or layout changes: a cache of another version is
 /// rebuilt.
-const FORMAT_VERSION: u32 = 5;
+const FORMAT_VERSION: u32 = 6;
 const MAGIC: &[u8; 8] = b"UWLLFGRN";
 
 /// The tabulated field of a pencil beam (see the module docs).
