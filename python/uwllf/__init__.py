@@ -32,6 +32,7 @@ from ._uwllf import (
     suite_record_failure,
     suite_run_configuration,
 )
+from .dataset import curve_dataset
 
 # `uwllf.distributed` (the suite on a Dask cluster) is imported on its own: it needs no Dask
 # to import, but it is no part of the core API.
@@ -40,6 +41,7 @@ __all__ = [
     "ScenarioError",
     "__version__",
     "curve",
+    "curve_dataset",
     "design",
     "detect",
     "field",

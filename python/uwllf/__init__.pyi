@@ -60,6 +60,11 @@ def curve(scenario: Scenario, ranges_m: npt.ArrayLike) -> Dict[str, Any]:
     (``range_m``, ``e_rsum_lx``, ``contrast`` NaN where undefined, ``contrast_defined``, ...)
     and ``warnings``."""
 
+def curve_dataset(scenario: Scenario, ranges_m: npt.ArrayLike) -> Any:
+    """``curve(scenario, ranges_m)`` as an ``xarray.Dataset`` on the coordinate ``range_m`` [m]
+    (``range_al`` beside it), each variable's unit in ``attrs["units"]``, the warnings in the
+    dataset's ``attrs``; ``ImportError`` without xarray."""
+
 def detect(scenario: Scenario) -> Dict[str, Any]:
     """The detection scan: the dict ``uwllf detect --format json`` prints."""
 
