@@ -12,8 +12,11 @@ use numpy::ndarray::Array2;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use uwllf_design::{Coverage, FeasibleRegion, Margins, Policy};
-use uwllf_workflow::design::{Request, Silent};
+use uwllf_workflow::check::MAX_SAMPLES;
+use uwllf_workflow::design::verify::DEFAULT_SAMPLES;
+use uwllf_workflow::design::{Request, Silent, VerifyRequest};
 use uwllf_workflow::staging::Staging;
+use uwllf_workflow::transport::TransportOptions;
 
 use crate::scenario::Scenario;
 use crate::suite::py_error;
@@ -61,7 +64,9 @@ impl Sweep {
 /// unset, each is the scenario's `[design]`. `field=False` skips the field maps, the slowest
 /// part (`--no-field`). With `report_dir` the report directory is written: `scenario.toml`,
 /// `sweep.csv`, `range.csv`, `plots/`, `report.html`, `summary.json` (`force=True` replaces a
-/// directory uwllf did not write).
+/// directory uwllf did not write). `verify=True` adds the Monte Carlo's check of the chosen point
+/// and the built source (`--verify`: the summary's `verify`), at `samples` paths per range and
+/// run (default 1e6, about a minute on two cores) from the streams of `seed`.
 ///
 /// Raises `ValueError` for a bad argument or a report directory that cannot be used. The GIL
 /// is released while the design runs.
@@ -69,7 +74,7 @@ impl Sweep {
 #[pyo3(signature = (
     scenario, *, energy_margin = None, contrast_margin = None, policy = None, budget_cd = None,
     coverage_width_m = None, phi_rad = None, intensity_cd = None, field = true, report_dir = None,
-    force = false
+    force = false, verify = false, samples = None, seed = 1
 ))]
 #[allow(clippy::too_many_arguments)]
 pub fn design<'py>(
@@ -85,6 +90,9 @@ pub fn design<'py>(
     field: bool,
     report_dir: Option<PathBuf>,
     force: bool,
+    verify: bool,
+    samples: Option<u64>,
+    seed: u64,
 ) -> PyResult<Bound<'py, PyDict>> {
     let loaded = &scenario.loaded;
     let mut s = loaded.resolved.design.clone();
@@ -128,7 +136,23 @@ pub fn design<'py>(
         (None, None) => None,
         _ => return Err(value_error("phi_rad and intensity_cd go together: give both or neither")),
     };
-    let request = Request { settings: s, point, field, verify: None };
+    let verify = match (verify, samples) {
+        (false, Some(_)) => return Err(value_error("samples applies to verify=True only")),
+        (false, None) => None,
+        (true, n) => {
+            let n = n.unwrap_or(DEFAULT_SAMPLES);
+            if !(2..=MAX_SAMPLES).contains(&n) {
+                return Err(value_error(format!(
+                    "samples must lie in [2, {MAX_SAMPLES}] paths per range and run, got {n} paths"
+                )));
+            }
+            Some(VerifyRequest {
+                samples: n,
+                transport: TransportOptions { seed, ..TransportOptions::default() },
+            })
+        }
+    };
+    let request = Request { settings: s, point, field, verify };
     request.check().map_err(py_error)?;
 
     let (json, sweep) = py

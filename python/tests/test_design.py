@@ -79,6 +79,8 @@ def test_the_sweep_has_its_documented_shapes_and_dtypes(default_design):
         ({"phi_rad": 0.14}, "phi_rad and intensity_cd"),
         ({"phi_rad": 4.0, "intensity_cd": 1e5}, "phi_rad"),
         ({"phi_rad": 0.14, "intensity_cd": -1.0}, "intensity_cd"),
+        ({"samples": 1000}, "verify=True"),
+        ({"verify": True, "samples": 1}, "samples must lie in"),
     ],
 )
 def test_a_bad_argument_raises_value_error(kwargs, message):
@@ -98,3 +100,22 @@ def test_report_dir_writes_the_report_and_refuses_a_foreign_directory(tmp_path):
     with pytest.raises(ValueError):
         uwllf.design(uwllf.Scenario.default(), field=False, report_dir=foreign)
     assert (foreign / "notes.txt").read_text() == "precious"
+
+
+def test_verify_is_the_cli_check_to_the_last_digit(tmp_path):
+    # The same streams (seed 1) at a small effort: the Monte Carlo's values and verdicts of
+    # `uwllf design --verify --samples 4000` (wall times aside).
+    ours = uwllf.design(uwllf.Scenario.default(), field=False, verify=True, samples=4000)
+    cli = cli_design(tmp_path, "--verify", "--samples", "4000")
+    assert ours["verify"]["samples_per_run"] == 4000
+
+    def strip(v):
+        if isinstance(v, dict):
+            return {k: strip(x) for k, x in v.items() if k != "wall_s"}
+        if isinstance(v, list):
+            return [strip(x) for x in v]
+        return v
+
+    assert strip(ours["verify"]) == strip(cli["verify"])
+    for key in sorted(set(cli) - PATHS - {"verify"}):
+        assert ours[key] == cli[key], key

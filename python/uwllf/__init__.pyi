@@ -81,6 +81,9 @@ def design(
     field: bool = True,
     report_dir: Optional[Union[str, "PathLike[str]"]] = None,
     force: bool = False,
+    verify: bool = False,
+    samples: Optional[int] = None,
+    seed: int = 1,
 ) -> Dict[str, Any]:
     """The design method (docs/model.md §8, Eq. 8-10): the dict ``uwllf design --format json``
     prints (``feasible``, ``phi_a_rad``, ``i_a_cd``, ``detection_distance_m``, ``water``, ...)
@@ -89,8 +92,10 @@ def design(
     ``detection_distance_m`` [m] (NaN where never detectable). ``policy`` is ``"min-flux"``,
     ``"min-intensity"`` or ``"max-range"``; ``phi_rad`` and ``intensity_cd`` go together (a
     given point, verified). ``field=False`` skips the field maps. With ``report_dir`` the CLI's
-    report directory is written (report.html, summary.json, sweep.csv, ...). Raises
-    ``ValueError`` for a bad argument or an unusable report directory."""
+    report directory is written (report.html, summary.json, sweep.csv, ...). ``verify=True``
+    adds the Monte Carlo's check (``--verify``, the summary's ``verify``) at ``samples`` paths
+    per range and run (default 1e6) from the streams of ``seed``. Raises ``ValueError`` for a
+    bad argument or an unusable report directory."""
 
 def field(
     scenario: Scenario,
