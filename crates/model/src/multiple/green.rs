@@ -445,8 +445,9 @@ impl Response {
     /// mirror image in the plane of `r̂` and the beam's axis, each with half the weight, and a
     /// node at azimuth `φ_m` sees the two at `|φ − φ_m|` and `φ + φ_m`. (Counting the folded
     /// collision whole at `|φ − φ_m|` gave every node off that plane the light scattered
-    /// towards it by small angles twice: twice the radiance in light that is the same from
-    /// every direction, for a forward-peaked water.)
+    /// towards it by small angles twice and its mirror's not at all: in light the same from
+    /// every direction, those nodes' shadow caps read up to twice the radiance in Petzold's
+    /// water.)
     #[inline]
     fn tally(
         &self,
