@@ -12,8 +12,7 @@ use numpy::ndarray::Array2;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use uwllf_design::{Coverage, FeasibleRegion, Margins, Policy};
-use uwllf_workflow::check::MAX_SAMPLES;
-use uwllf_workflow::design::verify::DEFAULT_SAMPLES;
+use uwllf_workflow::design::verify::{DEFAULT_SAMPLES, check_samples};
 use uwllf_workflow::design::{Request, Silent, VerifyRequest};
 use uwllf_workflow::staging::Staging;
 use uwllf_workflow::transport::TransportOptions;
@@ -141,11 +140,7 @@ pub fn design<'py>(
         (false, None) => None,
         (true, n) => {
             let n = n.unwrap_or(DEFAULT_SAMPLES);
-            if !(2..=MAX_SAMPLES).contains(&n) {
-                return Err(value_error(format!(
-                    "samples must lie in [2, {MAX_SAMPLES}] paths per range and run, got {n} paths"
-                )));
-            }
+            check_samples("samples", n).map_err(py_error)?;
             Some(VerifyRequest {
                 samples: n,
                 transport: TransportOptions { seed, ..TransportOptions::default() },

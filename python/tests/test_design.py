@@ -80,7 +80,7 @@ def test_the_sweep_has_its_documented_shapes_and_dtypes(default_design):
         ({"phi_rad": 4.0, "intensity_cd": 1e5}, "phi_rad"),
         ({"phi_rad": 0.14, "intensity_cd": -1.0}, "intensity_cd"),
         ({"samples": 1000}, "verify=True"),
-        ({"verify": True, "samples": 1}, "samples must lie in"),
+        ({"verify": True, "samples": 1}, "samples must be at least 2 paths"),
     ],
 )
 def test_a_bad_argument_raises_value_error(kwargs, message):

@@ -80,7 +80,7 @@ impl Request {
             }
         }
         if let Some(v) = &self.verify {
-            verify::check_samples(v.samples)?;
+            verify::check_samples("--samples", v.samples)?;
             v.transport.settings()?;
             v.transport.estimator()?;
         }

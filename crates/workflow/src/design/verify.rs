@@ -183,17 +183,17 @@ pub struct Settings<'a> {
     pub water: String,
 }
 
-/// `--samples` checked before anything runs: at least 2 paths (a standard error needs two),
-/// at most validate's cap.
-pub fn check_samples(samples: u64) -> Result<()> {
+/// The check's paths checked before anything runs: at least 2 (a standard error needs two), at
+/// most validate's cap; `name` is the argument as the front calls it (`--samples`, `samples`).
+pub fn check_samples(name: &str, samples: u64) -> Result<()> {
     if samples < 2 {
         return Err(Error::InvalidOption(format!(
-            "--samples must be at least 2 paths per range and run (a standard error needs two), got {samples} paths"
+            "{name} must be at least 2 paths per range and run (a standard error needs two), got {samples} paths"
         )));
     }
     if samples > MAX_SAMPLES {
         return Err(Error::InvalidOption(format!(
-            "--samples must be at most {MAX_SAMPLES} paths per range and run (about an hour of tracing per range), got {samples} paths"
+            "{name} must be at most {MAX_SAMPLES} paths per range and run (about an hour of tracing per range), got {samples} paths"
         )));
     }
     Ok(())
@@ -531,9 +531,9 @@ mod tests {
 
     #[test]
     fn samples_name_the_flag_value_and_unit() {
-        let e = check_samples(0).unwrap_err().to_string();
+        let e = check_samples("--samples", 0).unwrap_err().to_string();
         assert!(e.contains("--samples") && e.contains("got 0 paths"), "{e}");
-        assert!(check_samples(2).is_ok());
-        assert!(check_samples(super::MAX_SAMPLES + 1).is_err());
+        assert!(check_samples("--samples", 2).is_ok());
+        assert!(check_samples("--samples", super::MAX_SAMPLES + 1).is_err());
     }
 }
