@@ -7,7 +7,12 @@
 //! design range, whether both hold with the design's margins (`X · E_th`, `Y · C_th`,
 //! [`crate::margin`]), and its detection distance (by the thresholds alone) — the largest scanned
 //! range where both hold, the crossing interpolated linearly between scan points (the chosen
-//! design is then re-detected exactly by the model).
+//! design is then re-detected exactly by the model). Each row scans a subset of the scenario's
+//! scan (docs/model.md §8): every k-th range (at most [`MAP_SCAN_INTERVALS`] steps, 0.08 m for the
+//! default 0.2–10.5 m instead of 0.01 m), and every range between two of those where the
+//! response is not close to straight (a top-hat cone's edge, a bend), so that the linear
+//! interpolation of the crossing holds: a sixth of the work for the same map. The test
+//! `the_map_scan_finds_the_fine_scans_detection_distances` measures what it moves.
 
 use std::sync::atomic::{AtomicUsize, Ordering};
 
@@ -17,9 +22,66 @@ use uwllf_model::{Limit, Thresholds};
 use crate::Progress;
 use crate::error::Error;
 use crate::problem::{DesignProblem, Response};
+use uwllf_model::Model;
 
 /// Most points along either axis of a sweep.
 pub const MAX_STEPS: usize = 4096;
+
+/// Most steps of a row's detection scan between ranges where its response is straight: the
+/// scenario's scan step, or its span over this many steps where that is coarser.
+pub const MAP_SCAN_INTERVALS: usize = 128;
+
+/// How far from straight [relative] a response may bend over one coarse step of the map's scan
+/// before the step is scanned at the scenario's resolution (0.05: a tenth of the scan's points
+/// with the default; 2e-3 moved no detection distance less, see the test below).
+const MAP_SCAN_BEND: f64 = 0.05;
+
+/// Every how many of the scenario's `n` scan ranges a row's coarse scan takes one.
+fn map_stride(n: usize) -> usize {
+    (n - 1).div_ceil(MAP_SCAN_INTERVALS).max(1)
+}
+
+/// The indices, among `n` scan ranges, of a row's coarse scan: every `stride`-th and the last.
+fn coarse_indices(n: usize, stride: usize) -> Vec<usize> {
+    let mut idx: Vec<usize> = (0..n).step_by(stride).collect();
+    if idx.last() != Some(&(n - 1)) {
+        idx.push(n - 1);
+    }
+    idx
+}
+
+/// The coarse steps `t` (between `coarse[t]` and `coarse[t + 1]`) over which a quantity of
+/// `responses` (at the coarse ranges) bends: its change over the step differs from its
+/// neighbouring steps' by more than [`MAP_SCAN_BEND`] of its value, or it changes sign.
+fn bent_steps(responses: &[Response]) -> Vec<bool> {
+    let quantities = |r: &Response| {
+        [
+            r.e_rsum_lx,
+            r.target_luminance,
+            r.path_luminance,
+            r.background_luminance,
+            r.target_luminance - r.path_luminance,
+        ]
+    };
+    let q: Vec<[f64; 5]> = responses.iter().map(quantities).collect();
+    let steps = q.len().saturating_sub(1);
+    (0..steps)
+        .map(|t| {
+            (0..5).any(|k| {
+                let d = |t: usize| q[t + 1][k] - q[t][k];
+                let here = d(t);
+                let neighbours: Vec<f64> = [t.checked_sub(1), (t + 1 < steps).then_some(t + 1)]
+                    .into_iter()
+                    .flatten()
+                    .map(d)
+                    .collect();
+                let expected = neighbours.iter().sum::<f64>() / neighbours.len().max(1) as f64;
+                let scale = q[t][k].abs().max(q[t + 1][k].abs());
+                q[t][k].signum() != q[t + 1][k].signum() || (here - expected).abs() > MAP_SCAN_BEND * scale
+            })
+        })
+        .collect()
+}
 
 /// The bounds and resolution of the sweep.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -160,12 +222,19 @@ pub struct FeasibleRegion {
     pub thresholds: Thresholds,
     /// What a cell must meet at the design range: the thresholds times the margins.
     pub required: Thresholds,
-    /// The detection scan's ranges [m].
-    pub scan_ranges_m: Vec<f64>,
-    /// The fixed sources' response along the scan.
-    pub scan_fixed: Vec<Response>,
-    /// Per row, the swept source's response per cd along the scan.
-    pub scan_per_cd: Vec<Vec<Response>>,
+    /// Per row, its detection scan (empty when not [`scanned`](Self::scanned)).
+    pub scans: Vec<RowScan>,
+}
+
+/// One row's detection scan: a subset of the scenario's scan ranges (see the module's docs).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct RowScan {
+    /// The ranges [m], increasing.
+    pub ranges_m: Vec<f64>,
+    /// The swept source's response per cd at each.
+    pub per_cd: Vec<Response>,
+    /// The fixed sources' response at each.
+    pub fixed: Vec<Response>,
 }
 
 impl FeasibleRegion {
@@ -181,7 +250,7 @@ impl FeasibleRegion {
 
     /// Whether the cells carry detection distances ([`Depth::Full`]).
     pub fn scanned(&self) -> bool {
-        !self.scan_ranges_m.is_empty()
+        self.scans.first().is_some_and(|s| !s.ranges_m.is_empty())
     }
 
     /// The detection distance [m] (interpolated between scan points) and its limit with the
@@ -191,13 +260,8 @@ impl FeasibleRegion {
         if !self.scanned() {
             return None;
         }
-        Some(detection_distance(
-            &self.scan_ranges_m,
-            &self.scan_per_cd[i],
-            &self.scan_fixed,
-            intensity_cd,
-            &self.thresholds,
-        ))
+        let scan = &self.scans[i];
+        Some(detection_distance(&scan.ranges_m, &scan.per_cd, &scan.fixed, intensity_cd, &self.thresholds))
     }
 
     /// The response at the design range with the swept source at `I` in row `i`.
@@ -232,19 +296,22 @@ pub fn worst_case(regions: &[FeasibleRegion]) -> FeasibleRegion {
     out
 }
 
-/// Whether `r` meets both thresholds, and its margin `min(E/E_th, |C|/C_th) − 1`.
-fn margin(r: &Response, t: &Thresholds) -> (f64, bool) {
+/// The margins `(E/E_th − 1, |C|/C_th − 1)` of `r` (the contrast's `+∞` where `C` is undefined
+/// with a lit target, `−1` where nothing is lit): both at least 0 where `r` meets the thresholds.
+fn margins(r: &Response, t: &Thresholds) -> (f64, f64) {
     let me = r.e_rsum_lx / t.energy_lx() - 1.0;
     let mc = match r.contrast() {
         Some(c) => c.abs() / t.contrast() - 1.0,
         None if r.target_luminance > 0.0 => f64::INFINITY,
         None => -1.0,
     };
-    (me.min(mc), me >= 0.0)
+    (me, mc)
 }
 
 /// The detection distance over scan `ranges` for the swept responses `per_cd` at `I` and the
-/// fixed responses `fixed`.
+/// fixed responses `fixed`: the farthest scan range where both margins hold, moved on to where
+/// the first of them to fail reaches zero (each interpolated linearly to the next range), and
+/// the threshold that fails there.
 fn detection_distance(
     ranges: &[f64],
     per_cd: &[Response],
@@ -252,25 +319,35 @@ fn detection_distance(
     intensity_cd: f64,
     t: &Thresholds,
 ) -> (Option<f64>, Limit) {
-    let at = |j: usize| margin(&per_cd[j].at(intensity_cd, &fixed[j]), t);
+    let at = |j: usize| margins(&per_cd[j].at(intensity_cd, &fixed[j]), t);
+    let holds = |(me, mc): (f64, f64)| me >= 0.0 && mc >= 0.0;
     let last = ranges.len() - 1;
     let mut next = at(last);
-    if next.0 >= 0.0 {
+    if holds(next) {
         return (Some(ranges[last]), Limit::ScanLimit);
     }
+    // The share of the step from a margin `h` ≥ 0 to its zero, where it fails at the next range
+    // (`n` < 0; an infinite `n` cannot fail).
+    let crossing = |h: f64, n: f64| -> f64 {
+        if n >= 0.0 {
+            return f64::INFINITY;
+        }
+        let n = if n.is_finite() { n } else { -1.0 };
+        let frac = h / (h - n);
+        if frac.is_finite() { frac.clamp(0.0, 1.0) } else { 0.0 }
+    };
     for j in (0..last).rev() {
         let here = at(j);
-        if here.0 >= 0.0 {
-            // Linear interpolation of the margin to its zero between r_j and r_{j+1}.
-            let m1 = if next.0.is_finite() { next.0 } else { -1.0 };
-            let frac = here.0 / (here.0 - m1);
-            let frac = if frac.is_finite() { frac.clamp(0.0, 1.0) } else { 0.0 };
-            let limit = if next.1 { Limit::Contrast } else { Limit::Energy };
+        if holds(here) {
+            let energy = crossing(here.0, next.0);
+            let contrast = crossing(here.1, next.1);
+            let (frac, limit) =
+                if contrast < energy { (contrast, Limit::Contrast) } else { (energy, Limit::Energy) };
             return (Some(ranges[j] + frac * (ranges[j + 1] - ranges[j])), limit);
         }
         next = here;
     }
-    let limit = if at(0).1 { Limit::Contrast } else { Limit::Energy };
+    let limit = if at(0).0 >= 0.0 { Limit::Contrast } else { Limit::Energy };
     (None, limit)
 }
 
@@ -301,46 +378,62 @@ pub fn sweep_to(
     depth: Depth,
     progress: &dyn Progress,
 ) -> Result<FeasibleRegion, Error> {
+    let limit = problem.scene().backdrop.map_or(f64::INFINITY, |b| b.range_m() * (1.0 - 1e-9));
+    let (ranges, stride) = match depth {
+        Depth::Full => {
+            let ranges = problem.options().detection.ranges(limit);
+            let stride = map_stride(ranges.len());
+            (ranges, stride)
+        }
+        Depth::DesignRange => (Vec::new(), 1),
+    };
+    sweep_over(problem, bounds, &ranges, stride, progress)
+}
+
+/// [`sweep`] with each cell's detection distance from a subset of the scan `ranges` [m] (none
+/// when empty): every `stride`-th, refined where the response bends (`stride` 1: all of them).
+fn sweep_over(
+    problem: &DesignProblem,
+    bounds: SweepBounds,
+    ranges: &[f64],
+    stride: usize,
+    progress: &dyn Progress,
+) -> Result<FeasibleRegion, Error> {
     let bounds = bounds.validated()?;
     let phis = bounds.phis_rad();
     let intensities = bounds.intensities_cd();
     let t = problem.options().thresholds;
     let required = problem.required_thresholds();
-    let limit = problem.scene().backdrop.map_or(f64::INFINITY, |b| b.range_m() * (1.0 - 1e-9));
-    let ranges = match depth {
-        Depth::Full => problem.options().detection.ranges(limit),
-        Depth::DesignRange => Vec::new(),
-    };
+    let scanned = !ranges.is_empty();
     let r_design = problem.design_range_m();
-    let fixed = problem.fixed_responses(&ranges)?;
+    let fixed = problem.fixed_responses(ranges)?;
     let fixed_design = problem.fixed_responses(&[r_design])?[0];
     let l = problem.source_to_design_point_m();
     let done = AtomicUsize::new(0);
 
-    let rows: Vec<(Row, Vec<Cell>, Vec<Response>)> = phis
+    let rows: Vec<(Row, Vec<Cell>, RowScan)> = phis
         .par_iter()
-        .map(|&phi| -> Result<(Row, Vec<Cell>, Vec<Response>), Error> {
+        .map(|&phi| -> Result<(Row, Vec<Cell>, RowScan), Error> {
             let model = problem.swept_model(phi)?;
             // One range by the curve: no axis table is built for a model that serves one row.
             let design_per_cd = crate::problem::Response::from_evaluation(&model.curve(&[r_design])?[0]);
-            let per_cd: Vec<Response> =
-                model.curve(&ranges)?.iter().map(crate::problem::Response::from_evaluation).collect();
+            let scan = row_scan(&model, ranges, &fixed, stride)?;
             let cells = intensities
                 .iter()
                 .map(|&i| {
                     let r = design_per_cd.at(i, &fixed_design);
-                    let (_, energy_ok) = margin(&r, &required);
+                    let energy_ok = margins(&r, &required).0 >= 0.0;
                     let contrast = r.contrast();
                     let contrast_ok = match contrast {
                         Some(c) => c.abs() >= required.contrast(),
                         None => r.target_luminance > 0.0,
                     };
-                    let (dd, limited_by) = match depth {
-                        Depth::Full => {
-                            let (dd, limit) = detection_distance(&ranges, &per_cd, &fixed, i, &t);
-                            (dd, Some(limit))
-                        }
-                        Depth::DesignRange => (None, None),
+                    let (dd, limited_by) = if scanned {
+                        let (dd, limit) =
+                            detection_distance(&scan.ranges_m, &scan.per_cd, &scan.fixed, i, &t);
+                        (dd, Some(limit))
+                    } else {
+                        (None, None)
                     };
                     Cell {
                         e_rsum_lx: r.e_rsum_lx,
@@ -353,21 +446,17 @@ pub fn sweep_to(
                 })
                 .collect();
             progress.advance(done.fetch_add(1, Ordering::Relaxed) + 1, phis.len());
-            Ok((
-                Row { phi_rad: phi, design_per_cd, beam_width_m: 2.0 * l * (0.5 * phi).tan() },
-                cells,
-                per_cd,
-            ))
+            Ok((Row { phi_rad: phi, design_per_cd, beam_width_m: 2.0 * l * (0.5 * phi).tan() }, cells, scan))
         })
         .collect::<Result<_, _>>()?;
 
     let mut out_rows = Vec::with_capacity(rows.len());
     let mut cells = Vec::with_capacity(rows.len() * intensities.len());
-    let mut scan_per_cd = Vec::with_capacity(rows.len());
-    for (row, c, per_cd) in rows {
+    let mut scans = Vec::with_capacity(rows.len());
+    for (row, c, scan) in rows {
         out_rows.push(row);
         cells.extend(c);
-        scan_per_cd.push(per_cd);
+        scans.push(scan);
     }
     Ok(FeasibleRegion {
         bounds,
@@ -377,9 +466,39 @@ pub fn sweep_to(
         fixed_design,
         thresholds: t,
         required,
-        scan_ranges_m: ranges,
-        scan_fixed: fixed,
-        scan_per_cd,
+        scans,
+    })
+}
+
+/// The scan of one row's `model` (the swept source at 1 cd) over `ranges` [m] with the fixed
+/// sources' responses `fixed` there: every `stride`-th range, and all of them over the coarse
+/// steps where the response bends ([`bent_steps`]).
+fn row_scan(model: &Model, ranges: &[f64], fixed: &[Response], stride: usize) -> Result<RowScan, Error> {
+    if ranges.is_empty() {
+        return Ok(RowScan::default());
+    }
+    let responses = |idx: &[usize]| -> Result<Vec<Response>, Error> {
+        let at: Vec<f64> = idx.iter().map(|&k| ranges[k]).collect();
+        Ok(model.curve(&at)?.iter().map(Response::from_evaluation).collect())
+    };
+    let coarse = coarse_indices(ranges.len(), stride);
+    let coarse_per_cd = responses(&coarse)?;
+    // The bends of the light the camera gets with the fixed sources at the row's lowest and
+    // highest intensity alike: judged on the swept source alone and on the fixed ones alone.
+    let coarse_fixed: Vec<Response> = coarse.iter().map(|&k| fixed[k]).collect();
+    let bent: Vec<bool> =
+        bent_steps(&coarse_per_cd).iter().zip(bent_steps(&coarse_fixed)).map(|(a, b)| *a || b).collect();
+    let between: Vec<usize> =
+        coarse.windows(2).zip(&bent).filter(|&(_, &b)| b).flat_map(|(w, _)| w[0] + 1..w[1]).collect();
+    let between_per_cd = responses(&between)?;
+    // Merge the two increasing index lists.
+    let mut merged: Vec<(usize, Response)> =
+        coarse.into_iter().zip(coarse_per_cd).chain(between.into_iter().zip(between_per_cd)).collect();
+    merged.sort_by_key(|&(k, _)| k);
+    Ok(RowScan {
+        ranges_m: merged.iter().map(|&(k, _)| ranges[k]).collect(),
+        fixed: merged.iter().map(|&(k, _)| fixed[k]).collect(),
+        per_cd: merged.into_iter().map(|(_, r)| r).collect(),
     })
 }
 
@@ -401,6 +520,39 @@ mod tests {
             SweepBounds { phi_min_rad: 0.5, phi_max_rad: 0.4, ..SweepBounds::default() }.validated().is_err()
         );
         assert!(SweepBounds { intensity_steps: 1, ..SweepBounds::default() }.validated().is_err());
+    }
+
+    #[test]
+    fn the_map_scan_finds_the_fine_scans_detection_distances() {
+        // The paper's design case under both models, 6 divergences across the default bounds ×
+        // 24 intensities: each cell's detection distance from the map's scan against the
+        // scenario's whole 0.01 m scan.
+        for scattering in [uwllf_model::Scattering::Duntley, uwllf_model::Scattering::Multiple] {
+            let options = uwllf_model::ModelOptions { scattering, ..Default::default() };
+            let problem = DesignProblem::new(uwllf_optics::paper::design_case(), options, 0, 5.10).unwrap();
+            let bounds = SweepBounds { phi_steps: 6, intensity_steps: 24, ..SweepBounds::default() };
+            let ranges = problem.options().detection.ranges(f64::INFINITY);
+            let stride = map_stride(ranges.len());
+            assert_eq!(stride, 9);
+            let fine = sweep_over(&problem, bounds, &ranges, 1, &crate::Silent).unwrap();
+            let map = sweep_over(&problem, bounds, &ranges, stride, &crate::Silent).unwrap();
+            let (mut worst, mut missed, mut limit_differs) = (0.0f64, 0, 0);
+            for (f, m) in fine.cells.iter().zip(&map.cells) {
+                limit_differs += usize::from(f.limited_by != m.limited_by);
+                match (f.detection_distance_m, m.detection_distance_m) {
+                    (Some(a), Some(b)) => worst = worst.max((a - b).abs()),
+                    (None, None) => {}
+                    _ => missed += 1,
+                }
+            }
+            let points: usize = map.scans.iter().map(|s| s.ranges_m.len()).sum();
+            // Measured: at most 2.2 mm (duntley) and 2.8 mm (multiple) apart, no cell detectable in
+            // one and not the other, the same threshold ending each, on 938 and 956 of the
+            // 6180 scan points.
+            assert!(worst < 5e-3, "{scattering:?}: detection distances up to {worst} m off the fine scan's");
+            assert_eq!((missed, limit_differs), (0, 0), "{scattering:?}");
+            assert!(points * 5 < 6 * ranges.len(), "{scattering:?}: {points} points");
+        }
     }
 
     #[test]
