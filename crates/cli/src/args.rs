@@ -729,12 +729,17 @@ pub enum EngineArg {
 }
 
 impl EngineArg {
+    /// The engine the flag names.
+    pub fn engine(self) -> uwllf_workflow::experiment::Engine {
+        match self {
+            EngineArg::Montecarlo => uwllf_workflow::experiment::Engine::MonteCarlo,
+            EngineArg::Model => uwllf_workflow::experiment::Engine::Model,
+        }
+    }
+
     /// The name in outputs.
     pub fn name(self) -> &'static str {
-        match self {
-            EngineArg::Montecarlo => "montecarlo",
-            EngineArg::Model => "model",
-        }
+        self.engine().name()
     }
 }
 

@@ -80,8 +80,8 @@ impl Bar {
     }
 }
 
-/// The design's stages ([`uwllf_workflow::design::Observer`]) as bars, one a stage, cleared
-/// when the stage ends.
+/// A workflow's stages ([`uwllf_workflow::observer::Observer`]: the design's, the
+/// experiment's) as bars, one a stage, cleared when the stage ends.
 pub struct Stages;
 
 /// One stage's bar, cleared when dropped.
@@ -99,14 +99,18 @@ impl uwllf_model::Progress for StageBar {
     }
 }
 
-impl uwllf_workflow::design::Stage for StageBar {
+impl uwllf_workflow::observer::Stage for StageBar {
     fn note(&self, done: u64, total: u64, note: &str) {
         self.0.set(done, total, note);
     }
+
+    fn message(&self, note: &str) {
+        self.0.note(note);
+    }
 }
 
-impl uwllf_workflow::design::Observer for Stages {
-    fn stage(&self, what: &str) -> Box<dyn uwllf_workflow::design::Stage + '_> {
+impl uwllf_workflow::observer::Observer for Stages {
+    fn stage(&self, what: &str) -> Box<dyn uwllf_workflow::observer::Stage + '_> {
         Box::new(StageBar(Bar::new(what, quiet())))
     }
 }

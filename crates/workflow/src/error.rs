@@ -23,9 +23,22 @@ pub enum Error {
         /// The library's reason.
         message: String,
     },
+    /// The model refused a scene, a range or a configuration, in its own words (the
+    /// experiment's steps, whose place the message already names).
+    #[error(transparent)]
+    Refused(uwllf_model::Error),
     /// The design method refused its problem or a point (a sweep bound, a light source unit).
     #[error(transparent)]
     Design(#[from] uwllf_design::Error),
+    /// A scene refused by the optics (a configured lamp, a board's distance).
+    #[error(transparent)]
+    Optics(#[from] uwllf_optics::Error),
+    /// The renderer or the simulated experiment refused a scene, a plan or a file.
+    #[error(transparent)]
+    Render(#[from] uwllf_render::RenderError),
+    /// An input that cannot be read or used (a plan file, a manifest): the message names it.
+    #[error("{0}")]
+    Input(String),
     /// A figure could not be drawn.
     #[error(transparent)]
     Drawing(#[from] uwllf_report::Error),
@@ -56,6 +69,18 @@ impl Error {
     pub(crate) fn model(context: impl Into<String>, e: impl std::fmt::Display) -> Self {
         Error::Model { context: context.into(), message: e.to_string() }
     }
+}
+
+/// `e` and every error under it, joined by `: ` (what the binary prints of a chain).
+pub(crate) fn chain(e: &(dyn std::error::Error + 'static)) -> String {
+    let mut text = e.to_string();
+    let mut next = e.source();
+    while let Some(s) = next {
+        text.push_str(": ");
+        text.push_str(&s.to_string());
+        next = s.source();
+    }
+    text
 }
 
 impl From<uwllf_model::Error> for Error {

@@ -10,6 +10,12 @@ use uwllf_optics::{Board, Pool, Scene};
 
 use crate::error::{Error, Result};
 
+/// Most paths on a line of sight (each of the two runs), and so of one region's or one curve
+/// point's run: a documented cap, about an hour of tracing.
+pub const MAX_LINE_PATHS: u64 = 1_000_000_000;
+/// Most paths for a whole image (pixels × paths a pixel): a documented cap, about an hour.
+pub const MAX_IMAGE_PATHS: u64 = 1_000_000_000;
+
 /// The line-of-sight estimator.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]

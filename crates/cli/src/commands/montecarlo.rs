@@ -27,10 +27,8 @@ use crate::staging::Staging;
 const DEFAULT_LINE_SAMPLES: u64 = 1_000_000;
 /// Paths per pixel by default.
 const DEFAULT_PIXEL_SAMPLES: u64 = 64;
-/// Most paths on a line of sight (each of the two runs): a documented cap, about an hour.
-pub const MAX_LINE_SAMPLES: u64 = 1_000_000_000;
-/// Most paths for a whole image (pixels × samples a pixel): a documented cap, about an hour.
-pub const MAX_IMAGE_PATHS: u64 = 1_000_000_000;
+/// Most paths on a line of sight and for a whole image: the workflow's caps.
+use uwllf_workflow::transport::{MAX_IMAGE_PATHS, MAX_LINE_PATHS as MAX_LINE_SAMPLES};
 /// Most pixels a side.
 const MAX_SIDE_PX: usize = 8192;
 
@@ -59,7 +57,7 @@ pub fn run(a: &MonteCarloArgs) -> anyhow::Result<ExitCode> {
         output::check_overwrite(o, a.force.force)?;
     }
     if a.regions_only {
-        let effort = super::regions::effort("--samples", a.samples, a.target_error, a.max_paths)?;
+        let effort = uwllf_workflow::regions::effort("--samples", a.samples, a.target_error, a.max_paths)?;
         let head = head(a, &loaded, &scene, &trace);
         return regions_only(a, head, &scene, &mc, pool, trace, &pinhole, effort);
     }
@@ -153,7 +151,7 @@ fn regions_only(
     pinhole: &Pinhole,
     effort: RegionEffort,
 ) -> anyhow::Result<ExitCode> {
-    use super::regions::{BackgroundFrom, pixels_labelled, solve};
+    use uwllf_workflow::regions::{BackgroundFrom, pixels_labelled, solve};
     let labels = region_labels(pinhole, mc.board());
     let target = pixels_labelled(&labels, uwllf_imageio::mask::TARGET);
     let ring = pixels_labelled(&labels, uwllf_imageio::mask::BACKGROUND);
@@ -161,7 +159,7 @@ fn regions_only(
     let start = Instant::now();
     let r = solve(
         mc,
-        || Ok(mc_scene(scene, None, pool)?),
+        || mc_scene(scene, None, pool),
         pinhole,
         &target,
         &ring,

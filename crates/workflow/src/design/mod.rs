@@ -23,7 +23,6 @@ use uwllf_design::sweep::{Depth, sweep_to, worst_case};
 use uwllf_design::{
     Choice, DesignProblem, FeasibleRegion, Policy, SourceDesign, WaterSample, design_source, smallest_source,
 };
-use uwllf_model::Progress;
 use uwllf_model::record::{DetectionRecord, EvaluationRecord};
 use uwllf_report::num;
 use uwllf_scenario::Loaded;
@@ -88,36 +87,8 @@ impl Request {
     }
 }
 
-/// One stage of a design as it runs, ended when dropped.
-pub trait Stage: Progress {
-    /// `done` of `total` with a note beside it (the Monte Carlo check's paths and error).
-    fn note(&self, done: u64, total: u64, note: &str);
-}
-
-/// What a design reports as it goes: each stage (`sweep`, `sweep, water 2/3`, `field map`,
-/// `verify`) begins with [`Observer::stage`] and reports its progress to what it returns.
-pub trait Observer: Sync {
-    /// The stage `what` begins.
-    fn stage(&self, what: &str) -> Box<dyn Stage + '_>;
-}
-
-/// An [`Observer`] that ignores everything.
-#[derive(Debug, Clone, Copy, Default)]
-pub struct Silent;
-
-impl Progress for Silent {
-    fn advance(&self, _done: usize, _total: usize) {}
-}
-
-impl Stage for Silent {
-    fn note(&self, _done: u64, _total: u64, _note: &str) {}
-}
-
-impl Observer for Silent {
-    fn stage(&self, _what: &str) -> Box<dyn Stage + '_> {
-        Box::new(Silent)
-    }
-}
+// The design's observer is the one every workflow reports to.
+pub use crate::observer::{Observer, Silent, Stage};
 
 /// A design, as data: the sweeps, the point in every water, the light source, the summary.
 pub struct Design<'a> {

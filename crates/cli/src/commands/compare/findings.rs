@@ -13,9 +13,9 @@ use uwllf_lab::curve::{CurvePoint, analyse};
 use uwllf_workflow::check::SIGMAS;
 
 use super::run::CurvesRun;
-use crate::commands::analyze::nearest;
-use crate::commands::curves::PointRow;
 use crate::output::num;
+use uwllf_workflow::experiment::analyze::nearest;
+use uwllf_workflow::experiment::curves::PointRow;
 
 /// The divergence the paper designed and states its DD at (Section III): 7.6°.
 pub(super) const PAPER_DIVERGENCE_DEG: f64 = 7.6;

@@ -7,8 +7,8 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, bail, ensure};
 use serde::Deserialize;
 
-use super::super::curves::{COMMAND, ConfigRow, JSON, PointRow};
 use crate::staging::{MARKER, marker_command};
+use uwllf_workflow::experiment::curves::{COMMAND, ConfigRow, JSON, PointRow};
 
 /// A curves run as `experiment compare` needs it.
 #[derive(Debug, Clone)]

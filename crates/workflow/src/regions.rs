@@ -1,24 +1,27 @@
 //! The target and background means of an image by photon transport, without the image
-//! (`--regions-only` of `uwllf montecarlo` and `uwllf experiment simulate --engine
-//! montecarlo`; docs/model.md §9 "Regions only"): paths go through the pixels of the target
+//! (`--regions-only` of `uwllf montecarlo` and of the experiment's simulation,
+//! [`crate::experiment::simulate`]; docs/model.md §9 "Regions only"): paths go through the pixels of the target
 //! region and of its background ring only ([`uwllf_montecarlo::region`]), each region run to
 //! its own relative standard error, and the contrast `C = (L_T' − L_B) / L_B` of Eq. 7 follows
 //! with its error propagated. Where the board fills the frame and there is no ring, the
 //! background is the same target pixels in the scene without the board (the paper's
 //! near-range background, docs/model.md §9).
 
-use anyhow::ensure;
 use serde::{Deserialize, Serialize};
 use uwllf_montecarlo::estimate::mix;
 use uwllf_montecarlo::region::{RING_REGION_STREAM, RegionEffort, TARGET_REGION_STREAM, region_estimate};
 use uwllf_montecarlo::{Estimate, LineOfSightEstimate, McScene, RayEstimate, TraceSettings, Tracer};
 use uwllf_optics::Pinhole;
 
+use crate::error::{Error, Result};
+use crate::paths::check_paths;
+use crate::transport::MAX_LINE_PATHS;
+
 /// Paths of a region's first round when it runs to a target error: enough for a first
 /// standard error to plan the next round by.
 pub const PILOT_PATHS: u64 = 4096;
 /// The most paths a region may take: the line-of-sight cap of `uwllf montecarlo`.
-pub const MAX_PATHS: u64 = super::montecarlo::MAX_LINE_SAMPLES;
+pub const MAX_PATHS: u64 = MAX_LINE_PATHS;
 
 /// The effort flags (paths a region, or `--target-error` up to `--max-paths`).
 /// `paths_flag` names the fixed-paths flag in messages (`--samples` or `--paths`).
@@ -27,23 +30,21 @@ pub fn effort(
     samples: Option<u64>,
     target_error: f64,
     max_paths: u64,
-) -> anyhow::Result<RegionEffort> {
+) -> Result<RegionEffort> {
     if let Some(s) = samples {
-        ensure!(
-            s >= 2,
-            "{paths_flag} must be at least 2 paths a region (a standard error needs two), got {s}"
-        );
-        ensure!(s <= MAX_PATHS, "{paths_flag} {s} is more than the limit of {MAX_PATHS} paths a region");
+        check_paths(paths_flag, "a region", s, MAX_PATHS)?;
         return Ok(RegionEffort::Fixed(s));
     }
-    ensure!(
-        target_error.is_finite() && target_error > 0.0 && target_error < 1.0,
-        "--target-error must be a relative standard error in (0, 1), got {target_error}"
-    );
-    ensure!(
-        (PILOT_PATHS..=MAX_PATHS).contains(&max_paths),
-        "--max-paths must lie in {PILOT_PATHS} … {MAX_PATHS} paths a region, got {max_paths}"
-    );
+    if !(target_error.is_finite() && target_error > 0.0 && target_error < 1.0) {
+        return Err(Error::InvalidOption(format!(
+            "--target-error must be a relative standard error in (0, 1), got {target_error}"
+        )));
+    }
+    if !(PILOT_PATHS..=MAX_PATHS).contains(&max_paths) {
+        return Err(Error::InvalidOption(format!(
+            "--max-paths must lie in {PILOT_PATHS} … {MAX_PATHS} paths a region, got {max_paths}"
+        )));
+    }
     Ok(RegionEffort::Target { relative: target_error, pilot: PILOT_PATHS, max_paths })
 }
 
@@ -114,7 +115,7 @@ pub fn pixels_labelled(labels: &[u8], label: u8) -> Vec<u32> {
 #[allow(clippy::too_many_arguments)]
 pub fn solve(
     with_board: &McScene,
-    open: impl FnOnce() -> anyhow::Result<McScene>,
+    open: impl FnOnce() -> Result<McScene>,
     pinhole: &Pinhole,
     target: &[u32],
     ring: &[u32],
@@ -123,11 +124,13 @@ pub fn solve(
     seed: u64,
     key: u64,
     progress: &dyn Fn(&str),
-) -> anyhow::Result<Regions> {
-    ensure!(
-        !target.is_empty(),
-        "the board covers no pixel's centre: the target region is empty (a larger --resolution or a nearer board)"
-    );
+) -> Result<Regions> {
+    if target.is_empty() {
+        return Err(Error::InvalidOption(
+            "the board covers no pixel's centre: the target region is empty (a larger --resolution or a nearer board)"
+                .into(),
+        ));
+    }
     let report = |what: &'static str| {
         move |paths: u64, err: f64| progress(&format!("{what} {paths} paths ±{:.1} %", 100.0 * err))
     };

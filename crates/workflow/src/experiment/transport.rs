@@ -1,5 +1,5 @@
-//! `uwllf experiment simulate --engine montecarlo` (issue 13; docs/model.md §9 "By photon
-//! transport"): the experiment's scene luminance by photon transport instead of the renderer.
+//! The experiment's scene luminance by photon transport instead of the renderer (`uwllf
+//! experiment simulate --engine montecarlo`; docs/model.md §9 "By photon transport").
 //!
 //! - Images: [`McTransport`] traces each solution's luminance image and its standard-error
 //!   image ([`uwllf_montecarlo::image::render`]); the experiment
@@ -15,7 +15,6 @@ use std::collections::HashMap;
 use std::io::Write as _;
 use std::path::Path;
 
-use anyhow::Context;
 use serde::{Deserialize, Serialize};
 use uwllf_imageio::Gray;
 use uwllf_montecarlo::estimate::mix;
@@ -25,15 +24,19 @@ use uwllf_optics::Pinhole;
 use uwllf_render::experiment::{Experiment, Item, Plan, Transport, shares_intensity};
 use uwllf_render::{RenderScene, target_mask};
 
-use super::regions::{BackgroundFrom, Regions, pixels_labelled, solve};
-use super::transport::mc_scene;
-use crate::output::{self, num};
-use crate::progress::Bar;
+use uwllf_report::num;
+
+use crate::error::{Error, IoContext, Result, chain};
+use crate::observer::Stage;
+use crate::paths::check_at_least_two;
+use crate::regions::{BackgroundFrom, Regions, pixels_labelled, solve};
+use crate::table::csv_text;
+use crate::transport::{MAX_IMAGE_PATHS, mc_scene};
 
 /// Paths a pixel of a transport solution by default: a 640 × 480 frame is 1.2 million paths.
 pub const DEFAULT_PATHS_PER_PIXEL: u64 = 4;
 /// Most paths of one solution (pixels × paths a pixel): `uwllf montecarlo`'s image cap.
-const MAX_SOLUTION_PATHS: u64 = super::montecarlo::MAX_IMAGE_PATHS;
+pub const MAX_SOLUTION_PATHS: u64 = MAX_IMAGE_PATHS;
 
 /// The files of a `--regions-only` run.
 pub const REGIONS_CSV: &str = "regions.csv";
@@ -51,8 +54,8 @@ pub struct McTransport<'a> {
     /// The seed of the random streams (each solution's streams are keyed by it and the
     /// solution's key).
     pub seed: u64,
-    /// Where the rows of a solution are shown as they finish.
-    pub bar: &'a Bar,
+    /// Where the rows of a solution are told as they finish ([`Stage::message`]).
+    pub stage: &'a dyn Stage,
 }
 
 impl<'a> McTransport<'a> {
@@ -63,27 +66,25 @@ impl<'a> McTransport<'a> {
         seed: u64,
         width: u32,
         height: u32,
-        bar: &'a Bar,
-    ) -> anyhow::Result<Self> {
+        stage: &'a dyn Stage,
+    ) -> Result<Self> {
         let paths_per_pixel = paths.unwrap_or(DEFAULT_PATHS_PER_PIXEL);
-        anyhow::ensure!(
-            paths_per_pixel >= 2,
-            "--paths must be at least 2 a pixel (a standard error needs two), got {paths_per_pixel}"
-        );
+        check_at_least_two("--paths", "a pixel", paths_per_pixel)?;
         let total = paths_per_pixel.saturating_mul(u64::from(width) * u64::from(height));
-        anyhow::ensure!(
-            total <= MAX_SOLUTION_PATHS,
-            "--paths {paths_per_pixel} a pixel over {width}x{height} px is {total} paths a solution, more \
-             than the limit of {MAX_SOLUTION_PATHS}; lower --paths or --resolution"
-        );
-        Ok(McTransport { trace, paths_per_pixel, seed, bar })
+        if total > MAX_SOLUTION_PATHS {
+            return Err(Error::InvalidOption(format!(
+                "--paths {paths_per_pixel} a pixel over {width}x{height} px is {total} paths a solution, more \
+                 than the limit of {MAX_SOLUTION_PATHS}; lower --paths or --resolution"
+            )));
+        }
+        Ok(McTransport { trace, paths_per_pixel, seed, stage })
     }
 }
 
 /// The transport scene of a render scene: the same water, lamps, board (where it is in the
 /// water) and pool.
-fn transport_scene(scene: &RenderScene) -> anyhow::Result<uwllf_montecarlo::McScene> {
-    Ok(mc_scene(scene.model.scene(), scene.board_in_water.then_some(scene.board), scene.pool)?)
+fn transport_scene(scene: &RenderScene) -> Result<uwllf_montecarlo::McScene> {
+    mc_scene(scene.model.scene(), scene.board_in_water.then_some(scene.board), scene.pool)
 }
 
 impl Transport for McTransport<'_> {
@@ -94,7 +95,7 @@ impl Transport for McTransport<'_> {
         height: u32,
         key: u64,
     ) -> Result<(Gray<f64>, Gray<f64>), String> {
-        let mc = transport_scene(scene).map_err(|e| format!("{e:#}"))?;
+        let mc = transport_scene(scene).map_err(|e| chain(&e))?;
         let tracer = Tracer::new(&mc, self.trace);
         let pinhole = Pinhole::new(&scene.model.scene().camera, width, height);
         let rows = std::sync::atomic::AtomicU32::new(0);
@@ -110,7 +111,7 @@ impl Transport for McTransport<'_> {
             mix(self.seed ^ key),
             || {
                 let done = rows.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
-                self.bar.note(&format!("{what}: row {done}/{height}"));
+                self.stage.message(&format!("{what}: row {done}/{height}"));
             },
         );
         let gray = |v: Vec<f64>| Gray::from_vec(width, height, v).map_err(|e| e.to_string());
@@ -131,30 +132,45 @@ struct Solved {
 /// One image's regions: a row of regions.csv.
 #[derive(Debug, Clone, Serialize)]
 pub struct RegionRow {
-    uwllf_version: &'static str,
-    index: usize,
-    distance_m: f64,
-    intensity_fraction: f64,
-    divergence_deg: f64,
-    target_luminance_cd_m2: f64,
-    target_luminance_cd_m2_stderr: f64,
-    background_luminance_cd_m2: f64,
-    background_luminance_cd_m2_stderr: f64,
+    /// The version of uwllf that wrote the row.
+    pub uwllf_version: &'static str,
+    /// The image's index in the plan.
+    pub index: usize,
+    /// The board's distance [m].
+    pub distance_m: f64,
+    /// The lamps' intensity fraction.
+    pub intensity_fraction: f64,
+    /// The divergence [deg].
+    pub divergence_deg: f64,
+    /// The target region's mean luminance [cd/m²].
+    pub target_luminance_cd_m2: f64,
+    /// Its standard error [cd/m²].
+    pub target_luminance_cd_m2_stderr: f64,
+    /// The background's mean luminance [cd/m²].
+    pub background_luminance_cd_m2: f64,
+    /// Its standard error [cd/m²].
+    pub background_luminance_cd_m2_stderr: f64,
     /// `ring` or `no-board` (the target's pixels without the board).
-    background_from: BackgroundFrom,
-    contrast: Option<f64>,
-    contrast_stderr: Option<f64>,
-    target_pixels: usize,
-    background_pixels: usize,
-    /// Paths of the shared solution's two regions.
-    paths_target: u64,
-    paths_background: u64,
+    pub background_from: BackgroundFrom,
+    /// `C` (Eq. 7), where the background is not black.
+    pub contrast: Option<f64>,
+    /// Its standard error.
+    pub contrast_stderr: Option<f64>,
+    /// Pixels of the target region.
+    pub target_pixels: usize,
+    /// Pixels the background was taken over.
+    pub background_pixels: usize,
+    /// Paths of the shared solution's target region.
+    pub paths_target: u64,
+    /// Paths of its background.
+    pub paths_background: u64,
     /// The fraction the solution was traced at (the image's means are its means times
     /// `intensity_fraction / solution_fraction`).
-    solution_fraction: f64,
+    pub solution_fraction: f64,
 }
 
 /// What a `--regions-only` run did.
+#[derive(Debug)]
 pub struct RegionsRun {
     /// Rows, in the plan's order.
     pub rows: Vec<RegionRow>,
@@ -188,16 +204,11 @@ pub fn regions_only(
     effort: RegionEffort,
     dir: &Path,
     resume: bool,
-    bar: &Bar,
-) -> anyhow::Result<RegionsRun> {
+    bar: &dyn Stage,
+) -> Result<RegionsRun> {
     if !resume {
         for f in [REGIONS_CSV, REGIONS_JSON, REGIONS_LOG] {
-            match std::fs::remove_file(dir.join(f)) {
-                Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
-                    return Err(e).with_context(|| format!("removing {}", dir.join(f).display()));
-                }
-                _ => {}
-            }
+            remove_if_there(&dir.join(f))?;
         }
     }
     let mut done = recorded(dir);
@@ -206,13 +217,13 @@ pub fn regions_only(
         .create(true)
         .append(true)
         .open(&log_path)
-        .with_context(|| format!("opening {}", log_path.display()))?;
+        .io(|| format!("opening {}", log_path.display()))?;
     let items = plan.items(seed);
     let mut run = RegionsRun { rows: Vec::with_capacity(items.len()), solved: 0, resumed: 0, failed: vec![] };
     let mut solutions: HashMap<(u64, u64, u64), Solved> = HashMap::new();
     let total = items.len() as u64;
     for (k, item) in items.iter().enumerate() {
-        let outcome = (|| -> anyhow::Result<RegionRow> {
+        let outcome = (|| -> Result<RegionRow> {
             let shared = shares_intensity(
                 &experiment.scene,
                 experiment.source_index,
@@ -248,7 +259,7 @@ pub fn regions_only(
                             effort,
                             seed,
                             mix(mix(key.0 ^ mix(key.1)) ^ key.2),
-                            &|note| bar.set(k as u64, total, &format!("{what} {note}")),
+                            &|note| bar.note(k as u64, total, &format!("{what} {note}")),
                         )?;
                         let s = Solved {
                             distance_m: item.distance_m,
@@ -256,9 +267,13 @@ pub fn regions_only(
                             fraction,
                             regions,
                         };
-                        writeln!(log, "{}", serde_json::to_string(&s)?)
+                        let line = serde_json::to_string(&s).map_err(|e| Error::Io {
+                            what: format!("formatting {}", log_path.display()),
+                            error: e.into(),
+                        })?;
+                        writeln!(log, "{line}")
                             .and_then(|()| log.flush())
-                            .with_context(|| format!("writing {}", log_path.display()))?;
+                            .io(|| format!("writing {}", log_path.display()))?;
                         run.solved += 1;
                         s
                     }
@@ -291,12 +306,11 @@ pub fn regions_only(
         })();
         match outcome {
             Ok(row) => run.rows.push(row),
-            Err(e) => run.failed.push((*item, format!("{e:#}"))),
+            Err(e) => run.failed.push((*item, chain(&e))),
         }
-        bar.set(k as u64 + 1, total, "regions");
+        bar.note(k as u64 + 1, total, "regions");
     }
-    output::write_atomic(&dir.join(REGIONS_CSV), &output::csv_text(&run.rows)?)
-        .with_context(|| format!("writing {}", dir.join(REGIONS_CSV).display()))?;
+    crate::error::write_atomic(&dir.join(REGIONS_CSV), csv_text(&run.rows)?.as_bytes())?;
     let json = serde_json::json!({
         "uwllf_version": env!("CARGO_PKG_VERSION"),
         "rows": run.rows,
@@ -305,17 +319,13 @@ pub fn regions_only(
             "divergence_deg": i.divergence_deg, "error": e,
         })).collect::<Vec<_>>(),
     });
-    output::write_atomic(&dir.join(REGIONS_JSON), &(serde_json::to_string_pretty(&json)? + "\n"))
-        .with_context(|| format!("writing {}", dir.join(REGIONS_JSON).display()))?;
+    let text = serde_json::to_string_pretty(&json)
+        .map_err(|e| Error::Io { what: format!("formatting {REGIONS_JSON}"), error: e.into() })?;
+    crate::error::write_atomic(&dir.join(REGIONS_JSON), (text + "\n").as_bytes())?;
     // The failed items, as the image run lists them.
     let errors = dir.join("errors.csv");
     if run.failed.is_empty() {
-        match std::fs::remove_file(&errors) {
-            Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
-                return Err(e).with_context(|| format!("removing {}", errors.display()));
-            }
-            _ => {}
-        }
+        remove_if_there(&errors)?;
     } else {
         #[derive(Serialize)]
         struct Failed<'a> {
@@ -336,8 +346,17 @@ pub fn regions_only(
                 error: e,
             })
             .collect();
-        output::write_atomic(&errors, &output::csv_text(&rows)?)
-            .with_context(|| format!("writing {}", errors.display()))?;
+        crate::error::write_atomic(&errors, csv_text(&rows)?.as_bytes())?;
     }
     Ok(run)
+}
+
+/// Removes `path`, which need not be there.
+pub(crate) fn remove_if_there(path: &Path) -> Result<()> {
+    match std::fs::remove_file(path) {
+        Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
+            Err(Error::Io { what: format!("removing {}", path.display()), error: e })
+        }
+        _ => Ok(()),
+    }
 }
