@@ -14,7 +14,7 @@ use crate::value_error;
 
 /// Most paths a run (each of the two runs, with and without the target): the CLI's cap,
 /// about an hour of tracing.
-const MAX_SAMPLES: u64 = 1_000_000_000;
+const MAX_SAMPLES: u64 = uwllf_workflow::transport::MAX_LINE_PATHS;
 
 /// Backward path tracing along the camera axis, to the scenario's target at `range_m` [m]
 /// (default the scenario's) and, for the background, past it: `samples` paths each (at least
@@ -49,11 +49,8 @@ pub fn montecarlo<'py>(
         scene.target =
             scene.target.at_range(r).map_err(|e| value_error(format!("montecarlo: range_m = {r} m: {e}")))?;
     }
-    if !(2..=MAX_SAMPLES).contains(&samples) {
-        return Err(value_error(format!(
-            "montecarlo: samples must lie in 2 … {MAX_SAMPLES} (a standard error needs two), got {samples}"
-        )));
-    }
+    uwllf_workflow::paths::check_paths("samples", "on a line of sight", samples, MAX_SAMPLES)
+        .map_err(|e| value_error(format!("montecarlo: {e}")))?;
     let trace = TraceSettings::new(max_scatter, Strategies::default())
         .map_err(|e| value_error(format!("montecarlo: max_scatter = {max_scatter}: {e}")))?;
     let mc = McScene::new(

@@ -522,14 +522,7 @@ impl Check<'_> {
             }
         }
         for n in std::iter::once(self.samples).chain((0..self.ranges_m.len()).map(|k| self.samples_at(k))) {
-            if n < 2 {
-                return bad(format!("--samples must be at least 2 (a standard error needs two), got {n}"));
-            }
-            if n > MAX_SAMPLES {
-                return bad(format!(
-                    "--samples {n} is more than the limit of {MAX_SAMPLES} paths per range and run"
-                ));
-            }
+            crate::paths::check_paths("--samples", "per range and run", n, MAX_SAMPLES)?;
         }
         let trace = self.transport.settings()?;
         let models = READINGS.iter().map(|r| r.model(scene, self.options)).collect::<Result<Vec<_>>>()?;

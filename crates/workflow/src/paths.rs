@@ -12,7 +12,7 @@ pub const MIN_PATHS: u64 = 2;
 pub fn check_at_least_two(name: &str, per: &str, paths: u64) -> Result<()> {
     if paths < MIN_PATHS {
         return Err(Error::InvalidOption(format!(
-            "{name} must be at least {MIN_PATHS} paths {per} (a standard error needs two), got {paths}"
+            "{name} must be at least {MIN_PATHS} paths {per} (a standard error needs two), got {paths} paths"
         )));
     }
     Ok(())
@@ -36,7 +36,7 @@ mod tests {
     #[test]
     fn one_path_is_refused_naming_the_argument_and_the_cap_holds() {
         let e = check_paths("--paths", "a region", 1, 10).unwrap_err().to_string();
-        assert_eq!(e, "--paths must be at least 2 paths a region (a standard error needs two), got 1");
+        assert_eq!(e, "--paths must be at least 2 paths a region (a standard error needs two), got 1 paths");
         let e = check_paths("samples", "a run", 11, 10).unwrap_err().to_string();
         assert_eq!(e, "samples 11 is more than the limit of 10 paths a run");
         check_paths("--samples", "a run", 2, 10).unwrap();

@@ -62,7 +62,11 @@ pub fn run(a: &MonteCarloArgs) -> anyhow::Result<ExitCode> {
         return regions_only(a, head, &scene, &mc, pool, trace, &pinhole, effort);
     }
     let samples = a.samples.unwrap_or(if line { DEFAULT_LINE_SAMPLES } else { DEFAULT_PIXEL_SAMPLES });
-    ensure!(samples >= 2, "--samples must be at least 2 (a standard error needs two), got {samples}");
+    uwllf_workflow::paths::check_at_least_two(
+        "--samples",
+        if line { "on a line of sight" } else { "a pixel" },
+        samples,
+    )?;
     if line {
         ensure!(
             samples <= MAX_LINE_SAMPLES,

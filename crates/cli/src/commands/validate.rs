@@ -79,7 +79,7 @@ pub fn run(a: &ValidateArgs) -> anyhow::Result<ExitCode> {
         geometry: &geometry,
     };
     // Checks the arguments before anything is written.
-    ensure!(samples >= 2, "--samples must be at least 2 (a standard error needs two), got {samples}");
+    uwllf_workflow::paths::check_at_least_two("--samples", "per range and run", samples)?;
     ensure!(
         samples <= MAX_SAMPLES,
         "--samples {samples} is more than the limit of {MAX_SAMPLES} paths per range and run \

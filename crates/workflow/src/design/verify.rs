@@ -186,11 +186,7 @@ pub struct Settings<'a> {
 /// The check's paths checked before anything runs: at least 2 (a standard error needs two), at
 /// most validate's cap; `name` is the argument as the front calls it (`--samples`, `samples`).
 pub fn check_samples(name: &str, samples: u64) -> Result<()> {
-    if samples < 2 {
-        return Err(Error::InvalidOption(format!(
-            "{name} must be at least 2 paths per range and run (a standard error needs two), got {samples} paths"
-        )));
-    }
+    crate::paths::check_at_least_two(name, "per range and run", samples)?;
     if samples > MAX_SAMPLES {
         return Err(Error::InvalidOption(format!(
             "{name} must be at most {MAX_SAMPLES} paths per range and run (about an hour of tracing per range), got {samples} paths"

@@ -79,18 +79,7 @@ impl SuiteOptions {
 
     /// Refuses options no configuration could run with (before anything is written).
     pub fn check(&self) -> Result<()> {
-        let samples = self.samples;
-        if samples < 2 {
-            return Err(Error::InvalidOption(format!(
-                "--samples must be at least 2 (a standard error needs two), got {samples}"
-            )));
-        }
-        if samples > crate::check::MAX_SAMPLES {
-            return Err(Error::InvalidOption(format!(
-                "--samples {samples} is more than the limit of {} paths per range and run",
-                crate::check::MAX_SAMPLES
-            )));
-        }
+        crate::paths::check_paths("--samples", "per range and run", self.samples, crate::check::MAX_SAMPLES)?;
         self.transport.settings()?;
         self.transport.estimator()?;
         Ok(())
