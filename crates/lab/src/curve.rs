@@ -52,6 +52,22 @@ fn crossing(x0: f64, f0: f64, x1: f64, f1: f64, level: f64) -> f64 {
     if f1 == f0 { x0 } else { x0 + (level - f0) / (f1 - f0) * (x1 - x0) }
 }
 
+/// The one detection distance of a curve sampled at distances (sorted, docs/model.md §7):
+/// `points` are `(distance [m], margin)`, the margin non-negative where the target is
+/// detectable (e.g. `min(|C|/C_th, E/E_th) − 1`) and `None` where it is unknown (skipped). The
+/// detection distance is the last detectable distance, moved by linear interpolation of the
+/// margin to its zero towards the next distance where that is undetectable; `None` where no
+/// distance is detectable. [`analyse`] and the Monte Carlo's sampled curves
+/// (`uwllf_workflow::check::sampled_dd`) both read it so.
+pub fn detection_distance(points: &[(f64, Option<f64>)]) -> Option<f64> {
+    let k = points.iter().rposition(|&(_, m)| m.is_some_and(|m| m >= 0.0))?;
+    let (x0, m0) = (points[k].0, points[k].1?);
+    Some(match points.get(k + 1) {
+        Some(&(x1, Some(m1))) if m1 < 0.0 => x0 + (x1 - x0) * m0 / (m0 - m1),
+        _ => x0,
+    })
+}
+
 /// Analyses `points`, sorted by distance, at contrast threshold `c_th`.
 pub fn analyse(points: &[CurvePoint], c_th: f64) -> CurveAnalysis {
     let n = points.len();
@@ -67,11 +83,9 @@ pub fn analyse(points: &[CurvePoint], c_th: f64) -> CurveAnalysis {
     let x = |i: usize| points[i].distance_m;
     // Detection: C >= C_th (and the energy) — the margins' last non-negative point.
     let m_dd = |i: usize| points[i].margin(points[i].contrast, c_th);
-    if let Some(j) = (0..n).rposition(|i| m_dd(i) >= 0.0) {
-        out.at_last_distance = j == n - 1;
-        out.detection_distance_m =
-            Some(if j == n - 1 { x(j) } else { crossing(x(j), m_dd(j), x(j + 1), m_dd(j + 1), 0.0) });
-    }
+    let margins: Vec<(f64, Option<f64>)> = (0..n).map(|i| (x(i), Some(m_dd(i)))).collect();
+    out.detection_distance_m = detection_distance(&margins);
+    out.at_last_distance = m_dd(n - 1) >= 0.0;
     // Depth of field: runs of |C| >= C_th (and the energy), the ends interpolated likewise.
     let m_dof = |i: usize| points[i].margin(points[i].contrast.abs(), c_th);
     let mut i = 0;
@@ -129,6 +143,18 @@ mod tests {
         assert_eq!(a.detection_distance_m, Some(0.8));
         assert!(a.at_last_distance);
         assert_eq!(analyse(&[CurvePoint::contrast_only(1.0, 0.01)], 0.1).detection_distance_m, None);
+    }
+
+    #[test]
+    fn the_detection_distance_skips_unknown_margins_and_interpolates_only_to_a_known_one() {
+        // Margins 1 at 1 m, −1 at 2 m: the zero halfway, 1.5 m.
+        assert_eq!(detection_distance(&[(1.0, Some(1.0)), (2.0, Some(-1.0))]), Some(1.5));
+        // An unknown margin after the last detectable distance: no interpolation across it.
+        assert_eq!(detection_distance(&[(1.0, Some(1.0)), (2.0, None), (3.0, Some(-1.0))]), Some(1.0));
+        // An unknown margin before it is skipped; the last detectable one counts.
+        assert_eq!(detection_distance(&[(1.0, None), (2.0, Some(0.0)), (3.0, Some(-3.0))]), Some(2.0));
+        assert_eq!(detection_distance(&[(1.0, Some(-0.5)), (2.0, None)]), None);
+        assert_eq!(detection_distance(&[]), None);
     }
 
     #[test]

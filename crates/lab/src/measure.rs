@@ -138,6 +138,39 @@ pub enum MeasureError {
     Options(String),
 }
 
+/// The mean of `values` (one a pixel, row-major) over the pixels `mask` labels `label`
+/// ([`TARGET`], [`BACKGROUND`]); `None` where it labels none.
+pub fn mean_under(values: impl IntoIterator<Item = f64>, mask: &[u8], label: u8) -> Option<f64> {
+    let (mut sum, mut n) = (0.0, 0usize);
+    for (v, &m) in values.into_iter().zip(mask) {
+        if m == label {
+            sum += v;
+            n += 1;
+        }
+    }
+    (n > 0).then(|| sum / n as f64)
+}
+
+/// The apparent contrast of two region means, `C = (mean_T − mean_B) / mean_B` (Eq. 7 on an
+/// image); `None` without background light (`mean_B ≤ 0`).
+pub fn contrast_of_means(target_mean: f64, background_mean: f64) -> Option<f64> {
+    (background_mean > 0.0).then(|| (target_mean - background_mean) / background_mean)
+}
+
+/// The one masked contrast: `values` (one a pixel, black level already subtracted) under
+/// `mask`, its [`TARGET`] pixels against its [`BACKGROUND`] ring, or, given `background` (the
+/// frame without the board), against that frame's values over the same target pixels — the
+/// lines of sight the board hides. `None` without target or background pixels or background
+/// light. [`measure`] adds the statistics and the standard error.
+pub fn masked_contrast(values: &[f64], mask: &[u8], background: Option<&[f64]>) -> Option<f64> {
+    let t = mean_under(values.iter().copied(), mask, TARGET)?;
+    let b = match background {
+        None => mean_under(values.iter().copied(), mask, BACKGROUND)?,
+        Some(frame) => mean_under(frame.iter().copied(), mask, TARGET)?,
+    };
+    contrast_of_means(t, b)
+}
+
 /// Measures `image` under `mask` (255 target, 128 background; a mask with no 128 is a
 /// target-only mask and gets a ring of `ring_px`).
 pub fn measure(image: &Decoded, mask: &Gray<u8>, opts: &MeasureOptions) -> Result<Measurement, MeasureError> {
@@ -231,10 +264,7 @@ pub fn measure_with_background(
     if b.pixels == 0 {
         return Err(MeasureError::EmptyRegion { region: "background" });
     }
-    if b.mean <= 0.0 {
-        return Err(MeasureError::DarkBackground { mean: b.mean });
-    }
-    let contrast = (t.mean - b.mean) / b.mean;
+    let contrast = contrast_of_means(t.mean, b.mean).ok_or(MeasureError::DarkBackground { mean: b.mean })?;
     let var_t = t.std * t.std / t.pixels as f64;
     let var_b = b.std * b.std / b.pixels as f64;
     let stderr = (var_t / (b.mean * b.mean) + t.mean * t.mean * var_b / b.mean.powi(4)).sqrt();
@@ -317,6 +347,20 @@ mod tests {
             e.contains("the background frame is 3 × 1 px of 8 bits but the image 2 × 1 px of 8 bits"),
             "{e}"
         );
+    }
+
+    #[test]
+    fn the_masked_contrast_by_hand_against_the_ring_or_a_background_frame() {
+        let mask = [TARGET, TARGET, BACKGROUND, 0];
+        // Target mean 3, ring mean 1: C = (3 − 1) / 1 = 2; the unlabelled pixel is ignored.
+        assert_eq!(masked_contrast(&[2.0, 4.0, 1.0, 100.0], &mask, None), Some(2.0));
+        // Against a frame without the board over the target's pixels: mean 1.5, C = 1.
+        assert_eq!(masked_contrast(&[2.0, 4.0, 1.0, 100.0], &mask, Some(&[1.0, 2.0, 9.0, 9.0])), Some(1.0));
+        // No background light, or no ring: no contrast.
+        assert_eq!(masked_contrast(&[2.0, 4.0, 0.0, 0.0], &mask, None), None);
+        assert_eq!(masked_contrast(&[2.0, 4.0], &[TARGET, TARGET], None), None);
+        assert_eq!(contrast_of_means(3.0, 1.0), Some(2.0));
+        assert_eq!(mean_under([1.0, 2.0, 3.0], &[TARGET, 0, TARGET], TARGET), Some(2.0));
     }
 
     #[test]

@@ -183,9 +183,7 @@ impl SceneImage {
 /// contrast of a scene luminance image, whichever engine made it (`None` without target or
 /// background pixels or background light).
 pub fn mask_contrast(luminance: &Gray<f64>, mask: &Gray<u8>) -> Option<f64> {
-    let t = mean_under(luminance, mask, crate::image_io::mask::TARGET)?;
-    let b = mean_under(luminance, mask, crate::image_io::mask::BACKGROUND)?;
-    (b > 0.0).then(|| (t - b) / b)
+    uwllf_lab::measure::masked_contrast(&luminance.data, &mask.data, None)
 }
 
 /// `(mean_T − mean_T') / mean_T'`: `luminance`'s target pixels under `mask` against the same
@@ -195,21 +193,7 @@ pub fn contrast_against(luminance: &Gray<f64>, background: &Gray<f64>, mask: &Gr
     if (background.width, background.height) != (mask.width, mask.height) {
         return None;
     }
-    let t = mean_under(luminance, mask, crate::image_io::mask::TARGET)?;
-    let b = mean_under(background, mask, crate::image_io::mask::TARGET)?;
-    (b > 0.0).then(|| (t - b) / b)
-}
-
-/// The mean of `luminance` over the pixels `mask` labels `label`.
-fn mean_under(luminance: &Gray<f64>, mask: &Gray<u8>, label: u8) -> Option<f64> {
-    let (mut sum, mut n) = (0.0, 0usize);
-    for (l, m) in luminance.data.iter().zip(&mask.data) {
-        if *m == label {
-            sum += l;
-            n += 1;
-        }
-    }
-    (n > 0).then(|| sum / n as f64)
+    uwllf_lab::measure::masked_contrast(&luminance.data, &mask.data, Some(&background.data))
 }
 
 /// The label mask of `scene` at `settings`' size and ring: the pixels whose centre ray meets

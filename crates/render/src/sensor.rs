@@ -246,27 +246,11 @@ pub fn splitmix64(mut z: u64) -> u64 {
 }
 
 /// The apparent contrast of a sensor image under a label mask (docs/model.md §9):
-/// `(mean_T − mean_B) / (mean_B − black)` after subtracting the black level from both.
+/// `(mean_T − mean_B) / mean_B` after subtracting the black level from every pixel
+/// ([`uwllf_lab::measure::masked_contrast`], the one masked contrast).
 pub fn masked_contrast(dn: &Gray<u16>, mask: &Gray<u8>, black_level_dn: f64) -> Option<f64> {
-    let (mut st, mut nt, mut sb, mut nb) = (0.0, 0usize, 0.0, 0usize);
-    for (&v, &m) in dn.data.iter().zip(&mask.data) {
-        match m {
-            crate::image_io::mask::TARGET => {
-                st += f64::from(v) - black_level_dn;
-                nt += 1;
-            }
-            crate::image_io::mask::BACKGROUND => {
-                sb += f64::from(v) - black_level_dn;
-                nb += 1;
-            }
-            _ => {}
-        }
-    }
-    if nt == 0 || nb == 0 {
-        return None;
-    }
-    let (t, b) = (st / nt as f64, sb / nb as f64);
-    (b > 0.0).then(|| (t - b) / b)
+    let values: Vec<f64> = dn.data.iter().map(|&v| f64::from(v) - black_level_dn).collect();
+    uwllf_lab::measure::masked_contrast(&values, &mask.data, None)
 }
 
 #[cfg(test)]

@@ -323,17 +323,9 @@ impl Row {
 /// `|C| ≥ C_th`, refined by linear interpolation towards the next, undetectable range;
 /// `shift` moves `|C|` and `E` by so many standard errors (for bounds).
 pub fn sampled_dd(points: &[CurveSample], e_th: f64, c_th: f64, shift: Shift) -> Option<f64> {
-    let mut dd = None;
-    for (k, r) in points.iter().enumerate() {
-        let Some(m) = margin(r, e_th, c_th, shift) else { continue };
-        if m >= 0.0 {
-            dd = Some(match points.get(k + 1).and_then(|n| margin(n, e_th, c_th, shift).map(|mn| (n, mn))) {
-                Some((n, mn)) if mn < 0.0 => r.range_m + (n.range_m - r.range_m) * m / (m - mn),
-                _ => r.range_m,
-            });
-        }
-    }
-    dd
+    let margins: Vec<(f64, Option<f64>)> =
+        points.iter().map(|r| (r.range_m, margin(r, e_th, c_th, shift))).collect();
+    uwllf_lab::curve::detection_distance(&margins)
 }
 
 /// How far the Monte Carlo values at `r` are above both thresholds (the smaller relative
