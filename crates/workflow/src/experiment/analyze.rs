@@ -1,10 +1,11 @@
-//! The experiment's analysis (`uwllf experiment analyze`; docs/model.md §9 "Analysis"): every
-//! image of a manifest measured ([`super::measure`]), each configuration's contrast against
-//! distance read for the detection distance, the depth of field and the negative-contrast zone
-//! ([`uwllf_lab::curve`], docs/model.md §7), the model's prediction for the same rig beside it
-//! given a scenario, and the paper's Figures 6(b), 7 and 8 ([`super::figures`]); [`analyze`]
-//! writes contrast.csv, summary.csv, summary.json, errors.csv (when a row failed), plots/ and
-//! report.html into the analysis directory and returns what it found.
+//! The experiment's analysis (`uwllf experiment analyze`; docs/model.md §9 "Measuring an
+//! image", "From curves to findings"): every image of a manifest measured ([`super::measure`]),
+//! each configuration's contrast against distance read for the detection distance, the depth
+//! of field and the negative-contrast zone ([`uwllf_lab::curve`], docs/model.md §7), the
+//! model's prediction for the same rig beside it given a scenario, and the paper's Figures
+//! 6(b), 7 and 8 ([`super::figures`]); [`analyze`] writes contrast.csv, summary.csv,
+//! summary.json, errors.csv (when a row failed), plots/ and report.html into the analysis
+//! directory and returns what it found.
 
 use std::collections::BTreeMap;
 use std::path::PathBuf;

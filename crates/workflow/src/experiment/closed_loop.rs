@@ -1,4 +1,4 @@
-//! The closed loop (`uwllf experiment loop`; docs/model.md §9 "The closed loop"): a simulated
+//! The closed loop (`uwllf experiment loop`; docs/model.md §9, "closes the circle"): a simulated
 //! plan analysed with the same scenario, and each configuration's measured detection distance
 //! held against the model's `detect` (docs/model.md §7): they agree within one distance step of
 //! the plan. Where the images show no detection at all, they agree when the model's own

@@ -1,4 +1,4 @@
-//! The experiment's analysis, image by image (docs/model.md §9 "Analysis"): each row of a
+//! The experiment's analysis, image by image (docs/model.md §9 "Measuring an image"): each row of a
 //! manifest read (its mask first, then the image, refused from its header unless it has the
 //! mask's size), its black level found (the flag, the manifest's column, uwllf's sensor, or
 //! assumed), and its contrast `C = (mean_T − mean_B) / mean_B` measured (Eq. 7 on the image;

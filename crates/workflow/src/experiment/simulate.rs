@@ -1,4 +1,4 @@
-//! The experiment's simulation (`uwllf experiment simulate`; docs/model.md §9): a plan (the
+//! The experiment's simulation (`uwllf experiment simulate`; docs/model.md §9 "Simulating it"): a plan (the
 //! paper's Table 3, or a plan file) rendered into a resumable run directory — images, masks and
 //! manifest.csv — by the renderer on the analytic model, or by photon transport
 //! ([`super::transport::McTransport`], docs/model.md §9 "By photon transport"), or by
