@@ -2,7 +2,7 @@
 //! is the other). It converts arguments and results and nothing more: the scenario is parsed,
 //! changed and resolved by `uwllf-scenario` (one validation path, docs/scenario.md), the
 //! numbers come from `uwllf-model`, `uwllf-render`, `uwllf-montecarlo` and the workflows of
-//! `uwllf-workflow` (the design method, the validation suite), and the dicts of `model` and `detect`
+//! `uwllf-workflow` (the design method, the validation suite, the experiment's curves), and the dicts of `model` and `detect`
 //! are the records the CLI prints as JSON (`uwllf_model::record`), so the two agree to the last
 //! digit.
 //!
@@ -12,6 +12,7 @@
 
 mod design;
 mod evaluate;
+mod experiment;
 mod field;
 mod image;
 mod montecarlo;
@@ -44,6 +45,7 @@ fn _uwllf(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(evaluate::curve, m)?)?;
     m.add_function(wrap_pyfunction!(evaluate::detect, m)?)?;
     m.add_function(wrap_pyfunction!(design::design, m)?)?;
+    m.add_function(wrap_pyfunction!(experiment::experiment_curves, m)?)?;
     m.add_function(wrap_pyfunction!(field::field, m)?)?;
     m.add_function(wrap_pyfunction!(image::render, m)?)?;
     m.add_function(wrap_pyfunction!(montecarlo::montecarlo, m)?)?;

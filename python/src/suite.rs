@@ -22,7 +22,7 @@ pub(crate) fn py_error(e: Error) -> PyErr {
     match e {
         Error::Scenario(s) => ScenarioError::new_err(s.to_string()),
         Error::Io { .. } | Error::Record { .. } => pyo3::exceptions::PyOSError::new_err(e.to_string()),
-        Error::InvalidOption(_) | Error::Suite(_) | Error::OutputDir(_) => value_error(e),
+        Error::InvalidOption(_) | Error::Suite(_) | Error::OutputDir(_) | Error::Input(_) => value_error(e),
         e => pyo3::exceptions::PyRuntimeError::new_err(e.to_string()),
     }
 }

@@ -9,6 +9,7 @@ directly: results are dicts of numbers and numpy arrays whose keys carry their u
 >>> uwllf.model(s, range_m=5.1)["contrast"]            # doctest: +SKIP
 >>> uwllf.curve(s, ranges_m=np.linspace(1, 10, 91))    # doctest: +SKIP
 >>> uwllf.design(s, energy_margin=2.0)["phi_a_rad"]    # doctest: +SKIP
+>>> uwllf.experiment_curves(s, "out/curves", engine="model")["configurations"]  # doctest: +SKIP
 
 The validation suite runs one configuration at a time (``suite_open``,
 ``suite_run_configuration``, ``suite_assemble``), and ``uwllf.distributed.validate_suite`` spreads
@@ -22,6 +23,7 @@ from ._uwllf import (
     curve,
     design,
     detect,
+    experiment_curves,
     field,
     model,
     montecarlo,
@@ -44,6 +46,7 @@ __all__ = [
     "curve_dataset",
     "design",
     "detect",
+    "experiment_curves",
     "field",
     "model",
     "montecarlo",

@@ -97,6 +97,31 @@ def design(
     per range and run (default 1e6) from the streams of ``seed``. Raises ``ValueError`` for a
     bad argument or an unusable report directory."""
 
+def experiment_curves(
+    scenario: Scenario,
+    output_dir: Union[str, "PathLike[str]"],
+    *,
+    plan: Optional[Union[str, Dict[str, Sequence[float]]]] = None,
+    engine: str = "model",
+    samples: Optional[int] = None,
+    target_se: float = 0.05,
+    target_se_abs: float = 0.01,
+    max_paths: int = 20_000_000,
+    seed: int = 1,
+    max_scatter: int = 64,
+    force: bool = False,
+) -> Dict[str, Any]:
+    """The experiment's curves without images (docs/model.md §9, ``uwllf experiment curves``):
+    the contrast C (Eq. 7) and E_Rsum (Eq. 5) on the axis at every point of ``plan`` (``"paper"``,
+    Table 3, by default; a plan file's path; or a dict of ``distances_m`` [m],
+    ``intensity_fractions``, ``divergences_deg`` [deg]) by ``engine`` ``"model"`` or
+    ``"montecarlo"`` (``samples`` paths a run, else each point to ``max(target_se * |C|,
+    target_se_abs)`` with at most ``max_paths``; streams of ``seed``), written to ``output_dir``
+    (curves.csv, curves.json; a rerun resumes). Returns the dict ``uwllf experiment curves
+    --format json`` prints (``configurations`` with each detection distance, DOF and
+    negative-contrast zone, ``failed``, ``paths_traced``, ...) with ``points`` the list of
+    every point. Raises ``ValueError`` for a bad argument or an unusable directory."""
+
 def field(
     scenario: Scenario,
     *,

@@ -72,27 +72,71 @@ pub enum Effort {
     },
 }
 
+/// How a front names the effort's arguments in messages.
+#[derive(Debug, Clone, Copy)]
+pub struct EffortNames {
+    /// The fixed paths a run.
+    pub samples: &'static str,
+    /// The relative standard error asked for.
+    pub target_se: &'static str,
+    /// The absolute standard error that suffices.
+    pub target_se_abs: &'static str,
+    /// The most paths a run.
+    pub max_paths: &'static str,
+}
+
+impl EffortNames {
+    /// The command line's flags.
+    pub const FLAGS: EffortNames = EffortNames {
+        samples: "--samples",
+        target_se: "--target-se",
+        target_se_abs: "--target-se-abs",
+        max_paths: "--max-paths",
+    };
+    /// The Python module's keywords.
+    pub const KEYWORDS: EffortNames = EffortNames {
+        samples: "samples",
+        target_se: "target_se",
+        target_se_abs: "target_se_abs",
+        max_paths: "max_paths",
+    };
+}
+
 impl Effort {
     /// `samples` paths each run where given (`--samples`), else each point run to the
     /// standard error `max(target_se · |C|, target_se_abs)` (`--target-se`, `--target-se-abs`)
-    /// with at most `max_paths` paths a run (`--max-paths`); checked.
+    /// with at most `max_paths` paths a run (`--max-paths`); checked, the messages naming the
+    /// flags.
     pub fn new(samples: Option<u64>, target_se: f64, target_se_abs: f64, max_paths: u64) -> Result<Self> {
+        Effort::named(&EffortNames::FLAGS, samples, target_se, target_se_abs, max_paths)
+    }
+
+    /// [`Effort::new`], the messages naming the arguments as `names` does.
+    pub fn named(
+        names: &EffortNames,
+        samples: Option<u64>,
+        target_se: f64,
+        target_se_abs: f64,
+        max_paths: u64,
+    ) -> Result<Self> {
         let bad = |m: String| Err(Error::InvalidOption(m));
         if let Some(s) = samples {
-            check_paths("--samples", "a run", s, MAX_PATHS)?;
+            check_paths(names.samples, "a run", s, MAX_PATHS)?;
             return Ok(Effort::Fixed(s));
         }
         if !(target_se.is_finite() && target_se > 0.0) {
-            return bad(format!("--target-se must be a positive fraction of |C|, got {target_se}"));
+            return bad(format!("{} must be a positive fraction of |C|, got {target_se}", names.target_se));
         }
         if !(target_se_abs.is_finite() && target_se_abs >= 0.0) {
             return bad(format!(
-                "--target-se-abs must be a non-negative standard error of C, got {target_se_abs}"
+                "{} must be a non-negative standard error of C, got {target_se_abs}",
+                names.target_se_abs
             ));
         }
         if !(PILOT_PATHS..=MAX_PATHS).contains(&max_paths) {
             return bad(format!(
-                "--max-paths must lie in {PILOT_PATHS} … {MAX_PATHS} paths a run, got {max_paths}"
+                "{} must lie in {PILOT_PATHS} … {MAX_PATHS} paths a run, got {max_paths}",
+                names.max_paths
             ));
         }
         Ok(Effort::Target { relative: target_se, absolute: target_se_abs, max_paths })
