@@ -323,17 +323,9 @@ impl Row {
 /// `|C| ≥ C_th`, refined by linear interpolation towards the next, undetectable range;
 /// `shift` moves `|C|` and `E` by so many standard errors (for bounds).
 pub fn sampled_dd(points: &[CurveSample], e_th: f64, c_th: f64, shift: Shift) -> Option<f64> {
-    let mut dd = None;
-    for (k, r) in points.iter().enumerate() {
-        let Some(m) = margin(r, e_th, c_th, shift) else { continue };
-        if m >= 0.0 {
-            dd = Some(match points.get(k + 1).and_then(|n| margin(n, e_th, c_th, shift).map(|mn| (n, mn))) {
-                Some((n, mn)) if mn < 0.0 => r.range_m + (n.range_m - r.range_m) * m / (m - mn),
-                _ => r.range_m,
-            });
-        }
-    }
-    dd
+    let margins: Vec<(f64, Option<f64>)> =
+        points.iter().map(|r| (r.range_m, margin(r, e_th, c_th, shift))).collect();
+    uwllf_lab::curve::detection_distance(&margins)
 }
 
 /// How far the Monte Carlo values at `r` are above both thresholds (the smaller relative
@@ -522,14 +514,7 @@ impl Check<'_> {
             }
         }
         for n in std::iter::once(self.samples).chain((0..self.ranges_m.len()).map(|k| self.samples_at(k))) {
-            if n < 2 {
-                return bad(format!("--samples must be at least 2 (a standard error needs two), got {n}"));
-            }
-            if n > MAX_SAMPLES {
-                return bad(format!(
-                    "--samples {n} is more than the limit of {MAX_SAMPLES} paths per range and run"
-                ));
-            }
+            crate::paths::check_paths("--samples", "per range and run", n, MAX_SAMPLES)?;
         }
         let trace = self.transport.settings()?;
         let models = READINGS.iter().map(|r| r.model(scene, self.options)).collect::<Result<Vec<_>>>()?;
