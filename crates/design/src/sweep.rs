@@ -361,7 +361,9 @@ pub enum Depth {
     DesignRange,
 }
 
-/// Sweeps `problem` over `bounds`, reporting each finished divergence to `progress`.
+/// Sweeps `problem` over `bounds`, reporting each finished divergence to `progress`; when
+/// `progress` is [cancelled](Progress::cancelled) the sweep stops before its next divergence
+/// with `Error::Model(uwllf_model::Error::Cancelled)`.
 pub fn sweep(
     problem: &DesignProblem,
     bounds: SweepBounds,
@@ -414,6 +416,9 @@ fn sweep_over(
     let rows: Vec<(Row, Vec<Cell>, RowScan)> = phis
         .par_iter()
         .map(|&phi| -> Result<(Row, Vec<Cell>, RowScan), Error> {
+            if progress.cancelled() {
+                return Err(uwllf_model::Error::Cancelled.into());
+            }
             let model = problem.swept_model(phi)?;
             // One range by the curve: no axis table is built for a model that serves one row.
             let design_per_cd = crate::problem::Response::from_evaluation(&model.curve(&[r_design])?[0]);
@@ -520,6 +525,29 @@ mod tests {
             SweepBounds { phi_min_rad: 0.5, phi_max_rad: 0.4, ..SweepBounds::default() }.validated().is_err()
         );
         assert!(SweepBounds { intensity_steps: 1, ..SweepBounds::default() }.validated().is_err());
+    }
+
+    #[test]
+    fn a_cancelled_sweep_stops_early_without_a_result() {
+        /// Asks to stop once `after` divergences are done, counting the divergences it saw.
+        struct StopAfter(usize, std::sync::atomic::AtomicUsize);
+        impl Progress for StopAfter {
+            fn advance(&self, _done: usize, _total: usize) {
+                self.1.fetch_add(1, Ordering::Relaxed);
+            }
+            fn cancelled(&self) -> bool {
+                self.1.load(Ordering::Relaxed) >= self.0
+            }
+        }
+        let problem =
+            DesignProblem::new(uwllf_optics::paper::design_case(), Default::default(), 0, 5.10).unwrap();
+        let bounds = SweepBounds { phi_steps: 200, intensity_steps: 4, ..SweepBounds::default() };
+        let stop = StopAfter(2, Default::default());
+        let err = sweep_to(&problem, bounds, Depth::DesignRange, &stop).unwrap_err();
+        assert_eq!(err, Error::Model(uwllf_model::Error::Cancelled));
+        // Each worker thread finishes at most the divergence it was on.
+        let seen = stop.1.into_inner();
+        assert!(seen <= 2 + rayon::current_num_threads(), "{seen} of 200 divergences");
     }
 
     #[test]

@@ -103,6 +103,10 @@ pub enum Error {
         /// The least allowed.
         least: u64,
     },
+    /// The computation was stopped by its observer ([`crate::Progress::cancelled`]) before it
+    /// finished: there is no result.
+    #[error("cancelled before the computation finished")]
+    Cancelled,
 }
 
 /// "point" or "points", for `count`.

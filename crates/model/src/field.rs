@@ -168,7 +168,7 @@ impl Model {
             FieldMethod::Polar { directions, radii } if grid.y_m == 0.0 => {
                 self.polar_field(grid, directions.max(2), radii.max(2), progress)
             }
-            _ => Ok(self.exact_field(grid, progress)),
+            _ => self.exact_field(grid, progress),
         }
     }
 
@@ -189,12 +189,15 @@ impl Model {
         })
     }
 
-    fn exact_field(&self, grid: &FieldGrid, progress: &dyn Progress) -> Field {
+    fn exact_field(&self, grid: &FieldGrid, progress: &dyn Progress) -> Result<Field, Error> {
         let nx = grid.xs_m.len();
         let done = std::sync::atomic::AtomicUsize::new(0);
         let rows: Vec<Vec<Option<FieldPoint>>> = (0..grid.zs_m.len())
             .into_par_iter()
             .map(|iz| {
+                if progress.cancelled() {
+                    return Err(Error::Cancelled);
+                }
                 let row = (0..nx)
                     .map(|ix| {
                         let e = self.evaluate_point(grid.point(ix, iz)).ok()?;
@@ -208,10 +211,14 @@ impl Model {
                     .collect();
                 progress
                     .advance(done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1, grid.zs_m.len());
-                row
+                Ok(row)
             })
-            .collect();
-        Field { grid: grid.clone(), method: FieldMethod::Exact, points: rows.into_iter().flatten().collect() }
+            .collect::<Result<_, _>>()?;
+        Ok(Field {
+            grid: grid.clone(),
+            method: FieldMethod::Exact,
+            points: rows.into_iter().flatten().collect(),
+        })
     }
 
     fn polar_field(
@@ -240,6 +247,9 @@ impl Model {
         let rays: Vec<(Vec<f64>, f64)> = (0..n_dir)
             .into_par_iter()
             .map(|k| {
+                if progress.cancelled() {
+                    return Err(Error::Cancelled);
+                }
                 let alpha = lin(a_lo, a_hi, n_dir, k);
                 let dir =
                     UnitVec3::new("field direction", Vec3::new(alpha.sin(), 0.0, alpha.cos())).expect("unit");
@@ -265,9 +275,9 @@ impl Model {
                     }
                 };
                 progress.advance(done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1, n_dir);
-                out
+                Ok(out)
             })
-            .collect();
+            .collect::<Result<_, _>>()?;
 
         let locate = |v: f64, lo: f64, hi: f64, n: usize| -> (usize, f64) {
             if hi <= lo {

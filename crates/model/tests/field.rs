@@ -42,3 +42,32 @@ fn polar_field_follows_the_exact_one() {
     assert!(worst_path < 2e-3, "{worst_path}");
     assert!(worst_contrast < 3e-3, "{worst_contrast}");
 }
+
+/// A [`uwllf_model::Progress`] that asks to stop after `after` steps, counting the steps it saw.
+struct StopAfter {
+    after: usize,
+    seen: std::sync::atomic::AtomicUsize,
+}
+
+impl uwllf_model::Progress for StopAfter {
+    fn advance(&self, _done: usize, _total: usize) {
+        self.seen.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    }
+
+    fn cancelled(&self) -> bool {
+        self.seen.load(std::sync::atomic::Ordering::Relaxed) >= self.after
+    }
+}
+
+#[test]
+fn a_cancelled_field_stops_early_without_a_result() {
+    let m = paper_model();
+    let grid = FieldGrid::new((-2.0, 2.0), (0.2, 8.0), 0.0, (9, 400)).unwrap();
+    for method in [FieldMethod::Exact, FieldMethod::Polar { directions: 400, radii: 64 }] {
+        let stop = StopAfter { after: 2, seen: Default::default() };
+        assert_eq!(m.field(&grid, method, &stop).unwrap_err(), uwllf_model::Error::Cancelled, "{method:?}");
+        // Each worker thread finishes at most the step it was on.
+        let seen = stop.seen.into_inner();
+        assert!(seen < 2 + rayon::current_num_threads() + 1, "{method:?}: {seen} of 400 steps");
+    }
+}

@@ -5,6 +5,8 @@
 //! or the background run. Samples are summed in fixed batches and the batches in order, so a
 //! result is bit-identical on any number of threads.
 
+use std::ops::ControlFlow;
+
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
@@ -133,6 +135,31 @@ pub fn run_samples(
     path: impl Fn(&mut ChaCha8Rng, u64) -> Tally + Sync,
     mut report: impl FnMut(&Sums),
 ) -> Sums {
+    let run = run_samples_until(samples, seed, stream, path, |s| {
+        report(s);
+        ControlFlow::Continue(())
+    });
+    match run {
+        Ok(sums) => sums,
+        Err(Cancelled) => unreachable!("a run that always continues is never cancelled"),
+    }
+}
+
+/// The run was stopped before its last sample (Ctrl-C in the Python module): there is no
+/// result.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+#[error("the Monte Carlo run was cancelled before it finished")]
+pub struct Cancelled;
+
+/// [`run_samples`] that `report` may stop after any round of batches by returning
+/// [`ControlFlow::Break`]: then no sums, but [`Cancelled`] (the rest of the run is not traced).
+pub fn run_samples_until(
+    samples: u64,
+    seed: u64,
+    stream: u64,
+    path: impl Fn(&mut ChaCha8Rng, u64) -> Tally + Sync,
+    mut report: impl FnMut(&Sums) -> ControlFlow<()>,
+) -> Result<Sums, Cancelled> {
     let batches = samples.div_ceil(BATCH);
     // Rounds of a few batches per thread keep the progress bar moving without costing order.
     let round = (4 * rayon::current_num_threads() as u64).max(1);
@@ -154,10 +181,12 @@ pub fn run_samples(
         for s in &sums {
             total.merge(s);
         }
-        report(&total);
+        if report(&total).is_break() {
+            return Err(Cancelled);
+        }
         first = last;
     }
-    total
+    Ok(total)
 }
 
 #[cfg(test)]
@@ -194,6 +223,30 @@ mod tests {
         assert!((merged.stderr - whole.stderr).abs() < 1e-12, "{merged:?} {whole:?}");
         // An empty run adds nothing.
         assert_eq!(whole.merged(7, Estimate { mean: 0.0, stderr: 0.0 }, 0), whole);
+    }
+
+    #[test]
+    fn a_stopped_run_ends_after_its_round_without_sums() {
+        let traced = std::sync::atomic::AtomicU64::new(0);
+        let mut rounds = 0;
+        let run = run_samples_until(
+            1_000 * BATCH,
+            1,
+            0,
+            |_, _| {
+                traced.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                Tally::default()
+            },
+            |_| {
+                rounds += 1;
+                if rounds == 2 { ControlFlow::Break(()) } else { ControlFlow::Continue(()) }
+            },
+        );
+        assert_eq!(run, Err(Cancelled));
+        assert_eq!(rounds, 2);
+        // Two rounds of 4 batches a thread, not the 1000 batches asked for.
+        let round = 4 * rayon::current_num_threads() as u64 * BATCH;
+        assert_eq!(traced.into_inner(), (2 * round).min(1_000 * BATCH));
     }
 
     #[test]

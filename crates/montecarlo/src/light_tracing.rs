@@ -28,11 +28,13 @@
 //! directly: photons landing within [`PATCH_RADIUS_M`] of the end point estimate its
 //! illuminance (flux over area), hence its luminance `ρ E/π`, carried back by `e^{−c R}`.
 
+use std::ops::ControlFlow;
+
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 use uwllf_optics::{PhaseFunction, Ray, UnitVec3, Vec3};
 
-use crate::estimate::{Estimate, Sums, run_samples};
+use crate::estimate::{Cancelled, Estimate, Sums, run_samples_until};
 use crate::glow::{AngularInterval, GlowSampler};
 use crate::line_of_sight::RayEstimate;
 use crate::sampling::{PhaseSampler, cosine_direction, orthonormal_basis};
@@ -365,25 +367,48 @@ pub fn combined(
     stream: u64,
     mut report: impl FnMut(u64, u64, &Sums),
 ) -> RayEstimate {
+    let run = combined_until(scene, settings, direction, samples, photons, split, seed, stream, |d, t, s| {
+        report(d, t, s);
+        ControlFlow::Continue(())
+    });
+    match run {
+        Ok(estimate) => estimate,
+        Err(Cancelled) => unreachable!("a run that always continues is never cancelled"),
+    }
+}
+
+/// [`combined`] that `report` may stop after any round ([`run_samples_until`]).
+#[allow(clippy::too_many_arguments)]
+pub fn combined_until(
+    scene: &McScene,
+    settings: TraceSettings,
+    direction: UnitVec3,
+    samples: u64,
+    photons: u64,
+    split: Split,
+    seed: u64,
+    stream: u64,
+    mut report: impl FnMut(u64, u64, &Sums) -> ControlFlow<()>,
+) -> Result<RayEstimate, Cancelled> {
     let backward = Tracer::new(scene, settings).with_split(split);
-    let far = run_samples(
+    let far = run_samples_until(
         samples,
         seed,
         stream,
         |rng, _| backward.radiance(Vec3::ZERO, direction, rng),
         |s| report(s.n, samples + photons, s),
-    );
+    )?;
     let forward = LightTracer::new(scene, settings, direction).with_split(split);
-    let near = run_samples(
+    let near = run_samples_until(
         photons,
         seed,
         stream.wrapping_add(1),
         |rng, _| forward.photon(rng),
         |s| report(samples + s.n, samples + photons, s),
-    );
+    )?;
     let (a, b) = (RayEstimate::from_sums(&far), RayEstimate::from_sums(&near));
     let sum = |x: Estimate, y: Estimate| Estimate { mean: x.mean + y.mean, stderr: x.stderr.hypot(y.stderr) };
-    RayEstimate {
+    Ok(RayEstimate {
         target_direct: sum(a.target_direct, b.target_direct),
         target_scattered: sum(a.target_scattered, b.target_scattered),
         path_single: sum(a.path_single, b.path_single),
@@ -402,5 +427,5 @@ pub fn combined(
                 (a.largest_share * a.total.mean.abs()).max(b.largest_share * b.total.mean.abs()) / total.abs()
             }
         },
-    }
+    })
 }

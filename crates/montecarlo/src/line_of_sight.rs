@@ -12,10 +12,12 @@
 //! with `L_a = L_T + L(0, r0)` the apparent luminance of the target (first order in the
 //! errors, the runs being independent).
 
+use std::ops::ControlFlow;
+
 use uwllf_optics::{UnitVec3, Vec3};
 
-use crate::estimate::{Estimate, Sums, run_samples};
-use crate::light_tracing::{Split, combined};
+use crate::estimate::{Cancelled, Estimate, Sums, run_samples, run_samples_until};
+use crate::light_tracing::{Split, combined_until};
 use crate::scene::McScene;
 use crate::tracer::{TraceSettings, Tracer};
 
@@ -26,7 +28,7 @@ pub enum Estimator {
     Backward,
     /// Light tracing for the paths whose first scattering after a lamp turns the light by less
     /// than `glow_angle_rad` (the lamp's forward glow), backward tracing for all others
-    /// ([`combined`]); as many photons as paths.
+    /// ([`combined`](crate::light_tracing::combined)); as many photons as paths.
     Combined(Split),
 }
 
@@ -57,13 +59,43 @@ impl Estimator {
         stream: u64,
         mut report: impl FnMut(u64, u64, &Sums),
     ) -> RayEstimate {
+        let run = self.estimate_until(scene, settings, direction, samples, seed, stream, |d, t, s| {
+            report(d, t, s);
+            ControlFlow::Continue(())
+        });
+        match run {
+            Ok(estimate) => estimate,
+            Err(Cancelled) => unreachable!("a run that always continues is never cancelled"),
+        }
+    }
+
+    /// [`Estimator::estimate`] that `report` may stop after any round by returning
+    /// [`ControlFlow::Break`]: then [`Cancelled`] and no estimate.
+    #[allow(clippy::too_many_arguments)]
+    pub fn estimate_until(
+        &self,
+        scene: &McScene,
+        settings: TraceSettings,
+        direction: UnitVec3,
+        samples: u64,
+        seed: u64,
+        stream: u64,
+        mut report: impl FnMut(u64, u64, &Sums) -> ControlFlow<()>,
+    ) -> Result<RayEstimate, Cancelled> {
         match *self {
             Estimator::Backward => {
                 let tracer = Tracer::new(scene, settings);
-                estimate_ray(&tracer, direction, samples, seed, stream, |s| report(s.n, samples, s))
+                let sums = run_samples_until(
+                    samples,
+                    seed,
+                    stream,
+                    |rng, _| tracer.radiance(Vec3::ZERO, direction, rng),
+                    |s| report(s.n, samples, s),
+                )?;
+                Ok(RayEstimate::from_sums(&sums))
             }
             Estimator::Combined(split) => {
-                combined(scene, settings, direction, samples, samples, split, seed, stream, report)
+                combined_until(scene, settings, direction, samples, samples, split, seed, stream, report)
             }
         }
     }
@@ -184,12 +216,40 @@ impl LineOfSightEstimate {
         stream: u64,
         mut report: impl FnMut(u64, u64, f64),
     ) -> Self {
-        let with_target =
-            estimator.estimate(scene, settings, direction, samples, seed, stream, |done, total, s| {
-                report(done, 2 * total, RayEstimate::from_sums(s).total.relative_error())
-            });
+        let run = Self::run_until(scene, settings, estimator, direction, samples, seed, stream, |d, t, e| {
+            report(d, t, e);
+            ControlFlow::Continue(())
+        });
+        match run {
+            Ok(estimate) => estimate,
+            Err(Cancelled) => unreachable!("a run that always continues is never cancelled"),
+        }
+    }
+
+    /// [`LineOfSightEstimate::run`] that `report` may stop after any round by returning
+    /// [`ControlFlow::Break`]: then [`Cancelled`] and no estimate (the Python module's Ctrl-C).
+    #[allow(clippy::too_many_arguments)]
+    pub fn run_until(
+        scene: &McScene,
+        settings: TraceSettings,
+        estimator: Estimator,
+        direction: UnitVec3,
+        samples: u64,
+        seed: u64,
+        stream: u64,
+        mut report: impl FnMut(u64, u64, f64) -> ControlFlow<()>,
+    ) -> Result<Self, Cancelled> {
+        let with_target = estimator.estimate_until(
+            scene,
+            settings,
+            direction,
+            samples,
+            seed,
+            stream,
+            |done, total, s| report(done, 2 * total, RayEstimate::from_sums(s).total.relative_error()),
+        )?;
         let open = scene.without_board();
-        let back = estimator.estimate(
+        let back = estimator.estimate_until(
             &open,
             settings,
             direction,
@@ -199,8 +259,8 @@ impl LineOfSightEstimate {
             |done, total, s| {
                 report(total + done, 2 * total, RayEstimate::from_sums(s).total.relative_error())
             },
-        );
-        LineOfSightEstimate { with_target, background: back }
+        )?;
+        Ok(LineOfSightEstimate { with_target, background: back })
     }
 
     /// `L_T` [cd/m²]: the light that met the target.
