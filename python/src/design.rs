@@ -13,10 +13,11 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use uwllf_design::{Coverage, FeasibleRegion, Margins, Policy};
 use uwllf_workflow::design::verify::{DEFAULT_SAMPLES, check_samples};
-use uwllf_workflow::design::{Request, Silent, VerifyRequest};
+use uwllf_workflow::design::{Request, VerifyRequest};
 use uwllf_workflow::staging::Staging;
 use uwllf_workflow::transport::TransportOptions;
 
+use crate::interrupt::interruptible;
 use crate::scenario::Scenario;
 use crate::suite::py_error;
 use crate::value_error;
@@ -150,23 +151,22 @@ pub fn design<'py>(
     let request = Request { settings: s, point, field, verify };
     request.check().map_err(py_error)?;
 
-    let (json, sweep) = py
-        .detach(|| {
-            let mut staging = match &report_dir {
-                Some(dir) => Some(Staging::begin(dir, "design", force)?),
-                None => None,
-            };
-            let mut d = uwllf_workflow::design::design(loaded, &request, &Silent)?;
-            let json = match (&mut staging, &report_dir) {
-                (Some(st), Some(dir)) => d.write(st, &dir.display().to_string())?,
-                _ => d.summary.json()?,
-            };
-            if let Some(st) = staging {
-                st.commit()?;
-            }
-            Ok::<_, uwllf_workflow::Error>((json, Sweep::new(&d.region)))
-        })
-        .map_err(py_error)?;
+    let (json, sweep) = interruptible(py, |stop| {
+        let mut staging = match &report_dir {
+            Some(dir) => Some(Staging::begin(dir, "design", force)?),
+            None => None,
+        };
+        let mut d = uwllf_workflow::design::design(loaded, &request, &stop)?;
+        let json = match (&mut staging, &report_dir) {
+            (Some(st), Some(dir)) => d.write(st, &dir.display().to_string())?,
+            _ => d.summary.json()?,
+        };
+        if let Some(st) = staging {
+            st.commit()?;
+        }
+        Ok::<_, uwllf_workflow::Error>((json, Sweep::new(&d.region)))
+    })?
+    .map_err(py_error)?;
     let out: Bound<'py, PyDict> = py.import("json")?.call_method1("loads", (json,))?.cast_into()?;
     let (n_phi, n_i) = (sweep.phi_rad.len(), sweep.intensity_cd.len());
     let grid = |v: Vec<f64>| Array2::from_shape_vec((n_phi, n_i), v).expect("a cell a (φ, I)");

@@ -5,9 +5,10 @@ use numpy::{PyArray1, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use uwllf_model::field::FieldPoint;
-use uwllf_model::{FieldGrid, FieldMethod, Silent};
+use uwllf_model::{FieldGrid, FieldMethod};
 use uwllf_optics::Level;
 
+use crate::interrupt::interruptible;
 use crate::scenario::Scenario;
 use crate::value_error;
 
@@ -40,8 +41,8 @@ pub fn field<'py>(
     let grid =
         FieldGrid::new(x_m, z, y_m, points).map_err(|e| value_error(format!("field: the grid: {e}")))?;
     let method = if exact { FieldMethod::Exact } else { FieldMethod::polar_for(points) };
-    let f =
-        py.detach(|| model.field(&grid, method, &Silent)).map_err(|e| value_error(format!("field: {e}")))?;
+    let f = interruptible(py, |stop| model.field(&grid, method, &stop))?
+        .map_err(|e| value_error(format!("field: {e}")))?;
     let (nx, nz) = (grid.xs_m.len(), grid.zs_m.len());
     let out = PyDict::new(py);
     let plane = |key: &str, value: &dyn Fn(&FieldPoint) -> Option<f64>| -> PyResult<()> {

@@ -7,7 +7,8 @@
 //! digit.
 //!
 //! Long work (building the model's tables, a curve, a detection scan, a render) runs with the
-//! GIL released (`Python::detach`), so other Python threads go on meanwhile.
+//! GIL released (`Python::detach`), so other Python threads go on meanwhile; the longest (a
+//! design, a field, a Monte Carlo run) stop on Ctrl-C ([`interrupt::interruptible`]).
 #![deny(missing_docs)]
 
 mod design;
@@ -15,6 +16,7 @@ mod evaluate;
 mod experiment;
 mod field;
 mod image;
+mod interrupt;
 mod montecarlo;
 mod scenario;
 mod suite;

@@ -9,6 +9,7 @@ use uwllf_montecarlo::{Estimate, LineOfSightEstimate, McScene, Strategies, Trace
 use uwllf_optics::UnitVec3;
 
 use crate::image::plain_board;
+use crate::interrupt::interruptible;
 use crate::scenario::Scenario;
 use crate::value_error;
 
@@ -62,8 +63,8 @@ pub fn montecarlo<'py>(
         scene.backdrop,
     )
     .map_err(|e| value_error(format!("montecarlo: the Monte Carlo scene: {e}")))?;
-    let r = py.detach(|| {
-        LineOfSightEstimate::run(
+    let r = interruptible(py, |stop| {
+        LineOfSightEstimate::run_until(
             &mc,
             trace,
             Estimator::Backward,
@@ -71,9 +72,10 @@ pub fn montecarlo<'py>(
             samples,
             seed,
             AXIS_STREAM,
-            |_, _, _| {},
+            |_, _, _| stop.flow(),
         )
-    });
+    })?
+    .map_err(|e| value_error(format!("montecarlo: {e}")))?;
     let out = PyDict::new(py);
     let provenance = scenario.loaded.provenance();
     out.set_item("uwllf_version", provenance.uwllf_version)?;

@@ -95,7 +95,8 @@ def design(
     report directory is written (report.html, summary.json, sweep.csv, ...). ``verify=True``
     adds the Monte Carlo's check (``--verify``, the summary's ``verify``) at ``samples`` paths
     per range and run (default 1e6) from the streams of ``seed``. Raises ``ValueError`` for a
-    bad argument or an unusable report directory."""
+    bad argument or an unusable report directory. Ctrl-C stops the sweep within a divergence
+    and raises ``KeyboardInterrupt`` (no report is written)."""
 
 def experiment_curves(
     scenario: Scenario,
@@ -133,7 +134,8 @@ def field(
 ) -> Dict[str, Any]:
     """E_Tsum and C over the plane y = y_m (Eq. 1-2, Figure 1): ``x_m`` (columns,), ``z_m``
     (rows,) and arrays of shape (rows, columns): ``e_tsum_lx``, ``e_<level>_lx``, the
-    luminances [cd/m²], ``contrast`` (NaN where undefined), ``defined``."""
+    luminances [cd/m²], ``contrast`` (NaN where undefined), ``defined``. Ctrl-C stops it and
+    raises ``KeyboardInterrupt``."""
 
 def render(
     scenario: Scenario,
@@ -155,7 +157,8 @@ def montecarlo(
     max_scatter: int = 64,
 ) -> Dict[str, Any]:
     """Photon transport on the camera axis (``uwllf montecarlo --axis``): L_T, L(0, r0),
-    L(0, r2), C and their parts [cd/m²], each with ``<key>_stderr``."""
+    L(0, r2), C and their parts [cd/m²], each with ``<key>_stderr``. Ctrl-C stops it within
+    a round of paths and raises ``KeyboardInterrupt``."""
 
 def suite_configurations(
     suite_dir: Union[str, "PathLike[str]"],

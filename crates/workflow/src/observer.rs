@@ -50,4 +50,8 @@ impl Progress for Advance<'_> {
     fn advance(&self, done: usize, total: usize) {
         self.0.advance(done, total);
     }
+
+    fn cancelled(&self) -> bool {
+        self.0.cancelled()
+    }
 }

@@ -1,0 +1,65 @@
+"""Ctrl-C (SIGINT) stops a long call with KeyboardInterrupt, and the module works after it."""
+
+import os
+import signal
+import threading
+import time
+
+import pytest
+
+import uwllf
+
+
+@pytest.fixture(scope="module")
+def default():
+    return uwllf.Scenario.default()
+
+
+def interrupted_after(seconds, call):
+    """Runs ``call`` with SIGINT sent to this process after ``seconds``; the seconds until
+    ``call`` raised KeyboardInterrupt (the test fails if it returns)."""
+    timer = threading.Timer(seconds, os.kill, (os.getpid(), signal.SIGINT))
+    start = time.monotonic()
+    timer.start()
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            call()
+    finally:
+        timer.cancel()
+    return time.monotonic() - start
+
+
+def test_ctrl_c_stops_montecarlo(default):
+    # The time of 20 000 paths, to size a run that would take far longer than the wait.
+    start = time.monotonic()
+    uwllf.montecarlo(default, samples=20_000, seed=2)
+    per_path = (time.monotonic() - start) / 20_000
+    samples = min(max(int(60.0 / per_path), 200_000), 1_000_000_000)
+    took = interrupted_after(0.5, lambda: uwllf.montecarlo(default, samples=samples, seed=2))
+    # The whole run would take about a minute; stopped, it ends within a round of paths.
+    assert took < 0.5 + 10.0, f"{took:.1f} s for a run of {samples} paths ({per_path * samples:.0f} s whole)"
+    # The module still works, and gives what it gave before.
+    again = uwllf.montecarlo(default, samples=2000, seed=1)
+    assert again == uwllf.montecarlo(default, samples=2000, seed=1)
+
+
+def with_design(scenario, **settings):
+    """``scenario`` with its ``[design]`` settings replaced by ``settings``."""
+    lines = [l for l in scenario.to_toml().splitlines() if l.split("=")[0].strip() not in settings]
+    at = lines.index("[design]") + 1
+    lines[at:at] = [f"{k} = {v}" for k, v in settings.items()]
+    return uwllf.Scenario.from_toml("\n".join(lines) + "\n")
+
+
+def test_ctrl_c_stops_design(default, tmp_path):
+    # The largest sweep, 16 times the default's divergences: far longer than the wait.
+    large = with_design(default, phi_steps=4096, intensity_steps=4096)
+    start = time.monotonic()
+    uwllf.design(with_design(default, phi_steps=16, intensity_steps=4096), field=False)
+    whole = (time.monotonic() - start) * 4096 / 16
+    report = tmp_path / "report"
+    took = interrupted_after(0.5, lambda: uwllf.design(large, field=False, report_dir=report))
+    assert took < min(0.5 + 10.0, 0.5 * whole), f"{took:.1f} s of a sweep of about {whole:.0f} s"
+    # A stopped design writes no report.
+    assert not (report / "summary.json").exists()
+    assert uwllf.design(default, field=False)["sweep"]["phi_rad"].shape == (256,)
