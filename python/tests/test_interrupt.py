@@ -63,3 +63,17 @@ def test_ctrl_c_stops_design(default, tmp_path):
     # A stopped design writes no report.
     assert not (report / "summary.json").exists()
     assert uwllf.design(default, field=False)["sweep"]["phi_rad"].shape == (256,)
+
+
+def test_ctrl_c_stops_the_monte_carlo_check_of_a_design(default):
+    # A check of far more paths than the wait allows: 2e7 at the design range, about 20 times
+    # the default's (tens of minutes); the default sweep before it takes a few seconds.
+    start = time.monotonic()
+    uwllf.design(default, field=False)
+    sweep = time.monotonic() - start
+    wait = sweep + 2.0
+    took = interrupted_after(
+        wait, lambda: uwllf.design(default, field=False, verify=True, samples=20_000_000, seed=1)
+    )
+    # Stopped, it ends within a round of paths (the check alone would take tens of minutes).
+    assert took < wait + 10.0, f"{took:.1f} s (interrupted after {wait:.1f} s)"

@@ -7,6 +7,8 @@
 //! distance each implies (docs/model.md §7); [`point`] states where each reading holds (within
 //! [`AGREEMENT`]) and where it fails ([`Verdict`]).
 
+use std::ops::ControlFlow;
+
 use serde::ser::SerializeMap;
 use serde::{Deserialize, Serialize};
 use uwllf_model::{Evaluation, Model, ModelOptions, Scattering, Spread};
@@ -494,7 +496,18 @@ impl Check<'_> {
 
     /// Runs the check; `progress(done, note)` counts the paths traced so far.
     pub fn run(&self, progress: &(dyn Fn(u64, &str) + Sync)) -> Result<Checked> {
+        self.run_until(progress, &|| false)
+    }
+
+    /// [`Check::run`] that ends with [`Error::Cancelled`] after the round of paths in which
+    /// `cancelled()` turns true (the Python module's Ctrl-C).
+    pub fn run_until(
+        &self,
+        progress: &(dyn Fn(u64, &str) + Sync),
+        cancelled: &(dyn Fn() -> bool + Sync),
+    ) -> Result<Checked> {
         let scene = self.scene;
+        let go_on = || if cancelled() { ControlFlow::Break(()) } else { ControlFlow::Continue(()) };
         let bad = |m: String| Err(Error::InvalidOption(m));
         if self.ranges_m.is_empty() {
             return bad("no ranges to check".into());
@@ -525,20 +538,15 @@ impl Check<'_> {
         let open = mc_scene(scene, None, pool)?;
         let estimator = self.transport.estimator()?;
         let seed = self.transport.seed;
-        let background = estimator.estimate(
-            &open,
-            trace,
-            UnitVec3::Z,
-            self.samples,
-            seed,
-            BACKGROUND_STREAM,
-            |done, _, s| {
+        let background = estimator
+            .estimate_until(&open, trace, UnitVec3::Z, self.samples, seed, BACKGROUND_STREAM, |done, _, s| {
                 progress(
                     done,
                     &format!("background ±{:.1} %", 100.0 * RayEstimate::from_sums(s).total.relative_error()),
-                )
-            },
-        );
+                );
+                go_on()
+            })
+            .map_err(|_| Error::Cancelled)?;
         let l2e = scene.camera.luminance_to_illuminance();
         let mut rows = Vec::with_capacity(self.ranges_m.len());
         for (k, &r) in self.ranges_m.iter().enumerate() {
@@ -548,14 +556,8 @@ impl Check<'_> {
             let (board, pool) = self.geometry.surfaces(&at)?;
             let mc = mc_scene(&at, Some(board), pool)?;
             let done = per_run(self.samples) + (0..k).map(|j| per_run(self.samples_at(j))).sum::<u64>();
-            let with_target = estimator.estimate(
-                &mc,
-                trace,
-                UnitVec3::Z,
-                self.samples_at(k),
-                seed,
-                2 * k as u64,
-                |d, _, s| {
+            let with_target = estimator
+                .estimate_until(&mc, trace, UnitVec3::Z, self.samples_at(k), seed, 2 * k as u64, |d, _, s| {
                     progress(
                         done + d,
                         &format!(
@@ -563,9 +565,10 @@ impl Check<'_> {
                             num(r),
                             100.0 * RayEstimate::from_sums(s).total.relative_error()
                         ),
-                    )
-                },
-            );
+                    );
+                    go_on()
+                })
+                .map_err(|_| Error::Cancelled)?;
             let los = uwllf_montecarlo::LineOfSightEstimate { with_target, background };
             let lt = los.target_luminance();
             rows.push(Row {

@@ -39,6 +39,10 @@ pub enum Error {
     /// An input that cannot be read or used (a plan file, a manifest): the message names it.
     #[error("{0}")]
     Input(String),
+    /// The caller stopped the work before it finished (Ctrl-C in the Python module); nothing
+    /// was written as if it had.
+    #[error("stopped before it finished")]
+    Cancelled,
     /// A figure could not be drawn.
     #[error(transparent)]
     Drawing(#[from] uwllf_report::Error),

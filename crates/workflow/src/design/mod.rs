@@ -504,6 +504,8 @@ fn check_design(
     };
     let total = verify::total_paths(&settings, &candidates);
     let stage = observer.stage("verify");
-    let record = verify::run(&settings, &candidates, &|done, note| stage.note(done, total, note))?;
+    let record = verify::run(&settings, &candidates, &|done, note| stage.note(done, total, note), &|| {
+        stage.cancelled()
+    })?;
     Ok(Some(record))
 }

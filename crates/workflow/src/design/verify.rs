@@ -239,11 +239,13 @@ pub fn total_paths(s: &Settings, candidates: &[Candidate]) -> u64 {
         .sum()
 }
 
-/// Runs the check of every candidate; `progress(done, note)` counts the paths traced.
+/// Runs the check of every candidate; `progress(done, note)` counts the paths traced; ends
+/// with [`Error::Cancelled`] after the round of paths in which `cancelled()` turns true.
 pub fn run(
     s: &Settings,
     candidates: &[Candidate],
     progress: &(dyn Fn(u64, &str) + Sync),
+    cancelled: &(dyn Fn() -> bool + Sync),
 ) -> Result<VerifyRecord> {
     let start = std::time::Instant::now();
     let k = reading_of(s.options)?;
@@ -263,7 +265,7 @@ pub fn run(
             geometry: &geometry,
         };
         let checked = check
-            .run(&|done, note| progress(offset + done, &format!("{}: {note}", c.what)))
+            .run_until(&|done, note| progress(offset + done, &format!("{}: {note}", c.what)), cancelled)
             .map_err(|e| Error::model(format!("the Monte Carlo check of the {}", c.what), e))?;
         offset += check.paths();
         designs.push(verified(c, s, k, &ranges, &checked));
