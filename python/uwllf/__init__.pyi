@@ -95,8 +95,9 @@ def design(
     report directory is written (report.html, summary.json, sweep.csv, ...). ``verify=True``
     adds the Monte Carlo's check (``--verify``, the summary's ``verify``) at ``samples`` paths
     per range and run (default 1e6) from the streams of ``seed``. Raises ``ValueError`` for a
-    bad argument or an unusable report directory. Ctrl-C stops the sweep within a divergence
-    and raises ``KeyboardInterrupt`` (no report is written)."""
+    bad argument or an unusable report directory. Ctrl-C stops the sweep within a divergence,
+    or the check within a round of paths, and raises ``KeyboardInterrupt`` (no report is
+    written)."""
 
 def experiment_curves(
     scenario: Scenario,
