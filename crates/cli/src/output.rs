@@ -20,10 +20,10 @@ pub enum Format {
 
 /// Writes `text` to `path` atomically (a temporary file beside it, then a rename), so an
 /// interrupted run never leaves a half-written file that looks complete; the file gets the
-/// ordinary permissions (0666 less the umask). The one atomic write of the CLI and the
-/// renderer: [`uwllf_imageio::write_atomic`].
+/// ordinary permissions (0666 less the umask). The workspace's one atomic write,
+/// [`uwllf_fsio::write_atomic`], with its error as an [`anyhow::Error`].
 pub fn write_atomic(path: &Path, text: &str) -> anyhow::Result<()> {
-    uwllf_imageio::write_atomic(path, text.as_bytes()).map_err(|e| anyhow::anyhow!("{e}"))
+    uwllf_fsio::write_atomic(path, text.as_bytes()).map_err(|e| anyhow::anyhow!("{e}"))
 }
 
 /// Whether `-o path` may be written: nothing there, `force`, or a regular file uwllf wrote,

@@ -24,9 +24,7 @@
 
 pub mod mask;
 
-use std::fmt;
-use std::fs;
-use std::io::{Cursor, Write};
+use std::io::Cursor;
 use std::path::{Path, PathBuf};
 
 /// The largest decoded image, in bytes of samples, that [`read_image`] and [`read_mask`]
@@ -86,68 +84,13 @@ impl ReadLimits {
     }
 }
 
-/// The largest text input (manifest, plan, phase table) read by default: 256 MiB.
-pub const MAX_TEXT_BYTES: u64 = 256 << 20;
+pub use uwllf_fsio::MAX_TEXT_BYTES;
 
-/// Reads the whole file at `path` if it is a regular file of at most `max_bytes` bytes.
-///
-/// A device (`/dev/zero`), a FIFO, a socket or a directory is refused before it is opened (and
-/// again from the open file, so a path swapped in between is caught too), so a read can neither
-/// block forever nor run until memory is exhausted; a bigger file is refused unread. Errors are
-/// [`ImageError::Io`] naming the file.
+/// Reads the whole file at `path` if it is a regular file of at most `max_bytes` bytes
+/// ([`uwllf_fsio::read_regular_file`]: devices, FIFOs, sockets and directories are refused, and
+/// so is a bigger file, unread). Errors are [`ImageError::Io`] naming the file.
 pub fn read_regular_file(path: &Path, max_bytes: u64) -> Result<Vec<u8>, ImageError> {
-    use std::io::Read;
-    let not_regular =
-        |m: &fs::Metadata| io_error(path, "cannot read", format!("not a regular file (a {})", file_kind(m)));
-    let meta = fs::metadata(path).map_err(|e| io_error(path, "cannot read", e))?;
-    if !meta.is_file() {
-        return Err(not_regular(&meta));
-    }
-    let file = fs::File::open(path).map_err(|e| io_error(path, "cannot read", e))?;
-    let meta = file.metadata().map_err(|e| io_error(path, "cannot read", e))?;
-    if !meta.is_file() {
-        return Err(not_regular(&meta));
-    }
-    if meta.len() > max_bytes {
-        return Err(io_error(
-            path,
-            "cannot read",
-            format!("the file holds {} bytes, more than the limit of {max_bytes}", meta.len()),
-        ));
-    }
-    let mut bytes = Vec::with_capacity(usize::try_from(meta.len()).unwrap_or(0));
-    file.take(max_bytes.saturating_add(1))
-        .read_to_end(&mut bytes)
-        .map_err(|e| io_error(path, "cannot read", e))?;
-    if bytes.len() as u64 > max_bytes {
-        return Err(io_error(
-            path,
-            "cannot read",
-            format!("the file grew past the limit of {max_bytes} bytes"),
-        ));
-    }
-    Ok(bytes)
-}
-
-fn file_kind(m: &fs::Metadata) -> &'static str {
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::FileTypeExt;
-        let t = m.file_type();
-        if t.is_fifo() {
-            return "FIFO";
-        }
-        if t.is_char_device() {
-            return "character device";
-        }
-        if t.is_block_device() {
-            return "block device";
-        }
-        if t.is_socket() {
-            return "socket";
-        }
-    }
-    if m.is_dir() { "directory" } else { "special file" }
+    Ok(uwllf_fsio::read_regular_file(path, max_bytes)?)
 }
 
 /// Rec. 709 luminance weights for linear R, G, B: `Y = 0.2126 R + 0.7152 G + 0.0722 B`.
@@ -334,6 +277,12 @@ pub enum ImageError {
     },
 }
 
+impl From<uwllf_fsio::FileError> for ImageError {
+    fn from(e: uwllf_fsio::FileError) -> Self {
+        ImageError::Io { message: e.message(), path: e.path }
+    }
+}
+
 fn describe_extension(extension: &str) -> String {
     if extension.is_empty() {
         "the file name has no extension".to_string()
@@ -354,10 +303,6 @@ impl ImageError {
             other => other,
         }
     }
-}
-
-fn io_error(path: &Path, doing: &str, e: impl fmt::Display) -> ImageError {
-    ImageError::Io { path: path.to_path_buf(), message: format!("{doing}: {e}") }
 }
 
 fn format_error(path: &Path, message: impl Into<String>) -> ImageError {
@@ -553,44 +498,13 @@ fn encode_exr(
 // Writing files
 // ---------------------------------------------------------------------------------------------
 
-/// Writes `bytes` to `path` atomically: into a temporary file in the same directory
-/// (`.NAME.XXXXXX.tmp`), flushed to disk (`fsync`), then renamed over `path`, so an
-/// interrupted run leaves either the old file or the new one, never a half-written file that
-/// looks complete. Creates no directories.
+/// Writes `bytes` to `path` atomically ([`uwllf_fsio::write_atomic`]: a temporary file in the
+/// same directory, flushed to disk, renamed over `path`, with the mode an ordinary
+/// `File::create` gives). Creates no directories.
 ///
-/// The new file gets the permissions an ordinary `File::create` would give it (0666 less the
-/// umask on Unix), not the owner-only mode of a temporary file. After the rename the directory
-/// is synced too where the platform allows, so that the rename itself survives a power cut
-/// (best effort: some file systems refuse to sync a directory).
-///
-/// Errors: [`ImageError::Io`] naming `path` (a missing directory, no permission, a path
-/// without a file name); the temporary file is removed on every failure.
+/// Errors: [`ImageError::Io`] naming `path`; the temporary file is removed on every failure.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), ImageError> {
-    let name = path.file_name().ok_or_else(|| io_error(path, "cannot write", "the path has no file name"))?;
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d,
-        _ => Path::new("."),
-    };
-    let prefix = format!(".{}.", name.to_string_lossy());
-    let mut builder = tempfile::Builder::new();
-    builder.prefix(&prefix).suffix(".tmp");
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::PermissionsExt as _;
-        builder.permissions(fs::Permissions::from_mode(0o666));
-    }
-    let mut tmp = builder
-        .tempfile_in(dir)
-        .map_err(|e| io_error(path, "cannot create a temporary file beside it", e))?;
-    tmp.write_all(bytes).map_err(|e| io_error(path, "cannot write", e))?;
-    tmp.as_file().sync_all().map_err(|e| io_error(path, "cannot flush to disk", e))?;
-    // On failure `persist` hands the temporary file back; dropping it deletes it.
-    tmp.persist(path).map_err(|e| io_error(path, "cannot rename the temporary file onto it", e.error))?;
-    #[cfg(unix)]
-    if let Ok(d) = fs::File::open(dir) {
-        let _ = d.sync_all();
-    }
-    Ok(())
+    Ok(uwllf_fsio::write_atomic(path, bytes)?)
 }
 
 /// The 16-bit image file kinds, by extension.
@@ -1311,6 +1225,7 @@ mod npy {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::fs;
 
     /// A deterministic test pattern covering 0, the maximum and values in between.
     fn pattern16(width: u32, height: u32) -> Gray<u16> {
@@ -1348,15 +1263,6 @@ mod tests {
         w.write_image_data(raw).unwrap();
         w.finish().unwrap();
         out
-    }
-
-    fn names_in(dir: &Path) -> Vec<String> {
-        let mut names: Vec<String> = fs::read_dir(dir)
-            .unwrap()
-            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-            .collect();
-        names.sort();
-        names
     }
 
     #[test]
@@ -1743,43 +1649,15 @@ mod tests {
     }
 
     #[test]
-    fn write_atomic_replaces_and_leaves_no_temporary_file() {
-        let dir = tempfile::tempdir().unwrap();
-        let path = dir.path().join("out.png");
-        write_atomic(&path, b"first").unwrap();
-        write_atomic(&path, b"second").unwrap();
-        assert_eq!(fs::read(&path).unwrap(), b"second");
-        assert_eq!(names_in(dir.path()), ["out.png"]);
-    }
-
-    #[cfg(unix)]
-    #[test]
-    fn write_atomic_gives_ordinary_permissions() {
-        use std::os::unix::fs::PermissionsExt as _;
-        let dir = tempfile::tempdir().unwrap();
-        let ordinary = dir.path().join("ordinary");
-        fs::File::create(&ordinary).unwrap();
-        let path = dir.path().join("atomic");
-        write_atomic(&path, b"x").unwrap();
-        let mode = |p: &Path| fs::metadata(p).unwrap().permissions().mode() & 0o777;
-        assert_eq!(mode(&path), mode(&ordinary));
-    }
-
-    #[test]
-    fn write_atomic_failure_names_the_path_and_cleans_up() {
+    fn a_failed_write_is_an_io_error_naming_the_path() {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("missing-dir").join("out.png");
         let e = write_atomic(&path, b"x").unwrap_err();
         assert!(matches!(&e, ImageError::Io { path: p, .. } if p == &path), "{e}");
-        assert!(e.to_string().starts_with(&format!("{}: ", path.display())), "{e}");
-        // A directory in the way: the rename fails and the temporary file goes.
-        let blocker = dir.path().join("blocker");
-        fs::create_dir(&blocker).unwrap();
-        fs::write(blocker.join("inside"), b"keep").unwrap();
-        let e = write_atomic(&blocker, b"x").unwrap_err();
-        assert!(matches!(&e, ImageError::Io { path: p, .. } if p == &blocker), "{e}");
-        assert_eq!(names_in(dir.path()), ["blocker"]);
-        assert!(write_atomic(Path::new("/"), b"x").is_err());
+        assert!(
+            e.to_string().starts_with(&format!("{}: cannot create a temporary file", path.display())),
+            "{e}"
+        );
     }
 
     #[test]
@@ -1902,15 +1780,5 @@ mod tests {
                 assert!(matches!(e, ImageError::Io { .. }) && m.contains("not a regular file"), "{m}");
             }
         }
-    }
-
-    #[test]
-    fn a_file_past_the_byte_limit_is_refused_unread() {
-        let dir = tempfile::tempdir().unwrap();
-        let path = dir.path().join("big.bin");
-        fs::write(&path, vec![7u8; 5000]).unwrap();
-        let e = read_regular_file(&path, 4096).unwrap_err().to_string();
-        assert!(e.contains("5000 bytes") && e.contains("4096"), "{e}");
-        assert_eq!(read_regular_file(&path, 5000).unwrap().len(), 5000);
     }
 }

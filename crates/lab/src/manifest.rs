@@ -85,15 +85,15 @@ pub struct ManifestError {
 }
 
 /// Reads the manifest at `path` (a regular file of at most
-/// [`uwllf_imageio::MAX_TEXT_BYTES`]). A missing required column fails every row (each is
+/// [`uwllf_fsio::MAX_TEXT_BYTES`]). A missing required column fails every row (each is
 /// recorded); a row with a missing, non-numeric or out-of-range value fails alone
 /// (`distance_m` positive, `intensity_fraction` in (0, 1], `divergence_deg` in (0, 180), a
 /// non-empty `black_level_dn` a non-negative number of DN), and so does a row that repeats an
 /// earlier row's image.
 pub fn read(path: &Path) -> Result<Manifest, ManifestError> {
     let fail = |message: String| ManifestError { path: path.to_path_buf(), message };
-    let bytes = uwllf_imageio::read_regular_file(path, uwllf_imageio::MAX_TEXT_BYTES)
-        .map_err(|e| fail(format!("cannot read the manifest: {}", io_reason(&e))))?;
+    let bytes = uwllf_fsio::read_regular_file(path, uwllf_fsio::MAX_TEXT_BYTES)
+        .map_err(|e| fail(format!("cannot read the manifest: {}", e.message())))?;
     parse(path, &bytes)
 }
 
@@ -282,14 +282,6 @@ impl Manifest {
             w.write_record(required.iter().chain(&r.extra)).expect("writing to memory");
         }
         String::from_utf8(w.into_inner().expect("writing to memory")).expect("CSV of UTF-8 fields")
-    }
-}
-
-/// The reason of a read error, without the path (the manifest error names it).
-fn io_reason(e: &uwllf_imageio::ImageError) -> String {
-    match e {
-        uwllf_imageio::ImageError::Io { message, .. } => message.clone(),
-        other => other.to_string(),
     }
 }
 

@@ -104,10 +104,10 @@ impl<T> IoContext<T> for std::io::Result<T> {
     }
 }
 
-/// Writes `bytes` to `path` atomically ([`uwllf_imageio::write_atomic`]): a reader sees the
+/// Writes `bytes` to `path` atomically ([`uwllf_fsio::write_atomic`]): a reader sees the
 /// old file or the whole new one.
 pub(crate) fn write_atomic(path: &std::path::Path, bytes: &[u8]) -> Result<()> {
-    uwllf_imageio::write_atomic(path, bytes).map_err(|e| Error::Io {
+    uwllf_fsio::write_atomic(path, bytes).map_err(|e| Error::Io {
         what: format!("writing {}", path.display()),
         error: std::io::Error::other(e.to_string()),
     })

@@ -19,7 +19,6 @@
 //! exact in the model. The table depends on `ω₀` and `p` only, so it is built once per water
 //! and kept on disk ([`PencilField::for_water`]).
 
-use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex, OnceLock};
 
@@ -613,7 +612,8 @@ fn read(path: &Path, key: &str, phase: &Phase) -> Result<PencilField, String> {
     })
 }
 
-/// Writes the cache file atomically (a temporary file, then a rename).
+/// Writes the cache file atomically ([`uwllf_fsio::write_atomic`]: a temporary file, then a
+/// rename), creating its directory first.
 fn write(path: &Path, key: &str, field: &PencilField) -> std::io::Result<()> {
     let dir = path.parent().unwrap_or(Path::new("."));
     std::fs::create_dir_all(dir)?;
@@ -627,20 +627,8 @@ fn write(path: &Path, key: &str, field: &PencilField) -> std::io::Result<()> {
         body.extend_from_slice(&v.to_le_bytes());
     }
     let crc = crc32fast::hash(&body);
-    let tmp = dir.join(format!(
-        ".{}.{}.tmp",
-        path.file_name().and_then(|n| n.to_str()).unwrap_or("pencil"),
-        std::process::id()
-    ));
-    {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(&body)?;
-        f.write_all(&crc.to_le_bytes())?;
-        f.sync_all()?;
-    }
-    std::fs::rename(&tmp, path).inspect_err(|_| {
-        let _ = std::fs::remove_file(&tmp);
-    })
+    body.extend_from_slice(&crc.to_le_bytes());
+    uwllf_fsio::write_atomic(path, &body).map_err(std::io::Error::other)
 }
 
 #[cfg(test)]

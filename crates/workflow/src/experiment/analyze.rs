@@ -320,7 +320,7 @@ pub fn analyze(request: &AnalyzeRequest, observer: &dyn Observer) -> Result<Anal
     }
     // The files' errors in the atomic write's own words (it names the path).
     let write = |name: &str, bytes: &[u8]| {
-        uwllf_imageio::write_atomic(&dir.join(name), bytes).map_err(|e| Error::Input(e.to_string()))
+        uwllf_fsio::write_atomic(&dir.join(name), bytes).map_err(|e| Error::Input(e.to_string()))
     };
     if failures.is_empty() {
         let _ = std::fs::remove_file(dir.join("errors.csv"));

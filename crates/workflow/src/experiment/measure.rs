@@ -252,7 +252,7 @@ pub fn measure_all(
     for (_, fields) in &done {
         text.push_str(&csv_line(fields));
     }
-    uwllf_imageio::write_atomic(&path, text.as_bytes()).map_err(|e| crate::Error::Input(e.to_string()))?;
+    uwllf_fsio::write_atomic(&path, text.as_bytes()).map_err(|e| crate::Error::Input(e.to_string()))?;
     let mut file =
         std::fs::OpenOptions::new().append(true).open(&path).io(|| format!("opening {}", path.display()))?;
     let done_map: HashMap<Vec<String>, Vec<String>> = done.into_iter().collect();

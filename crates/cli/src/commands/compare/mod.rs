@@ -116,7 +116,7 @@ pub fn run(a: &CompareArgs) -> anyhow::Result<ExitCode> {
 }
 
 fn write_bytes(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
-    uwllf_imageio::write_atomic(path, bytes).map_err(|e| anyhow::anyhow!("writing {}: {e}", path.display()))
+    uwllf_fsio::write_atomic(path, bytes).map_err(|e| anyhow::anyhow!("writing {}: {e}", path.display()))
 }
 
 /// Whether the run's plan is the paper's whole Table 3.
