@@ -21,17 +21,8 @@ pub enum Error {
         unit: &'static str,
     },
     /// A quantity outside its interval.
-    #[error("{quantity} must lie in {range}, got {value}{}", uwllf_optics::units::unit_suffix(unit))]
-    OutOfRange {
-        /// Name of the quantity.
-        quantity: &'static str,
-        /// The value given.
-        value: f64,
-        /// Its unit.
-        unit: &'static str,
-        /// The interval, as text.
-        range: &'static str,
-    },
+    #[error(transparent)]
+    OutOfRange(#[from] uwllf_optics::OutOfRange),
     /// Sweep bounds that are empty or reversed.
     #[error("{quantity}: {from} {unit} to {to} {unit} is not an increasing interval")]
     EmptyBounds {

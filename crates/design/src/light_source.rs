@@ -44,12 +44,12 @@ impl Unit {
     pub fn from_lamp(flux_lm: f64, lens_efficiency: f64, divergence_rad: f64) -> Result<Self, Error> {
         let flux = positive("lamp_flux_lm", flux_lm, "lm")?;
         if !(lens_efficiency.is_finite() && lens_efficiency > 0.0 && lens_efficiency <= 1.0) {
-            return Err(Error::OutOfRange {
+            return Err(Error::OutOfRange(uwllf_optics::OutOfRange {
                 quantity: "lens_efficiency",
                 value: lens_efficiency,
                 unit: "1",
                 range: "(0, 1]",
-            });
+            }));
         }
         let phi = divergence("unit_divergence_rad", divergence_rad)?;
         Unit::new(lens_efficiency * flux / cone_solid_angle_sr(phi), phi)

@@ -66,7 +66,7 @@ fn factor(quantity: &'static str, v: f64, unit: &'static str) -> Result<f64, Err
     if v.is_finite() && v > 0.0 && v <= MAX_MARGIN {
         Ok(v)
     } else {
-        Err(Error::OutOfRange { quantity, value: v, unit, range: "(0, 1e6]" })
+        Err(Error::OutOfRange(uwllf_optics::OutOfRange { quantity, value: v, unit, range: "(0, 1e6]" }))
     }
 }
 

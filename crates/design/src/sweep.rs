@@ -120,12 +120,12 @@ impl SweepBounds {
         let b = self;
         let in_open = |v: f64| v.is_finite() && v > 0.0 && v < std::f64::consts::PI;
         if !(in_open(b.phi_min_rad) && in_open(b.phi_max_rad)) {
-            return Err(Error::OutOfRange {
+            return Err(Error::OutOfRange(uwllf_optics::OutOfRange {
                 quantity: "phi bounds",
                 value: if b.phi_min_rad > 0.0 { b.phi_max_rad } else { b.phi_min_rad },
                 unit: "rad",
                 range: "(0, π)",
-            });
+            }));
         }
         if b.phi_max_rad <= b.phi_min_rad {
             return Err(Error::EmptyBounds {

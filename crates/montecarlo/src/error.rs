@@ -18,17 +18,8 @@ pub enum McError {
         position_m: Vec3,
     },
     /// A setting out of range.
-    #[error("{quantity} must lie in {range}, got {value}{}", uwllf_optics::units::unit_suffix(unit))]
-    OutOfRange {
-        /// Name of the setting.
-        quantity: &'static str,
-        /// The value given.
-        value: f64,
-        /// Its unit.
-        unit: &'static str,
-        /// The allowed interval.
-        range: &'static str,
-    },
+    #[error(transparent)]
+    OutOfRange(#[from] uwllf_optics::OutOfRange),
     /// Neither distance-sampling strategy is on: the water's light would never be estimated.
     #[error("strategies: at least one of equiangular and free-flight distance sampling must be on")]
     NoDistanceStrategy,

@@ -118,12 +118,12 @@ impl TraceSettings {
     /// Settings after checking them.
     pub fn new(max_scatter: u32, strategies: Strategies) -> Result<Self, McError> {
         if max_scatter == 0 {
-            return Err(McError::OutOfRange {
+            return Err(McError::OutOfRange(uwllf_optics::OutOfRange {
                 quantity: "max_scatter",
                 value: 0.0,
                 unit: "1",
                 range: "1 … 4294967295",
-            });
+            }));
         }
         if !strategies.equiangular && !strategies.free_flight {
             return Err(McError::NoDistanceStrategy);

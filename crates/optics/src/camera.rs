@@ -4,7 +4,7 @@
 //! The field of view may be given in water, in air, or by the sensor and lens; a flat port
 //! refracts it: `sin(fov_water / 2) = sin(fov_air / 2) / n_water` (docs/model.md §7).
 
-use crate::error::{Error, fraction, open_angle_rad, positive};
+use crate::error::{Error, OutOfRange, fraction, open_angle_rad, positive};
 
 /// Refractive index of water used for the flat-port conversion (docs/model.md §7).
 pub const N_WATER: f64 = 1.333;
@@ -55,16 +55,21 @@ impl Camera {
     ) -> Result<Self, Error> {
         let tau = fraction("tau", tau)?;
         if tau == 0.0 {
-            return Err(Error::OutOfRange { quantity: "tau", value: 0.0, unit: "1", range: "(0, 1]" });
+            return Err(Error::OutOfRange(OutOfRange {
+                quantity: "tau",
+                value: 0.0,
+                unit: "1",
+                range: "(0, 1]",
+            }));
         }
         for (quantity, v) in [("width_px", width_px), ("height_px", height_px)] {
             if v == 0 || v > MAX_RESOLUTION_PX {
-                return Err(Error::OutOfRange {
+                return Err(Error::OutOfRange(OutOfRange {
                     quantity,
                     value: f64::from(v),
                     unit: "px",
                     range: "[1, 16384]",
-                });
+                }));
             }
         }
         let fov_air_rad = match fov {
@@ -74,12 +79,12 @@ impl Camera {
                 let s = N_WATER * (0.5 * w).sin();
                 if s >= 1.0 {
                     // Beyond 2 asin(1 / n) ≈ 97.2° no flat-port camera sees.
-                    return Err(Error::OutOfRange {
+                    return Err(Error::OutOfRange(OutOfRange {
                         quantity: "fov_diagonal_water_rad",
                         value: w,
                         unit: "rad",
                         range: "(0, 2 asin(1/1.333)) = (0, 1.6966)",
-                    });
+                    }));
                 }
                 2.0 * s.asin()
             }

@@ -1,6 +1,31 @@
 //! Errors of the optics crate: each names the quantity, its value and its unit.
+//!
+//! [`OutOfRange`] is the one out-of-range error of the workspace: the optics, the design
+//! method, the renderer and the Monte Carlo each wrap it in their own error type, so a value
+//! outside its interval reads the same wherever it is refused (docs/scenario.md, "Bounds",
+//! gives the intervals of a scenario's values).
 
 use crate::phase::PhaseError;
+
+/// A quantity outside its allowed interval: `{quantity} must lie in {range}, got {value} {unit}`
+/// (no unit for a pure number), or `{quantity} must be a finite number, got NaN` for NaN.
+///
+/// ```
+/// let e = uwllf_optics::OutOfRange { quantity: "tau", value: 1.5, unit: "1", range: "(0, 1]" };
+/// assert_eq!(e.to_string(), "tau must lie in (0, 1], got 1.5");
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+#[error("{quantity} {}", crate::units::must_lie_in(range, *value, unit))]
+pub struct OutOfRange {
+    /// Name of the quantity, as the API or the scenario file spells it (`tau`, `max_scatter`).
+    pub quantity: &'static str,
+    /// The value given.
+    pub value: f64,
+    /// Its unit (`1` for a pure number).
+    pub unit: &'static str,
+    /// The allowed interval, as text (`[0, 1]`, `(0, π)`, `1 … 4294967295`).
+    pub range: &'static str,
+}
 
 /// A value that cannot describe a physical system.
 ///
@@ -30,17 +55,8 @@ pub enum Error {
         unit: &'static str,
     },
     /// A quantity lies outside its closed or open interval.
-    #[error("{quantity} {}", crate::units::must_lie_in(range, *value, unit))]
-    OutOfRange {
-        /// Name of the quantity.
-        quantity: &'static str,
-        /// The value given.
-        value: f64,
-        /// Its unit (`1` for a pure number).
-        unit: &'static str,
-        /// The allowed interval, as text (`[0, 1]`, `(0, π)`).
-        range: &'static str,
-    },
+    #[error(transparent)]
+    OutOfRange(#[from] OutOfRange),
     /// A vector that must be finite (a position) is not.
     #[error("{quantity} must be finite, got ({x}, {y}, {z}) m")]
     NonFiniteVector {
@@ -95,7 +111,7 @@ pub fn open_angle_rad(quantity: &'static str, value: f64) -> Result<f64, Error> 
     if value.is_finite() && value > 0.0 && value < std::f64::consts::PI {
         Ok(value)
     } else {
-        Err(Error::OutOfRange { quantity, value, unit: "rad", range: "(0, π)" })
+        Err(OutOfRange { quantity, value, unit: "rad", range: "(0, π)" }.into())
     }
 }
 
@@ -104,6 +120,6 @@ pub(crate) fn fraction(quantity: &'static str, value: f64) -> Result<f64, Error>
     if value.is_finite() && (0.0..=1.0).contains(&value) {
         Ok(value)
     } else {
-        Err(Error::OutOfRange { quantity, value, unit: "1", range: "[0, 1]" })
+        Err(OutOfRange { quantity, value, unit: "1", range: "[0, 1]" }.into())
     }
 }

@@ -25,7 +25,7 @@ pub mod water;
 
 pub use board::{Board, BoardHit, Pattern};
 pub use camera::{Camera, FieldOfView};
-pub use error::Error;
+pub use error::{Error, OutOfRange};
 pub use geometry::{Cone, Ray, UnitVec3, Vec3};
 pub use phase::{
     FournierForand, HenyeyGreenstein, PetzoldWater, Phase, PhaseError, PhaseFunction, Tabulated,

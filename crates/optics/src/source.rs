@@ -325,7 +325,10 @@ mod tests {
         assert!(matches!(e, Error::ZeroDirection { quantity: "aim_point_m", .. }));
         for phi in [0.0, -0.1, std::f64::consts::PI, f64::NAN] {
             let e = LightSource::new("x", Level::Lilf, at, Aim::Direction(Vec3::Z), phi, 1.0);
-            assert!(matches!(e, Err(Error::OutOfRange { quantity: "divergence_rad", .. })), "{phi}");
+            assert!(
+                matches!(e, Err(Error::OutOfRange(crate::OutOfRange { quantity: "divergence_rad", .. }))),
+                "{phi}"
+            );
         }
         let e = LightSource::new("x", Level::Lilf, at, Aim::Direction(Vec3::Z), 0.1, -5.0);
         assert_eq!(e.unwrap_err().to_string(), "intensity_cd must be positive and finite, got -5 cd");

@@ -37,15 +37,6 @@ pub enum RenderError {
     #[error("photon transport: {0}")]
     Transport(String),
     /// A setting out of range.
-    #[error("{quantity} must lie in {range}, got {value}{}", uwllf_optics::units::unit_suffix(unit))]
-    OutOfRange {
-        /// Name of the setting.
-        quantity: &'static str,
-        /// The value given.
-        value: f64,
-        /// Its unit.
-        unit: &'static str,
-        /// The allowed interval.
-        range: &'static str,
-    },
+    #[error(transparent)]
+    OutOfRange(#[from] uwllf_optics::OutOfRange),
 }

@@ -184,8 +184,9 @@ impl Plan {
     /// Checks the plan's size (at most [`MAX_PLAN_IMAGES`] images, before any is listed) and
     /// every value.
     pub fn validated(self) -> Result<Self, RenderError> {
-        let bad =
-            |quantity, value, unit, range| Err(RenderError::OutOfRange { quantity, value, unit, range });
+        let bad = |quantity, value, unit, range| {
+            Err(RenderError::OutOfRange(uwllf_optics::OutOfRange { quantity, value, unit, range }))
+        };
         if self.distances_m.is_empty()
             || self.intensity_fractions.is_empty()
             || self.divergences_deg.is_empty()

@@ -337,12 +337,12 @@ pub fn render(
         return Err(RenderError::Resolution { width: w, height: h, max: MAX_SIDE_PX });
     }
     if !(1..=8).contains(&settings.samples_per_side) {
-        return Err(RenderError::OutOfRange {
+        return Err(RenderError::OutOfRange(uwllf_optics::OutOfRange {
             quantity: "samples_per_side",
             value: f64::from(settings.samples_per_side),
             unit: "1",
             range: "[1, 8]",
-        });
+        }));
     }
     let pinhole = Pinhole::new(&scene.model.scene().camera, w, h);
     let n = settings.samples_per_side;

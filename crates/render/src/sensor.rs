@@ -99,8 +99,9 @@ pub struct Frame {
 impl Sensor {
     /// Checks the parameters.
     pub fn validated(self) -> Result<Self, RenderError> {
-        let bad =
-            |quantity, value, unit, range| Err(RenderError::OutOfRange { quantity, value, unit, range });
+        let bad = |quantity, value, unit, range| {
+            Err(RenderError::OutOfRange(uwllf_optics::OutOfRange { quantity, value, unit, range }))
+        };
         if self.bits != 8 && self.bits != 16 {
             return bad("bits", f64::from(self.bits), "1", "{8, 16}");
         }

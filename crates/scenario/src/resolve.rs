@@ -42,7 +42,7 @@ fn lib(at: &KeyPath, e: uwllf_optics::Error) -> KeyError {
     let quantity = match &e {
         E::NotPositive { quantity, .. }
         | E::Negative { quantity, .. }
-        | E::OutOfRange { quantity, .. }
+        | E::OutOfRange(uwllf_optics::OutOfRange { quantity, .. })
         | E::NonFiniteVector { quantity, .. }
         | E::ZeroDirection { quantity, .. } => Some(*quantity),
         E::PulseLongerThanPeriod { .. } => Some("pulse_width_s"),
