@@ -139,8 +139,13 @@ pub fn run_samples(
         report(s);
         ControlFlow::Continue(())
     });
+    never_cancelled(run)
+}
+
+/// The result of a run whose report always continues (the plain forms of the `*_until` runs).
+pub(crate) fn never_cancelled<T>(run: Result<T, Cancelled>) -> T {
     match run {
-        Ok(sums) => sums,
+        Ok(v) => v,
         Err(Cancelled) => unreachable!("a run that always continues is never cancelled"),
     }
 }

@@ -34,7 +34,7 @@ use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 use uwllf_optics::{PhaseFunction, Ray, UnitVec3, Vec3};
 
-use crate::estimate::{Cancelled, Estimate, Sums, run_samples_until};
+use crate::estimate::{Cancelled, Estimate, Sums, never_cancelled, run_samples_until};
 use crate::glow::{AngularInterval, GlowSampler};
 use crate::line_of_sight::RayEstimate;
 use crate::sampling::{PhaseSampler, cosine_direction, orthonormal_basis};
@@ -371,10 +371,7 @@ pub fn combined(
         report(d, t, s);
         ControlFlow::Continue(())
     });
-    match run {
-        Ok(estimate) => estimate,
-        Err(Cancelled) => unreachable!("a run that always continues is never cancelled"),
-    }
+    never_cancelled(run)
 }
 
 /// [`combined`] that `report` may stop after any round ([`run_samples_until`]).

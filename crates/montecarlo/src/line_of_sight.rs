@@ -16,7 +16,7 @@ use std::ops::ControlFlow;
 
 use uwllf_optics::{UnitVec3, Vec3};
 
-use crate::estimate::{Cancelled, Estimate, Sums, run_samples, run_samples_until};
+use crate::estimate::{Cancelled, Estimate, Sums, never_cancelled, run_samples, run_samples_until};
 use crate::light_tracing::{Split, combined_until};
 use crate::scene::McScene;
 use crate::tracer::{TraceSettings, Tracer};
@@ -63,10 +63,7 @@ impl Estimator {
             report(d, t, s);
             ControlFlow::Continue(())
         });
-        match run {
-            Ok(estimate) => estimate,
-            Err(Cancelled) => unreachable!("a run that always continues is never cancelled"),
-        }
+        never_cancelled(run)
     }
 
     /// [`Estimator::estimate`] that `report` may stop after any round by returning
@@ -220,10 +217,7 @@ impl LineOfSightEstimate {
             report(d, t, e);
             ControlFlow::Continue(())
         });
-        match run {
-            Ok(estimate) => estimate,
-            Err(Cancelled) => unreachable!("a run that always continues is never cancelled"),
-        }
+        never_cancelled(run)
     }
 
     /// [`LineOfSightEstimate::run`] that `report` may stop after any round by returning
