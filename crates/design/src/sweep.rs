@@ -32,8 +32,9 @@ pub const MAX_STEPS: usize = 4096;
 pub const MAP_SCAN_INTERVALS: usize = 128;
 
 /// How far from straight [relative] a response may bend over one coarse step of the map's scan
-/// before the step is scanned at the scenario's resolution (0.05: a tenth of the scan's points
-/// with the default; 2e-3 moved no detection distance less, see the test below).
+/// before the step is scanned at the scenario's resolution. Measured on the test below: 0.05
+/// scans 15 % of the points, the detection distances within 2.8 mm of the whole scan's; 2e-3
+/// scans 60 % of them, within 1.6 mm.
 const MAP_SCAN_BEND: f64 = 0.05;
 
 /// Every how many of the scenario's `n` scan ranges a row's coarse scan takes one.
