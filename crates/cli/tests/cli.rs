@@ -1,4 +1,4 @@
-//! Integration tests of the `uwllf` binary (STYLE §6–7): each runs the real program in a
+//! Integration tests of the `uwllf` binary: each runs the real program in a
 //! temporary directory and checks its output and exit code.
 //!
 //! Reference values at the paper's design range (Table 2: r = 5.10 m, c = 7 / 5.10 /m,

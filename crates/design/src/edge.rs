@@ -5,7 +5,7 @@
 //! where its beam-spread factor `F(φ)` crosses 0 and the model's numbers jump (Eq. 3,
 //! docs/model.md §4).
 //!
-//! Caveats are data (STYLE §5): [`Edge`] carries the numbers and prints its own message.
+//! Caveats are data: [`Edge`] carries the numbers and prints its own message.
 
 use std::fmt;
 

@@ -1,4 +1,4 @@
-//! Files as every uwllf crate writes and reads them (STYLE §7): [`write_atomic`], the one
+//! Files as every uwllf crate writes and reads them: [`write_atomic`], the one
 //! atomic write (a temporary file beside the target, flushed, renamed over it, with the mode
 //! an ordinary `File::create` gives), and [`read_regular_file`], a whole-file read bounded in
 //! size that refuses devices, FIFOs and directories.

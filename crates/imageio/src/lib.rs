@@ -14,7 +14,7 @@
 //!
 //! Every file is written atomically ([`write_atomic`]: a temporary file in the same
 //! directory, flushed to disk, then renamed), so an interrupted run never leaves a
-//! half-written file that looks complete (STYLE §7).
+//! half-written file that looks complete.
 //!
 //! Reading ([`read_image`]) accepts 8- and 16-bit PNG and TIFF in grey, grey+alpha, RGB or
 //! RGBA, recognised by their first bytes rather than by the extension, and returns the raw

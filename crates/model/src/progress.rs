@@ -1,4 +1,4 @@
-//! Progress of long computations, observed rather than printed (STYLE §2: algorithms return
+//! Progress of long computations, observed rather than printed (algorithms return
 //! data and take an observer; only the binary draws bars). The observer may also stop the
 //! work: a computation asks [`Progress::cancelled`] between its steps and, when told yes, ends
 //! with its crate's `Cancelled` error instead of a result (the Python module's Ctrl-C).

@@ -1,6 +1,6 @@
 //! What the model's results look like as records: flat, serialisable, every key carrying its
 //! unit (`e_rsum_lx`, `detection_distance_m`). The CLI's JSON and CSV and the Python module's
-//! dicts are these records (STYLE §7, §8: one definition, not three copies).
+//! dicts are these records (one definition, not three copies).
 
 use std::collections::BTreeMap;
 

@@ -1,4 +1,4 @@
-//! Physical caveats of a result: data, not log lines (STYLE §5).
+//! Physical caveats of a result: data, not log lines.
 
 use std::fmt;
 

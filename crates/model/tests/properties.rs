@@ -1,4 +1,4 @@
-//! Invariants the physics gives, as property tests (STYLE §6):
+//! Invariants the physics gives, as property tests:
 //! - `E_Rsum`, `L_T` and the path luminance are linear in the intensity `I`; `C` does not
 //!   depend on it (docs/model.md §8 step 2);
 //! - in water that does not scatter, the target term is Beer–Lambert and there is no path

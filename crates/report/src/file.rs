@@ -1,5 +1,5 @@
 //! Atomic file output: a run that stops part-way leaves either the old file or the new one,
-//! never a truncated file that looks complete (STYLE §7). The write itself is
+//! never a truncated file that looks complete. The write itself is
 //! [`uwllf_fsio::write_atomic`], the one every uwllf crate uses; this file only names the
 //! failure in this crate's [`Error`].
 

@@ -1,4 +1,4 @@
-//! What every JSON output carries about where its numbers came from (STYLE §7): the program's
+//! What every JSON output carries about where its numbers came from: the program's
 //! version, the scenario's name and origin, the scattering and spread options, and (on a
 //! single result) the resolved scenario with every default filled in.
 
@@ -6,7 +6,7 @@ use serde::Serialize;
 
 use crate::{Loaded, ScenarioFile};
 
-/// What every JSON output carries about its provenance (STYLE §7).
+/// What every JSON output carries about its provenance.
 #[derive(Debug, Serialize)]
 pub struct Provenance<'a> {
     /// The program's version.

@@ -1,5 +1,5 @@
 //! The Monte Carlo of a configuration does not depend on the thread count (its random streams
-//! are keyed by seed, run and path, STYLE §6): what lets `uwllf.distributed` give a task any
+//! are keyed by seed, run and path): what lets `uwllf.distributed` give a task any
 //! share of a worker's cores and still equal the single-process run bit for bit.
 
 use std::path::Path;
