@@ -410,6 +410,7 @@ fn sweep_over(
     let scanned = !ranges.is_empty();
     let r_design = problem.design_range_m();
     let fixed = problem.fixed_responses(ranges)?;
+    let plan = ScanPlan::new(ranges.len(), stride, &fixed);
     let fixed_design = problem.fixed_responses(&[r_design])?[0];
     let l = problem.source_to_design_point_m();
     let done = AtomicUsize::new(0);
@@ -423,7 +424,7 @@ fn sweep_over(
             let model = problem.swept_model(phi)?;
             // One range by the curve: no axis table is built for a model that serves one row.
             let design_per_cd = crate::problem::Response::from_evaluation(&model.curve(&[r_design])?[0]);
-            let scan = row_scan(&model, ranges, &fixed, stride)?;
+            let scan = row_scan(&model, ranges, &fixed, &plan)?;
             let cells = intensities
                 .iter()
                 .map(|&i| {
@@ -476,10 +477,30 @@ fn sweep_over(
     })
 }
 
+/// What every row's scan shares: the indices of the coarse scan among the scenario's ranges
+/// (every `stride`-th and the last) and the coarse steps over which the fixed sources' light
+/// bends (the same in every row).
+struct ScanPlan {
+    coarse: Vec<usize>,
+    fixed_bent: Vec<bool>,
+}
+
+impl ScanPlan {
+    /// The plan over `n` scan ranges with the fixed sources' responses `fixed` there.
+    fn new(n: usize, stride: usize, fixed: &[Response]) -> Self {
+        if n == 0 {
+            return ScanPlan { coarse: Vec::new(), fixed_bent: Vec::new() };
+        }
+        let coarse = coarse_indices(n, stride);
+        let coarse_fixed: Vec<Response> = coarse.iter().map(|&k| fixed[k]).collect();
+        ScanPlan { fixed_bent: bent_steps(&coarse_fixed), coarse }
+    }
+}
+
 /// The scan of one row's `model` (the swept source at 1 cd) over `ranges` [m] with the fixed
-/// sources' responses `fixed` there: every `stride`-th range, and all of them over the coarse
-/// steps where the response bends ([`bent_steps`]).
-fn row_scan(model: &Model, ranges: &[f64], fixed: &[Response], stride: usize) -> Result<RowScan, Error> {
+/// sources' responses `fixed` there: the `plan`'s coarse ranges, and all of them over the
+/// coarse steps where the response bends ([`bent_steps`]).
+fn row_scan(model: &Model, ranges: &[f64], fixed: &[Response], plan: &ScanPlan) -> Result<RowScan, Error> {
     if ranges.is_empty() {
         return Ok(RowScan::default());
     }
@@ -487,19 +508,18 @@ fn row_scan(model: &Model, ranges: &[f64], fixed: &[Response], stride: usize) ->
         let at: Vec<f64> = idx.iter().map(|&k| ranges[k]).collect();
         Ok(model.curve(&at)?.iter().map(Response::from_evaluation).collect())
     };
-    let coarse = coarse_indices(ranges.len(), stride);
-    let coarse_per_cd = responses(&coarse)?;
+    let coarse = &plan.coarse;
+    let coarse_per_cd = responses(coarse)?;
     // The bends of the light the camera gets with the fixed sources at the row's lowest and
     // highest intensity alike: judged on the swept source alone and on the fixed ones alone.
-    let coarse_fixed: Vec<Response> = coarse.iter().map(|&k| fixed[k]).collect();
     let bent: Vec<bool> =
-        bent_steps(&coarse_per_cd).iter().zip(bent_steps(&coarse_fixed)).map(|(a, b)| *a || b).collect();
+        bent_steps(&coarse_per_cd).iter().zip(&plan.fixed_bent).map(|(a, b)| *a || *b).collect();
     let between: Vec<usize> =
         coarse.windows(2).zip(&bent).filter(|&(_, &b)| b).flat_map(|(w, _)| w[0] + 1..w[1]).collect();
     let between_per_cd = responses(&between)?;
     // Merge the two increasing index lists.
     let mut merged: Vec<(usize, Response)> =
-        coarse.into_iter().zip(coarse_per_cd).chain(between.into_iter().zip(between_per_cd)).collect();
+        coarse.iter().copied().zip(coarse_per_cd).chain(between.into_iter().zip(between_per_cd)).collect();
     merged.sort_by_key(|&(k, _)| k);
     Ok(RowScan {
         ranges_m: merged.iter().map(|&(k, _)| ranges[k]).collect(),
