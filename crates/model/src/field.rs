@@ -266,7 +266,7 @@ impl Model {
                                 if r >= end {
                                     return f64::NAN;
                                 }
-                                acc += los.luminance(prev, r).total();
+                                acc += los.luminance_after(acc, prev, r).total();
                                 prev = r;
                                 acc
                             })

@@ -35,7 +35,7 @@ pub use beam_spread::{Beam, Spread};
 pub use contrast::Evaluation;
 pub use detection::{Detection, DetectionSettings, Limit, Thresholds};
 pub use error::Error;
-pub use field::{Field, FieldGrid, FieldMethod};
+pub use field::{Field, FieldGrid, FieldMethod, FieldPoint};
 pub use layer::Levels;
 pub use model::{Model, ModelOptions};
 pub use per_level::PerLevel;

@@ -182,6 +182,14 @@ impl<'a> LineOfSight<'a> {
     /// `L(a, b)` per level [cd/m²], split at every cut inside `(a, b)`; `b` may be infinite
     /// (it is then clipped to the backdrop, if any).
     pub fn luminance(&self, a: f64, b: f64) -> PerLevel {
+        self.luminance_after(0.0, a, b)
+    }
+
+    /// `L(a, b)` as the next piece of a sum whose pieces so far come to `before` [cd/m²]
+    /// (`L(0, a)`, when a line is integrated piece by piece): each piece then needs no more
+    /// absolute accuracy than the tolerance of the whole sum, so a piece far smaller than what
+    /// lies in front of it costs one rule.
+    pub fn luminance_after(&self, before: f64, a: f64, b: f64) -> PerLevel {
         let b = match self.end_m {
             Some(end) => b.min(end),
             // Beyond 40/c past the last cut the rest of the line adds less than e^{-40} of what
@@ -199,7 +207,7 @@ impl<'a> LineOfSight<'a> {
         let mut lo = a;
         // The integrand is non-negative, so a piece needs no more absolute accuracy than
         // rel_tol of the sum so far: far pieces, orders of magnitude smaller, cost one rule.
-        let floor = |t: &PerLevel| self.rel_tol * t.total();
+        let floor = |t: &PerLevel| self.rel_tol * (before + t.total());
         for &cut in self.cuts.iter().filter(|&&c| c > a && c < b) {
             total += self.noted(quadrature::integrate(&f, lo, cut, self.rel_tol, floor(&total)));
             lo = cut;

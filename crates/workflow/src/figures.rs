@@ -71,34 +71,44 @@ pub fn field_maps(model: &Model, field: &Field, whose: &str) -> Result<Vec<Figur
         FieldMethod::Exact => "every point on its own line of sight".to_string(),
         FieldMethod::Polar { directions, radii } => format!("{directions} shared rays × {radii} ranges"),
     };
-    Ok(vec![
-        render_figure_sized(
-            "field-energy",
-            &format!(
-                "E_Tsum of {whose} over the x–z plane at equal scale, log colour, with the E_th contour (cf. paper \
-                 Fig. 1); black arcs: level boundaries; lines: beam edges projected on the plane, in their level's \
-                 colour; dark grey: unlit ({method})."
-            ),
-            Plot::Heat(e),
-            PLANE_SIZE_SHORT_LEGEND,
-        )?,
-        render_figure_sized(
-            "field-contrast",
-            &format!(
-                "|C| of {whose} over the x–z plane at equal scale, log colour, with the C_th contour; dark grey: unlit \
-                 ({method})."
-            ),
-            Plot::Heat(c),
-            PLANE_SIZE_SHORT_LEGEND,
-        )?,
-    ])
+    // The two maps render at once (most of a map's time is its PNG).
+    let (energy, contrast) = rayon::join(
+        || {
+            render_figure_sized(
+                "field-energy",
+                &format!(
+                    "E_Tsum of {whose} over the x–z plane at equal scale, log colour, with the E_th contour (cf. \
+                     paper Fig. 1); black arcs: level boundaries; lines: beam edges projected on the plane, in their \
+                     level's colour; dark grey: unlit ({method})."
+                ),
+                Plot::Heat(e),
+                PLANE_SIZE_SHORT_LEGEND,
+            )
+        },
+        || {
+            render_figure_sized(
+                "field-contrast",
+                &format!(
+                    "|C| of {whose} over the x–z plane at equal scale, log colour, with the C_th contour; dark grey: \
+                     unlit ({method})."
+                ),
+                Plot::Heat(c),
+                PLANE_SIZE_SHORT_LEGEND,
+            )
+        },
+    );
+    Ok(vec![energy?, contrast?])
 }
 
 /// The field maps and the layered map of `model`'s own sources (`uwllf field`).
 pub fn field_figures(model: &Model, field: &Field) -> Result<Vec<Figure>> {
-    let light = crate::layered::LightMap::new(model, field.grid.clone());
-    let mut figures = vec![crate::layered::figure(model, &light, "the scenario's light sources")?];
-    figures.extend(field_maps(model, field, "the scenario's light sources")?);
+    let whose = "the scenario's light sources";
+    let (layered, maps) = rayon::join(
+        || crate::layered::figure(model, &crate::layered::LightMap::new(model, field.grid.clone()), whose),
+        || field_maps(model, field, whose),
+    );
+    let mut figures = vec![layered?];
+    figures.extend(maps?);
     Ok(figures)
 }
 

@@ -4,8 +4,9 @@ use std::fmt::Write as _;
 use std::process::ExitCode;
 
 use anyhow::Context;
-use uwllf_model::{FieldGrid, FieldMethod};
-use uwllf_optics::Level;
+use rayon::prelude::*;
+use uwllf_model::{FieldGrid, FieldMethod, FieldPoint};
+use uwllf_optics::{Level, Vec3};
 
 use crate::args::FieldArgs;
 use crate::output::{self, Format, num};
@@ -38,31 +39,26 @@ pub fn run(a: &FieldArgs) -> anyhow::Result<ExitCode> {
     }
     csv.push_str(",target_luminance_cd_m2,path_luminance_cd_m2,background_luminance_cd_m2,contrast\n");
     let nx = grids[0].xs_m.len();
-    let mut missing = 0usize;
+    let missing = fields.iter().map(|f| f.points.iter().filter(|p| p.is_none()).count()).sum::<usize>();
+    // Rows formatted in parallel, in blocks (the formatting of 16 numbers a point is most of
+    // the writing's time); the blocks keep the grid's order.
+    let range_al = |r: f64| model.scene().water.range_al(r);
     for field in &fields {
         let grid = &field.grid;
-        for (idx, p) in field.points.iter().enumerate() {
-            let at = grid.point(idx % nx, idx / nx);
-            let range = at.length();
-            write!(csv, "{},{},{},{},{}", at.x, at.y, at.z, range, model.scene().water.range_al(range))?;
-            match p {
-                None => {
-                    missing += 1;
-                    csv.push_str(",,,,,,,,,,,,\n");
+        let blocks: Vec<String> = field
+            .points
+            .par_chunks(CSV_BLOCK)
+            .enumerate()
+            .map(|(b, block)| {
+                let mut out = String::with_capacity(block.len() * 220);
+                for (i, p) in block.iter().enumerate() {
+                    let idx = b * CSV_BLOCK + i;
+                    field_row(&mut out, grid.point(idx % nx, idx / nx), range_al, p.as_ref());
                 }
-                Some(p) => {
-                    write!(csv, ",{},{},{}", p.layer.name(), p.dominant_level().name(), p.e_tsum_lx.total())?;
-                    for (_, v) in p.e_tsum_lx.iter() {
-                        write!(csv, ",{v}")?;
-                    }
-                    write!(csv, ",{},{},{},", p.target_luminance, p.path_luminance, p.background_luminance)?;
-                    if let Some(c) = p.contrast {
-                        write!(csv, "{c}")?;
-                    }
-                    csv.push('\n');
-                }
-            }
-        }
+                out
+            })
+            .collect();
+        blocks.iter().for_each(|b| csv.push_str(b));
     }
     staging.write("field.csv", csv.as_bytes())?;
     // The maps: the plane nearest y = 0.
@@ -135,4 +131,28 @@ pub fn run(a: &FieldArgs) -> anyhow::Result<ExitCode> {
     };
     output::emit(&text, None)?;
     Ok(ExitCode::SUCCESS)
+}
+
+/// Points a block of `field.csv` rows formatted together.
+const CSV_BLOCK: usize = 4096;
+
+/// One row of `field.csv`: the point, its range, and the field there (empty where none).
+fn field_row(out: &mut String, at: Vec3, range_al: impl Fn(f64) -> f64, p: Option<&FieldPoint>) {
+    let range = at.length();
+    // Writing to a String cannot fail.
+    let _ = write!(out, "{},{},{},{},{}", at.x, at.y, at.z, range, range_al(range));
+    match p {
+        None => out.push_str(",,,,,,,,,,,,\n"),
+        Some(p) => {
+            let _ = write!(out, ",{},{},{}", p.layer.name(), p.dominant_level().name(), p.e_tsum_lx.total());
+            for (_, v) in p.e_tsum_lx.iter() {
+                let _ = write!(out, ",{v}");
+            }
+            let _ = write!(out, ",{},{},{},", p.target_luminance, p.path_luminance, p.background_luminance);
+            if let Some(c) = p.contrast {
+                let _ = write!(out, "{c}");
+            }
+            out.push('\n');
+        }
+    }
 }

@@ -236,15 +236,17 @@ impl LampField {
         let axis = self.cone.axis.get();
         let r = d * (1.0 / l);
         let cos_psi = r.dot(axis);
-        let (j, fj) = self.bracket_psi(cos_psi.clamp(-1.0, 1.0).acos());
+        // libm's acos and atan2 (musl's): within an ulp of the platform's, in half its time;
+        // a field point makes some 70 of these look-ups (BENCHMARKS.md).
+        let (j, fj) = self.bracket_psi(libm::acos(cos_psi.clamp(-1.0, 1.0)));
         // The direction in the frame of r̂ and the plane through the aim (as the pencil's); the
         // azimuth's atan2 needs that plane's normal only up to a positive factor.
         let e2 = {
             let v = axis - r * cos_psi;
             if v.length_squared() > 1e-18 { v } else { r.any_orthonormal_vector() }
         };
-        let chi = towards.dot(r).clamp(-1.0, 1.0).acos();
-        let phi = towards.dot(r.cross(e2)).atan2(towards.dot(e2)).abs();
+        let chi = libm::acos(towards.dot(r).clamp(-1.0, 1.0));
+        let phi = libm::atan2(towards.dot(r.cross(e2)), towards.dot(e2)).abs();
         let (k, fk) = node(chi * (1.0 / chi_node_rad(1)), CHI_NODES);
         let (m, fm) = node(phi * (1.0 / phi_node_rad(1)), PHI_NODES);
         Some(Located { i, fi, j, fj, k, fk, m, fm })
