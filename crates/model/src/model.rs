@@ -537,11 +537,31 @@ impl Model {
     /// quadrature's budget.
     fn cumulative_path(&self, ranges_m: &[f64]) -> Result<(Vec<PerLevel>, bool), Error> {
         let axis = self.line_of_sight(UnitVec3::Z)?;
+        let span = |j: usize| (if j == 0 { 0.0 } else { ranges_m[j - 1] }, ranges_m[j]);
+        // Each piece's first rule at once, then each finished with the path in front of it: a
+        // piece needs no more absolute accuracy than the tolerance of `L(0, r_j)`, not of
+        // itself (the design sweep's pieces: 169 evaluations each instead of 262). A piece
+        // with a cut in it is integrated whole at once.
+        let first: Vec<Result<(PerLevel, f64), PerLevel>> = (0..ranges_m.len())
+            .into_par_iter()
+            .map(|j| {
+                let (a, b) = span(j);
+                axis.first_rule(a, b).ok_or_else(|| axis.luminance(a, b))
+            })
+            .collect();
+        let in_front: Vec<f64> = first
+            .iter()
+            .scan(0.0, |sum, piece| {
+                let before = *sum;
+                *sum += piece.map_or_else(|whole| whole.total(), |(rule, _)| rule.total());
+                Some(before)
+            })
+            .collect();
         let pieces: Vec<PerLevel> = (0..ranges_m.len())
             .into_par_iter()
             .map(|j| {
-                let from = if j == 0 { 0.0 } else { ranges_m[j - 1] };
-                axis.luminance(from, ranges_m[j])
+                let (a, b) = span(j);
+                first[j].map_or_else(|whole| whole, |rule| axis.finish_after(in_front[j], a, b, rule))
             })
             .collect();
         let mut acc = PerLevel::ZERO;

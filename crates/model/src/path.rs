@@ -185,6 +185,34 @@ impl<'a> LineOfSight<'a> {
         self.luminance_after(0.0, a, b)
     }
 
+    /// The first Gauss–Kronrod rule of `L(a, b)` and its error estimate, where the span is
+    /// finite, ends before any backdrop and holds no cut (else `None`): what
+    /// [`LineOfSight::luminance_after`] begins with. The pieces of a sum can so be ruled once,
+    /// at the same time, and each finished ([`LineOfSight::finish_after`]) when the sum in front
+    /// of it is known.
+    pub fn first_rule(&self, a: f64, b: f64) -> Option<(PerLevel, f64)> {
+        let open_end = self.cuts.last().copied().unwrap_or(0.0) + 40.0 / self.water.c_per_m();
+        let clipped = self.end_m.is_some_and(|end| b > end) || (self.end_m.is_none() && b > open_end);
+        if !(b > a) || !b.is_finite() || clipped || !self.water.scatters() {
+            return None;
+        }
+        if self.cuts.iter().any(|&c| c > a && c < b) {
+            return None;
+        }
+        Some(quadrature::gauss_kronrod_15(&|s: f64| self.integrand(s), a, b))
+    }
+
+    /// [`LineOfSight::luminance_after`] from the span's [`LineOfSight::first_rule`]: the rule
+    /// itself where it meets the tolerance, as `luminance_after` would take it, else the whole
+    /// integral.
+    pub fn finish_after(&self, before: f64, a: f64, b: f64, (first, error): (PerLevel, f64)) -> PerLevel {
+        if error <= (self.rel_tol * first.total().abs()).max(self.rel_tol * before) {
+            first
+        } else {
+            self.luminance_after(before, a, b)
+        }
+    }
+
     /// `L(a, b)` as the next piece of a sum whose pieces so far come to `before` [cd/m²]
     /// (`L(0, a)`, when a line is integrated piece by piece): each piece then needs no more
     /// absolute accuracy than the tolerance of the whole sum, so a piece far smaller than what
@@ -319,6 +347,33 @@ mod tests {
             let slow = midpoint(&los, a, b, 2_000_000);
             assert!((fast / slow - 1.0).abs() < 1e-6, "[{a}, {b}]: {fast} vs {slow}");
         }
+    }
+
+    #[test]
+    fn pieces_finished_with_the_path_in_front_sum_to_the_whole_line() {
+        let (beams, water) = paper();
+        let los = LineOfSight::new(&beams, &water, UnitVec3::Z, None, 1e-6);
+        let whole = los.luminance(0.0, 8.0).total();
+        // 1 cm pieces as the detection scan takes them; those with a cut in them are whole.
+        let (mut sum, mut ruled) = (0.0, 0);
+        for k in 0..800 {
+            let (a, b) = (k as f64 * 0.01, (k + 1) as f64 * 0.01);
+            sum += match los.first_rule(a, b) {
+                Some(rule) => {
+                    ruled += 1;
+                    los.finish_after(sum, a, b, rule).total()
+                }
+                None => {
+                    assert!(los.cuts().iter().any(|&c| c > a && c < b), "[{a}, {b}] has no cut");
+                    los.luminance(a, b).total()
+                }
+            };
+        }
+        assert!(ruled >= 700, "{ruled} of 800 pieces ruled");
+        assert!((sum / whole - 1.0).abs() < 1e-5, "{sum} vs {whole}");
+        // A span past the backdrop, or open-ended, has no first rule.
+        let walled = LineOfSight::new(&beams, &water, UnitVec3::Z, Some(6.0), 1e-6);
+        assert!(walled.first_rule(5.9, 6.1).is_none() && los.first_rule(7.0, f64::INFINITY).is_none());
     }
 
     #[test]
