@@ -193,7 +193,11 @@ impl<'a> LineOfSight<'a> {
     pub fn first_rule(&self, a: f64, b: f64) -> Option<(PerLevel, f64)> {
         let open_end = self.cuts.last().copied().unwrap_or(0.0) + 40.0 / self.water.c_per_m();
         let clipped = self.end_m.is_some_and(|end| b > end) || (self.end_m.is_none() && b > open_end);
-        if !(b > a) || !b.is_finite() || clipped || !self.water.scatters() {
+        if b.partial_cmp(&a) != Some(std::cmp::Ordering::Greater)
+            || !b.is_finite()
+            || clipped
+            || !self.water.scatters()
+        {
             return None;
         }
         if self.cuts.iter().any(|&c| c > a && c < b) {
