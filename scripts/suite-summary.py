@@ -76,9 +76,17 @@ GOALS = {
 }
 
 
+# The Monte Carlo's relative standard error at which the goals are stated.
+PRECISE = 0.03
+
+
 def goals(rows, det):
-    """The multiple reading against the goals, from 0.5 AL to 1 AL past the Monte Carlo's DD."""
+    """The multiple reading against the goals, from 0.5 AL to 1 AL past the Monte Carlo's DD:
+    over every point, over the points where the Monte Carlo's relative standard error is at
+    most 3 % (the goals' condition), and the verdicts (holds within 10 % with the Monte Carlo
+    known well enough to tell, fails by more even allowing 2 standard errors, else undecided)."""
     met, judged, path = defaultdict(int), defaultdict(int), defaultdict(list)
+    met_precise, precise, verdicts = defaultdict(int), defaultdict(int), defaultdict(lambda: defaultdict(int))
     for r in rows:
         if r["reading"] != "multiple":
             continue
@@ -96,15 +104,25 @@ def goals(rows, det):
         tol, least = GOALS[r["quantity"]]
         if abs(mc) < least or mc == 0:
             continue
-        judged[r["quantity"]] += 1
-        met[r["quantity"]] += abs(model / mc - 1.0) <= tol
+        q = r["quantity"]
+        ok = abs(model / mc - 1.0) <= tol
+        judged[q] += 1
+        met[q] += ok
+        verdicts[q][r["verdict"]] += 1
+        if float(r["mc_stderr"]) <= PRECISE * abs(mc):
+            precise[q] += 1
+            met_precise[q] += ok
     names = {"target_luminance_cd_m2": "L_T (10 %)", "background_luminance_cd_m2": "background (10 %)",
              "e_rsum_lx": "E_Rsum (5 %)", "contrast": "C (10 %, |C| >= 0.05)"}
     print("\nmultiple against the goals, 0.5 AL to the Monte Carlo's DD + 1 AL: " +
           ", ".join(f"{names[q]} {met[q]}/{judged[q]}" for q in GOALS))
+    print(f"the same where the Monte Carlo's standard error is at most {PRECISE:.0%}: " +
+          ", ".join(f"{names[q]} {met_precise[q]}/{precise[q]}" for q in GOALS))
+    print("verdicts (holds / fails / undecided): " +
+          ", ".join(f"{names[q].split(' (')[0]} {verdicts[q]['holds']} / {verdicts[q]['fails']} / "
+                    f"{verdicts[q]['undecided']}" for q in GOALS))
     print("multiple's path luminance / Monte Carlo's, median by range: " +
           ", ".join(f"{al:g} AL {statistics.median(v):.2f}" for al, v in sorted(path.items())))
-
 
 if __name__ == "__main__":
     main(sys.argv[1])

@@ -204,7 +204,7 @@ pub fn suite_record_failure(
 /// `errors.csv`, `maps/` and `report.html` as `uwllf validate --suite` does, and returns a
 /// dict `rows` (the rows of suite.csv as dicts: `scenario`, `pool`, `range_m`, `range_al`,
 /// `quantity`, `reading`, `model`, `mc`, `mc_stderr`, `relative_error`, `verdict`,
-/// `mc_largest_path_share`), `errors` (dicts `scenario`, `file`, `error`; a configuration
+/// `mc_largest_path_share`, `mc_paths`), `errors` (dicts `scenario`, `file`, `error`; a configuration
 /// that never ran is there as `not run`), `wall_s` (summed over the configurations) and
 /// `written` (the directory).
 ///

@@ -70,7 +70,7 @@ def validate_suite(
     (``df.attrs["errors"]``: the failures as dicts ``scenario``, ``file``, ``error``), else a
     list of dicts with the same keys (``scenario``, ``pool``, ``range_m``, ``range_al``,
     ``quantity``, ``reading``, ``model``, ``mc``, ``mc_stderr``, ``relative_error``,
-    ``verdict``, ``mc_largest_path_share``).
+    ``verdict``, ``mc_largest_path_share``, ``mc_paths``).
     """
     if retries < 0:
         raise ValueError(f"retries must be at least 0, got {retries}")

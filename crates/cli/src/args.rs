@@ -592,6 +592,16 @@ pub struct ValidateArgs {
     /// most 1e8 (about an hour of tracing per range).
     #[arg(long, value_name = "S")]
     pub samples: Option<u64>,
+    /// Go on with each run, in rounds, until its relative standard errors are at most this
+    /// fraction (the target's and apparent luminance at a range, the background), from
+    /// --samples paths up to --max-samples; a range more than 1 AL past the first where Monte
+    /// Carlo's target is undetectable by two standard errors keeps its first round. 0.03 is
+    /// the accuracy goals' condition (docs/multiple-scattering.md §6).
+    #[arg(long, value_name = "FRACTION")]
+    pub target_error: Option<f64>,
+    /// With --target-error: the most paths a run traces [default: 8 × --samples].
+    #[arg(long, value_name = "N", requires = "target_error")]
+    pub max_samples: Option<u64>,
     /// Run every scenario of the suite directory (--suite-dir) instead of one: suite.csv,
     /// suite.json, error maps, the detection distances and report.html.
     #[arg(long)]

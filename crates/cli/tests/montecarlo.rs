@@ -242,7 +242,8 @@ fn the_suite_writes_a_row_per_point_with_verdicts() {
             "mc_stderr",
             "relative_error",
             "verdict",
-            "mc_largest_path_share"
+            "mc_largest_path_share",
+            "mc_paths"
         ]
     );
     let rows: Vec<csv::StringRecord> = r.records().map(Result::unwrap).collect();

@@ -13,7 +13,9 @@ use serde::ser::SerializeMap;
 use serde::{Deserialize, Serialize};
 use uwllf_model::{Evaluation, Model, ModelOptions, Scattering, Spread};
 use uwllf_montecarlo::Estimate;
+use uwllf_montecarlo::McScene;
 use uwllf_montecarlo::line_of_sight::{BACKGROUND_STREAM, RayEstimate};
+use uwllf_montecarlo::region::round_stream;
 use uwllf_optics::{Scene, UnitVec3};
 use uwllf_report::num;
 
@@ -146,6 +148,12 @@ pub struct McValues {
     /// The largest single path's (or photon's) share of a run's total, the worse of the two
     /// runs: above [`TAIL_SHARE`] the estimate is dominated by a few paths.
     pub largest_path_share: f64,
+    /// Paths of the run with the board (0 in a run recorded before they were kept).
+    #[serde(default)]
+    pub paths: u64,
+    /// Paths of the background's run.
+    #[serde(default)]
+    pub background_paths: u64,
 }
 
 /// One range of the check.
@@ -454,6 +462,59 @@ impl Detection {
     }
 }
 
+/// A check run to a precision instead of a fixed count: each run begins with its `samples`
+/// and goes on, in rounds of fresh streams, until its relative standard errors are at most
+/// `relative` or it has traced `max_samples` paths (docs/multiple-scattering.md §6). A
+/// range's run is held to it for the target's luminance and the apparent luminance, the
+/// background's for the background; a range more than 1 AL past the first range where
+/// Monte Carlo's target is undetectable beyond doubt (by two standard errors) keeps its first
+/// round, as the accuracy goals end there.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Precision {
+    /// The relative standard error a run is taken to.
+    pub relative: f64,
+    /// The most paths a run traces.
+    pub max_samples: u64,
+}
+
+impl Precision {
+    /// The condition on the suite's Monte Carlo: standard errors below 3 %.
+    pub const GOAL: f64 = 0.03;
+
+    /// The paths to add to a run of `have` paths at relative error `error` to bring it to
+    /// `self.relative` (a tenth more than the error's `1/√n` predicts, at least a tenth of the
+    /// run), or `None` when it is there or at the cap.
+    fn more(&self, have: u64, error: f64) -> Option<u64> {
+        if error.is_nan() || error <= self.relative || have >= self.max_samples {
+            return None;
+        }
+        let need = (have as f64 * ((error / self.relative).powi(2) * 1.1 - 1.0)).max(0.1 * have as f64);
+        Some((need.ceil() as u64).clamp(1, self.max_samples - have))
+    }
+}
+
+impl Precision {
+    /// A relative error in (0, 1) and a cap of at least 2 paths and at most [`MAX_SAMPLES`].
+    pub fn check(&self) -> Result<()> {
+        if !(self.relative > 0.0 && self.relative < 1.0) {
+            return Err(Error::InvalidOption(format!(
+                "--target-error must be a fraction between 0 and 1 (0.03 is 3 %), got {}",
+                self.relative
+            )));
+        }
+        crate::paths::check_paths("--max-samples", "per range and run", self.max_samples, MAX_SAMPLES)
+    }
+}
+
+/// Whether Monte Carlo's target is undetectable beyond doubt on `los`: its `E_Rsum` and `|C|`,
+/// each two standard errors up, below the energy or the contrast threshold.
+fn undetectable(los: &uwllf_montecarlo::LineOfSightEstimate, l2e: f64, t: uwllf_model::Thresholds) -> bool {
+    let lt = los.target_luminance();
+    let energy_low = (lt.mean + SIGMAS * lt.stderr) * l2e < t.energy_lx();
+    let contrast_low = los.contrast().is_some_and(|c| c.mean.abs() + SIGMAS * c.stderr < t.contrast());
+    energy_low || contrast_low
+}
+
 /// One check of the readings against Monte Carlo on one scene.
 pub struct Check<'a> {
     /// The scene (the target at its design range).
@@ -466,6 +527,8 @@ pub struct Check<'a> {
     pub samples: u64,
     /// Paths of each range's run with the board, one a range (`None`: `samples` each).
     pub range_samples: Option<&'a [u64]>,
+    /// Runs extended to a precision (`None`: the counts above).
+    pub precision: Option<Precision>,
     /// The Monte Carlo transport.
     pub transport: &'a TransportOptions,
     /// The board and the pool.
@@ -483,10 +546,11 @@ pub struct Checked {
 }
 
 impl Check<'_> {
-    /// Paths the check traces (what its progress counts to).
+    /// Paths the check traces (what its progress counts to); to a precision, the most it may.
     pub fn paths(&self) -> u64 {
         let per_run = |n: u64| self.transport.paths_per_run(n);
-        per_run(self.samples) + (0..self.ranges_m.len()).map(|k| per_run(self.samples_at(k))).sum::<u64>()
+        let run = |n: u64| per_run(self.precision.map_or(n, |p| p.max_samples.max(n)));
+        run(self.samples) + (0..self.ranges_m.len()).map(|k| run(self.samples_at(k))).sum::<u64>()
     }
 
     /// Paths of range `k`'s run with the board.
@@ -529,6 +593,9 @@ impl Check<'_> {
         for n in std::iter::once(self.samples).chain((0..self.ranges_m.len()).map(|k| self.samples_at(k))) {
             crate::paths::check_paths("--samples", "per range and run", n, MAX_SAMPLES)?;
         }
+        if let Some(p) = self.precision {
+            p.check()?;
+        }
         let trace = self.transport.settings()?;
         let models = READINGS.iter().map(|r| r.model(scene, self.options)).collect::<Result<Vec<_>>>()?;
         let per_run = |n: u64| self.transport.paths_per_run(n);
@@ -547,6 +614,49 @@ impl Check<'_> {
                 go_on()
             })
             .map_err(|_| Error::Cancelled)?;
+        // Paths traced so far, what the progress counts.
+        let mut traced = per_run(background.samples);
+        // A run extended in fresh streams until `error` of it meets the precision.
+        let extend = |mut run: RayEstimate,
+                      mc: &McScene,
+                      stream: u64,
+                      what: &str,
+                      traced: &mut u64,
+                      error: &dyn Fn(&RayEstimate) -> f64|
+         -> Result<RayEstimate> {
+            let Some(p) = self.precision else { return Ok(run) };
+            for round in 1.. {
+                let Some(more) = p.more(run.samples, error(&run)) else { break };
+                let base = *traced;
+                let next = estimator
+                    .estimate_until(
+                        mc,
+                        trace,
+                        UnitVec3::Z,
+                        more,
+                        seed,
+                        round_stream(stream, round),
+                        |d, _, _| {
+                            progress(
+                                base + d,
+                                &format!("{what} ±{:.1} %, round {round}", 100.0 * error(&run)),
+                            );
+                            go_on()
+                        },
+                    )
+                    .map_err(|_| Error::Cancelled)?;
+                *traced += per_run(more);
+                run = run.merged(&next);
+            }
+            Ok(run)
+        };
+        let background = extend(background, &open, BACKGROUND_STREAM, "background", &mut traced, &|r| {
+            r.total.relative_error()
+        })?;
+        let thresholds = self.options.thresholds;
+        // Where Monte Carlo's target is first undetectable beyond doubt [AL]: runs past it by
+        // more than 1 AL keep their first round.
+        let mut undetectable_from_al: Option<f64> = None;
         let l2e = scene.camera.luminance_to_illuminance();
         let mut rows = Vec::with_capacity(self.ranges_m.len());
         for (k, &r) in self.ranges_m.iter().enumerate() {
@@ -555,7 +665,7 @@ impl Check<'_> {
                 at.target.at_range(r).map_err(|e| Error::model(format!("the target at {} m", num(r)), e))?;
             let (board, pool) = self.geometry.surfaces(&at)?;
             let mc = mc_scene(&at, Some(board), pool)?;
-            let done = per_run(self.samples) + (0..k).map(|j| per_run(self.samples_at(j))).sum::<u64>();
+            let done = traced;
             let with_target = estimator
                 .estimate_until(&mc, trace, UnitVec3::Z, self.samples_at(k), seed, 2 * k as u64, |d, _, s| {
                     progress(
@@ -569,11 +679,25 @@ impl Check<'_> {
                     go_on()
                 })
                 .map_err(|_| Error::Cancelled)?;
+            traced += per_run(with_target.samples);
+            let range_al = scene.water.range_al(r);
+            let past_goals = undetectable_from_al.is_some_and(|from| range_al > from + 1.0);
+            let with_target = if past_goals {
+                with_target
+            } else {
+                let what = format!("{} m", num(r));
+                extend(with_target, &mc, 2 * k as u64, &what, &mut traced, &|r| {
+                    r.target.relative_error().max(r.total.relative_error())
+                })?
+            };
             let los = uwllf_montecarlo::LineOfSightEstimate { with_target, background };
+            if undetectable_from_al.is_none() && undetectable(&los, l2e, thresholds) {
+                undetectable_from_al = Some(range_al);
+            }
             let lt = los.target_luminance();
             rows.push(Row {
                 range_m: r,
-                range_al: scene.water.range_al(r),
+                range_al,
                 monte_carlo: McValues {
                     e_rsum_lx: Estimate { mean: lt.mean * l2e, stderr: lt.stderr * l2e },
                     target_luminance_cd_m2: lt,
@@ -584,6 +708,8 @@ impl Check<'_> {
                     single_scatter_background_luminance_cd_m2: background.path_single,
                     contrast: los.contrast(),
                     largest_path_share: with_target.largest_share.max(background.largest_share),
+                    paths: with_target.samples,
+                    background_paths: background.samples,
                 },
                 models: models
                     .iter()
@@ -609,6 +735,28 @@ pub fn cell(x: f64) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_run_to_a_precision_asks_for_what_its_error_predicts_up_to_the_cap() {
+        let p = Precision { relative: 0.03, max_samples: 1_000_000 };
+        // 6 % at 100 000 paths: four times the paths, a tenth more, less those traced.
+        assert!(p.more(100_000, 0.06).is_some_and(|m| m.abs_diff(340_000) <= 1));
+        // Nearly there: at least a tenth of the run more.
+        assert_eq!(p.more(100_000, 0.0301), Some(10_000));
+        assert_eq!(p.more(100_000, 0.03), None);
+        assert_eq!(p.more(100_000, f64::NAN), None);
+        // The cap bounds the last round, and a run at the cap stops.
+        assert_eq!(p.more(900_000, 0.5), Some(100_000));
+        assert_eq!(p.more(1_000_000, 0.5), None);
+        assert!(p.check().is_ok());
+        for bad in [
+            Precision { relative: 0.0, ..p },
+            Precision { relative: 1.5, ..p },
+            Precision { max_samples: 1, ..p },
+        ] {
+            assert!(matches!(bad.check(), Err(Error::InvalidOption(_))), "{bad:?}");
+        }
+    }
 
     #[test]
     fn verdicts_allow_for_the_monte_carlo_error() {

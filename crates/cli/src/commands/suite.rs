@@ -9,17 +9,31 @@
 use std::process::ExitCode;
 
 use anyhow::{bail, ensure};
+use uwllf_workflow::check::Precision;
 use uwllf_workflow::suite::{self, Outcome, SUITE_SAMPLES, SuiteDir, SuiteOptions};
 
 use crate::args::ValidateArgs;
 use crate::output;
 use crate::progress::Bar;
 
+/// `--target-error` and `--max-samples` (default 8 × `samples`).
+pub fn precision(a: &ValidateArgs, samples: u64) -> Option<Precision> {
+    a.target_error.map(|relative| Precision {
+        relative,
+        max_samples: a.max_samples.unwrap_or(samples.saturating_mul(MAX_SAMPLES_FACTOR)),
+    })
+}
+
+/// `--max-samples` when not given, in units of `--samples`.
+const MAX_SAMPLES_FACTOR: u64 = 8;
+
 /// The suite's options from the command line.
 fn options(a: &ValidateArgs) -> SuiteOptions {
+    let samples = a.samples.unwrap_or(SUITE_SAMPLES);
     SuiteOptions {
         suite_dir: a.suite_dir.clone(),
-        samples: a.samples.unwrap_or(SUITE_SAMPLES),
+        samples,
+        precision: precision(a, samples),
         ranges_al: a.ranges_al.as_ref().map(|p| p.0.clone()),
         only: a.only.clone(),
         transport: (&a.transport).into(),
@@ -73,9 +87,9 @@ pub fn run(a: &ValidateArgs) -> anyhow::Result<ExitCode> {
         (
             "points".into(),
             format!(
-                "{} (scenario × range × quantity × reading), {} paths a run, {:.1} s",
+                "{} (scenario × range × quantity × reading), {}, {:.1} s",
                 done.rows.len(),
-                o.samples,
+                o.effort_text(),
                 done.wall_s
             ),
         ),

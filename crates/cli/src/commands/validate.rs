@@ -67,6 +67,7 @@ pub fn run(a: &ValidateArgs) -> anyhow::Result<ExitCode> {
         ensure!(r.is_finite() && r > 0.0, "--ranges-m: every range must be positive and finite, got {r} m");
     }
     let samples = a.samples.unwrap_or(DEFAULT_SAMPLES);
+    let precision = super::suite::precision(a, samples);
     let transport = TransportOptions::from(&a.transport);
     let geometry = GeometryOptions::from(&a.geometry);
     let check = Check {
@@ -75,6 +76,7 @@ pub fn run(a: &ValidateArgs) -> anyhow::Result<ExitCode> {
         ranges_m: &ranges,
         samples,
         range_samples: None,
+        precision,
         transport: &transport,
         geometry: &geometry,
     };
@@ -85,6 +87,9 @@ pub fn run(a: &ValidateArgs) -> anyhow::Result<ExitCode> {
         "--samples {samples} is more than the limit of {MAX_SAMPLES} paths per range and run \
          (about an hour of tracing per range)"
     );
+    if let Some(p) = precision {
+        p.check()?;
+    }
     transport.settings()?;
     transport.estimator()?;
     geometry.surfaces(&scene)?;

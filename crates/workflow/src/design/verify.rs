@@ -231,6 +231,7 @@ pub fn total_paths(s: &Settings, candidates: &[Candidate]) -> u64 {
                 ranges_m: &ranges,
                 samples: s.samples,
                 range_samples: Some(&range_samples(s.samples)),
+                precision: None,
                 transport: s.transport,
                 geometry: &geometry,
             }
@@ -261,6 +262,7 @@ pub fn run(
             ranges_m: &ranges,
             samples: s.samples,
             range_samples: Some(&per_range),
+            precision: None,
             transport: s.transport,
             geometry: &geometry,
         };

@@ -56,6 +56,8 @@ impl SuiteDir {
             "uwllf_version": env!("CARGO_PKG_VERSION"),
             "suite_dir": o.suite_dir.display().to_string(),
             "samples_per_run": o.samples,
+            "target_error": o.precision.map(|p| p.relative),
+            "max_samples_per_run": o.precision.map(|p| p.max_samples),
             "max_scatter": t.max_scatter,
             "seed": t.seed,
             "estimator": t.estimator.name(),
@@ -98,7 +100,7 @@ impl SuiteDir {
             write(&format!("maps/{}.svg", m.name), m.svg.as_bytes())?;
             write(&format!("maps/{}.png", m.name), &m.png)?;
         }
-        let html = report(&runs, &failures, &summary, &maps, o.samples, wall);
+        let html = report(&runs, &failures, &summary, &maps, &o.effort_text(), wall);
         write("report.html", html.as_bytes())?;
         Ok(Suite { runs, failures, rows, summary, wall_s: wall, written: dir.to_path_buf() })
     }

@@ -25,6 +25,9 @@ pub use run::{
 };
 pub use tables::{ReadingSummary, SUITE_COLUMNS, ScenarioSummary, SuiteRow, Summary, Tally, Worst};
 
+use uwllf_report::num;
+
+use crate::check::Precision;
 use crate::error::{Error, Result};
 use crate::geometry::GeometryOptions;
 use crate::transport::TransportOptions;
@@ -51,6 +54,9 @@ pub struct SuiteOptions {
     pub suite_dir: PathBuf,
     /// Paths per range and run (each range's run with the board, and the background's).
     pub samples: u64,
+    /// Runs extended to a precision, from `samples` paths (`None`: `samples` each).
+    #[serde(default)]
+    pub precision: Option<Precision>,
     /// Ranges of every scenario [AL of its `c_ref`], in place of the suite file's.
     pub ranges_al: Option<Vec<f64>>,
     /// Only these configurations (by name); empty: all.
@@ -70,6 +76,7 @@ impl SuiteOptions {
         SuiteOptions {
             suite_dir: suite_dir.into(),
             samples: SUITE_SAMPLES,
+            precision: None,
             ranges_al: None,
             only: Vec::new(),
             transport: TransportOptions::default(),
@@ -80,9 +87,25 @@ impl SuiteOptions {
     /// Refuses options no configuration could run with (before anything is written).
     pub fn check(&self) -> Result<()> {
         crate::paths::check_paths("--samples", "per range and run", self.samples, crate::check::MAX_SAMPLES)?;
+        if let Some(p) = self.precision {
+            p.check()?;
+        }
         self.transport.settings()?;
         self.transport.estimator()?;
         Ok(())
+    }
+
+    /// The Monte Carlo effort in words: `500000 paths a run`, or the precision runs are taken to.
+    pub fn effort_text(&self) -> String {
+        match self.precision {
+            None => format!("{} paths a run", self.samples),
+            Some(p) => format!(
+                "each run from {} paths to a standard error of {} % (at most {} paths)",
+                self.samples,
+                num(100.0 * p.relative),
+                p.max_samples
+            ),
+        }
     }
 
     /// The options that shape the results, as recorded in the run directory (flags as typed;
@@ -95,6 +118,11 @@ impl SuiteOptions {
             ("--samples", self.samples.to_string()),
             ("--ranges-al", format!("{:?}", self.ranges_al)),
         ];
+        // Recorded only when given, so a run made without it resumes as it was.
+        if let Some(p) = self.precision {
+            out.push(("--target-error", p.relative.to_string()));
+            out.push(("--max-samples", p.max_samples.to_string()));
+        }
         out.extend(self.transport.options());
         out.extend(self.geometry.options());
         out

@@ -80,14 +80,14 @@ pub(crate) fn report(
     failures: &[Failure],
     summary: &Summary,
     maps: &[Figure],
-    samples: u64,
+    effort: &str,
     wall: f64,
 ) -> String {
     let mut r = Report::new("uwllf validate --suite");
     let readings: Vec<String> = READINGS.iter().map(|x| format!("{} ({})", x.name, x.description)).collect();
     r.paragraph(&format!(
         "Every reading of the analytic model — {} — against Monte Carlo photon transport over {} scenarios \
-         and their ranges, {samples} paths a run (one run a range with the board, one for the background), \
+         and their ranges, {effort} (one run a range with the board, one for the background), \
          {wall:.1} s in all. Relative error: (model − MC) / |MC|. A reading holds at a point where it is \
          within {:.0} % and the Monte Carlo value is known well enough to tell; it fails where it is off by \
          more even allowing 2 standard errors or the largest path's share (as in uwllf validate).",

@@ -40,6 +40,9 @@ pub struct SuiteRow {
     pub verdict: Verdict,
     /// The largest single path's share of a run.
     pub mc_largest_path_share: f64,
+    /// Paths of the Monte Carlo run the value comes from (the background's for the background,
+    /// else the run with the board; 0 in a run recorded before they were kept).
+    pub mc_paths: u64,
 }
 
 pub(crate) fn suite_rows(done: &[ConfigurationRun]) -> Vec<SuiteRow> {
@@ -62,6 +65,11 @@ pub(crate) fn suite_rows(done: &[ConfigurationRun]) -> Vec<SuiteRow> {
                         relative_error: p.relative_error(),
                         verdict: p.verdict,
                         mc_largest_path_share: row.monte_carlo.largest_path_share,
+                        mc_paths: if q.key == "background_luminance_cd_m2" {
+                            row.monte_carlo.background_paths
+                        } else {
+                            row.monte_carlo.paths
+                        },
                     });
                 }
             }
@@ -71,7 +79,7 @@ pub(crate) fn suite_rows(done: &[ConfigurationRun]) -> Vec<SuiteRow> {
 }
 
 /// The columns of suite.csv.
-pub const SUITE_COLUMNS: [&str; 12] = [
+pub const SUITE_COLUMNS: [&str; 13] = [
     "scenario",
     "pool",
     "range_m",
@@ -84,6 +92,7 @@ pub const SUITE_COLUMNS: [&str; 12] = [
     "relative_error",
     "verdict",
     "mc_largest_path_share",
+    "mc_paths",
 ];
 
 pub(crate) fn suite_csv(rows: &[SuiteRow]) -> Result<String> {
@@ -104,6 +113,7 @@ pub(crate) fn suite_csv(rows: &[SuiteRow]) -> Result<String> {
             o(r.relative_error),
             r.verdict.name().to_string(),
             cell(r.mc_largest_path_share),
+            r.mc_paths.to_string(),
         ])
         .map_err(csv_error)?;
     }
