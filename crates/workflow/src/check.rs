@@ -482,13 +482,13 @@ impl Precision {
     pub const GOAL: f64 = 0.03;
 
     /// The paths to add to a run of `have` paths at relative error `error` to bring it to
-    /// `self.relative` (a tenth more than the error's `1/√n` predicts, at least a tenth of the
-    /// run), or `None` when it is there or at the cap.
+    /// `self.relative` (a tenth more than the error's `1/√n` predicts, so at least a tenth of
+    /// the run), or `None` when it is there or at the cap.
     fn more(&self, have: u64, error: f64) -> Option<u64> {
         if error.is_nan() || error <= self.relative || have >= self.max_samples {
             return None;
         }
-        let need = (have as f64 * ((error / self.relative).powi(2) * 1.1 - 1.0)).max(0.1 * have as f64);
+        let need = have as f64 * ((error / self.relative).powi(2) * 1.1 - 1.0);
         Some((need.ceil() as u64).clamp(1, self.max_samples - have))
     }
 }
@@ -741,8 +741,8 @@ mod tests {
         let p = Precision { relative: 0.03, max_samples: 1_000_000 };
         // 6 % at 100 000 paths: four times the paths, a tenth more, less those traced.
         assert!(p.more(100_000, 0.06).is_some_and(|m| m.abs_diff(340_000) <= 1));
-        // Nearly there: at least a tenth of the run more.
-        assert_eq!(p.more(100_000, 0.0301), Some(10_000));
+        // Nearly there: a tenth of the run more and a little.
+        assert!(p.more(100_000, 0.0301).is_some_and(|m| m.abs_diff(10_735) <= 1));
         assert_eq!(p.more(100_000, 0.03), None);
         assert_eq!(p.more(100_000, f64::NAN), None);
         // The cap bounds the last round, and a run at the cap stops.
