@@ -54,7 +54,11 @@ def main(d):
         r = det.get(name)
         if r:
             f = lambda k: f"{float(r[k]):.2f}"
-            mc = f"{'≥ ' if r['mc_beyond_last_range'] == 'true' else ''}{f('mc_dd_m')} ({f('mc_dd_low_m')}–{f('mc_dd_high_m')})"
+            if r["mc_beyond_last_range"] == "true":
+                # Still detectable at the last range: the distance is at least that.
+                mc = f"≥ {f('last_range_m')}"
+            else:
+                mc = f"{f('mc_dd_m')} ({f('mc_dd_low_m')}–{f('mc_dd_high_m')})"
             dd = [f(f"{rd}_dd_m") if r[f"{rd}_dd_m"] else "-" for rd in READINGS]
         else:
             mc, dd = "-", ["-"] * 3
@@ -74,6 +78,14 @@ GOALS = {
     "e_rsum_lx": (0.05, 0.0),
     "contrast": (0.10, 0.05),
 }
+
+
+def window_end_al(d):
+    """The goals' last range [AL]: 1 AL past the Monte Carlo's detection distance, or every
+    range where the target is still detectable at the last one."""
+    if d["mc_beyond_last_range"] == "true" or not d["mc_dd_al"]:
+        return float("inf")
+    return float(d["mc_dd_al"]) + 1.0
 
 
 # The Monte Carlo's relative standard error at which the goals are stated.
@@ -99,7 +111,7 @@ def goals(rows, det):
         if r["quantity"] == "path_luminance_cd_m2" and mc > 0:
             path[al].append(model / mc)
         d = det.get(name)
-        if r["quantity"] not in GOALS or d is None or not (0.5 <= al <= float(d["mc_dd_al"]) + 1.0):
+        if r["quantity"] not in GOALS or d is None or not (0.5 <= al <= window_end_al(d)):
             continue
         tol, least = GOALS[r["quantity"]]
         if abs(mc) < least or mc == 0:

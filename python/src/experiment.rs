@@ -12,9 +12,9 @@ use uwllf_render::experiment::Plan;
 use uwllf_workflow::experiment::curves::{self, CurvesRequest, Effort, EffortNames};
 use uwllf_workflow::experiment::{Engine, plan};
 use uwllf_workflow::geometry::GeometryOptions;
-use uwllf_workflow::observer::Silent;
 use uwllf_workflow::transport::TransportOptions;
 
+use crate::interrupt::interruptible;
 use crate::scenario::Scenario;
 use crate::suite::py_error;
 use crate::value_error;
@@ -107,7 +107,7 @@ pub fn experiment_curves<'py>(
         output_dir,
         force,
     };
-    let run = py.detach(|| curves::curves(&request, &Silent)).map_err(py_error)?;
+    let run = interruptible(py, |stop| curves::curves(&request, &stop))?.map_err(py_error)?;
     let mut summary = run.summary;
     summary["points"] =
         serde_json::to_value(&run.points).map_err(|e| value_error(format!("serialising the points: {e}")))?;

@@ -77,3 +77,18 @@ def test_ctrl_c_stops_the_monte_carlo_check_of_a_design(default):
     )
     # Stopped, it ends within a round of paths (the check alone would take tens of minutes).
     assert took < wait + 10.0, f"{took:.1f} s (interrupted after {wait:.1f} s)"
+
+
+def test_ctrl_c_stops_experiment_curves_by_transport(default, tmp_path):
+    # One distance and divergence at 1e8 paths a run: tens of minutes of tracing, far longer
+    # than the wait; a round of paths takes well under a second.
+    plan = {"distances_m": [3.0], "intensity_fractions": [1.0], "divergences_deg": [8.0]}
+    run = tmp_path / "curves"
+    took = interrupted_after(
+        0.5,
+        lambda: uwllf.experiment_curves(default, run, plan=plan, engine="montecarlo", samples=100_000_000),
+    )
+    assert took < 0.5 + 10.0, f"{took:.1f} s"
+    # The module still works, on the same directory (other options: force).
+    again = uwllf.experiment_curves(default, run, plan=plan, engine="montecarlo", samples=2000, force=True)
+    assert len(again["points"]) == 1

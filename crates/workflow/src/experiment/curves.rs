@@ -15,6 +15,7 @@
 //! resumable by divergence.
 
 use std::collections::HashMap;
+use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -277,7 +278,13 @@ fn stream(divergence_deg: f64, fraction: f64, what: u64, round: u64) -> u64 {
 
 impl Transport<'_> {
     /// Solves one divergence at `fraction`; `progress(points settled, note)`.
-    fn solve(&self, divergence_deg: f64, fraction: f64, progress: &dyn Fn(usize, &str)) -> Result<Solution> {
+    fn solve(
+        &self,
+        divergence_deg: f64,
+        fraction: f64,
+        progress: &dyn Fn(usize, &str),
+        cancelled: &dyn Fn() -> bool,
+    ) -> Result<Solution> {
         let configured =
             configured_scene(self.scene, self.source_index, fraction, divergence_deg.to_radians())?;
         let (_, pool) = self.geometry.surfaces(&configured)?;
@@ -295,16 +302,19 @@ impl Transport<'_> {
                 mc_scene(&at, Some(board), pool)
             })
             .collect::<Result<Vec<_>>>()?;
+        // A run, stopped after its round of paths once `cancelled()` turns true.
         let run = |scene: &uwllf_montecarlo::McScene, paths: u64, what: u64, round: u64| {
-            self.estimator.estimate(
-                scene,
-                self.trace,
-                UnitVec3::Z,
-                paths,
-                self.seed,
-                stream(divergence_deg, fraction, what, round),
-                |_, _, _| {},
-            )
+            self.estimator
+                .estimate_until(
+                    scene,
+                    self.trace,
+                    UnitVec3::Z,
+                    paths,
+                    self.seed,
+                    stream(divergence_deg, fraction, what, round),
+                    |_, _, _| if cancelled() { ControlFlow::Break(()) } else { ControlFlow::Continue(()) },
+                )
+                .map_err(|_| Error::Cancelled)
         };
         let what_target = |d: f64| mix(d.to_bits());
         let first = match self.effort {
@@ -312,14 +322,14 @@ impl Transport<'_> {
             Effort::Target { .. } => PILOT_PATHS,
         };
         progress(0, &format!("{}° background", num(divergence_deg)));
-        let mut background = run(&open, first, BACKGROUND_STREAM, 0);
+        let mut background = run(&open, first, BACKGROUND_STREAM, 0)?;
         let mut targets = Vec::with_capacity(boards.len());
         for (k, (mc, &d)) in boards.iter().zip(self.distances_m).enumerate() {
             progress(
                 if matches!(self.effort, Effort::Fixed(_)) { k } else { 0 },
                 &format!("{}° {} m", num(divergence_deg), num(d)),
             );
-            targets.push(run(mc, first, what_target(d), 0));
+            targets.push(run(mc, first, what_target(d), 0)?);
         }
         if let Effort::Target { max_paths, .. } = self.effort {
             for round in 1.. {
@@ -344,7 +354,7 @@ impl Transport<'_> {
                     })
                     .fold(1.0, f64::max);
                 if let Some(more) = more_paths(background.samples, need, max_paths) {
-                    background = background.merged(&run(&open, more, BACKGROUND_STREAM, round));
+                    background = background.merged(&run(&open, more, BACKGROUND_STREAM, round)?);
                     extended = true;
                 }
                 for &i in &unmet {
@@ -368,7 +378,7 @@ impl Transport<'_> {
                             status.len() - unmet.len(),
                             &format!("{}° {} m round {round}", num(divergence_deg), num(d)),
                         );
-                        targets[i] = targets[i].merged(&run(&boards[i], more, what_target(d), round));
+                        targets[i] = targets[i].merged(&run(&boards[i], more, what_target(d), round)?);
                         extended = true;
                     }
                 }
@@ -682,6 +692,11 @@ pub fn curves(request: &CurvesRequest, observer: &dyn Observer) -> Result<Curves
     let mut results =
         Results { points: vec![], configurations: vec![], solutions: vec![], failed: vec![], resumed: 0 };
     for (j, &p) in plan.divergences_deg.iter().enumerate() {
+        // Stopped between divergences (and within one after a round of paths): the finished
+        // ones are in curves.json, so a rerun resumes from there.
+        if bar.cancelled() {
+            return Err(Error::Cancelled);
+        }
         let done_before = (j * distances.len()) as u64;
         let outcome = (|| -> Result<Vec<PointRow>> {
             let mut points = Vec::new();
@@ -707,9 +722,12 @@ pub fn curves(request: &CurvesRequest, observer: &dyn Observer) -> Result<Curves
                                 results.resumed += 1;
                                 s
                             }
-                            None => transport.solve(p, scale, &|settled, note| {
-                                bar.note(done_before + settled as u64, total, note)
-                            })?,
+                            None => transport.solve(
+                                p,
+                                scale,
+                                &|settled, note| bar.note(done_before + settled as u64, total, note),
+                                &|| bar.cancelled(),
+                            )?,
                         };
                         for f in fractions {
                             let rows = (0..distances.len())
@@ -739,6 +757,7 @@ pub fn curves(request: &CurvesRequest, observer: &dyn Observer) -> Result<Curves
                 }
                 results.points.extend(points);
             }
+            Err(Error::Cancelled) => return Err(Error::Cancelled),
             Err(e) => results.failed.push((p, chain(&e))),
         }
         bar.note(done_before + distances.len() as u64, total, &format!("{}° done", num(p)));
