@@ -6,11 +6,12 @@
 use numpy::{PyArray1, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use uwllf_model::{Model, Silent};
+use uwllf_model::Model;
 use uwllf_render::render::MAX_SIDE_PX;
 use uwllf_render::sensor::{Sensor, masked_contrast};
 use uwllf_render::{Board, Pattern, Pinhole, RenderScene, RenderSettings, render as render_scene};
 
+use crate::interrupt::interruptible;
 use crate::scenario::Scenario;
 use crate::value_error;
 
@@ -48,7 +49,8 @@ fn image<'py, T: numpy::Element>(
 /// luminance), `model_contrast` (the model's on the axis, Eq. 7; each None where undefined),
 /// `seed`, `noise`.
 ///
-/// Raises `ValueError` for a range or resolution the renderer refuses.
+/// Raises `ValueError` for a range or resolution the renderer refuses. The GIL is released
+/// while it renders; Ctrl-C stops it within a row of pixels (`KeyboardInterrupt`).
 #[pyfunction]
 #[pyo3(signature = (scenario, *, range_m = None, resolution_px = None, noise = true, seed = 1))]
 pub fn render<'py>(
@@ -81,17 +83,17 @@ pub fn render<'py>(
     let sensor = Sensor { noise, ..Sensor::default() }.validated().map_err(value_error)?;
     let settings = RenderSettings::new(w, h);
     let options = resolved.options;
-    let done = py.detach(|| -> Result<_, String> {
+    let done = interruptible(py, |stop| -> Result<_, String> {
         let model = Model::new(scene, options).map_err(|e| format!("preparing the model: {e}"))?;
         let model_eval = model.evaluate_range(model.scene().target.range_m()).map_err(|e| e.to_string())?;
         let rs = RenderScene::new(model, board, None).map_err(|e| e.to_string())?;
-        let image = render_scene(&rs, &settings, &Silent).map_err(|e| e.to_string())?;
+        let image = render_scene(&rs, &settings, &stop).map_err(|e| e.to_string())?;
         let camera = &rs.model.scene().camera;
         let frame = sensor.expose(&image.luminance, camera, &Pinhole::new(camera, w, h), seed);
         Ok((image, frame, model_eval.contrast, rs.board.centre_m.z))
     });
     let (scene_image, frame, model_contrast, range) =
-        done.map_err(|e| value_error(format!("render: {e}")))?;
+        done?.map_err(|e| value_error(format!("render: {e}")))?;
     let out = PyDict::new(py);
     out.set_item("measured_contrast", masked_contrast(&frame.dn, &scene_image.mask, sensor.black_level_dn))?;
     out.set_item("luminance_contrast", scene_image.mask_contrast())?;

@@ -8,7 +8,7 @@
 //!
 //! Long work (building the model's tables, a curve, a detection scan, a render) runs with the
 //! GIL released (`Python::detach`), so other Python threads go on meanwhile; the longest (a
-//! design, a field, a Monte Carlo run) stop on Ctrl-C ([`interrupt::interruptible`]).
+//! design, a field, a render, a Monte Carlo run, the curves by transport) stop on Ctrl-C ([`interrupt::interruptible`]).
 #![deny(missing_docs)]
 
 mod design;

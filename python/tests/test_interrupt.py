@@ -92,3 +92,11 @@ def test_ctrl_c_stops_experiment_curves_by_transport(default, tmp_path):
     # The module still works, on the same directory (other options: force).
     again = uwllf.experiment_curves(default, run, plan=plan, engine="montecarlo", samples=2000, force=True)
     assert len(again["points"]) == 1
+
+
+def test_ctrl_c_stops_render(default):
+    # The largest image, 4096 × 4096: some 50 times the camera's 640 × 480, tens of seconds.
+    took = interrupted_after(0.5, lambda: uwllf.render(default, resolution_px=(4096, 4096), noise=False))
+    assert took < 0.5 + 5.0, f"{took:.1f} s"
+    small = uwllf.render(default, resolution_px=(64, 48), noise=False)
+    assert small["image"].shape == (48, 64)

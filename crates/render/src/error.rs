@@ -39,4 +39,7 @@ pub enum RenderError {
     /// A setting out of range.
     #[error(transparent)]
     OutOfRange(#[from] uwllf_optics::OutOfRange),
+    /// The caller asked the render to stop ([`uwllf_model::Progress::cancelled`]).
+    #[error("cancelled")]
+    Cancelled,
 }

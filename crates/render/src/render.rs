@@ -390,9 +390,13 @@ pub fn render(
 
     let done = std::sync::atomic::AtomicUsize::new(0);
     let model = &scene.model;
-    let rows: Vec<RowTerms> = (0..h)
+    // A row begun after the caller asked to stop is not made: the render ends within a row.
+    let rows: Option<Vec<RowTerms>> = (0..h)
         .into_par_iter()
         .map(|y| {
+            if progress.cancelled() {
+                return None;
+            }
             let mut direct = Vec::with_capacity(w as usize);
             let mut scattered = Vec::with_capacity(w as usize);
             let mut path = Vec::with_capacity(w as usize);
@@ -428,9 +432,10 @@ pub fn render(
                 path.push(p_sum / k);
             }
             progress.advance(done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1, h as usize);
-            RowTerms { direct, scattered, path }
+            Some(RowTerms { direct, scattered, path })
         })
         .collect();
+    let rows = rows.ok_or(RenderError::Cancelled)?;
 
     let mut direct = Gray::new(w, h);
     let mut scattered = Gray::new(w, h);
