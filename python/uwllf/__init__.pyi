@@ -122,7 +122,8 @@ def experiment_curves(
     (curves.csv, curves.json; a rerun resumes). Returns the dict ``uwllf experiment curves
     --format json`` prints (``configurations`` with each detection distance, DOF and
     negative-contrast zone, ``failed``, ``paths_traced``, ...) with ``points`` the list of
-    every point. Raises ``ValueError`` for a bad argument or an unusable directory."""
+    every point. Raises ``ValueError`` for a bad argument or an unusable directory. Ctrl-C stops
+    it and raises ``KeyboardInterrupt`` (the finished divergences stay in curves.json)."""
 
 def field(
     scenario: Scenario,
@@ -147,7 +148,8 @@ def render(
     seed: int = 1,
 ) -> Dict[str, Any]:
     """One rendered frame: ``image`` (uint16 DN), ``mask`` (uint8), ``radiance`` (float64
-    cd/m²), each of shape (height, width), and the exposure and contrasts."""
+    cd/m²), each of shape (height, width), and the exposure and contrasts. Ctrl-C stops it and
+    raises ``KeyboardInterrupt``."""
 
 def montecarlo(
     scenario: Scenario,

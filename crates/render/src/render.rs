@@ -267,16 +267,27 @@ struct PathTable {
 }
 
 impl PathTable {
-    fn build(scene: &RenderScene, pinhole: &Pinhole, step_px: u32, n_ranges: usize, far_m: f64) -> Self {
+    /// `None` when `progress` was cancelled before every node was made.
+    fn build(
+        scene: &RenderScene,
+        pinhole: &Pinhole,
+        step_px: u32,
+        n_ranges: usize,
+        far_m: f64,
+        progress: &dyn Progress,
+    ) -> Option<Self> {
         let step = f64::from(step_px.max(1));
         let nodes_x = (f64::from(pinhole.width) / step).ceil() as usize + 1;
         let nodes_y = (f64::from(pinhole.height) / step).ceil() as usize + 1;
         let n = n_ranges.max(2);
         let ranges: Vec<f64> = (0..n).map(|k| far_m * k as f64 / (n - 1) as f64).collect();
         let model = &scene.model;
-        let values: Vec<f64> = (0..nodes_x * nodes_y)
+        let nodes: Option<Vec<Vec<f64>>> = (0..nodes_x * nodes_y)
             .into_par_iter()
-            .flat_map_iter(|idx| {
+            .map(|idx| {
+                if progress.cancelled() {
+                    return None;
+                }
                 let (i, j) = (idx % nodes_x, idx / nodes_x);
                 let dir = pinhole.ray(i as f64 * step, j as f64 * step);
                 let los = LineOfSight::new(model.beams(), &model.scene().water, dir, None, 1e-6);
@@ -288,10 +299,11 @@ impl PathTable {
                     out.push(acc);
                 }
                 out.push(acc + los.luminance(ranges[n - 1], f64::INFINITY).total());
-                out.into_iter()
+                Some(out)
             })
             .collect();
-        PathTable { nodes_x, nodes_y, step, ranges, values }
+        let values = nodes?.concat();
+        Some(PathTable { nodes_x, nodes_y, step, ranges, values })
     }
 
     /// `L(0, s)` at image point `(u, v)`.
@@ -384,7 +396,10 @@ pub fn render(
                 })
                 .reduce(|| 0.0, f64::max);
             let far = if far > 0.0 { far * 1.001 } else { scene.model.options().detection.max_range_m() };
-            Some(PathTable::build(scene, &pinhole, step_px, ranges, far))
+            Some(
+                PathTable::build(scene, &pinhole, step_px, ranges, far, progress)
+                    .ok_or(RenderError::Cancelled)?,
+            )
         }
     };
 
