@@ -478,9 +478,6 @@ pub struct Precision {
 }
 
 impl Precision {
-    /// The condition on the suite's Monte Carlo: standard errors below 3 %.
-    pub const GOAL: f64 = 0.03;
-
     /// The paths to add to a run of `have` paths at relative error `error` to bring it to
     /// `self.relative` (a tenth more than the error's `1/√n` predicts, so at least a tenth of
     /// the run), or `None` when it is there or at the cap.
@@ -491,9 +488,7 @@ impl Precision {
         let need = have as f64 * ((error / self.relative).powi(2) * 1.1 - 1.0);
         Some((need.ceil() as u64).clamp(1, self.max_samples - have))
     }
-}
 
-impl Precision {
     /// A relative error in (0, 1) and a cap of at least 2 paths and at most [`MAX_SAMPLES`].
     pub fn check(&self) -> Result<()> {
         if !(self.relative > 0.0 && self.relative < 1.0) {
