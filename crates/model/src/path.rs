@@ -185,17 +185,29 @@ impl<'a> LineOfSight<'a> {
         self.luminance_after(0.0, a, b)
     }
 
+    /// Where an integral asked to end at `b` ends: at the backdrop, if any, before it; and on
+    /// the open line, past 40/c beyond the last cut, at infinity (the rest adds less than
+    /// e^{-40} of what came before: such a range is integrated as the open line, never over a
+    /// span of 1e200 m).
+    fn end_of(&self, b: f64) -> f64 {
+        match self.end_m {
+            Some(end) => b.min(end),
+            None if b > self.cuts.last().copied().unwrap_or(0.0) + 40.0 / self.water.c_per_m() => {
+                f64::INFINITY
+            }
+            None => b,
+        }
+    }
+
     /// The first Gauss–Kronrod rule of `L(a, b)` and its error estimate, where the span is
     /// finite, ends before any backdrop and holds no cut (else `None`): what
     /// [`LineOfSight::luminance_after`] begins with. The pieces of a sum can so be ruled once,
     /// at the same time, and each finished ([`LineOfSight::finish_after`]) when the sum in front
     /// of it is known.
     pub fn first_rule(&self, a: f64, b: f64) -> Option<(PerLevel, f64)> {
-        let open_end = self.cuts.last().copied().unwrap_or(0.0) + 40.0 / self.water.c_per_m();
-        let clipped = self.end_m.is_some_and(|end| b > end) || (self.end_m.is_none() && b > open_end);
         if b.partial_cmp(&a) != Some(std::cmp::Ordering::Greater)
             || !b.is_finite()
-            || clipped
+            || self.end_of(b) != b
             || !self.water.scatters()
         {
             return None;
@@ -210,7 +222,7 @@ impl<'a> LineOfSight<'a> {
     /// itself where it meets the tolerance, as `luminance_after` would take it, else the whole
     /// integral.
     pub fn finish_after(&self, before: f64, a: f64, b: f64, (first, error): (PerLevel, f64)) -> PerLevel {
-        if error <= (self.rel_tol * first.total().abs()).max(self.rel_tol * before) {
+        if error <= quadrature::tolerance(&first, self.rel_tol, self.rel_tol * before) {
             first
         } else {
             self.luminance_after(before, a, b)
@@ -222,15 +234,7 @@ impl<'a> LineOfSight<'a> {
     /// absolute accuracy than the tolerance of the whole sum, so a piece far smaller than what
     /// lies in front of it costs one rule.
     pub fn luminance_after(&self, before: f64, a: f64, b: f64) -> PerLevel {
-        let b = match self.end_m {
-            Some(end) => b.min(end),
-            // Beyond 40/c past the last cut the rest of the line adds less than e^{-40} of what
-            // came before: integrate such a range as the open line, never over a span of 1e200 m.
-            None if b > self.cuts.last().copied().unwrap_or(0.0) + 40.0 / self.water.c_per_m() => {
-                f64::INFINITY
-            }
-            None => b,
-        };
+        let b = self.end_of(b);
         if b.partial_cmp(&a) != Some(std::cmp::Ordering::Greater) || !self.water.scatters() {
             return PerLevel::ZERO;
         }

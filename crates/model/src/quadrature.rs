@@ -92,6 +92,12 @@ pub struct Integral {
     pub budget_reached: bool,
 }
 
+/// The absolute error an integral of about `value` may keep: `rel_tol` of it, or `abs_floor`
+/// if more ([`integrate`]'s test of its first rule).
+pub fn tolerance(value: &PerLevel, rel_tol: f64, abs_floor: f64) -> f64 {
+    (rel_tol * value.total().abs()).max(abs_floor)
+}
+
 /// `∫_a^b f` to a relative accuracy `rel_tol` of the result (for non-negative `f`), with an
 /// absolute floor `abs_floor` below which no more bisection is spent. The bisection is bounded
 /// by a depth ([`MAX_DEPTH`]) and a budget of rules ([`MAX_RULES`]): it always ends, and says
@@ -101,7 +107,7 @@ pub fn integrate(f: &impl Fn(f64) -> PerLevel, a: f64, b: f64, rel_tol: f64, abs
         return Integral { value: PerLevel::ZERO, budget_reached: false };
     }
     let (first, err) = gauss_kronrod_15(f, a, b);
-    let tol = (rel_tol * first.total().abs()).max(abs_floor);
+    let tol = tolerance(&first, rel_tol, abs_floor);
     if err <= tol {
         return Integral { value: first, budget_reached: false };
     }
