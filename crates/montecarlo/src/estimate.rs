@@ -163,19 +163,60 @@ pub fn run_samples_until(
     seed: u64,
     stream: u64,
     path: impl Fn(&mut ChaCha8Rng, u64) -> Tally + Sync,
-    mut report: impl FnMut(&Sums) -> ControlFlow<()>,
+    report: impl FnMut(&Sums) -> ControlFlow<()>,
 ) -> Result<Sums, Cancelled> {
+    run_until(samples, seed, stream, path, report)
+}
+
+/// What a run sums of its path samples: [`Sums`] of [`Tally`]s, or more
+/// ([`crate::ghost::GhostSums`]).
+pub trait Accumulate: Default + Send {
+    /// One path's sample.
+    type Sample;
+    /// Adds one path's sample.
+    fn add(&mut self, sample: &Self::Sample);
+    /// Adds another run's sums.
+    fn merge(&mut self, other: &Self);
+    /// Samples summed.
+    fn samples(&self) -> u64;
+}
+
+impl Accumulate for Sums {
+    type Sample = Tally;
+
+    fn add(&mut self, t: &Tally) {
+        Sums::add(self, t);
+    }
+
+    fn merge(&mut self, other: &Self) {
+        Sums::merge(self, other);
+    }
+
+    fn samples(&self) -> u64 {
+        self.n
+    }
+}
+
+/// [`run_samples_until`] for any [`Accumulate`]: `samples` samples of `path(rng, k)`, each with
+/// the stream `sample_rng(seed, stream, k)`, in fixed batches summed in order on all cores.
+pub fn run_until<A: Accumulate>(
+    samples: u64,
+    seed: u64,
+    stream: u64,
+    path: impl Fn(&mut ChaCha8Rng, u64) -> A::Sample + Sync,
+    mut report: impl FnMut(&A) -> ControlFlow<()>,
+) -> Result<A, Cancelled> {
     let batches = samples.div_ceil(BATCH);
     // Rounds of a few batches per thread keep the progress bar moving without costing order.
     let round = (4 * rayon::current_num_threads() as u64).max(1);
-    let mut total = Sums::default();
+    let mut total = A::default();
     let mut first = 0;
     while first < batches {
         let last = (first + round).min(batches);
-        let sums: Vec<Sums> = (first..last)
+        let sums: Vec<A> = (first..last)
             .into_par_iter()
             .map(|b| {
-                let mut s = Sums::default();
+                let mut s = A::default();
                 for k in b * BATCH..((b + 1) * BATCH).min(samples) {
                     let mut rng = sample_rng(seed, stream, k);
                     s.add(&path(&mut rng, k));

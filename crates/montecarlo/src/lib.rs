@@ -14,6 +14,7 @@
 //!   estimator that splits the light paths between it and the backward tracer (the
 //!   cross-check);
 //! - [`estimate`]: means, standard errors and the keyed random streams;
+//! - [`ghost`]: the light a target board would hide, measured on the open water's paths;
 //! - [`line_of_sight`]: the axis or one pixel, the quantities of Eq. 7;
 //! - [`image`]: the luminance image and its standard-error image;
 //! - [`region`]: the mean luminance of an image region estimated directly (`--regions-only`);
@@ -23,6 +24,7 @@
 
 pub mod error;
 pub mod estimate;
+pub mod ghost;
 pub mod glow;
 pub mod image;
 mod inverse_cdf;

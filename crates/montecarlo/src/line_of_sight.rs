@@ -10,13 +10,19 @@
 //! ```
 //!
 //! with `L_a = L_T + L(0, r0)` the apparent luminance of the target (first order in the
-//! errors, the runs being independent).
+//! errors, the runs being independent). Under backward tracing the background's run also
+//! notes what the board would block of it (`crate::ghost`), `D = L_b − L(0, r0)` on the same
+//! paths, and then `L(0, r0) = L_b − D` and `C = (L_T − D) / L_b`, whose error no longer
+//! carries the two runs' independent noise in `L(0, r0)` and `L_b`.
 
 use std::ops::ControlFlow;
 
 use uwllf_optics::{UnitVec3, Vec3};
 
-use crate::estimate::{Cancelled, Estimate, Sums, never_cancelled, run_samples, run_samples_until};
+use crate::estimate::{
+    Cancelled, Estimate, Sums, never_cancelled, run_samples, run_samples_until, run_until,
+};
+use crate::ghost::{Blocked, Ghost, GhostSums};
 use crate::light_tracing::{Split, combined_until};
 use crate::scene::McScene;
 use crate::tracer::{TraceSettings, Tracer};
@@ -96,6 +102,31 @@ impl Estimator {
             }
         }
     }
+}
+
+/// The open water's run along `direction` in `scene` (which has no board) with the places of
+/// `ghosts` boards noted (`crate::ghost`, at most [`crate::ghost::MAX_GHOSTS`]): the same paths
+/// as [`Estimator::Backward`]'s run, and what each board would block of their light; `report`
+/// as [`Estimator::estimate_until`]'s.
+#[allow(clippy::too_many_arguments)]
+pub fn open_run_until(
+    scene: &McScene,
+    settings: TraceSettings,
+    direction: UnitVec3,
+    ghosts: &[Ghost],
+    samples: u64,
+    seed: u64,
+    stream: u64,
+    mut report: impl FnMut(u64, u64, &Sums) -> ControlFlow<()>,
+) -> Result<GhostSums, Cancelled> {
+    let tracer = Tracer::new(scene, settings);
+    run_until(
+        samples,
+        seed,
+        stream,
+        |rng, _| tracer.radiance_with_ghosts(Vec3::ZERO, direction, ghosts, rng),
+        |s: &GhostSums| report(s.sums.n, samples, &s.sums),
+    )
 }
 
 /// Stream of the run with the target (the axis; a pixel uses its index). The combined
@@ -197,6 +228,9 @@ pub struct LineOfSightEstimate {
     pub with_target: RayEstimate,
     /// Without it.
     pub background: RayEstimate,
+    /// What the board blocks of the background, from the background's own paths (`None`
+    /// where its run did not note it: the combined estimator, a run made without).
+    pub blocked: Option<Blocked>,
 }
 
 impl LineOfSightEstimate {
@@ -243,18 +277,42 @@ impl LineOfSightEstimate {
             |done, total, s| report(done, 2 * total, RayEstimate::from_sums(s).total.relative_error()),
         )?;
         let open = scene.without_board();
-        let back = estimator.estimate_until(
-            &open,
-            settings,
-            direction,
-            samples,
-            seed,
-            stream ^ BACKGROUND_STREAM,
-            |done, total, s| {
-                report(total + done, 2 * total, RayEstimate::from_sums(s).total.relative_error())
-            },
-        )?;
-        Ok(LineOfSightEstimate { with_target, background: back })
+        let background_report = |done, total, s: &Sums| {
+            report(total + done, 2 * total, RayEstimate::from_sums(s).total.relative_error())
+        };
+        let back_stream = stream ^ BACKGROUND_STREAM;
+        Ok(match (estimator, scene.board()) {
+            (Estimator::Backward, Some(board)) => {
+                let ghosts = [Ghost::of(board)];
+                let sums = open_run_until(
+                    &open,
+                    settings,
+                    direction,
+                    &ghosts,
+                    samples,
+                    seed,
+                    back_stream,
+                    background_report,
+                )?;
+                LineOfSightEstimate {
+                    with_target,
+                    background: RayEstimate::from_sums(&sums.sums),
+                    blocked: Some(sums.blocked(0)),
+                }
+            }
+            _ => {
+                let background = estimator.estimate_until(
+                    &open,
+                    settings,
+                    direction,
+                    samples,
+                    seed,
+                    back_stream,
+                    background_report,
+                )?;
+                LineOfSightEstimate { with_target, background, blocked: None }
+            }
+        })
     }
 
     /// `L_T` [cd/m²]: the light that met the target.
@@ -262,14 +320,24 @@ impl LineOfSightEstimate {
         self.with_target.target
     }
 
-    /// `L(0, r0)` [cd/m²]: path luminance in front of the target.
+    /// `L(0, r0)` [cd/m²]: path luminance in front of the target (`L_b − D` where the
+    /// background's run noted the blocked light `D`, else the target's run's).
     pub fn path_luminance(&self) -> Estimate {
-        self.with_target.path
+        match self.blocked {
+            Some(b) => b.path_luminance(self.background.total),
+            None => self.with_target.path,
+        }
     }
 
     /// The apparent luminance of the target `L_T + L(0, r0)` [cd/m²].
     pub fn apparent_luminance(&self) -> Estimate {
-        self.with_target.total
+        match self.blocked {
+            Some(_) => {
+                let (t, p) = (self.target_luminance(), self.path_luminance());
+                Estimate { mean: t.mean + p.mean, stderr: t.stderr.hypot(p.stderr) }
+            }
+            None => self.with_target.total,
+        }
     }
 
     /// The background `L(0, r2)` [cd/m²] (with a backdrop's or wall's own light).
@@ -280,6 +348,9 @@ impl LineOfSightEstimate {
     /// The apparent contrast `C` with its first-order standard error; `None` without any
     /// background light.
     pub fn contrast(&self) -> Option<Estimate> {
+        if let Some(blocked) = self.blocked {
+            return blocked.contrast(self.target_luminance(), self.background_luminance());
+        }
         let a = self.apparent_luminance();
         let b = self.background_luminance();
         if b.mean <= 0.0 {

@@ -62,6 +62,7 @@ use rand::Rng;
 use uwllf_optics::{PhaseFunction, Ray, UnitVec3, Vec3};
 
 use crate::error::McError;
+use crate::ghost::{Ghost, GhostTally, MAX_GHOSTS};
 use crate::glow::{AngularInterval, GLOW_OFFSET_MAX_RAD, GlowSampler};
 use crate::light_tracing::Split;
 use crate::sampling::{PhaseSampler, cosine_direction, orthonormal_basis};
@@ -230,6 +231,106 @@ struct Walk {
     /// Whether the glow is left to the light tracer: not on paths whose first turn, on the
     /// camera's ray, is small (see [`Tracer::with_split`]).
     glow_elsewhere: bool,
+    /// The ghosts the path has passed through, a bit each (`crate::ghost`).
+    crossed: u64,
+}
+
+impl Walk {
+    /// A path leaving the camera at `origin` along `direction`.
+    fn start(origin: Vec3, direction: UnitVec3) -> Self {
+        Walk {
+            ray: Ray { origin, direction },
+            beta: 1.0,
+            floor: ROULETTE_WEIGHT,
+            history: History::START,
+            glow_elsewhere: true,
+            crossed: 0,
+        }
+    }
+}
+
+/// What a walk tells the ghost boards of its run (`crate::ghost`): nothing, for a plain run.
+trait Ghosts {
+    /// Where `ray`'s stretch of `length` crosses each ghost not yet `crossed` (∞ where not).
+    fn crossings(&self, ray: &Ray, length: f64, crossed: u64) -> [f64; MAX_GHOSTS];
+    /// The ghosts crossed once the path has gone `distance` along the stretch.
+    fn crossed_by(&self, crossings: &[f64; MAX_GHOSTS], crossed: u64, distance: f64) -> u64;
+    /// Light `x` gathered at `distance` along the stretch, from the lamp at `lamp` by way of
+    /// `point`: blocked by each ghost already crossed, crossed short of `distance`, or standing
+    /// between `point` and the lamp.
+    fn note(
+        &mut self,
+        crossings: &[f64; MAX_GHOSTS],
+        crossed: u64,
+        distance: f64,
+        point: Vec3,
+        lamp: Vec3,
+        x: f64,
+    );
+}
+
+/// A run without ghosts.
+struct NoGhosts;
+
+impl Ghosts for NoGhosts {
+    #[inline(always)]
+    fn crossings(&self, _: &Ray, _: f64, _: u64) -> [f64; MAX_GHOSTS] {
+        [f64::INFINITY; MAX_GHOSTS]
+    }
+
+    #[inline(always)]
+    fn crossed_by(&self, _: &[f64; MAX_GHOSTS], crossed: u64, _: f64) -> u64 {
+        crossed
+    }
+
+    #[inline(always)]
+    fn note(&mut self, _: &[f64; MAX_GHOSTS], _: u64, _: f64, _: Vec3, _: Vec3, _: f64) {}
+}
+
+/// A run that notes what its ghosts block.
+struct Noting<'g> {
+    ghosts: &'g [Ghost],
+    blocked: &'g mut [f64; MAX_GHOSTS],
+}
+
+impl Ghosts for Noting<'_> {
+    fn crossings(&self, ray: &Ray, length: f64, crossed: u64) -> [f64; MAX_GHOSTS] {
+        let mut at = [f64::INFINITY; MAX_GHOSTS];
+        for (k, g) in self.ghosts.iter().enumerate() {
+            if crossed & (1 << k) == 0
+                && let Some(t) = g.crossing(ray)
+                && t < length
+            {
+                at[k] = t;
+            }
+        }
+        at
+    }
+
+    fn crossed_by(&self, crossings: &[f64; MAX_GHOSTS], mut crossed: u64, distance: f64) -> u64 {
+        for (k, &t) in crossings.iter().enumerate().take(self.ghosts.len()) {
+            if t < distance {
+                crossed |= 1 << k;
+            }
+        }
+        crossed
+    }
+
+    fn note(
+        &mut self,
+        crossings: &[f64; MAX_GHOSTS],
+        crossed: u64,
+        distance: f64,
+        point: Vec3,
+        lamp: Vec3,
+        x: f64,
+    ) {
+        for (k, g) in self.ghosts.iter().enumerate() {
+            if crossed & (1 << k) != 0 || crossings[k] < distance || g.between(point, lamp) {
+                self.blocked[k] += x;
+            }
+        }
+    }
 }
 
 /// The transport context of a scene: the scene and its phase sampler.
@@ -275,21 +376,31 @@ impl<'a> Tracer<'a> {
     /// `direction`, the light against it).
     pub fn radiance(&self, origin: Vec3, direction: UnitVec3, rng: &mut impl Rng) -> Tally {
         let mut tally = Tally::default();
-        let start = Walk {
-            ray: Ray { origin, direction },
-            beta: 1.0,
-            floor: ROULETTE_WEIGHT,
-            history: History::START,
-            glow_elsewhere: true,
-        };
-        self.walk(start, &mut tally, rng);
+        self.walk(Walk::start(origin, direction), &mut tally, &mut NoGhosts, rng);
         tally
+    }
+
+    /// [`Tracer::radiance`] with the places of `ghosts` boards noted: the same path and tally,
+    /// and the part of its light each ghost would block (`crate::ghost`). At most
+    /// [`MAX_GHOSTS`] ghosts (the rest are not looked at).
+    pub fn radiance_with_ghosts(
+        &self,
+        origin: Vec3,
+        direction: UnitVec3,
+        ghosts: &[Ghost],
+        rng: &mut impl Rng,
+    ) -> GhostTally {
+        let mut out = GhostTally::default();
+        let mut noting =
+            Noting { ghosts: &ghosts[..ghosts.len().min(MAX_GHOSTS)], blocked: &mut out.blocked };
+        self.walk(Walk::start(origin, direction), &mut out.tally, &mut noting, rng);
+        out
     }
 
     /// Follows a path from `walk` to its end, adding its light to `tally`. With
     /// [`Strategies::board_splitting`] the first stretch, if it ends on the target board, also
     /// hands the board's branch to a second call (which never splits again).
-    fn walk(&self, mut walk: Walk, tally: &mut Tally, rng: &mut impl Rng) {
+    fn walk(&self, mut walk: Walk, tally: &mut Tally, ghosts: &mut impl Ghosts, rng: &mut impl Rng) {
         let scene = self.scene;
         let water = scene.water();
         let (c, albedo) = (water.c_per_m(), water.albedo());
@@ -301,14 +412,29 @@ impl<'a> Tracer<'a> {
             let length = boundary.distance_m;
             // One free-flight distance: the next vertex and the second in-water strategy.
             let flight = -(1.0 - rng.random::<f64>()).ln() / c;
+            let crossings = ghosts.crossings(&ray, length, walk.crossed);
             if albedo > 0.0 {
                 let later = walk.history.events > 0 && walk.glow_elsewhere;
-                let x = self.in_water_estimate(&ray, length, flight, later, rng);
+                let beta = walk.beta;
+                let x = self.in_water_estimate(&ray, length, flight, later, rng, |t, point, lamp, x| {
+                    ghosts.note(&crossings, walk.crossed, t, point, lamp, beta * x)
+                });
                 walk.history.tally(tally, walk.beta * x, true, false);
             }
             if let Some(surface) = boundary.surface {
                 let point = ray.at(length);
-                let x = walk.beta * (-c * length).exp() * self.surface_estimate(point, surface.normal);
+                let carried = walk.beta * (-c * length).exp();
+                let x = carried
+                    * self.surface_estimate(point, surface.normal, |lamp, e| {
+                        ghosts.note(
+                            &crossings,
+                            walk.crossed,
+                            length,
+                            point,
+                            lamp,
+                            carried * e * surface.reflectance,
+                        )
+                    });
                 walk.history.tally(
                     tally,
                     x * surface.reflectance,
@@ -342,8 +468,9 @@ impl<'a> Tracer<'a> {
                 let transmittance = (-c * length).exp();
                 let mut branch =
                     Walk { beta: walk.beta * transmittance, floor: walk.floor * transmittance, ..walk };
+                branch.crossed = ghosts.crossed_by(&crossings, walk.crossed, length);
                 self.reflect(&mut branch, length, surface, rng);
-                self.walk(branch, tally, rng);
+                self.walk(branch, tally, ghosts, rng);
                 walk.beta *= 1.0 - transmittance;
                 (-(1.0 - rng.random::<f64>() * (1.0 - transmittance)).ln() / c, true)
             } else {
@@ -355,6 +482,7 @@ impl<'a> Tracer<'a> {
                 }
                 walk.beta *= albedo;
                 walk.history.volume_events += 1;
+                walk.crossed = ghosts.crossed_by(&crossings, walk.crossed, flight);
                 let point = ray.at(flight);
                 let (next, weight) =
                     self.new_direction(point, Lobe::Phase { incoming: ray.direction.get() }, rng);
@@ -366,6 +494,7 @@ impl<'a> Tracer<'a> {
                 walk.beta *= weight;
                 walk.ray = Ray { origin: point, direction: next };
             } else if let Some(surface) = boundary.surface {
+                walk.crossed = ghosts.crossed_by(&crossings, walk.crossed, length);
                 self.reflect(&mut walk, length, surface, rng);
             } else {
                 break;
@@ -393,7 +522,15 @@ impl<'a> Tracer<'a> {
     /// angle at `t` is `θ(t) = atan2(off, foot − t)` (0 looking straight at the lamp, π
     /// straight away), and `dθ/dt = off / l²`: equiangular sampling draws θ uniformly on the
     /// stretch's part of the cone, the phase-weighted one `∝ p(θ)` (`crate::glow`).
-    fn in_water_estimate(&self, ray: &Ray, length: f64, flight: f64, later: bool, rng: &mut impl Rng) -> f64 {
+    fn in_water_estimate(
+        &self,
+        ray: &Ray,
+        length: f64,
+        flight: f64,
+        later: bool,
+        rng: &mut impl Rng,
+        mut each: impl FnMut(f64, Vec3, Vec3, f64),
+    ) -> f64 {
         let glow = if later { self.split.glow_angle_rad } else { 0.0 };
         let water = self.scene.water();
         let c = water.c_per_m();
@@ -433,7 +570,11 @@ impl<'a> Tracer<'a> {
             let mut add = |t: f64| {
                 let q = mis(t);
                 if q > 0.0 {
-                    total += contribution(t) / q;
+                    let x = contribution(t) / q;
+                    if x != 0.0 {
+                        each(t, ray.at(t), lamp.position_m, x);
+                    }
+                    total += x;
                 }
             };
             if let Some(i) = interval {
@@ -456,7 +597,7 @@ impl<'a> Tracer<'a> {
     /// The illuminance [lx] of the lamps on a surface point with unit normal `normal` (on the
     /// side the path came from): `Σ I cos/l² e^{−c l}` over lamps whose cone holds the point
     /// and which the board does not hide.
-    fn surface_estimate(&self, point: Vec3, normal: Vec3) -> f64 {
+    fn surface_estimate(&self, point: Vec3, normal: Vec3, mut each: impl FnMut(Vec3, f64)) -> f64 {
         let c = self.scene.water().c_per_m();
         let mut e = 0.0;
         for lamp in self.scene.lamps() {
@@ -464,7 +605,9 @@ impl<'a> Tracer<'a> {
             let l = to.length();
             let cos = to.dot(normal) / l;
             if l > 0.0 && cos > 0.0 && lamp.cone.contains(point) && self.scene.lamp_visible(point, lamp) {
-                e += lamp.intensity_cd * cos / (l * l) * (-c * l).exp();
+                let x = lamp.intensity_cd * cos / (l * l) * (-c * l).exp();
+                each(lamp.position_m, x / std::f64::consts::PI);
+                e += x;
             }
         }
         e / std::f64::consts::PI

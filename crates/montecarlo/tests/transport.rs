@@ -426,3 +426,52 @@ fn splitting_at_the_board_leaves_the_means_as_they_were() {
         );
     }
 }
+
+#[test]
+fn the_background_less_what_a_ghost_blocks_is_the_path_in_front_of_the_board() {
+    use std::ops::ControlFlow;
+    use uwllf_montecarlo::ghost::Ghost;
+    use uwllf_montecarlo::line_of_sight::{BACKGROUND_STREAM, open_run_until};
+    // A broad-scattering water, the paper's lamp and board, the pool's walls (whose light a
+    // board hides too): small tails, so a few thousand paths decide.
+    let water =
+        Water::new(1.2, 1.2, 0.8, Phase::HenyeyGreenstein(HenyeyGreenstein::new(0.6).unwrap())).unwrap();
+    let lamp = paper::source(0.3, paper::I_A_CD);
+    let pool = uwllf_optics::Pool::paper(0.5, 0.3);
+    let settings = TraceSettings::new(32, Strategies::default()).unwrap();
+    let open =
+        McScene::new(water.clone(), std::slice::from_ref(&lamp), 0.04, None, Some(pool), None).unwrap();
+    let ranges = [0.4, 1.5, 3.0];
+    let ghosts = ranges.map(|r| Ghost::of(&paper_board(r)));
+    let noted =
+        open_run_until(&open, settings, UnitVec3::Z, &ghosts, 20_000, 5, BACKGROUND_STREAM, |_, _, _| {
+            ControlFlow::Continue(())
+        })
+        .unwrap();
+    // The ghosts change no path: the same sums as the plain run.
+    let tracer = Tracer::new(&open, settings);
+    let plain = estimate_ray(&tracer, UnitVec3::Z, 20_000, 5, BACKGROUND_STREAM, |_| {});
+    assert_eq!(uwllf_montecarlo::RayEstimate::from_sums(&noted.sums), plain);
+    for (k, &r) in ranges.iter().enumerate() {
+        let with = McScene::new(
+            water.clone(),
+            std::slice::from_ref(&lamp),
+            0.04,
+            Some(paper_board(r)),
+            Some(pool),
+            None,
+        )
+        .unwrap();
+        let run = estimate_ray(&Tracer::new(&with, settings), UnitVec3::Z, 20_000, 6, AXIS_STREAM, |_| {});
+        let blocked = noted.blocked(k);
+        let paired = blocked.path_luminance(plain.total);
+        let z = z_score(paired, run.path);
+        assert!(z.abs() < 4.0, "{r} m: L_b − D {paired:?} vs the board's run {:?} (z = {z:.1})", run.path);
+        assert!(blocked.light.mean > 0.0 && blocked.light.mean < plain.total.mean, "{r} m: {blocked:?}");
+        // Paired on the same paths, L_b − D is known better than the two runs' difference.
+        assert!(paired.stderr < plain.total.stderr.hypot(run.path.stderr), "{r} m: {paired:?}");
+    }
+    // What a nearer board blocks includes what a farther one does.
+    assert!(noted.blocked(0).light.mean > noted.blocked(1).light.mean);
+    assert!(noted.blocked(1).light.mean > noted.blocked(2).light.mean);
+}

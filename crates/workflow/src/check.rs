@@ -14,7 +14,9 @@ use serde::{Deserialize, Serialize};
 use uwllf_model::{Evaluation, Model, ModelOptions, Scattering, Spread};
 use uwllf_montecarlo::Estimate;
 use uwllf_montecarlo::McScene;
-use uwllf_montecarlo::line_of_sight::{BACKGROUND_STREAM, RayEstimate};
+use uwllf_montecarlo::estimate::Accumulate;
+use uwllf_montecarlo::ghost::{Ghost, GhostSums, MAX_GHOSTS};
+use uwllf_montecarlo::line_of_sight::{BACKGROUND_STREAM, Estimator, RayEstimate, open_run_until};
 use uwllf_montecarlo::region::round_stream;
 use uwllf_optics::{Scene, UnitVec3};
 use uwllf_report::num;
@@ -545,7 +547,13 @@ impl Check<'_> {
     pub fn paths(&self) -> u64 {
         let per_run = |n: u64| self.transport.paths_per_run(n);
         let run = |n: u64| per_run(self.precision.map_or(n, |p| p.max_samples.max(n)));
-        run(self.samples) + (0..self.ranges_m.len()).map(|k| run(self.samples_at(k))).sum::<u64>()
+        // One background run per MAX_GHOSTS ranges under backward tracing (Check::run_until).
+        let backgrounds = match self.transport.estimator() {
+            Ok(Estimator::Backward) => self.ranges_m.len().div_ceil(MAX_GHOSTS).max(1) as u64,
+            _ => 1,
+        };
+        backgrounds * run(self.samples)
+            + (0..self.ranges_m.len()).map(|k| run(self.samples_at(k))).sum::<u64>()
     }
 
     /// Paths of range `k`'s run with the board.
@@ -595,22 +603,46 @@ impl Check<'_> {
         let models = READINGS.iter().map(|r| r.model(scene, self.options)).collect::<Result<Vec<_>>>()?;
         let per_run = |n: u64| self.transport.paths_per_run(n);
 
-        // The background has no target: one run serves every range.
+        // The background has no target: one run serves every range, and notes what the board
+        // at each range would block of it (uwllf_montecarlo::ghost), up to MAX_GHOSTS ranges a
+        // run; more ranges run the same paths again for the next boards.
         let (_, pool) = self.geometry.surfaces(scene)?;
         let open = mc_scene(scene, None, pool)?;
         let estimator = self.transport.estimator()?;
         let seed = self.transport.seed;
-        let background = estimator
-            .estimate_until(&open, trace, UnitVec3::Z, self.samples, seed, BACKGROUND_STREAM, |done, _, s| {
-                progress(
-                    done,
-                    &format!("background ±{:.1} %", 100.0 * RayEstimate::from_sums(s).total.relative_error()),
-                );
-                go_on()
-            })
-            .map_err(|_| Error::Cancelled)?;
+        let mut at_ranges = Vec::with_capacity(self.ranges_m.len());
+        for &r in self.ranges_m {
+            let mut at = scene.clone();
+            at.target =
+                at.target.at_range(r).map_err(|e| Error::model(format!("the target at {} m", num(r)), e))?;
+            let (board, pool) = self.geometry.surfaces(&at)?;
+            let mc = mc_scene(&at, Some(board), pool)?;
+            at_ranges.push(mc);
+        }
+        let ghosts: Vec<Ghost> = at_ranges.iter().filter_map(|mc| mc.board().map(Ghost::of)).collect();
         // Paths traced so far, what the progress counts.
-        let mut traced = per_run(background.samples);
+        let mut traced = 0;
+        let mut backgrounds = Vec::new();
+        let chunks: Vec<&[Ghost]> = match estimator {
+            Estimator::Backward if ghosts.len() == self.ranges_m.len() => ghosts.chunks(MAX_GHOSTS).collect(),
+            _ => vec![&[]],
+        };
+        for chunk in chunks {
+            let background = self.open_run(
+                &open,
+                estimator,
+                chunk,
+                self.samples,
+                BACKGROUND_STREAM,
+                traced,
+                progress,
+                &go_on,
+            )?;
+            traced += per_run(background.estimate.samples);
+            let background =
+                self.extend_open(background, &open, estimator, chunk, &mut traced, progress, &go_on)?;
+            backgrounds.push(background);
+        }
         // A run extended in fresh streams until `error` of it meets the precision.
         let extend = |mut run: RayEstimate,
                       mc: &McScene,
@@ -645,24 +677,19 @@ impl Check<'_> {
             }
             Ok(run)
         };
-        let background = extend(background, &open, BACKGROUND_STREAM, "background", &mut traced, &|r| {
-            r.total.relative_error()
-        })?;
         let thresholds = self.options.thresholds;
         // Where Monte Carlo's target is first undetectable beyond doubt [AL]: runs past it by
         // more than 1 AL keep their first round.
         let mut undetectable_from_al: Option<f64> = None;
         let l2e = scene.camera.luminance_to_illuminance();
         let mut rows = Vec::with_capacity(self.ranges_m.len());
-        for (k, &r) in self.ranges_m.iter().enumerate() {
-            let mut at = scene.clone();
-            at.target =
-                at.target.at_range(r).map_err(|e| Error::model(format!("the target at {} m", num(r)), e))?;
-            let (board, pool) = self.geometry.surfaces(&at)?;
-            let mc = mc_scene(&at, Some(board), pool)?;
+        for (k, (&r, mc)) in self.ranges_m.iter().zip(&at_ranges).enumerate() {
+            let open_run = &backgrounds[(k / MAX_GHOSTS).min(backgrounds.len() - 1)];
+            let (background, blocked) =
+                (open_run.estimate, open_run.sums.as_ref().map(|s| s.blocked(k % MAX_GHOSTS)));
             let done = traced;
             let with_target = estimator
-                .estimate_until(&mc, trace, UnitVec3::Z, self.samples_at(k), seed, 2 * k as u64, |d, _, s| {
+                .estimate_until(mc, trace, UnitVec3::Z, self.samples_at(k), seed, 2 * k as u64, |d, _, s| {
                     progress(
                         done + d,
                         &format!(
@@ -681,11 +708,17 @@ impl Check<'_> {
                 with_target
             } else {
                 let what = format!("{} m", num(r));
-                extend(with_target, &mc, 2 * k as u64, &what, &mut traced, &|r| {
-                    r.target.relative_error().max(r.total.relative_error())
+                // With the blocked light from the background's paths, the path and the contrast
+                // take this run's target only; without it, the apparent luminance too.
+                extend(with_target, mc, 2 * k as u64, &what, &mut traced, &|r| {
+                    if blocked.is_some() {
+                        r.target.relative_error()
+                    } else {
+                        r.target.relative_error().max(r.total.relative_error())
+                    }
                 })?
             };
-            let los = uwllf_montecarlo::LineOfSightEstimate { with_target, background };
+            let los = uwllf_montecarlo::LineOfSightEstimate { with_target, background, blocked };
             if undetectable_from_al.is_none() && undetectable(&los, l2e, thresholds) {
                 undetectable_from_al = Some(range_al);
             }
@@ -719,6 +752,80 @@ impl Check<'_> {
         }
         let detection = Detection::of(&rows, &models, &self.options)?;
         Ok(Checked { rows, models, detection })
+    }
+}
+
+/// The open water's run (the background) and, under backward tracing, its ghosts' sums.
+struct OpenRun {
+    estimate: RayEstimate,
+    sums: Option<GhostSums>,
+}
+
+impl Check<'_> {
+    /// The background's run of `samples` paths in `stream`, noting what the boards of `ghosts`
+    /// would block (backward tracing; none for the combined estimator).
+    #[allow(clippy::too_many_arguments)]
+    fn open_run(
+        &self,
+        open: &McScene,
+        estimator: Estimator,
+        ghosts: &[Ghost],
+        samples: u64,
+        stream: u64,
+        traced: u64,
+        progress: &(dyn Fn(u64, &str) + Sync),
+        go_on: &dyn Fn() -> ControlFlow<()>,
+    ) -> Result<OpenRun> {
+        let trace = self.transport.settings()?;
+        let seed = self.transport.seed;
+        let note = |d: u64, s: &uwllf_montecarlo::estimate::Sums| {
+            progress(
+                traced + d,
+                &format!("background ±{:.1} %", 100.0 * RayEstimate::from_sums(s).total.relative_error()),
+            );
+            go_on()
+        };
+        if ghosts.is_empty() {
+            let estimate = estimator
+                .estimate_until(open, trace, UnitVec3::Z, samples, seed, stream, |d, _, s| note(d, s))
+                .map_err(|_| Error::Cancelled)?;
+            return Ok(OpenRun { estimate, sums: None });
+        }
+        let sums =
+            open_run_until(open, trace, UnitVec3::Z, ghosts, samples, seed, stream, |d, _, s| note(d, s))
+                .map_err(|_| Error::Cancelled)?;
+        Ok(OpenRun { estimate: RayEstimate::from_sums(&sums.sums), sums: Some(sums) })
+    }
+
+    /// `run` extended in fresh streams until its background's relative error meets the
+    /// precision (unchanged without one).
+    #[allow(clippy::too_many_arguments)]
+    fn extend_open(
+        &self,
+        mut run: OpenRun,
+        open: &McScene,
+        estimator: Estimator,
+        ghosts: &[Ghost],
+        traced: &mut u64,
+        progress: &(dyn Fn(u64, &str) + Sync),
+        go_on: &dyn Fn() -> ControlFlow<()>,
+    ) -> Result<OpenRun> {
+        let Some(p) = self.precision else { return Ok(run) };
+        let per_run = |n: u64| self.transport.paths_per_run(n);
+        for round in 1.. {
+            let Some(more) = p.more(run.estimate.samples, run.estimate.total.relative_error()) else { break };
+            let stream = round_stream(BACKGROUND_STREAM, round);
+            let next = self.open_run(open, estimator, ghosts, more, stream, *traced, progress, go_on)?;
+            *traced += per_run(more);
+            run = match (run.sums, next.sums) {
+                (Some(mut a), Some(b)) => {
+                    a.merge(&b);
+                    OpenRun { estimate: RayEstimate::from_sums(&a.sums), sums: Some(a) }
+                }
+                _ => OpenRun { estimate: run.estimate.merged(&next.estimate), sums: None },
+            };
+        }
+        Ok(run)
     }
 }
 

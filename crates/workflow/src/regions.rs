@@ -87,7 +87,8 @@ impl Regions {
     /// The contrast with its first-order standard error (the regions are independent runs);
     /// `None` without background light.
     pub fn contrast(&self) -> Option<Estimate> {
-        LineOfSightEstimate { with_target: self.target, background: self.background }.contrast()
+        LineOfSightEstimate { with_target: self.target, background: self.background, blocked: None }
+            .contrast()
     }
 
     /// Paths traced in all.

@@ -328,6 +328,12 @@ fn line_of_sight(
             out["contrast_stderr"] = Value::Null;
         }
     }
+    // The path as the background's paths give it (L_b − D) and as the target's run does: two
+    // independent estimates of one quantity.
+    if let Some(b) = r.blocked {
+        put(&mut out, "blocked_luminance_cd_m2", b.light);
+    }
+    put(&mut out, "target_run_path_luminance_cd_m2", r.with_target.path);
     put(&mut out, "single_scatter_path_luminance_cd_m2", r.with_target.path_single);
     put(&mut out, "multiple_scatter_path_luminance_cd_m2", r.with_target.path_multiple);
     put(&mut out, "target_direct_luminance_cd_m2", r.with_target.target_direct);

@@ -403,7 +403,8 @@ impl Transport<'_> {
     /// Where a point stands against its target error.
     fn status(&self, target: &RayEstimate, background: &RayEstimate) -> Status {
         let (a, b) = (target.total, background.total);
-        let Some(c) = (LineOfSightEstimate { with_target: *target, background: *background }).contrast()
+        let Some(c) =
+            (LineOfSightEstimate { with_target: *target, background: *background, blocked: None }).contrast()
         else {
             // No background light: there is no contrast to estimate better.
             return Status { met: true, tolerance: 0.0, target_term: 0.0, background_term: 0.0 };
@@ -443,7 +444,8 @@ fn transport_point(solution: &Solution, k: usize, fraction: f64, scene: &Scene, 
     let t = &solution.targets[k];
     let scale = fraction / solution.fraction;
     let s = |e: Estimate| Estimate { mean: scale * e.mean, stderr: scale * e.stderr };
-    let c = (LineOfSightEstimate { with_target: t.run, background: solution.background }).contrast();
+    let c = (LineOfSightEstimate { with_target: t.run, background: solution.background, blocked: None })
+        .contrast();
     let l2e = scene.camera.luminance_to_illuminance();
     let (lt, path, bg) = (s(t.run.target), s(t.run.path), s(solution.background.total));
     let tolerance = c.and_then(|c| effort.tolerance(c.mean));
