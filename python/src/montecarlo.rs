@@ -96,6 +96,12 @@ pub fn montecarlo<'py>(
             out.set_item("contrast_stderr", py.None())?;
         }
     }
+    // The path as the background less what the board blocks (above) and as the target's run
+    // gives it: two estimates of one quantity, as `uwllf montecarlo --axis` prints them.
+    if let Some(b) = r.blocked {
+        put("blocked_luminance_cd_m2", b.light)?;
+    }
+    put("target_run_path_luminance_cd_m2", r.with_target.path)?;
     put("single_scatter_path_luminance_cd_m2", r.with_target.path_single)?;
     put("multiple_scatter_path_luminance_cd_m2", r.with_target.path_multiple)?;
     put("target_direct_luminance_cd_m2", r.with_target.target_direct)?;

@@ -13,6 +13,7 @@ use uwllf_workflow::Error;
 use uwllf_workflow::suite::{self, Configuration, Outcome, SuiteDir, SuiteOptions};
 use uwllf_workflow::transport::EstimatorKind;
 
+use crate::interrupt::interruptible;
 use crate::{ScenarioError, value_error};
 
 /// The library's error as Python sees it: `ScenarioError` for a scenario that cannot be read,
@@ -126,7 +127,8 @@ pub fn suite_open(
 /// share of the cores; the result does not depend on the count: the random streams are keyed
 /// by seed and path). Writes `runs/NAME.json`, or `failed/NAME.json` when the scenario cannot
 /// be read or run, and returns a dict `name`, `done` (bool), `error` (None when done),
-/// `wall_s`. The GIL is released meanwhile.
+/// `wall_s`. The GIL is released meanwhile; Ctrl-C stops the run within a round of paths,
+/// writes nothing (the configuration stays pending) and raises `KeyboardInterrupt`.
 ///
 /// Raises `ValueError` for bad arguments or a directory not claimed with these options.
 #[pyfunction]
@@ -155,9 +157,12 @@ pub fn suite_run_configuration<'py>(
         .num_threads(threads)
         .build()
         .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(format!("starting {threads} threads: {e}")))?;
-    let outcome = py
-        .detach(|| workers.install(|| suite::run_configuration(&output_dir, &c, &o, &|_, _| {})))
-        .map_err(py_error)?;
+    // Ctrl-C stops the run after its round of paths: nothing is written, the configuration
+    // stays pending, and KeyboardInterrupt is raised.
+    let outcome = interruptible(py, |stop| {
+        workers.install(|| suite::run_configuration_until(&output_dir, &c, &o, &|_, _| {}, &|| stop.is_set()))
+    })?
+    .map_err(py_error)?;
     #[derive(Serialize)]
     struct Ran<'a> {
         name: &'a str,

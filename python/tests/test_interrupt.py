@@ -100,3 +100,25 @@ def test_ctrl_c_stops_render(default):
     assert took < 0.5 + 5.0, f"{took:.1f} s"
     small = uwllf.render(default, resolution_px=(64, 48), noise=False)
     assert small["image"].shape == (48, 64)
+
+
+def test_ctrl_c_stops_a_suite_configuration_and_leaves_it_pending(tmp_path):
+    import shutil
+    from pathlib import Path
+
+    shipped = Path(__file__).resolve().parents[2] / "scenarios" / "validation"
+    suite = tmp_path / "suite"
+    suite.mkdir()
+    shutil.copy(shipped / "hg-0.8.toml", suite / "hg-0.8.toml")
+    out = tmp_path / "out"
+    # 2e7 paths a run at two ranges: tens of minutes, far longer than the wait.
+    options = dict(samples=20_000_000, seed=3, ranges_al=[1.0, 3.0])
+    assert uwllf.suite_open(suite, out, **options) == ["hg-0.8"]
+    took = interrupted_after(
+        1.0, lambda: uwllf.suite_run_configuration(suite, out, "hg-0.8", threads=2, **options)
+    )
+    assert took < 1.0 + 10.0, f"{took:.1f} s"
+    # Stopped, not failed: nothing recorded, the configuration still pending.
+    assert not (out / "runs" / "hg-0.8.json").exists()
+    assert not (out / "failed" / "hg-0.8.json").exists()
+    assert uwllf.suite_open(suite, out, **options) == ["hg-0.8"]

@@ -146,7 +146,10 @@ def test_montecarlo_values_come_with_standard_errors(default):
                 "received_illuminance_lx"]:
         assert m[key] > 0 and m[f"{key}_stderr"] > 0, key
     parts = m["single_scatter_path_luminance_cd_m2"] + m["multiple_scatter_path_luminance_cd_m2"]
-    assert parts == pytest.approx(m["path_luminance_cd_m2"], rel=1e-9)
+    assert parts == pytest.approx(m["target_run_path_luminance_cd_m2"], rel=1e-9)
+    # The path in front of the board is the background less what the board blocks of it.
+    blocked = m["background_luminance_cd_m2"] - m["path_luminance_cd_m2"]
+    assert blocked == pytest.approx(m["blocked_luminance_cd_m2"], rel=1e-9)
 
 
 # --- shapes, dtypes, units ---------------------------------------------------------------------

@@ -160,8 +160,11 @@ def montecarlo(
     max_scatter: int = 64,
 ) -> Dict[str, Any]:
     """Photon transport on the camera axis (``uwllf montecarlo --axis``): L_T, L(0, r0),
-    L(0, r2), C and their parts [cd/m²], each with ``<key>_stderr``. Ctrl-C stops it within
-    a round of paths and raises ``KeyboardInterrupt``."""
+    L(0, r2), C and their parts [cd/m²], each with ``<key>_stderr``. L(0, r0) is the
+    background less ``blocked_luminance_cd_m2``, what the board hides of it, measured on the
+    background's own paths (``target_run_path_luminance_cd_m2`` is the board's run's
+    estimate); C = (L_T − blocked) / L(0, r2). Ctrl-C stops it within a round of paths and
+    raises ``KeyboardInterrupt``."""
 
 def suite_configurations(
     suite_dir: Union[str, "PathLike[str]"],

@@ -593,7 +593,8 @@ pub struct ValidateArgs {
     #[arg(long, value_name = "S")]
     pub samples: Option<u64>,
     /// Go on with each run, in rounds, until its relative standard errors are at most this
-    /// fraction (the target's and apparent luminance at a range, the background), from
+    /// fraction (the target's luminance at a range, and its apparent luminance under
+    /// --estimator combined; the background), from
     /// --samples paths up to --max-samples; a range more than 1 AL past the first where Monte
     /// Carlo's target is undetectable by two standard errors keeps its first round. 0.03 is
     /// the accuracy goals' condition (docs/multiple-scattering.md §6).

@@ -37,8 +37,17 @@ fn the_axis_prints_every_quantity_with_its_error() {
         let e = v[format!("{key}_stderr")].as_f64().unwrap();
         assert!(x.is_finite() && e.is_finite() && e >= 0.0, "{key}: {x} ± {e}");
     }
-    // One event: the path luminance is all single scattering, the target all direct.
-    assert_eq!(v["path_luminance_cd_m2"], v["single_scatter_path_luminance_cd_m2"]);
+    // One event: the target's run's path luminance is all single scattering, the target all
+    // direct; the path as the background less what the board blocks is the same light on the
+    // background's paths.
+    assert_eq!(v["target_run_path_luminance_cd_m2"], v["single_scatter_path_luminance_cd_m2"]);
+    let f = |k: &str| v[k].as_f64().unwrap();
+    let z = (f("path_luminance_cd_m2") - f("target_run_path_luminance_cd_m2"))
+        / f("path_luminance_cd_m2_stderr").hypot(f("target_run_path_luminance_cd_m2_stderr"));
+    assert!(z.abs() < 4.0, "z = {z}: {v}");
+    assert!(
+        f("blocked_luminance_cd_m2") > 0.0 && f("blocked_luminance_cd_m2") < f("background_luminance_cd_m2")
+    );
     assert_eq!(v["target_luminance_cd_m2"], v["target_direct_luminance_cd_m2"]);
     // Bit-identical on two threads.
     let two = ok_json(&uwllf(dir.path(), &args, Some("2")));

@@ -19,10 +19,11 @@ use std::ops::ControlFlow;
 
 use uwllf_optics::{UnitVec3, Vec3};
 
+use crate::estimate::Accumulate;
 use crate::estimate::{
     Cancelled, Estimate, Sums, never_cancelled, run_samples, run_samples_until, run_until,
 };
-use crate::ghost::{Blocked, Ghost, GhostSums};
+use crate::ghost::{Blocked, Ghost, GhostSums, MAX_GHOSTS};
 use crate::light_tracing::{Split, combined_until};
 use crate::scene::McScene;
 use crate::tracer::{TraceSettings, Tracer};
@@ -127,6 +128,78 @@ pub fn open_run_until(
         |rng, _| tracer.radiance_with_ghosts(Vec3::ZERO, direction, ghosts, rng),
         |s: &GhostSums| report(s.sums.n, samples, &s.sums),
     )
+}
+
+/// The background's run along a line of sight (the water without the board), with what the
+/// board at each of the target's ranges would block of it (`crate::ghost`; under backward
+/// tracing only). More than [`MAX_GHOSTS`] boards trace the same paths again for the next
+/// ones, so every board is paired with the same background.
+#[derive(Debug, Clone)]
+pub struct BackgroundRun {
+    /// The background's estimate.
+    pub estimate: RayEstimate,
+    /// The runs' sums, one per [`MAX_GHOSTS`] boards (empty without ghosts).
+    runs: Vec<GhostSums>,
+}
+
+impl BackgroundRun {
+    /// Runs `samples` paths of `estimator` along `direction` in `open` (no board) in `stream`,
+    /// noting `ghosts` under backward tracing; `report(done, total, sums)` after each round
+    /// (`done` counts every pass over the paths), and may stop the run.
+    #[allow(clippy::too_many_arguments)]
+    pub fn run_until(
+        open: &McScene,
+        settings: TraceSettings,
+        estimator: Estimator,
+        direction: UnitVec3,
+        ghosts: &[Ghost],
+        samples: u64,
+        seed: u64,
+        stream: u64,
+        mut report: impl FnMut(u64, u64, &Sums) -> ControlFlow<()>,
+    ) -> Result<Self, Cancelled> {
+        if ghosts.is_empty() || estimator != Estimator::Backward {
+            let estimate =
+                estimator.estimate_until(open, settings, direction, samples, seed, stream, report)?;
+            return Ok(BackgroundRun { estimate, runs: Vec::new() });
+        }
+        let passes = ghosts.len().div_ceil(MAX_GHOSTS) as u64;
+        let runs = ghosts
+            .chunks(MAX_GHOSTS)
+            .enumerate()
+            .map(|(i, chunk)| {
+                open_run_until(open, settings, direction, chunk, samples, seed, stream, |d, _, s| {
+                    report(i as u64 * samples + d, passes * samples, s)
+                })
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        Ok(BackgroundRun { estimate: RayEstimate::from_sums(&runs[0].sums), runs })
+    }
+
+    /// How many times the run traced its paths (once a [`MAX_GHOSTS`] boards).
+    pub fn passes(&self) -> u64 {
+        (self.runs.len() as u64).max(1)
+    }
+
+    /// This run and `other`, a run of the same ghosts in another stream, as one.
+    pub fn merged(mut self, other: &BackgroundRun) -> Self {
+        if self.runs.len() == other.runs.len() && !self.runs.is_empty() {
+            for (a, b) in self.runs.iter_mut().zip(&other.runs) {
+                a.merge(b);
+            }
+            self.estimate = RayEstimate::from_sums(&self.runs[0].sums);
+        } else {
+            self.estimate = self.estimate.merged(&other.estimate);
+            self.runs.clear();
+        }
+        self
+    }
+
+    /// What the board at ghost `k` blocks, paired with [`BackgroundRun::estimate`] (`None`
+    /// where the run noted no ghosts).
+    pub fn blocked(&self, k: usize) -> Option<Blocked> {
+        self.runs.get(k / MAX_GHOSTS).map(|r| r.blocked(k % MAX_GHOSTS))
+    }
 }
 
 /// Stream of the run with the target (the axis; a pixel uses its index). The combined

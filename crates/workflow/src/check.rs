@@ -14,9 +14,8 @@ use serde::{Deserialize, Serialize};
 use uwllf_model::{Evaluation, Model, ModelOptions, Scattering, Spread};
 use uwllf_montecarlo::Estimate;
 use uwllf_montecarlo::McScene;
-use uwllf_montecarlo::estimate::Accumulate;
-use uwllf_montecarlo::ghost::{Ghost, GhostSums, MAX_GHOSTS};
-use uwllf_montecarlo::line_of_sight::{BACKGROUND_STREAM, Estimator, RayEstimate, open_run_until};
+use uwllf_montecarlo::ghost::{Ghost, MAX_GHOSTS};
+use uwllf_montecarlo::line_of_sight::{BACKGROUND_STREAM, BackgroundRun, Estimator, RayEstimate};
 use uwllf_montecarlo::region::round_stream;
 use uwllf_optics::{Scene, UnitVec3};
 use uwllf_report::num;
@@ -467,8 +466,9 @@ impl Detection {
 /// A check run to a precision instead of a fixed count: each run begins with its `samples`
 /// and goes on, in rounds of fresh streams, until its relative standard errors are at most
 /// `relative` or it has traced `max_samples` paths (docs/multiple-scattering.md §6). A
-/// range's run is held to it for the target's luminance and the apparent luminance, the
-/// background's for the background; a range more than 1 AL past the first range where
+/// range's run is held to it for the target's luminance (and the apparent luminance where the
+/// background's run notes no blocked light: the combined estimator), the background's for the
+/// background; a range more than 1 AL past the first range where
 /// Monte Carlo's target is undetectable beyond doubt (by two standard errors) keeps its first
 /// round, as the accuracy goals end there.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -620,28 +620,42 @@ impl Check<'_> {
             at_ranges.push(mc);
         }
         let ghosts: Vec<Ghost> = at_ranges.iter().filter_map(|mc| mc.board().map(Ghost::of)).collect();
+        let ghosts: &[Ghost] = if ghosts.len() == self.ranges_m.len() { &ghosts } else { &[] };
         // Paths traced so far, what the progress counts.
         let mut traced = 0;
-        let mut backgrounds = Vec::new();
-        let chunks: Vec<&[Ghost]> = match estimator {
-            Estimator::Backward if ghosts.len() == self.ranges_m.len() => ghosts.chunks(MAX_GHOSTS).collect(),
-            _ => vec![&[]],
-        };
-        for chunk in chunks {
-            let background = self.open_run(
+        let background_run = |samples: u64, stream: u64, traced: u64, round: u64| {
+            BackgroundRun::run_until(
                 &open,
+                trace,
                 estimator,
-                chunk,
-                self.samples,
-                BACKGROUND_STREAM,
-                traced,
-                progress,
-                &go_on,
-            )?;
-            traced += per_run(background.estimate.samples);
-            let background =
-                self.extend_open(background, &open, estimator, chunk, &mut traced, progress, &go_on)?;
-            backgrounds.push(background);
+                UnitVec3::Z,
+                ghosts,
+                samples,
+                seed,
+                stream,
+                |d, _, s| {
+                    let error = 100.0 * RayEstimate::from_sums(s).total.relative_error();
+                    let note = if round == 0 {
+                        format!("background ±{error:.1} %")
+                    } else {
+                        format!("background ±{error:.1} %, round {round}")
+                    };
+                    progress(traced + d, &note);
+                    go_on()
+                },
+            )
+            .map_err(|_| Error::Cancelled)
+        };
+        let mut background = background_run(self.samples, BACKGROUND_STREAM, traced, 0)?;
+        traced += per_run(self.samples) * background.passes();
+        if let Some(p) = self.precision {
+            for round in 1.. {
+                let estimate = background.estimate;
+                let Some(more) = p.more(estimate.samples, estimate.total.relative_error()) else { break };
+                let next = background_run(more, round_stream(BACKGROUND_STREAM, round), traced, round)?;
+                traced += per_run(more) * next.passes();
+                background = background.merged(&next);
+            }
         }
         // A run extended in fresh streams until `error` of it meets the precision.
         let extend = |mut run: RayEstimate,
@@ -684,9 +698,7 @@ impl Check<'_> {
         let l2e = scene.camera.luminance_to_illuminance();
         let mut rows = Vec::with_capacity(self.ranges_m.len());
         for (k, (&r, mc)) in self.ranges_m.iter().zip(&at_ranges).enumerate() {
-            let open_run = &backgrounds[(k / MAX_GHOSTS).min(backgrounds.len() - 1)];
-            let (background, blocked) =
-                (open_run.estimate, open_run.sums.as_ref().map(|s| s.blocked(k % MAX_GHOSTS)));
+            let (background, blocked) = (background.estimate, background.blocked(k));
             let done = traced;
             let with_target = estimator
                 .estimate_until(mc, trace, UnitVec3::Z, self.samples_at(k), seed, 2 * k as u64, |d, _, s| {
@@ -752,80 +764,6 @@ impl Check<'_> {
         }
         let detection = Detection::of(&rows, &models, &self.options)?;
         Ok(Checked { rows, models, detection })
-    }
-}
-
-/// The open water's run (the background) and, under backward tracing, its ghosts' sums.
-struct OpenRun {
-    estimate: RayEstimate,
-    sums: Option<GhostSums>,
-}
-
-impl Check<'_> {
-    /// The background's run of `samples` paths in `stream`, noting what the boards of `ghosts`
-    /// would block (backward tracing; none for the combined estimator).
-    #[allow(clippy::too_many_arguments)]
-    fn open_run(
-        &self,
-        open: &McScene,
-        estimator: Estimator,
-        ghosts: &[Ghost],
-        samples: u64,
-        stream: u64,
-        traced: u64,
-        progress: &(dyn Fn(u64, &str) + Sync),
-        go_on: &dyn Fn() -> ControlFlow<()>,
-    ) -> Result<OpenRun> {
-        let trace = self.transport.settings()?;
-        let seed = self.transport.seed;
-        let note = |d: u64, s: &uwllf_montecarlo::estimate::Sums| {
-            progress(
-                traced + d,
-                &format!("background ±{:.1} %", 100.0 * RayEstimate::from_sums(s).total.relative_error()),
-            );
-            go_on()
-        };
-        if ghosts.is_empty() {
-            let estimate = estimator
-                .estimate_until(open, trace, UnitVec3::Z, samples, seed, stream, |d, _, s| note(d, s))
-                .map_err(|_| Error::Cancelled)?;
-            return Ok(OpenRun { estimate, sums: None });
-        }
-        let sums =
-            open_run_until(open, trace, UnitVec3::Z, ghosts, samples, seed, stream, |d, _, s| note(d, s))
-                .map_err(|_| Error::Cancelled)?;
-        Ok(OpenRun { estimate: RayEstimate::from_sums(&sums.sums), sums: Some(sums) })
-    }
-
-    /// `run` extended in fresh streams until its background's relative error meets the
-    /// precision (unchanged without one).
-    #[allow(clippy::too_many_arguments)]
-    fn extend_open(
-        &self,
-        mut run: OpenRun,
-        open: &McScene,
-        estimator: Estimator,
-        ghosts: &[Ghost],
-        traced: &mut u64,
-        progress: &(dyn Fn(u64, &str) + Sync),
-        go_on: &dyn Fn() -> ControlFlow<()>,
-    ) -> Result<OpenRun> {
-        let Some(p) = self.precision else { return Ok(run) };
-        let per_run = |n: u64| self.transport.paths_per_run(n);
-        for round in 1.. {
-            let Some(more) = p.more(run.estimate.samples, run.estimate.total.relative_error()) else { break };
-            let stream = round_stream(BACKGROUND_STREAM, round);
-            let next = self.open_run(open, estimator, ghosts, more, stream, *traced, progress, go_on)?;
-            *traced += per_run(more);
-            run = match (run.sums, next.sums) {
-                (Some(mut a), Some(b)) => {
-                    a.merge(&b);
-                    OpenRun { estimate: RayEstimate::from_sums(&a.sums), sums: Some(a) }
-                }
-                _ => OpenRun { estimate: run.estimate.merged(&next.estimate), sums: None },
-            };
-        }
-        Ok(run)
     }
 }
 

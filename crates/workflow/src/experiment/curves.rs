@@ -22,7 +22,8 @@ use std::time::Instant;
 use serde::{Deserialize, Serialize};
 use uwllf_lab::curve::{CurvePoint, analyse};
 use uwllf_montecarlo::estimate::{BATCH, mix};
-use uwllf_montecarlo::line_of_sight::{BACKGROUND_STREAM, Estimator};
+use uwllf_montecarlo::ghost::{Blocked, Ghost};
+use uwllf_montecarlo::line_of_sight::{BACKGROUND_STREAM, BackgroundRun, Estimator};
 use uwllf_montecarlo::{Estimate, LineOfSightEstimate, RayEstimate, TraceSettings};
 use uwllf_optics::{Scene, UnitVec3};
 use uwllf_render::experiment::{Plan, configured_scene, shares_intensity};
@@ -179,6 +180,10 @@ struct Solution {
 struct TargetRun {
     distance_m: f64,
     run: RayEstimate,
+    /// What the board blocks of the background, from the background's paths (absent in a
+    /// `curves.json` of a version before it, and under the combined estimator).
+    #[serde(default)]
+    blocked: Option<Blocked>,
 }
 
 /// One point of the curves: a row of curves.csv (and of curves.json's `points`, which
@@ -316,13 +321,29 @@ impl Transport<'_> {
                 )
                 .map_err(|_| Error::Cancelled)
         };
+        let ghosts: Vec<Ghost> = boards.iter().filter_map(|mc| mc.board().map(Ghost::of)).collect();
+        let ghosts: &[Ghost] = if ghosts.len() == boards.len() { &ghosts } else { &[] };
+        let run_background = |paths: u64, round: u64| {
+            BackgroundRun::run_until(
+                &open,
+                self.trace,
+                self.estimator,
+                UnitVec3::Z,
+                ghosts,
+                paths,
+                self.seed,
+                stream(divergence_deg, fraction, BACKGROUND_STREAM, round),
+                |_, _, _| if cancelled() { ControlFlow::Break(()) } else { ControlFlow::Continue(()) },
+            )
+            .map_err(|_| Error::Cancelled)
+        };
         let what_target = |d: f64| mix(d.to_bits());
         let first = match self.effort {
             Effort::Fixed(s) => s,
             Effort::Target { .. } => PILOT_PATHS,
         };
         progress(0, &format!("{}° background", num(divergence_deg)));
-        let mut background = run(&open, first, BACKGROUND_STREAM, 0)?;
+        let mut background = run_background(first, 0)?;
         let mut targets = Vec::with_capacity(boards.len());
         for (k, (mc, &d)) in boards.iter().zip(self.distances_m).enumerate() {
             progress(
@@ -333,7 +354,8 @@ impl Transport<'_> {
         }
         if let Effort::Target { max_paths, .. } = self.effort {
             for round in 1.. {
-                let status: Vec<Status> = targets.iter().map(|t| self.status(t, &background)).collect();
+                let status: Vec<Status> =
+                    targets.iter().enumerate().map(|(i, t)| self.status(t, &background, i)).collect();
                 let unmet: Vec<usize> = (0..status.len()).filter(|&i| !status[i].met).collect();
                 progress(
                     status.len() - unmet.len(),
@@ -353,12 +375,12 @@ impl Transport<'_> {
                             .then(|| (s.background_term / (share * s.tolerance)).powi(2))
                     })
                     .fold(1.0, f64::max);
-                if let Some(more) = more_paths(background.samples, need, max_paths) {
-                    background = background.merged(&run(&open, more, BACKGROUND_STREAM, round)?);
+                if let Some(more) = more_paths(background.estimate.samples, need, max_paths) {
+                    background = background.merged(&run_background(more, round)?);
                     extended = true;
                 }
                 for &i in &unmet {
-                    let s = self.status(&targets[i], &background);
+                    let s = self.status(&targets[i], &background, i);
                     if s.met {
                         continue;
                     }
@@ -390,32 +412,39 @@ impl Transport<'_> {
         Ok(Solution {
             divergence_deg,
             fraction,
-            background,
+            background: background.estimate,
             targets: self
                 .distances_m
                 .iter()
                 .zip(targets)
-                .map(|(&distance_m, run)| TargetRun { distance_m, run })
+                .enumerate()
+                .map(|(k, (&distance_m, run))| TargetRun { distance_m, run, blocked: background.blocked(k) })
                 .collect(),
         })
     }
 
     /// Where a point stands against its target error.
-    fn status(&self, target: &RayEstimate, background: &RayEstimate) -> Status {
-        let (a, b) = (target.total, background.total);
-        let Some(c) =
-            (LineOfSightEstimate { with_target: *target, background: *background, blocked: None }).contrast()
-        else {
+    fn status(&self, target: &RayEstimate, background: &BackgroundRun, k: usize) -> Status {
+        let blocked = background.blocked(k);
+        let los = LineOfSightEstimate { with_target: *target, background: background.estimate, blocked };
+        let Some(c) = los.contrast() else {
             // No background light: there is no contrast to estimate better.
             return Status { met: true, tolerance: 0.0, target_term: 0.0, background_term: 0.0 };
         };
         let tolerance = self.effort.tolerance(c.mean).unwrap_or(f64::INFINITY);
-        Status {
-            met: c.stderr <= tolerance,
-            tolerance,
-            target_term: a.stderr / b.mean,
-            background_term: a.mean / b.mean * b.relative_error(),
-        }
+        let b = background.estimate.total;
+        let (target_term, background_term) = match blocked {
+            // C = (L_T − D) / L_b: the target's run gives L_T, the background's D and L_b.
+            Some(_) => {
+                let target_term = target.target.stderr / b.mean;
+                (target_term, (c.stderr.powi(2) - target_term.powi(2)).max(0.0).sqrt())
+            }
+            None => {
+                let a = target.total;
+                (a.stderr / b.mean, a.mean / b.mean * b.relative_error())
+            }
+        };
+        Status { met: c.stderr <= tolerance, tolerance, target_term, background_term }
     }
 }
 
@@ -444,10 +473,10 @@ fn transport_point(solution: &Solution, k: usize, fraction: f64, scene: &Scene, 
     let t = &solution.targets[k];
     let scale = fraction / solution.fraction;
     let s = |e: Estimate| Estimate { mean: scale * e.mean, stderr: scale * e.stderr };
-    let c = (LineOfSightEstimate { with_target: t.run, background: solution.background, blocked: None })
-        .contrast();
+    let los = LineOfSightEstimate { with_target: t.run, background: solution.background, blocked: t.blocked };
+    let c = los.contrast();
     let l2e = scene.camera.luminance_to_illuminance();
-    let (lt, path, bg) = (s(t.run.target), s(t.run.path), s(solution.background.total));
+    let (lt, path, bg) = (s(los.target_luminance()), s(los.path_luminance()), s(solution.background.total));
     let tolerance = c.and_then(|c| effort.tolerance(c.mean));
     PointRow {
         uwllf_version: env!("CARGO_PKG_VERSION"),

@@ -22,6 +22,7 @@ use serde::{Deserialize, Serialize};
 pub use assembly::Suite;
 pub use run::{
     ConfigurationRun, Failure, Outcome, Prepared, SuiteDir, prepare, record_failure, run_configuration,
+    run_configuration_until,
 };
 pub use tables::{ReadingSummary, SUITE_COLUMNS, ScenarioSummary, SuiteRow, Summary, Tally, Worst};
 

@@ -93,8 +93,19 @@ impl Prepared {
 
     /// Runs the check; `progress(done, note)` counts the paths traced so far. Writes nothing.
     pub fn run(&self, o: &SuiteOptions, progress: &(dyn Fn(u64, &str) + Sync)) -> Result<ConfigurationRun> {
+        self.run_until(o, progress, &|| false)
+    }
+
+    /// [`Prepared::run`] that ends with [`Error::Cancelled`] after the round of paths in which
+    /// `cancelled()` turns true (the Python module's Ctrl-C).
+    pub fn run_until(
+        &self,
+        o: &SuiteOptions,
+        progress: &(dyn Fn(u64, &str) + Sync),
+        cancelled: &(dyn Fn() -> bool + Sync),
+    ) -> Result<ConfigurationRun> {
         let start = Instant::now();
-        let Checked { rows, models, detection } = self.check(o).run(progress)?;
+        let Checked { rows, models, detection } = self.check(o).run_until(progress, cancelled)?;
         let water = &models[0].scene().water;
         Ok(ConfigurationRun {
             uwllf_version: env!("CARGO_PKG_VERSION").into(),
@@ -250,13 +261,27 @@ pub fn run_configuration(
     o: &SuiteOptions,
     progress: &(dyn Fn(u64, &str) + Sync),
 ) -> Result<Outcome> {
+    run_configuration_until(dir, c, o, progress, &|| false)
+}
+
+/// [`run_configuration`] that ends with [`Error::Cancelled`] after the round of paths in which
+/// `cancelled()` turns true; a cancelled configuration writes nothing and stays pending (it is
+/// not a failure of the configuration).
+pub fn run_configuration_until(
+    dir: &Path,
+    c: &Configuration,
+    o: &SuiteOptions,
+    progress: &(dyn Fn(u64, &str) + Sync),
+    cancelled: &(dyn Fn() -> bool + Sync),
+) -> Result<Outcome> {
     check_claimed(dir, o)?;
-    let run = prepare(c, o).and_then(|p| p.run(o, progress));
+    let run = prepare(c, o).and_then(|p| p.run_until(o, progress, cancelled));
     match run {
         Ok(run) => {
             write_run(dir, &run)?;
             Ok(Outcome::Done(Box::new(run)))
         }
+        Err(Error::Cancelled) => Err(Error::Cancelled),
         Err(e) => Ok(Outcome::Failed(write_failure(dir, c, &e.to_string())?)),
     }
 }
