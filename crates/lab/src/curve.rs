@@ -54,7 +54,7 @@ fn crossing(x0: f64, f0: f64, x1: f64, f1: f64, level: f64) -> f64 {
 
 /// The one detection distance of a curve sampled at distances (sorted, docs/model.md §7):
 /// `points` are `(distance [m], margin)`, the margin non-negative where the target is
-/// detectable (e.g. `min(|C|/C_th, E/E_th) − 1`) and `None` where it is unknown (skipped). The
+/// detectable (e.g. `min(|C|/C_th, E/E_th) − 1`, or its logarithm) and `None` where it is unknown (skipped). The
 /// detection distance is the last detectable distance, moved by linear interpolation of the
 /// margin to its zero towards the next distance where that is undetectable; `None` where no
 /// distance is detectable. [`analyse`] and the Monte Carlo's sampled curves

@@ -257,12 +257,13 @@ impl<'a> LineOfSight<'a> {
     }
 
     /// Under the multiple-scattering model, the part of `L(0, r0)` that the target at `r0` \[m\]
-    /// blocks: at each point in front of it, the lamps' scattered
-    /// light arriving from within the target's angular radius `β = atan(R / (r0 − s))`,
-    /// scattered towards the camera, times the share of that light that comes from beyond the
-    /// target's plane, taken as the transmittance `T(r0 − s, β)` of light leaving the target
-    /// ([`crate::multiple::TargetReturn::beyond`]; docs/multiple-scattering.md §3). Zero under
-    /// Duntley's model.
+    /// blocks: at each point in front of it, the part of the lamps' scattered light arriving
+    /// from within the target's angular radius `β = atan(R / (r0 − s))` that crossed the
+    /// target's plane, scattered towards the camera. That part is the light arriving at the
+    /// target's centre from within `β` (in the water without the target) carried over the gap
+    /// by the transmittance `T(r0 − s, β)` of light leaving the target
+    /// ([`crate::multiple::TargetReturn::beyond`]), and at most all that arrives at the point
+    /// from within `β` (docs/multiple-scattering.md §3). Zero under Duntley's model.
     pub fn target_shadow(&self, r0: f64, target: &crate::multiple::TargetReturn) -> PerLevel {
         if !self.beams.iter().any(|b| b.multiple.is_some()) || !self.water.scatters() {
             return PerLevel::ZERO;
@@ -270,40 +271,43 @@ impl<'a> LineOfSight<'a> {
         let v = self.direction.get();
         let c = self.water.c_per_m();
         let radius_m = target.radius_m();
-        let f = |s: f64| {
-            let p = v * s;
-            let gap = (r0 - s).max(1e-12);
-            let cap = (radius_m / gap).atan();
-            let beyond = target.beyond(gap);
-            let mut out = PerLevel::ZERO;
-            for beam in self.beams {
-                if let Some(m) = &beam.multiple {
-                    let d = p - beam.position_m;
-                    let l = d.length();
-                    if l > 0.0 {
-                        out.add_to(beam.level, beam.intensity_cd * m.emission_within_per_cd(d, l, -v, cap));
-                    }
-                }
-            }
-            out * ((-c * s).exp() * beyond)
-        };
         // The blocked share is concentrated near the target: integrate in u = ln(r0 − s), where
         // it is smooth, by Simpson's rule from a hundredth of the radius (the rest is ∝ gap²).
         let (lo, hi) = ((0.01 * radius_m).min(0.5 * r0).ln(), r0.ln());
         let n = SHADOW_STEPS;
         let h = (hi - lo) / n as f64;
         let mut total = PerLevel::ZERO;
-        for i in 0..=n {
-            let u = lo + i as f64 * h;
-            let gap = u.exp();
-            let w = if i == 0 || i == n {
-                1.0
-            } else if i % 2 == 1 {
-                4.0
-            } else {
-                2.0
-            };
-            total += f(r0 - gap) * (w * gap);
+        for beam in self.beams {
+            let Some(m) = &beam.multiple else { continue };
+            // The lamp's light at the target's centre in the water without it: what arrives
+            // there from beyond its plane, read at every angular radius below.
+            let centre = v * r0 - beam.position_m;
+            let Some(at_target) = m.cap_radiances(centre, centre.length(), -v) else { continue };
+            let mut sum = 0.0;
+            for i in 0..=n {
+                let gap = (lo + i as f64 * h).exp();
+                let s = r0 - gap;
+                let d = v * s - beam.position_m;
+                let l = d.length();
+                if l == 0.0 {
+                    continue;
+                }
+                let cap = (radius_m / gap).atan();
+                // The light arriving here from within the cap that crossed the target's plane:
+                // what arrives at the target's centre from beyond it, carried over the gap by
+                // `T`, and never more than all that arrives here from within the cap.
+                let here = m.emission_within_per_cd(d, l, -v, cap);
+                let through = target.beyond(gap) * at_target.emission_within_per_cd(cap);
+                let w = if i == 0 || i == n {
+                    1.0
+                } else if i % 2 == 1 {
+                    4.0
+                } else {
+                    2.0
+                };
+                sum += w * gap * (-c * s).exp() * here.min(through);
+            }
+            total.add_to(beam.level, beam.intensity_cd * sum);
         }
         total = total * (h / 3.0);
         total

@@ -331,23 +331,26 @@ impl Row {
 }
 
 /// The detection distance of a sampled curve (docs/model.md §7), the last range where `E ≥ E_th` and
-/// `|C| ≥ C_th`, refined by linear interpolation towards the next, undetectable range;
-/// `shift` moves `|C|` and `E` by so many standard errors (for bounds).
+/// `|C| ≥ C_th`, refined towards the next, undetectable range by linear interpolation of the
+/// logarithm of the margin, `ln min(|C| / C_th, E / E_th)`: far out both fall about
+/// exponentially with range, so this follows the curve between samples an AL or two apart,
+/// where interpolating the margin itself puts the crossing several per cent too far
+/// (docs/multiple-scattering.md §6). `shift` moves `|C|` and `E` by so many standard errors (for
+/// bounds).
 pub fn sampled_dd(points: &[CurveSample], e_th: f64, c_th: f64, shift: Shift) -> Option<f64> {
     let margins: Vec<(f64, Option<f64>)> =
         points.iter().map(|r| (r.range_m, margin(r, e_th, c_th, shift))).collect();
     uwllf_lab::curve::detection_distance(&margins)
 }
 
-/// How far the Monte Carlo values at `r` are above both thresholds (the smaller relative
-/// margin; negative: undetectable), `|C|` and `E` moved by `shift`.
+/// How far the values at `r` are above both thresholds: the logarithm of the smaller ratio
+/// (negative: undetectable; −∞ where `|C|` or `E`, moved by `shift`, is not positive).
 fn margin(r: &CurveSample, e_th: f64, c_th: f64, shift: Shift) -> Option<f64> {
     let c = r.contrast?;
     let e = r.e_lx;
-    Some(
-        ((c.mean.abs() + shift.contrast * c.stderr) / c_th - 1.0)
-            .min((e.mean + shift.energy * e.stderr) / e_th - 1.0),
-    )
+    let ratio =
+        ((c.mean.abs() + shift.contrast * c.stderr) / c_th).min((e.mean + shift.energy * e.stderr) / e_th);
+    Some(if ratio > 0.0 { ratio.ln() } else { f64::NEG_INFINITY })
 }
 
 /// The detection distance of a Monte Carlo curve sampled at ranges (sorted), with the
@@ -441,7 +444,7 @@ impl Detection {
             beyond_last_range: sampled.beyond_last_range,
             last_range_m: last.range_m,
             monte_carlo_note: format!(
-                "interpolated between the {} sampled ranges; low/high: |C| moved by ∓{SIGMAS} standard errors",
+                "interpolated in the logarithm of the margin between the {} sampled ranges; low/high: |C| moved by ∓{SIGMAS} standard errors",
                 rows.len()
             ),
         })
@@ -775,6 +778,35 @@ pub fn cell(x: f64) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_sampled_detection_distance_follows_an_exponential_curve_between_samples() {
+        // X-Val: C = 4 e^{−1.5 r} crosses C_th = 0.1 at r = ln(40) / 1.5 = 2.4593 m; sampled
+        // 1 m apart, as the suite samples in AL. E stays far above its threshold.
+        let exact = 40f64.ln() / 1.5;
+        let points: Vec<CurveSample> = (1..=5)
+            .map(|r| {
+                let r = f64::from(r);
+                CurveSample {
+                    range_m: r,
+                    contrast: Some(Estimate { mean: 4.0 * (-1.5 * r).exp(), stderr: 0.0 }),
+                    e_lx: Estimate { mean: 1.0, stderr: 0.0 },
+                }
+            })
+            .collect();
+        let dd = sampled_dd(&points, 1e-3, 0.1, Shift::default()).unwrap();
+        assert!((dd - exact).abs() < 1e-12, "{dd} vs {exact}");
+        // Interpolating the margin itself would have put it at 2.64 m, 7 % too far.
+        let (c2, c3) = (4.0 * (-3.0f64).exp(), 4.0 * (-4.5f64).exp());
+        let linear = 2.0 + (c2 / 0.1 - 1.0) / (c2 / 0.1 - c3 / 0.1);
+        assert!(linear / exact - 1.0 > 0.07, "{linear}");
+        // A contrast moved below zero by its error is undetectable; the crossing stays at the
+        // last detectable sample.
+        let mut low = points.clone();
+        low[2].contrast = Some(Estimate { mean: 0.05, stderr: 0.1 });
+        let shifted = sampled_dd(&low, 1e-3, 0.1, Shift { contrast: -2.0, energy: 0.0 }).unwrap();
+        assert_eq!(shifted, 2.0);
+    }
 
     #[test]
     fn a_run_to_a_precision_asks_for_what_its_error_predicts_up_to_the_cap() {

@@ -24,6 +24,7 @@ use std::sync::{Arc, OnceLock};
 use uwllf_optics::{Cone, Vec3};
 
 use super::azimuth::{Azimuthal, CellWeight, Quantity, add_arc};
+use super::forward_share::ForwardShare;
 use super::green::{
     CHI_NODES, PHI_NODES, PencilField, SHADOW_CAPS_RAD, TAU_CELLS, chi_node_rad, phi_node_rad,
 };
@@ -193,23 +194,33 @@ impl LampField {
             return 0.0;
         }
         let Some(at) = self.locate(d, l, out) else { return 0.0 };
-        let share = self.pencil.forward_share();
-        let radiance = |k: usize| match k {
-            3 => self.read(Quantity::Emission, &at),
-            k => {
-                let f = share.tallied_at_cap(k);
-                if f > 0.0 { self.read(Quantity::Shadow(k), &at) / f } else { 0.0 }
-            }
-        };
-        let caps = [SHADOW_CAPS_RAD[0], SHADOW_CAPS_RAD[1], SHADOW_CAPS_RAD[2], std::f64::consts::PI];
-        let mean = if cap_rad <= caps[0] {
-            radiance(0)
-        } else {
-            let (k, f) = bracket(&caps, cap_rad);
-            (1.0 - f) * radiance(k) + if f > 0.0 { f * radiance(k + 1) } else { 0.0 }
-        };
         let c3 = self.c * self.c * self.c;
-        c3 * mean * share.within(cap_rad)
+        // Only the caps the angle falls between, and the whole emission, are read.
+        c3 * within_cap(cap_rad, self.pencil.forward_share(), |k| self.cap_radiance(k, &at))
+    }
+
+    /// `E_k / F̄_k` of cap `k` at `at` (the whole emission for `k = 3`, the cap of π).
+    fn cap_radiance(&self, k: usize, at: &Located) -> f64 {
+        match k {
+            3 => self.read(Quantity::Emission, at),
+            k => {
+                let f = self.pencil.forward_share().tallied_at_cap(k);
+                if f > 0.0 { self.read(Quantity::Shadow(k), at) / f } else { 0.0 }
+            }
+        }
+    }
+
+    /// The caps' mean radiances at `d`, `l` towards `out`, read once for
+    /// [`CapRadiances::emission_within_per_cd`] at as many caps as needed (the target's shadow
+    /// reads the light at the target's centre at every angular radius of its integral).
+    pub fn cap_radiances(&self, d: Vec3, l: f64, out: Vec3) -> Option<CapRadiances<'_>> {
+        let at = self.locate(d, l, out)?;
+        let c = self.c;
+        Some(CapRadiances {
+            radiance: [0, 1, 2, 3].map(|k| self.cap_radiance(k, &at)),
+            c3: c * c * c,
+            share: self.pencil.forward_share(),
+        })
     }
 
     /// Scattered light's irradiance \[lx/cd\] on a surface at `d`, `l` facing `normal` (a unit
@@ -317,6 +328,41 @@ pub(super) fn node(x: f64, n: usize) -> (usize, f64) {
     // on the baseline x86-64 target).
     let k = (x.max(0.0) as usize).min(n - 2);
     (k, (x - k as f64).clamp(0.0, 1.0))
+}
+
+/// One point's light within the pencil table's caps ([`LampField::cap_radiances`]).
+#[derive(Debug, Clone, Copy)]
+pub struct CapRadiances<'a> {
+    /// `E_k / F̄_k` at the three caps, and the whole emission (the cap of π).
+    radiance: [f64; 4],
+    c3: f64,
+    share: &'a ForwardShare,
+}
+
+impl CapRadiances<'_> {
+    /// [`LampField::emission_within_per_cd`] at this point, within `cap_rad`.
+    pub fn emission_within_per_cd(&self, cap_rad: f64) -> f64 {
+        if cap_rad <= 0.0 {
+            return 0.0;
+        }
+        self.c3 * within_cap(cap_rad, self.share, |k| self.radiance[k])
+    }
+}
+
+/// The emission within `cap_rad` \[per c³\] from the caps' mean radiances `radiance(k)`
+/// ([`LampField::emission_within_per_cd`]): never more than the whole emission `radiance(3)`
+/// (the radiances, read against the tallied shares `F̄_k` and interpolated, can give more at
+/// wide caps).
+#[inline]
+fn within_cap(cap_rad: f64, share: &ForwardShare, radiance: impl Fn(usize) -> f64) -> f64 {
+    let caps = [SHADOW_CAPS_RAD[0], SHADOW_CAPS_RAD[1], SHADOW_CAPS_RAD[2], std::f64::consts::PI];
+    let mean = if cap_rad <= caps[0] {
+        radiance(0)
+    } else {
+        let (k, f) = bracket(&caps, cap_rad);
+        (1.0 - f) * radiance(k) + if f > 0.0 { f * radiance(k + 1) } else { 0.0 }
+    };
+    (mean * share.within(cap_rad)).min(radiance(3))
 }
 
 /// The cell `i` and fraction `f` with `x` between `nodes[i]` and `nodes[i + 1]`; clamped to the
