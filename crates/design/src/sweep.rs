@@ -596,11 +596,12 @@ mod tests {
             }
             let points: usize = map.scans.iter().map(|s| s.ranges_m.len()).sum();
             // Measured: at most 2.2 mm (duntley) and 2.8 mm (multiple) apart, no cell detectable in
-            // one and not the other, the same threshold ending each, on 938 and 956 of the
-            // 6180 scan points.
+            // one and not the other, the same threshold ending each, on 938 and 1420 of the
+            // 6180 scan points (956 before the shadow read the light at the target's centre,
+            // 2026-12-24): under a quarter of the fine scan's.
             assert!(worst < 5e-3, "{scattering:?}: detection distances up to {worst} m off the fine scan's");
             assert_eq!((missed, limit_differs), (0, 0), "{scattering:?}");
-            assert!(points * 5 < 6 * ranges.len(), "{scattering:?}: {points} points");
+            assert!(points * 4 < 6 * ranges.len(), "{scattering:?}: {points} points");
         }
     }
 
