@@ -282,7 +282,12 @@ impl<'a> LineOfSight<'a> {
             // The lamp's light at the target's centre in the water without it: what arrives
             // there from beyond its plane, read at every angular radius below.
             let centre = v * r0 - beam.position_m;
-            let Some(at_target) = m.cap_radiances(centre, centre.length(), -v) else { continue };
+            let at_lamp = centre.length();
+            // A target centred on the lamp itself: no direction from the lamp to read.
+            if at_lamp == 0.0 {
+                continue;
+            }
+            let Some(at_target) = m.cap_radiances(centre, at_lamp, -v) else { continue };
             let mut sum = 0.0;
             for i in 0..=n {
                 let gap = (lo + i as f64 * h).exp();
