@@ -177,8 +177,6 @@ pub trait Accumulate: Default + Send {
     fn add(&mut self, sample: &Self::Sample);
     /// Adds another run's sums.
     fn merge(&mut self, other: &Self);
-    /// Samples summed.
-    fn samples(&self) -> u64;
 }
 
 impl Accumulate for Sums {
@@ -190,10 +188,6 @@ impl Accumulate for Sums {
 
     fn merge(&mut self, other: &Self) {
         Sums::merge(self, other);
-    }
-
-    fn samples(&self) -> u64 {
-        self.n
     }
 }
 

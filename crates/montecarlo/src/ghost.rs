@@ -22,6 +22,7 @@
 use uwllf_optics::{Board, Ray, Vec3};
 
 use crate::estimate::{Accumulate, Estimate, Sums};
+use crate::scene::McScene;
 use crate::tracer::Tally;
 
 /// The most boards one run can hold as ghosts (the bits of a path's crossed set).
@@ -81,6 +82,12 @@ impl Ghost {
         let l = to.length();
         l > 0.0 && self.crossing_from(a, to * (1.0 / l)).is_some_and(|t| t < l * (1.0 - 1e-12))
     }
+}
+
+/// The ghosts of the boards of `scenes`, one a scene, in order; none unless every scene has a
+/// board (a run then pairs nothing).
+pub fn ghosts_of(scenes: &[McScene]) -> Vec<Ghost> {
+    scenes.iter().map(|s| s.board().map(Ghost::of)).collect::<Option<Vec<_>>>().unwrap_or_default()
 }
 
 /// One path's tally with the light each ghost would have blocked \[cd/m²\].
@@ -145,10 +152,6 @@ impl Accumulate for GhostSums {
             self.blocked_sq[k] += o.blocked_sq[k];
             self.blocked_total[k] += o.blocked_total[k];
         }
-    }
-
-    fn samples(&self) -> u64 {
-        self.sums.n
     }
 }
 

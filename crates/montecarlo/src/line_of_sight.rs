@@ -23,7 +23,7 @@ use crate::estimate::Accumulate;
 use crate::estimate::{
     Cancelled, Estimate, Sums, never_cancelled, run_samples, run_samples_until, run_until,
 };
-use crate::ghost::{Blocked, Ghost, GhostSums, MAX_GHOSTS};
+use crate::ghost::{Blocked, Ghost, GhostSums, MAX_GHOSTS, ghosts_of};
 use crate::light_tracing::{Split, combined_until};
 use crate::scene::McScene;
 use crate::tracer::{TraceSettings, Tracer};
@@ -158,12 +158,12 @@ impl BackgroundRun {
         stream: u64,
         mut report: impl FnMut(u64, u64, &Sums) -> ControlFlow<()>,
     ) -> Result<Self, Cancelled> {
+        let passes = Self::passes_for(estimator, ghosts.len());
         if ghosts.is_empty() || estimator != Estimator::Backward {
             let estimate =
                 estimator.estimate_until(open, settings, direction, samples, seed, stream, report)?;
             return Ok(BackgroundRun { estimate, runs: Vec::new() });
         }
-        let passes = ghosts.len().div_ceil(MAX_GHOSTS) as u64;
         let runs = ghosts
             .chunks(MAX_GHOSTS)
             .enumerate()
@@ -179,6 +179,15 @@ impl BackgroundRun {
     /// How many times the run traced its paths (once a [`MAX_GHOSTS`] boards).
     pub fn passes(&self) -> u64 {
         (self.runs.len() as u64).max(1)
+    }
+
+    /// How many times a run of `estimator` noting `boards` ghosts traces its paths: once a
+    /// [`MAX_GHOSTS`] boards under backward tracing, else once.
+    pub fn passes_for(estimator: Estimator, boards: usize) -> u64 {
+        match estimator {
+            Estimator::Backward => boards.div_ceil(MAX_GHOSTS).max(1) as u64,
+            Estimator::Combined(_) => 1,
+        }
     }
 
     /// This run and `other`, a run of the same ghosts in another stream, as one.
@@ -353,38 +362,21 @@ impl LineOfSightEstimate {
         let background_report = |done, total, s: &Sums| {
             report(total + done, 2 * total, RayEstimate::from_sums(s).total.relative_error())
         };
-        let back_stream = stream ^ BACKGROUND_STREAM;
-        Ok(match (estimator, scene.board()) {
-            (Estimator::Backward, Some(board)) => {
-                let ghosts = [Ghost::of(board)];
-                let sums = open_run_until(
-                    &open,
-                    settings,
-                    direction,
-                    &ghosts,
-                    samples,
-                    seed,
-                    back_stream,
-                    background_report,
-                )?;
-                LineOfSightEstimate {
-                    with_target,
-                    background: RayEstimate::from_sums(&sums.sums),
-                    blocked: Some(sums.blocked(0)),
-                }
-            }
-            _ => {
-                let background = estimator.estimate_until(
-                    &open,
-                    settings,
-                    direction,
-                    samples,
-                    seed,
-                    back_stream,
-                    background_report,
-                )?;
-                LineOfSightEstimate { with_target, background, blocked: None }
-            }
+        let background = BackgroundRun::run_until(
+            &open,
+            settings,
+            estimator,
+            direction,
+            &ghosts_of(std::slice::from_ref(scene)),
+            samples,
+            seed,
+            stream ^ BACKGROUND_STREAM,
+            background_report,
+        )?;
+        Ok(LineOfSightEstimate {
+            with_target,
+            background: background.estimate,
+            blocked: background.blocked(0),
         })
     }
 

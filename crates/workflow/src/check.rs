@@ -14,8 +14,8 @@ use serde::{Deserialize, Serialize};
 use uwllf_model::{Evaluation, Model, ModelOptions, Scattering, Spread};
 use uwllf_montecarlo::Estimate;
 use uwllf_montecarlo::McScene;
-use uwllf_montecarlo::ghost::{Ghost, MAX_GHOSTS};
-use uwllf_montecarlo::line_of_sight::{BACKGROUND_STREAM, BackgroundRun, Estimator, RayEstimate};
+use uwllf_montecarlo::ghost::ghosts_of;
+use uwllf_montecarlo::line_of_sight::{BACKGROUND_STREAM, BackgroundRun, RayEstimate};
 use uwllf_montecarlo::region::round_stream;
 use uwllf_optics::{Scene, UnitVec3};
 use uwllf_report::num;
@@ -550,11 +550,9 @@ impl Check<'_> {
     pub fn paths(&self) -> u64 {
         let per_run = |n: u64| self.transport.paths_per_run(n);
         let run = |n: u64| per_run(self.precision.map_or(n, |p| p.max_samples.max(n)));
-        // One background run per MAX_GHOSTS ranges under backward tracing (Check::run_until).
-        let backgrounds = match self.transport.estimator() {
-            Ok(Estimator::Backward) => self.ranges_m.len().div_ceil(MAX_GHOSTS).max(1) as u64,
-            _ => 1,
-        };
+        // The background's passes over its paths, one per so many ranges' ghosts.
+        let backgrounds =
+            self.transport.estimator().map_or(1, |e| BackgroundRun::passes_for(e, self.ranges_m.len()));
         backgrounds * run(self.samples)
             + (0..self.ranges_m.len()).map(|k| run(self.samples_at(k))).sum::<u64>()
     }
@@ -622,8 +620,7 @@ impl Check<'_> {
             let mc = mc_scene(&at, Some(board), pool)?;
             at_ranges.push(mc);
         }
-        let ghosts: Vec<Ghost> = at_ranges.iter().filter_map(|mc| mc.board().map(Ghost::of)).collect();
-        let ghosts: &[Ghost] = if ghosts.len() == self.ranges_m.len() { &ghosts } else { &[] };
+        let ghosts = ghosts_of(&at_ranges);
         // Paths traced so far, what the progress counts.
         let mut traced = 0;
         let background_run = |samples: u64, stream: u64, traced: u64, round: u64| {
@@ -632,7 +629,7 @@ impl Check<'_> {
                 trace,
                 estimator,
                 UnitVec3::Z,
-                ghosts,
+                &ghosts,
                 samples,
                 seed,
                 stream,

@@ -22,7 +22,7 @@ use std::time::Instant;
 use serde::{Deserialize, Serialize};
 use uwllf_lab::curve::{CurvePoint, analyse};
 use uwllf_montecarlo::estimate::{BATCH, mix};
-use uwllf_montecarlo::ghost::{Blocked, Ghost};
+use uwllf_montecarlo::ghost::{Blocked, ghosts_of};
 use uwllf_montecarlo::line_of_sight::{BACKGROUND_STREAM, BackgroundRun, Estimator};
 use uwllf_montecarlo::{Estimate, LineOfSightEstimate, RayEstimate, TraceSettings};
 use uwllf_optics::{Scene, UnitVec3};
@@ -321,15 +321,14 @@ impl Transport<'_> {
                 )
                 .map_err(|_| Error::Cancelled)
         };
-        let ghosts: Vec<Ghost> = boards.iter().filter_map(|mc| mc.board().map(Ghost::of)).collect();
-        let ghosts: &[Ghost] = if ghosts.len() == boards.len() { &ghosts } else { &[] };
+        let ghosts = ghosts_of(&boards);
         let run_background = |paths: u64, round: u64| {
             BackgroundRun::run_until(
                 &open,
                 self.trace,
                 self.estimator,
                 UnitVec3::Z,
-                ghosts,
+                &ghosts,
                 paths,
                 self.seed,
                 stream(divergence_deg, fraction, BACKGROUND_STREAM, round),
