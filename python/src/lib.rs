@@ -28,8 +28,31 @@ pyo3::create_exception!(
     ScenarioError,
     pyo3::exceptions::PyValueError,
     "A scenario that cannot be used: the message names the file (and line), the key, the value \
-     and its unit."
+     and its unit; so do the attributes `origin`, `line`, `key`, `value`, `unit` (None where \
+     not known) and `reason` (the message without the file and key)."
 );
+
+/// `e` as a Python `ScenarioError`, its parts as attributes (`e.key`, `e.value`, `e.unit`), so
+/// a notebook can point at the field without parsing the message.
+pub(crate) fn scenario_error(e: &uwllf_scenario::ScenarioError) -> PyErr {
+    let err = ScenarioError::new_err(e.to_string());
+    Python::attach(|py| {
+        let v = err.value(py);
+        let parts = [
+            ("origin", Some(e.origin.clone().into_pyobject(py)?.into_any())),
+            ("line", e.line.map(|l| l.into_pyobject(py)).transpose()?.map(|l| l.into_any())),
+            ("key", e.key.as_deref().map(|k| k.into_pyobject(py)).transpose()?.map(|k| k.into_any())),
+            ("value", e.value.as_deref().map(|k| k.into_pyobject(py)).transpose()?.map(|k| k.into_any())),
+            ("unit", e.unit.as_deref().map(|k| k.into_pyobject(py)).transpose()?.map(|k| k.into_any())),
+            ("reason", Some(e.message.as_str().into_pyobject(py)?.into_any())),
+        ];
+        for (name, part) in parts {
+            v.setattr(name, part)?;
+        }
+        PyResult::Ok(())
+    })
+    .map_or_else(|set| set, |()| err)
+}
 
 /// A `ValueError` for a bad argument or a request the model refuses (a range out of the
 /// model's domain): `message` names the argument, its value and its unit.

@@ -12,7 +12,7 @@ use uwllf_model::Model;
 use uwllf_scenario::file::{PhaseItem, PhaseSection, PhaseSpec, Uncertain};
 use uwllf_scenario::{DEFAULT_ORIGIN, DEFAULT_SCENARIO, Edit, Loaded, ScenarioError as Error, ScenarioFile};
 
-use crate::{ScenarioError, value_error};
+use crate::{scenario_error, value_error};
 
 /// Name shown for a scenario given as text.
 const TEXT_ORIGIN: &str = "scenario text";
@@ -136,8 +136,7 @@ impl Scenario {
         base_dir: PathBuf,
         changes: Vec<Change>,
     ) -> PyResult<Self> {
-        let s = Scenario::resolve(text, origin, base_dir, changes)
-            .map_err(|e| ScenarioError::new_err(e.to_string()))?;
+        let s = Scenario::resolve(text, origin, base_dir, changes).map_err(|e| scenario_error(&e))?;
         for line in s.loaded.warnings() {
             let message = CString::new(line.replace('\0', "\\0")).expect("NULs replaced");
             PyErr::warn(py, &py.get_type::<pyo3::exceptions::PyUserWarning>(), &message, 1)?;
@@ -185,7 +184,14 @@ impl Scenario {
             // `OSError(errno, strerror, filename)` is the subclass of the errno
             // (`FileNotFoundError`, `PermissionError`) and names the file.
             Some(errno) => pyo3::exceptions::PyOSError::new_err((errno, e.to_string(), origin.clone())),
-            None => ScenarioError::new_err(format!("{origin}: cannot read the scenario: {e}")),
+            None => scenario_error(&Error {
+                origin: origin.clone(),
+                line: None,
+                key: None,
+                message: format!("cannot read the scenario: {e}"),
+                value: None,
+                unit: None,
+            }),
         })?;
         let base = path.parent().unwrap_or(Path::new(".")).to_path_buf();
         Scenario::make(py, text.into(), origin, base, Vec::new())

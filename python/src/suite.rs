@@ -14,14 +14,14 @@ use uwllf_workflow::suite::{self, Configuration, Outcome, SuiteDir, SuiteOptions
 use uwllf_workflow::transport::EstimatorKind;
 
 use crate::interrupt::interruptible;
-use crate::{ScenarioError, value_error};
+use crate::{scenario_error, value_error};
 
 /// The library's error as Python sees it: `ScenarioError` for a scenario that cannot be read,
 /// `OSError` for a file, `ValueError` for everything a caller can fix by changing arguments
 /// (an option, the suite, the output directory), `RuntimeError` for the rest.
 pub(crate) fn py_error(e: Error) -> PyErr {
     match e {
-        Error::Scenario(s) => ScenarioError::new_err(s.to_string()),
+        Error::Scenario(s) => scenario_error(&s),
         Error::Io { .. } | Error::Record { .. } => pyo3::exceptions::PyOSError::new_err(e.to_string()),
         Error::InvalidOption(_) | Error::Suite(_) | Error::OutputDir(_) | Error::Input(_) => value_error(e),
         e => pyo3::exceptions::PyRuntimeError::new_err(e.to_string()),

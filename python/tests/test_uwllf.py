@@ -254,6 +254,26 @@ def test_bad_scenarios_raise_scenario_error_naming_key_value_unit(default, chang
     assert isinstance(e.value, ValueError)
 
 
+SCENARIO_ERROR_FIELDS = [
+    # (change, key (its start), value, unit)
+    (lambda s: s.with_water(c_per_m=-1.5), "water.c_per_m", "-1.5", "1/m"),
+    (lambda s: s.with_water(albedo=1.5), "water.albedo", "1.5", "1"),
+    (lambda s: s.with_source(0, divergence_rad=-0.1), "sources[0].divergence_rad", "-0.1", "rad"),
+    (lambda s: s.with_water(phase="murky"), "water.phase", "murky", "1"),
+    (lambda s: uwllf.Scenario.from_toml("schema_version = 1\n[water]\nc_per_m = 'x'\n"), "water.c_per_m", None, None),
+]
+
+
+@pytest.mark.parametrize("change,key,value,unit", SCENARIO_ERROR_FIELDS)
+def test_scenario_error_names_key_value_and_unit_as_attributes(default, change, key, value, unit):
+    with pytest.raises(uwllf.ScenarioError) as e:
+        change(default)
+    assert e.value.key.startswith(key), e.value.key
+    assert (e.value.value, e.value.unit) == (value, unit), str(e.value)
+    assert e.value.reason in str(e.value) and e.value.origin in str(e.value)
+    assert e.value.line is None or e.value.line >= 1
+
+
 BAD_ARGUMENTS = [
     (lambda s: s.with_source(3, intensity_cd=1.0), ValueError, "no source 3"),
     (lambda s: s.with_source(-1, intensity_cd=1.0), ValueError, "no source -1"),

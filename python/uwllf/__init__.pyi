@@ -10,7 +10,20 @@ __version__: str
 
 class ScenarioError(ValueError):
     """A scenario that cannot be used: the message names the file (and line), the key, the
-    value and its unit."""
+    value and its unit; so do the attributes (``None`` where not known)."""
+
+    origin: str
+    """The file, or ``embedded default``."""
+    line: Optional[int]
+    """The 1-based line of the key in the file."""
+    key: Optional[str]
+    """The key (``water.c_per_m``; ``… (set by with_water(c_per_m=…))`` for a change)."""
+    value: Optional[str]
+    """The value refused, as the message shows it (``-1.5``, ``(0, 0, 2000)``, ``XYZ``)."""
+    unit: Optional[str]
+    """Its unit (``1/m``, ``deg``; ``1`` for a pure number or a name)."""
+    reason: str
+    """What is wrong, without the file and the key."""
 
 class Scenario:
     """A resolved scenario file (docs/scenario.md), every default filled in. Immutable: the

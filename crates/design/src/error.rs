@@ -63,6 +63,22 @@ pub enum Error {
     },
 }
 
+impl Error {
+    /// The value refused, as the message shows it, and its unit (`1` for a count), where one
+    /// value is at fault (`uwllf_optics::Error::given`).
+    pub fn given(&self) -> Option<(String, &'static str)> {
+        match self {
+            Error::Model(m) => m.given(),
+            Error::Optics(o) => o.given(),
+            Error::NotPositive { value, unit, .. } => Some((value.to_string(), unit)),
+            Error::OutOfRange(o) => Some(o.given()),
+            Error::SweepSize { count, .. } => Some((count.to_string(), "1")),
+            Error::TooManyUnits { units, .. } => Some((units.to_string(), "1")),
+            _ => None,
+        }
+    }
+}
+
 pub(crate) fn positive(quantity: &'static str, value: f64, unit: &'static str) -> Result<f64, Error> {
     if value.is_finite() && value > 0.0 {
         Ok(value)

@@ -109,6 +109,24 @@ pub enum Error {
     Cancelled,
 }
 
+impl Error {
+    /// The value refused, as the message shows it, and its unit (`1` for a count), where one
+    /// value is at fault (`uwllf_optics::Error::given`).
+    pub fn given(&self) -> Option<(String, &'static str)> {
+        match self {
+            Error::Optics(o) => o.given(),
+            Error::NotPositive { value, unit, .. } => Some((value.to_string(), unit)),
+            Error::TooFar { value_m, .. } => Some((format!("{value_m:e}"), "m")),
+            Error::TargetAtSource { range_m, .. } => Some((range_m.to_string(), "m")),
+            Error::LevelBoundaries { value_al, .. } => Some((value_al.to_string(), "AL")),
+            Error::TooManyPoints { count, .. } | Error::TooFewPoints { count, .. } => {
+                Some((count.to_string(), "1"))
+            }
+            _ => None,
+        }
+    }
+}
+
 /// "point" or "points", for `count`.
 fn points(count: u64) -> &'static str {
     if count == 1 { "point" } else { "points" }

@@ -96,6 +96,31 @@ pub enum Error {
     Phase(#[from] PhaseError),
 }
 
+impl OutOfRange {
+    /// The value refused, as the message shows it, and its unit.
+    pub fn given(&self) -> (String, &'static str) {
+        (self.value.to_string(), self.unit)
+    }
+}
+
+impl Error {
+    /// The value refused, as the message shows it, and its unit (`1` for a pure number),
+    /// where one value is at fault: for a caller (the scenario reader, a binding) that
+    /// reports them as fields beside the message.
+    pub fn given(&self) -> Option<(String, &'static str)> {
+        match self {
+            Error::NotPositive { value, unit, .. } | Error::Negative { value, unit, .. } => {
+                Some((value.to_string(), unit))
+            }
+            Error::OutOfRange(o) => Some(o.given()),
+            Error::NonFiniteVector { x, y, z, .. } => Some((format!("({x}, {y}, {z})"), "m")),
+            Error::PulseLongerThanPeriod { width_s, .. } => Some((width_s.to_string(), "s")),
+            Error::Phase(p) => p.given(),
+            _ => None,
+        }
+    }
+}
+
 /// Checks that `value` is finite and strictly positive.
 pub(crate) fn positive(quantity: &'static str, value: f64, unit: &'static str) -> Result<f64, Error> {
     if value.is_finite() && value > 0.0 {

@@ -256,6 +256,22 @@ pub enum PhaseError {
 }
 
 impl PhaseError {
+    /// The parameter refused and its unit (`1`: all are pure numbers), where one is at fault.
+    pub fn given(&self) -> Option<(String, &'static str)> {
+        match self {
+            PhaseError::AsymmetryOutOfRange { g: v }
+            | PhaseError::RefractiveIndexOutOfRange { n: v }
+            | PhaseError::JungeSlopeOutOfRange { junge_slope: v }
+            | PhaseError::BackscatterFractionOutOfRange { backscatter_fraction: v } => {
+                Some((v.to_string(), "1"))
+            }
+            PhaseError::UnknownWater { name } => Some((name.clone(), "1")),
+            _ => None,
+        }
+    }
+}
+
+impl PhaseError {
     /// The 0-based table point an error of [`Tabulated::new`] is about, if any.
     fn point_index(&self) -> Option<usize> {
         match self {

@@ -60,6 +60,11 @@ pub struct ScenarioError {
     pub key: Option<String>,
     /// What is wrong, with the value and its unit.
     pub message: String,
+    /// The value refused, as the message shows it, where one value is at fault (`-1.5`,
+    /// `(0, 0, 2000)`, `turbid`).
+    pub value: Option<String>,
+    /// The value's unit (`1/m`, `deg`; `1` for a pure number or a name), where it has one.
+    pub unit: Option<String>,
 }
 
 impl fmt::Display for ScenarioError {

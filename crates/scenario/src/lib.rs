@@ -61,6 +61,8 @@ pub fn load_edited(path: Option<&Path>, edit: &Edit) -> Result<Loaded, ScenarioE
                 line: None,
                 key: None,
                 message: format!("cannot read the scenario: {e}"),
+                value: None,
+                unit: None,
             })?;
             let base = p.parent().unwrap_or(Path::new("."));
             parse_edited(&text, &origin, base, edit)
@@ -104,6 +106,8 @@ pub fn parse_edited(text: &str, origin: &str, base_dir: &Path, edit: &Edit) -> R
         line: e.span().map(|s| error::line_of(text, s.start)),
         key: e.span().and_then(|s| error::key_at(text, s.start)).map(|k| error::printable(&k, MESSAGE_CHARS)),
         message: error::printable(e.message().trim(), MESSAGE_CHARS),
+        value: None,
+        unit: None,
     })?;
     if let Some(apply) = edit.apply {
         apply(&mut file);
@@ -122,6 +126,8 @@ pub fn parse_edited(text: &str, origin: &str, base_dir: &Path, edit: &Edit) -> R
                 None => key.clone(),
             }),
             message: error::printable(&e.message, MESSAGE_CHARS),
+            value: e.value.map(|v| error::printable(&v, MESSAGE_CHARS)),
+            unit: e.unit,
         }
     })?;
     Ok(Loaded { origin: origin.to_string(), resolved })
@@ -152,6 +158,43 @@ mod tests {
         let text = format!("#\na = {{{}\nti }}\n[n", ".".repeat(80));
         let err = parse(&text, "fuzz.toml", Path::new(".")).unwrap_err();
         assert_eq!(err.line, Some(3), "{err}");
+    }
+
+    #[test]
+    fn errors_name_the_value_and_its_unit_as_fields() {
+        // A binding (Python's `ScenarioError.value`, `.unit`) reads them without parsing the
+        // message; the message still says the same.
+        let cases = [
+            ("c_per_m = 1.3725490196078431", "c_per_m = -1.5", "water.c_per_m", Some(("-1.5", "1/m"))),
+            ("albedo = 0.8328767123287671", "albedo = 1.5", "water.albedo", Some(("1.5", "1"))),
+            (
+                "divergence_rad = 0.14",
+                "divergence_rad = 4.0",
+                "sources[0].divergence_rad",
+                Some(("4", "rad")),
+            ),
+            ("intensity_cd = 2.24e5", "intensity_cd = nan", "sources[0].intensity_cd", Some(("NaN", "cd"))),
+            ("level = \"RDLF\"", "level = \"XYZ\"", "sources[0].level", Some(("XYZ", "1"))),
+            (
+                "position_m = [1.35, 0.0, 0.0]",
+                "position_m = [1.35, 0.0, 5e3]",
+                "sources[0].position_m",
+                Some(("(1.35, 0, 5000)", "m")),
+            ),
+            ("unit_intensity_cd = 3.28e4", "unit_intensity_cd = -1.0", "design", Some(("-1", "cd"))),
+            ("[target]", "[target]\nbogus = 1", "target", None),
+        ];
+        for (from, to, key, given) in cases {
+            assert!(DEFAULT_SCENARIO.contains(from), "{from}");
+            let text = DEFAULT_SCENARIO.replacen(from, to, 1);
+            let e = parse(&text, "t.toml", Path::new(".")).unwrap_err();
+            assert!(e.key.as_deref().is_some_and(|k| k.starts_with(key)), "{to}: {e}");
+            let got = e.value.as_deref().zip(e.unit.as_deref());
+            assert_eq!(got, given, "{to}: {e}");
+            if let Some((value, _)) = given {
+                assert!(e.message.contains(value), "{to}: {e}");
+            }
+        }
     }
 
     #[test]

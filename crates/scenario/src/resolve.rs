@@ -30,10 +30,24 @@ pub struct KeyError {
     pub key: KeyPath,
     /// What is wrong.
     pub message: String,
+    /// The value refused, as the message shows it, where one value is at fault.
+    pub value: Option<String>,
+    /// Its unit (`1` for a pure number), where the value is a quantity.
+    pub unit: Option<String>,
+}
+
+impl KeyError {
+    /// This error naming the value it refused, `value` of `unit` (`""` or `"1"`: a pure
+    /// number), as fields beside the message.
+    fn refusing(mut self, value: impl Into<String>, unit: &str) -> Self {
+        self.value = Some(value.into());
+        self.unit = Some(if unit.is_empty() { "1".to_string() } else { unit.to_string() });
+        self
+    }
 }
 
 fn err(key: KeyPath, message: impl Into<String>) -> KeyError {
-    KeyError { key, message: message.into() }
+    KeyError { key, message: message.into(), value: None, unit: None }
 }
 
 /// A library error at the table `at`, keyed by the quantity it names.
@@ -55,7 +69,16 @@ fn lib(at: &KeyPath, e: uwllf_optics::Error) -> KeyError {
         Some(q) => at.key(q),
         None => at.clone(),
     };
-    err(key, e.to_string())
+    named(key, e.to_string(), e.given())
+}
+
+/// A library's error (optics, model, design, phase) at `key`, with the value and unit it
+/// names as fields.
+fn named(key: KeyPath, message: String, given: Option<(String, &str)>) -> KeyError {
+    match given {
+        Some((value, unit)) => err(key, message).refusing(value, unit),
+        None => err(key, message),
+    }
 }
 
 fn one_of<T: Copy>(
@@ -77,7 +100,8 @@ fn positive(at: KeyPath, v: f64, unit: &str) -> Result<f64, KeyError> {
     } else if v.is_nan() {
         Err(nan(at, unit))
     } else {
-        Err(err(at, format!("must be positive and finite, got {}{}", g(v), suffix(unit))))
+        Err(err(at, format!("must be positive and finite, got {}{}", g(v), suffix(unit)))
+            .refusing(g(v), unit))
     }
 }
 
@@ -153,7 +177,7 @@ fn suffix(unit: &str) -> String {
 
 /// A NaN where a number of `unit` belongs.
 fn nan(at: KeyPath, unit: &str) -> KeyError {
-    err(at, format!("must be a finite number, got NaN{}", suffix(unit)))
+    err(at, format!("must be a finite number, got NaN{}", suffix(unit))).refusing("NaN", unit)
 }
 
 /// `v` in the closed interval [`lo`, `hi`] of `unit`.
@@ -164,7 +188,7 @@ fn within(at: KeyPath, v: f64, (lo, hi): (f64, f64), unit: &str) -> Result<f64, 
         Ok(v)
     } else {
         let u = suffix(unit);
-        Err(err(at, format!("must lie in [{}, {}]{u}, got {}{u}", g(lo), g(hi), g(v))))
+        Err(err(at, format!("must lie in [{}, {}]{u}, got {}{u}", g(lo), g(hi), g(v))).refusing(g(v), unit))
     }
 }
 
@@ -177,15 +201,13 @@ fn divergence(at: KeyPath, rad: f64, given_deg: Option<f64>) -> Result<f64, KeyE
     if rad >= lo && rad < std::f64::consts::PI {
         return Ok(rad);
     }
-    Err(err(
-        at,
-        match given_deg {
-            Some(deg) => {
-                format!("must lie in [{:.4}, 180) deg, got {} deg", lo.to_degrees(), g(deg))
-            }
-            None => format!("must lie in [{}, π) rad, got {} rad", g(lo), g(rad)),
-        },
-    ))
+    Err(match given_deg {
+        Some(deg) => err(at, format!("must lie in [{:.4}, 180) deg, got {} deg", lo.to_degrees(), g(deg)))
+            .refusing(g(deg), "deg"),
+        None => {
+            err(at, format!("must lie in [{}, π) rad, got {} rad", g(lo), g(rad))).refusing(g(rad), "rad")
+        }
+    })
 }
 
 /// A point \[m\] within ±[`bounds::POSITION_M`] on each axis.
@@ -195,7 +217,8 @@ fn point(at: KeyPath, p: [f64; 3]) -> Result<[f64; 3], KeyError> {
         Ok(p)
     } else {
         let [x, y, z] = p.map(g);
-        Err(err(at, format!("must lie within ±{max} m on each axis, got ({x}, {y}, {z}) m")))
+        Err(err(at, format!("must lie within ±{max} m on each axis, got ({x}, {y}, {z}) m"))
+            .refusing(format!("({x}, {y}, {z})"), "m"))
     }
 }
 
@@ -224,14 +247,19 @@ fn text(at: KeyPath, s: &str, max: usize, allow_newlines: bool) -> Result<(), Ke
 /// A count in [`lo`, `hi`].
 fn count<T: Into<u64> + Copy>(at: KeyPath, v: T, lo: u64, hi: u64) -> Result<T, KeyError> {
     let n: u64 = v.into();
-    if (lo..=hi).contains(&n) { Ok(v) } else { Err(err(at, format!("must lie in {lo} to {hi}, got {n}"))) }
+    if (lo..=hi).contains(&n) {
+        Ok(v)
+    } else {
+        Err(err(at, format!("must lie in {lo} to {hi}, got {n}")).refusing(n.to_string(), "1"))
+    }
 }
 
 fn open_deg(at: KeyPath, deg: f64, max_deg: f64) -> Result<f64, KeyError> {
     if deg.is_finite() && deg > 0.0 && deg < max_deg {
         Ok(deg.to_radians())
     } else {
-        Err(err(at, format!("must lie in (0, {max_deg:.2}) deg, got {deg} deg")))
+        Err(err(at, format!("must lie in (0, {max_deg:.2}) deg, got {deg} deg"))
+            .refusing(deg.to_string(), "deg"))
     }
 }
 
@@ -350,7 +378,8 @@ pub fn resolve(file: &ScenarioFile, base_dir: &std::path::Path) -> Result<Resolv
                     if c_range.0 < c_range.1 { " (the least c of the range)" } else { "" },
                     g(k)
                 ),
-            ));
+            )
+            .refusing(g(k), "1/m"));
         }
     };
     let (a_lo, a_hi) = w.albedo.bounds();
@@ -363,7 +392,8 @@ pub fn resolve(file: &ScenarioFile, base_dir: &std::path::Path) -> Result<Resolv
                 } else {
                     format!("must lie in [0, 1), got {}: every water absorbs some light", g(a))
                 },
-            ));
+            )
+            .refusing(g(a), "1"));
         }
     }
     let albedo_range = ordered(at.key("albedo"), a_lo, a_hi, "")?;
@@ -491,7 +521,7 @@ pub fn resolve(file: &ScenarioFile, base_dir: &std::path::Path) -> Result<Resolv
         within(at.key("energy_lx"), energy_lx, bounds::ILLUMINANCE_LX, "lx")?,
         within(at.key("contrast"), contrast, bounds::CONTRAST, "")?,
     )
-    .map_err(|e| err(at.clone(), e.to_string()))?;
+    .map_err(|e| named(at.clone(), e.to_string(), e.given()))?;
     filled.thresholds.energy_lx = Some(energy_lx);
     filled.thresholds.contrast = Some(contrast);
 
@@ -553,7 +583,8 @@ pub fn resolve(file: &ScenarioFile, base_dir: &std::path::Path) -> Result<Resolv
             ),
         ));
     }
-    let detection = DetectionSettings::new(near, max, step).map_err(|e| err(at.clone(), e.to_string()))?;
+    let detection =
+        DetectionSettings::new(near, max, step).map_err(|e| named(at.clone(), e.to_string(), e.given()))?;
     filled.detection.near_range_m = Some(near);
     filled.detection.scan_step_m = Some(step);
 
@@ -563,7 +594,8 @@ pub fn resolve(file: &ScenarioFile, base_dir: &std::path::Path) -> Result<Resolv
             for v in b {
                 within(KeyPath::of(&["levels", "boundaries_al"]), v, (0.0, bounds::LEVEL_AL), "AL")?;
             }
-            Levels::new(b).map_err(|e| err(KeyPath::of(&["levels", "boundaries_al"]), e.to_string()))?
+            Levels::new(b)
+                .map_err(|e| named(KeyPath::of(&["levels", "boundaries_al"]), e.to_string(), e.given()))?
         }
         None => Levels::default(),
     };
@@ -579,13 +611,11 @@ pub fn resolve(file: &ScenarioFile, base_dir: &std::path::Path) -> Result<Resolv
             ));
         }
     };
-    let scattering: uwllf_model::Scattering = file
-        .model
-        .scattering
-        .as_deref()
-        .unwrap_or("multiple")
-        .parse()
-        .map_err(|e: String| err(at.key("scattering"), e))?;
+    let scattering: uwllf_model::Scattering =
+        file.model.scattering.as_deref().unwrap_or("multiple").parse().map_err(|e: String| {
+            let given = file.model.scattering.as_deref().unwrap_or_default();
+            err(at.key("scattering"), e).refusing(given, "1")
+        })?;
     filled.model.scattering = Some(scattering.name().to_string());
     let rel_tol = file.model.rel_tol.unwrap_or(uwllf_model::model::DEFAULT_REL_TOL);
     within(at.key("rel_tol"), rel_tol, bounds::REL_TOL, "")?;
@@ -640,9 +670,11 @@ pub fn resolve(file: &ScenarioFile, base_dir: &std::path::Path) -> Result<Resolv
                     at.key("intensity_cd"),
                     format!("must lie in (0, {}] cd, got {} cd", g(bounds::INTENSITY_CD), g(s.intensity_cd)),
                 )
+                .refusing(g(s.intensity_cd), "cd")
             });
         }
-        let level: Level = s.level.parse().map_err(|m: String| err(at.key("level"), m))?;
+        let level: Level =
+            s.level.parse().map_err(|m: String| err(at.key("level"), m).refusing(s.level.as_str(), "1"))?;
         let aim = match one_of(&at, ("aim_point_m", s.aim_point_m), ("aim_direction", s.aim_direction))? {
             Some(Ok(p)) => Aim::Point(vec3(point(at.key("aim_point_m"), p)?)),
             Some(Err(d)) => {
@@ -827,7 +859,11 @@ fn resolve_phases(
                     PhaseItem::Name(n) => {
                         text(at.clone(), n, bounds::NAME_CHARS, false)?;
                         let w: PetzoldWater = n.parse().map_err(|e: uwllf_optics::PhaseError| {
-                            err(at, format!("{e} (a list names Petzold waters, or gives phase tables)"))
+                            named(
+                                at,
+                                format!("{e} (a list names Petzold waters, or gives phase tables)"),
+                                e.given(),
+                            )
                         })?;
                         Ok((w.name().to_string(), Phase::Tabulated(Tabulated::petzold(w))))
                     }
@@ -841,8 +877,9 @@ fn resolve_phases(
 fn resolve_phase(p: &PhaseSection, at: &KeyPath, base_dir: &std::path::Path) -> Result<Phase, KeyError> {
     Ok(match p {
         PhaseSection::Petzold { water } => {
-            let w: PetzoldWater =
-                water.parse().map_err(|e: uwllf_optics::PhaseError| err(at.key("water"), e.to_string()))?;
+            let w: PetzoldWater = water
+                .parse()
+                .map_err(|e: uwllf_optics::PhaseError| named(at.key("water"), e.to_string(), e.given()))?;
             Phase::Tabulated(Tabulated::petzold(w))
         }
         PhaseSection::Table { file, column } => {
@@ -852,17 +889,17 @@ fn resolve_phase(p: &PhaseSection, at: &KeyPath, base_dir: &std::path::Path) -> 
             let path = base_dir.join(file);
             Phase::Tabulated(
                 Tabulated::from_file(&path, column.as_deref())
-                    .map_err(|e| err(at.key("file"), e.to_string()))?,
+                    .map_err(|e| named(at.key("file"), e.to_string(), e.given()))?,
             )
         }
         PhaseSection::HenyeyGreenstein { g: asym } => {
             within(at.key("g"), *asym, (-bounds::HG_G, bounds::HG_G), "")?;
             Phase::HenyeyGreenstein(
-                HenyeyGreenstein::new(*asym).map_err(|e| err(at.key("g"), e.to_string()))?,
+                HenyeyGreenstein::new(*asym).map_err(|e| named(at.key("g"), e.to_string(), e.given()))?,
             )
         }
         PhaseSection::FournierForand { n, junge_slope } => Phase::FournierForand(
-            FournierForand::new(*n, *junge_slope).map_err(|e| err(at.clone(), e.to_string()))?,
+            FournierForand::new(*n, *junge_slope).map_err(|e| named(at.clone(), e.to_string(), e.given()))?,
         ),
     })
 }
@@ -943,7 +980,7 @@ fn resolve_design(
         intensity_steps: d.intensity_steps.unwrap_or(def.intensity_steps),
     }
     .validated()
-    .map_err(|e| err(at.clone(), e.to_string()))?;
+    .map_err(|e| named(at.clone(), e.to_string(), e.given()))?;
     f.phi_min_rad = Some(bounds.phi_min_rad);
     f.phi_max_rad = Some(bounds.phi_max_rad);
     f.phi_steps = Some(bounds.phi_steps);
@@ -971,17 +1008,18 @@ fn resolve_design(
         return Err(err(
             at.key("coverage_width_m"),
             format!("must be non-negative and finite, got {width} m"),
-        ));
+        )
+        .refusing(width.to_string(), "m"));
     }
     f.coverage_width_m = Some(width);
     let coverage = (width > 0.0).then_some(Coverage { min_width_m: width });
     let unit = match (d.unit_intensity_cd, d.lamp_flux_lm, d.lens_efficiency, d.unit_divergence_rad) {
         (None, None, None, None) => None,
         (Some(i), None, None, Some(phi)) => {
-            Some(Unit::new(i, phi).map_err(|e| err(at.clone(), e.to_string()))?)
+            Some(Unit::new(i, phi).map_err(|e| named(at.clone(), e.to_string(), e.given()))?)
         }
         (None, Some(flux), Some(eta), Some(phi)) => {
-            Some(Unit::from_lamp(flux, eta, phi).map_err(|e| err(at.clone(), e.to_string()))?)
+            Some(Unit::from_lamp(flux, eta, phi).map_err(|e| named(at.clone(), e.to_string(), e.given()))?)
         }
         _ => {
             return Err(err(
@@ -993,21 +1031,22 @@ fn resolve_design(
     };
     let units_per_array = d.units_per_array.unwrap_or(1);
     if units_per_array == 0 {
-        return Err(err(at.key("units_per_array"), "must be at least 1, got 0"));
+        return Err(err(at.key("units_per_array"), "must be at least 1, got 0").refusing("0", "1"));
     }
     f.units_per_array = Some(units_per_array);
     let margin = |key: &'static str, v: Option<f64>, of: &str| match v {
         None => Ok(1.0),
         Some(v) if v.is_finite() && v > 0.0 && v <= uwllf_design::margin::MAX_MARGIN => Ok(v),
         Some(v) => {
-            Err(err(at.key(key), format!("must be a factor in (0, 1e6] on {of}, got {} × {of}", g(v))))
+            Err(err(at.key(key), format!("must be a factor in (0, 1e6] on {of}, got {} × {of}", g(v)))
+                .refusing(g(v), "1"))
         }
     };
     let margins = Margins::new(
         margin("energy_margin", d.energy_margin, "E_th")?,
         margin("contrast_margin", d.contrast_margin, "C_th")?,
     )
-    .map_err(|e| err(at.clone(), e.to_string()))?;
+    .map_err(|e| named(at.clone(), e.to_string(), e.given()))?;
     f.energy_margin = Some(margins.energy());
     f.contrast_margin = Some(margins.contrast());
     let water_points = match d.water_points {
