@@ -43,8 +43,9 @@ def warm(suite: Path, out: Path) -> None:
     thread)."""
     import uwllf
 
-    for name in uwllf.suite_open(suite, out, samples=2, ranges_al=[1.0]):
-        uwllf.suite_run_configuration(suite, out, name, samples=2, ranges_al=[1.0], threads=2)
+    options = uwllf.SuiteOptions(suite, samples=2, ranges_al=[1.0])
+    for name in uwllf.suite_open(options, out):
+        uwllf.suite_run_configuration(options, out, name, threads=2)
 
 
 def timed(workers: int, suite: Path, out: Path, samples: int) -> float:

@@ -43,7 +43,7 @@ pub(crate) fn scenario_error(e: &uwllf_scenario::ScenarioError) -> PyErr {
             ("line", e.line.map(|l| l.into_pyobject(py)).transpose()?.map(|l| l.into_any())),
             ("key", e.key.as_deref().map(|k| k.into_pyobject(py)).transpose()?.map(|k| k.into_any())),
             ("value", e.value.as_deref().map(|k| k.into_pyobject(py)).transpose()?.map(|k| k.into_any())),
-            ("unit", e.unit.as_deref().map(|k| k.into_pyobject(py)).transpose()?.map(|k| k.into_any())),
+            ("unit", e.unit.map(|k| k.into_pyobject(py)).transpose()?.map(|k| k.into_any())),
             ("reason", Some(e.message.as_str().into_pyobject(py)?.into_any())),
         ];
         for (name, part) in parts {
@@ -66,6 +66,7 @@ fn _uwllf(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("ScenarioError", m.py().get_type::<ScenarioError>())?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add_class::<scenario::Scenario>()?;
+    m.add_class::<suite::PySuiteOptions>()?;
     m.add_function(wrap_pyfunction!(evaluate::model, m)?)?;
     m.add_function(wrap_pyfunction!(evaluate::curve, m)?)?;
     m.add_function(wrap_pyfunction!(evaluate::detect, m)?)?;

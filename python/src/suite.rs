@@ -10,6 +10,7 @@ use std::path::PathBuf;
 use pyo3::prelude::*;
 use serde::Serialize;
 use uwllf_workflow::Error;
+use uwllf_workflow::check::Precision;
 use uwllf_workflow::suite::{self, Configuration, Outcome, SuiteDir, SuiteOptions};
 use uwllf_workflow::transport::EstimatorKind;
 
@@ -35,36 +36,139 @@ fn to_python<'py, T: Serialize>(py: Python<'py>, value: &T) -> PyResult<Bound<'p
     py.import("json")?.call_method1("loads", (text,))
 }
 
-/// The suite's options from the keywords every `suite_*` function takes.
-#[allow(clippy::too_many_arguments)]
-fn options(
-    suite_dir: PathBuf,
+/// The options of a validation suite run (`uwllf validate --suite`), checked once: what every
+/// `suite_*` function takes first, so the pieces of one run cannot disagree.
+#[pyclass(module = "uwllf", name = "SuiteOptions", frozen)]
+#[derive(Clone)]
+pub struct PySuiteOptions {
+    /// The options as the workflow reads them.
+    options: SuiteOptions,
+    /// The keywords they were made from (for `repr` and pickling: a Dask task takes a copy).
+    keywords: Keywords,
+}
+
+/// The constructor's keywords, kept as given.
+#[derive(Clone, Serialize)]
+struct Keywords {
     samples: u64,
     seed: u64,
     max_scatter: u32,
-    estimator: &str,
+    estimator: String,
     ranges_al: Option<Vec<f64>>,
     pool: bool,
     only: Option<Vec<String>>,
-) -> PyResult<SuiteOptions> {
-    let mut o = SuiteOptions::new(suite_dir);
-    o.samples = samples;
-    o.transport.seed = seed;
-    o.transport.max_scatter = max_scatter;
-    o.transport.estimator = match estimator {
-        "backward" => EstimatorKind::Backward,
-        "combined" => EstimatorKind::Combined,
-        other => {
-            return Err(value_error(format!(
-                "estimator must be \"backward\" or \"combined\", got {other:?}"
-            )));
+    target_error: Option<f64>,
+    max_samples: Option<u64>,
+}
+
+#[pymethods]
+impl PySuiteOptions {
+    /// The suite in `suite_dir` (its `suite.toml`, or every `*.toml`) with the options of
+    /// `uwllf validate --suite`: `samples` paths per range and run, taken on towards a relative
+    /// standard error `target_error` (`--target-error`) up to `max_samples` paths (default 8 ×
+    /// `samples`), the random streams of `seed`, at most `max_scatter` events a path, the
+    /// line-of-sight `estimator` (`"backward"` or `"combined"`), `ranges_al` [AL of each
+    /// scenario's `c_ref`] in place of the suite file's, `pool` puts every scenario in the
+    /// paper's pool, `only` these configurations (by name).
+    ///
+    /// Raises `ValueError` for an option no configuration could run with.
+    #[new]
+    #[pyo3(signature = (suite_dir, *, samples = suite::SUITE_SAMPLES, seed = 1, max_scatter = 64,
+        estimator = "backward", ranges_al = None, pool = false, only = None, target_error = None,
+        max_samples = None))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        suite_dir: PathBuf,
+        samples: u64,
+        seed: u64,
+        max_scatter: u32,
+        estimator: &str,
+        ranges_al: Option<Vec<f64>>,
+        pool: bool,
+        only: Option<Vec<String>>,
+        target_error: Option<f64>,
+        max_samples: Option<u64>,
+    ) -> PyResult<Self> {
+        let mut o = SuiteOptions::new(suite_dir);
+        o.samples = samples;
+        o.transport.seed = seed;
+        o.transport.max_scatter = max_scatter;
+        o.transport.estimator = match estimator {
+            "backward" => EstimatorKind::Backward,
+            "combined" => EstimatorKind::Combined,
+            other => {
+                return Err(value_error(format!(
+                    "estimator must be \"backward\" or \"combined\", got {other:?}"
+                )));
+            }
+        };
+        if max_samples.is_some() && target_error.is_none() {
+            return Err(value_error("max_samples caps a run taken to target_error: give target_error too"));
         }
-    };
-    o.ranges_al = ranges_al;
-    o.geometry.pool = pool;
-    o.only = only.unwrap_or_default();
-    o.check().map_err(py_error)?;
-    Ok(o)
+        o.precision = target_error.map(|relative| Precision::to_target(relative, max_samples, samples));
+        o.ranges_al = ranges_al.clone();
+        o.geometry.pool = pool;
+        o.only = only.clone().unwrap_or_default();
+        o.check().map_err(py_error)?;
+        let keywords = Keywords {
+            samples,
+            seed,
+            max_scatter,
+            estimator: estimator.to_string(),
+            ranges_al,
+            pool,
+            only,
+            target_error,
+            max_samples,
+        };
+        Ok(PySuiteOptions { options: o, keywords })
+    }
+
+    /// The suite directory.
+    #[getter]
+    fn suite_dir(&self) -> PathBuf {
+        self.options.suite_dir.clone()
+    }
+
+    /// The keywords, as a dict (`SuiteOptions(suite_dir, **options.keywords())` is a copy).
+    fn keywords<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        to_python(py, &self.keywords)
+    }
+
+    /// For `pickle` (a Dask task carries the options to its worker): made again from the
+    /// same keywords, and so checked again.
+    fn __getnewargs_ex__<'py>(&self, py: Python<'py>) -> PyResult<((PathBuf,), Bound<'py, PyAny>)> {
+        Ok(((self.options.suite_dir.clone(),), self.keywords(py)?))
+    }
+
+    fn __repr__(&self) -> PyResult<String> {
+        let k = serde_json::to_value(&self.keywords).map_err(|e| value_error(e.to_string()))?;
+        let fields: Vec<String> = k
+            .as_object()
+            .into_iter()
+            .flatten()
+            .filter(|(_, v)| !v.is_null())
+            .map(|(name, v)| format!("{name}={}", python_literal(v)))
+            .collect();
+        Ok(format!("SuiteOptions({:?}, {})", self.options.suite_dir.display().to_string(), fields.join(", ")))
+    }
+}
+
+/// A JSON value as Python source (`True`, `[1.0, 2.0]`, `"backward"`).
+fn python_literal(v: &serde_json::Value) -> String {
+    match v {
+        serde_json::Value::Bool(b) => if *b { "True" } else { "False" }.to_string(),
+        serde_json::Value::Array(items) => {
+            format!("[{}]", items.iter().map(python_literal).collect::<Vec<_>>().join(", "))
+        }
+        other => other.to_string(),
+    }
+}
+
+/// `options` with every configuration selectable: a task runs or records the one it names,
+/// whatever `only` the run was opened with.
+fn unselected(options: &PySuiteOptions) -> SuiteOptions {
+    SuiteOptions { only: Vec::new(), ..options.options.clone() }
 }
 
 /// The configuration `name` of `o`'s suite.
@@ -76,49 +180,28 @@ fn configuration(o: &SuiteOptions, name: &str) -> PyResult<Configuration> {
     })
 }
 
-/// The configurations of the suite in `suite_dir` (its `suite.toml`, or every `*.toml`),
-/// `only` and `ranges_al` [AL] applied: a list of dicts `name`, `file`, `pool`, `ranges_al`.
+/// The configurations of the suite `options` names (`only` and `ranges_al` applied): a list of
+/// dicts `name`, `file`, `pool`, `ranges_al`.
 ///
 /// Raises `ValueError` for a suite that cannot be read or an unknown name in `only`.
 #[pyfunction]
-#[pyo3(signature = (suite_dir, *, only = None, ranges_al = None, pool = false))]
-pub fn suite_configurations<'py>(
-    py: Python<'py>,
-    suite_dir: PathBuf,
-    only: Option<Vec<String>>,
-    ranges_al: Option<Vec<f64>>,
-    pool: bool,
-) -> PyResult<Bound<'py, PyAny>> {
-    let o = options(suite_dir, 2, 1, 64, "backward", ranges_al, pool, only)?;
-    to_python(py, &suite::configurations(&o).map_err(py_error)?)
+pub fn suite_configurations<'py>(py: Python<'py>, options: &PySuiteOptions) -> PyResult<Bound<'py, PyAny>> {
+    to_python(py, &suite::configurations(&options.options).map_err(py_error)?)
 }
 
-/// Claims `output_dir` for the suite with these options (as `uwllf validate --suite -o`: a new
+/// Claims `output_dir` for the suite run of `options` (as `uwllf validate --suite -o`: a new
 /// or empty directory, or a suite run of the same options, which is resumed; other options,
 /// or a directory uwllf did not write, are refused unless `force`) and returns the names of
 /// the configurations not yet done, in the suite's order. The lock is released on return: run
 /// the pending configurations with [`suite_run_configuration`], then [`suite_assemble`].
 ///
-/// Raises `ValueError` for bad options or a refused directory.
+/// Raises `ValueError` for a refused directory.
 #[pyfunction]
-#[pyo3(signature = (suite_dir, output_dir, *, samples = suite::SUITE_SAMPLES, seed = 1, max_scatter = 64,
-    estimator = "backward", ranges_al = None, pool = false, only = None, force = false))]
-#[allow(clippy::too_many_arguments)]
-pub fn suite_open(
-    suite_dir: PathBuf,
-    output_dir: PathBuf,
-    samples: u64,
-    seed: u64,
-    max_scatter: u32,
-    estimator: &str,
-    ranges_al: Option<Vec<f64>>,
-    pool: bool,
-    only: Option<Vec<String>>,
-    force: bool,
-) -> PyResult<Vec<String>> {
-    let o = options(suite_dir, samples, seed, max_scatter, estimator, ranges_al, pool, only)?;
-    let all = suite::configurations(&o).map_err(py_error)?;
-    let dir = SuiteDir::open(&output_dir, &o, force).map_err(py_error)?;
+#[pyo3(signature = (options, output_dir, *, force = false))]
+pub fn suite_open(options: &PySuiteOptions, output_dir: PathBuf, force: bool) -> PyResult<Vec<String>> {
+    let o = &options.options;
+    let all = suite::configurations(o).map_err(py_error)?;
+    let dir = SuiteDir::open(&output_dir, o, force).map_err(py_error)?;
     Ok(dir.pending(&all).into_iter().map(|c| c.name).collect())
 }
 
@@ -132,26 +215,18 @@ pub fn suite_open(
 ///
 /// Raises `ValueError` for bad arguments or a directory not claimed with these options.
 #[pyfunction]
-#[pyo3(signature = (suite_dir, output_dir, name, *, samples = suite::SUITE_SAMPLES, seed = 1, max_scatter = 64,
-    estimator = "backward", ranges_al = None, pool = false, threads = 1))]
-#[allow(clippy::too_many_arguments)]
+#[pyo3(signature = (options, output_dir, name, *, threads = 1))]
 pub fn suite_run_configuration<'py>(
     py: Python<'py>,
-    suite_dir: PathBuf,
+    options: &PySuiteOptions,
     output_dir: PathBuf,
     name: &str,
-    samples: u64,
-    seed: u64,
-    max_scatter: u32,
-    estimator: &str,
-    ranges_al: Option<Vec<f64>>,
-    pool: bool,
     threads: usize,
 ) -> PyResult<Bound<'py, PyAny>> {
     if !(1..=1024).contains(&threads) {
         return Err(value_error(format!("threads must lie in 1 … 1024, got {threads}")));
     }
-    let o = options(suite_dir, samples, seed, max_scatter, estimator, ranges_al, pool, None)?;
+    let o = unselected(options);
     let c = configuration(&o, name)?;
     let workers = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
@@ -183,22 +258,13 @@ pub fn suite_run_configuration<'py>(
 ///
 /// Raises `ValueError` for bad arguments or a directory not claimed with these options.
 #[pyfunction]
-#[pyo3(signature = (suite_dir, output_dir, name, error, *, samples = suite::SUITE_SAMPLES, seed = 1,
-    max_scatter = 64, estimator = "backward", ranges_al = None, pool = false))]
-#[allow(clippy::too_many_arguments)]
 pub fn suite_record_failure(
-    suite_dir: PathBuf,
+    options: &PySuiteOptions,
     output_dir: PathBuf,
     name: &str,
     error: &str,
-    samples: u64,
-    seed: u64,
-    max_scatter: u32,
-    estimator: &str,
-    ranges_al: Option<Vec<f64>>,
-    pool: bool,
 ) -> PyResult<()> {
-    let o = options(suite_dir, samples, seed, max_scatter, estimator, ranges_al, pool, None)?;
+    let o = unselected(options);
     let c = configuration(&o, name)?;
     suite::record_failure(&output_dir, &c, &o, error).map_err(py_error)?;
     Ok(())
@@ -213,27 +279,17 @@ pub fn suite_record_failure(
 /// that never ran is there as `not run`), `wall_s` (summed over the configurations) and
 /// `written` (the directory).
 ///
-/// Raises `ValueError` for bad options or a directory with another run's options.
+/// Raises `ValueError` for a directory with another run's options.
 #[pyfunction]
-#[pyo3(signature = (suite_dir, output_dir, *, samples = suite::SUITE_SAMPLES, seed = 1, max_scatter = 64,
-    estimator = "backward", ranges_al = None, pool = false, only = None))]
-#[allow(clippy::too_many_arguments)]
 pub fn suite_assemble<'py>(
     py: Python<'py>,
-    suite_dir: PathBuf,
+    options: &PySuiteOptions,
     output_dir: PathBuf,
-    samples: u64,
-    seed: u64,
-    max_scatter: u32,
-    estimator: &str,
-    ranges_al: Option<Vec<f64>>,
-    pool: bool,
-    only: Option<Vec<String>>,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let o = options(suite_dir, samples, seed, max_scatter, estimator, ranges_al, pool, only)?;
-    let all = suite::configurations(&o).map_err(py_error)?;
+    let o = &options.options;
+    let all = suite::configurations(o).map_err(py_error)?;
     let assembled = py
-        .detach(|| SuiteDir::open(&output_dir, &o, false).and_then(|dir| dir.assemble(&all, &o)))
+        .detach(|| SuiteDir::open(&output_dir, o, false).and_then(|dir| dir.assemble(&all, o)))
         .map_err(py_error)?;
     #[derive(Serialize)]
     struct Assembled<'a> {

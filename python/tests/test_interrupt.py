@@ -112,13 +112,11 @@ def test_ctrl_c_stops_a_suite_configuration_and_leaves_it_pending(tmp_path):
     shutil.copy(shipped / "hg-0.8.toml", suite / "hg-0.8.toml")
     out = tmp_path / "out"
     # 2e7 paths a run at two ranges: tens of minutes, far longer than the wait.
-    options = dict(samples=20_000_000, seed=3, ranges_al=[1.0, 3.0])
-    assert uwllf.suite_open(suite, out, **options) == ["hg-0.8"]
-    took = interrupted_after(
-        1.0, lambda: uwllf.suite_run_configuration(suite, out, "hg-0.8", threads=2, **options)
-    )
+    options = uwllf.SuiteOptions(suite, samples=20_000_000, seed=3, ranges_al=[1.0, 3.0])
+    assert uwllf.suite_open(options, out) == ["hg-0.8"]
+    took = interrupted_after(1.0, lambda: uwllf.suite_run_configuration(options, out, "hg-0.8", threads=2))
     assert took < 1.0 + 10.0, f"{took:.1f} s"
     # Stopped, not failed: nothing recorded, the configuration still pending.
     assert not (out / "runs" / "hg-0.8.json").exists()
     assert not (out / "failed" / "hg-0.8.json").exists()
-    assert uwllf.suite_open(suite, out, **options) == ["hg-0.8"]
+    assert uwllf.suite_open(options, out) == ["hg-0.8"]

@@ -11,7 +11,7 @@ directly: results are dicts of numbers and numpy arrays whose keys carry their u
 >>> uwllf.design(s, energy_margin=2.0)["phi_a_rad"]    # doctest: +SKIP
 >>> uwllf.experiment_curves(s, "out/curves", engine="model")["configurations"]  # doctest: +SKIP
 
-The validation suite runs one configuration at a time (``suite_open``,
+The validation suite runs one configuration at a time (``SuiteOptions``, ``suite_open``,
 ``suite_run_configuration``, ``suite_assemble``), and ``uwllf.distributed.validate_suite`` spreads
 it over a Dask cluster.
 """
@@ -19,6 +19,7 @@ it over a Dask cluster.
 from ._uwllf import (
     Scenario,
     ScenarioError,
+    SuiteOptions,
     __version__,
     curve,
     design,
@@ -41,6 +42,7 @@ from .dataset import curve_dataset
 __all__ = [
     "Scenario",
     "ScenarioError",
+    "SuiteOptions",
     "__version__",
     "curve",
     "curve_dataset",

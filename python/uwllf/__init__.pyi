@@ -179,78 +179,57 @@ def montecarlo(
     estimate); C = (L_T − blocked) / L(0, r2). Ctrl-C stops it within a round of paths and
     raises ``KeyboardInterrupt``."""
 
-def suite_configurations(
-    suite_dir: Union[str, "PathLike[str]"],
-    *,
-    only: Optional[Sequence[str]] = None,
-    ranges_al: Optional[Sequence[float]] = None,
-    pool: bool = False,
-) -> List[Dict[str, Any]]:
-    """The configurations of a validation suite (``suite.toml``, or every ``*.toml``): dicts
-    ``name``, ``file``, ``pool``, ``ranges_al`` [AL]."""
+class SuiteOptions:
+    """The options of a validation suite run (``uwllf validate --suite``), checked once; every
+    ``suite_*`` function takes them first. Picklable (a Dask task carries a copy)."""
 
-def suite_open(
-    suite_dir: Union[str, "PathLike[str]"],
-    output_dir: Union[str, "PathLike[str]"],
-    *,
-    samples: int = 500_000,
-    seed: int = 1,
-    max_scatter: int = 64,
-    estimator: str = "backward",
-    ranges_al: Optional[Sequence[float]] = None,
-    pool: bool = False,
-    only: Optional[Sequence[str]] = None,
-    force: bool = False,
-) -> List[str]:
-    """Claims ``output_dir`` for the suite with these options (as ``uwllf validate --suite -o``:
+    def __init__(
+        self,
+        suite_dir: Union[str, "PathLike[str]"],
+        *,
+        samples: int = 500_000,
+        seed: int = 1,
+        max_scatter: int = 64,
+        estimator: str = "backward",
+        ranges_al: Optional[Sequence[float]] = None,
+        pool: bool = False,
+        only: Optional[Sequence[str]] = None,
+        target_error: Optional[float] = None,
+        max_samples: Optional[int] = None,
+    ) -> None:
+        """``samples`` paths per range and run, taken on towards the relative standard error
+        ``target_error`` up to ``max_samples`` (default 8 × ``samples``), the random streams of
+        ``seed``, ``max_scatter`` events a path, the ``estimator`` (``"backward"`` or
+        ``"combined"``), ``ranges_al`` [AL] in place of the suite file's, ``pool`` puts every
+        scenario in the paper's pool, ``only`` these configurations. ``ValueError`` for an
+        option no configuration could run with."""
+    @property
+    def suite_dir(self) -> str:
+        """The suite directory."""
+    def keywords(self) -> Dict[str, Any]:
+        """The keywords given (``SuiteOptions(o.suite_dir, **o.keywords())`` is a copy)."""
+
+def suite_configurations(options: SuiteOptions) -> List[Dict[str, Any]]:
+    """The configurations of the suite (``suite.toml``, or every ``*.toml``; ``only`` and
+    ``ranges_al`` applied): dicts ``name``, ``file``, ``pool``, ``ranges_al`` [AL]."""
+
+def suite_open(options: SuiteOptions, output_dir: Union[str, "PathLike[str]"], *, force: bool = False) -> List[str]:
+    """Claims ``output_dir`` for the suite run of ``options`` (as ``uwllf validate --suite -o``:
     a run with the same options is resumed, other options are refused unless ``force``) and
     returns the names of the configurations not yet done."""
 
 def suite_run_configuration(
-    suite_dir: Union[str, "PathLike[str]"],
-    output_dir: Union[str, "PathLike[str]"],
-    name: str,
-    *,
-    samples: int = 500_000,
-    seed: int = 1,
-    max_scatter: int = 64,
-    estimator: str = "backward",
-    ranges_al: Optional[Sequence[float]] = None,
-    pool: bool = False,
-    threads: int = 1,
+    options: SuiteOptions, output_dir: Union[str, "PathLike[str]"], name: str, *, threads: int = 1
 ) -> Dict[str, Any]:
     """Runs one configuration into a directory ``suite_open`` claimed with the same options, on
     ``threads`` threads of its own, GIL released: writes ``runs/NAME.json`` (or
     ``failed/NAME.json``) and returns ``name``, ``done``, ``error``, ``wall_s``."""
 
-def suite_record_failure(
-    suite_dir: Union[str, "PathLike[str]"],
-    output_dir: Union[str, "PathLike[str]"],
-    name: str,
-    error: str,
-    *,
-    samples: int = 500_000,
-    seed: int = 1,
-    max_scatter: int = 64,
-    estimator: str = "backward",
-    ranges_al: Optional[Sequence[float]] = None,
-    pool: bool = False,
-) -> None:
+def suite_record_failure(options: SuiteOptions, output_dir: Union[str, "PathLike[str]"], name: str, error: str) -> None:
     """Records that a configuration failed for good (a row of ``errors.csv``); it stays
     pending."""
 
-def suite_assemble(
-    suite_dir: Union[str, "PathLike[str]"],
-    output_dir: Union[str, "PathLike[str]"],
-    *,
-    samples: int = 500_000,
-    seed: int = 1,
-    max_scatter: int = 64,
-    estimator: str = "backward",
-    ranges_al: Optional[Sequence[float]] = None,
-    pool: bool = False,
-    only: Optional[Sequence[str]] = None,
-) -> Dict[str, Any]:
+def suite_assemble(options: SuiteOptions, output_dir: Union[str, "PathLike[str]"]) -> Dict[str, Any]:
     """Writes ``suite.csv``, ``suite.json``, ``detection.csv``, ``errors.csv``, ``maps/`` and
     ``report.html`` from the configurations' files and returns ``rows`` (suite.csv's rows as
     dicts), ``errors``, ``wall_s`` and ``written``."""

@@ -26,9 +26,9 @@ from . import _uwllf
 __all__ = ["validate_suite"]
 
 
-def _run(suite_dir: str, output_dir: str, name: str, options: Dict[str, Any], threads: int) -> Dict[str, Any]:
+def _run(options: Dict[str, Any], output_dir: str, name: str, threads: int) -> Dict[str, Any]:
     """One task: the configuration ``name`` into ``output_dir`` (on a worker)."""
-    return _uwllf.suite_run_configuration(suite_dir, output_dir, name, threads=threads, **options)
+    return _uwllf.suite_run_configuration(_uwllf.SuiteOptions(**options), output_dir, name, threads=threads)
 
 
 def validate_suite(
@@ -43,6 +43,8 @@ def validate_suite(
     only: Optional[Sequence[str]] = None,
     ranges_al: Optional[Sequence[float]] = None,
     pool: bool = False,
+    target_error: Optional[float] = None,
+    max_samples: Optional[int] = None,
     retries: int = 1,
     threads_per_task: int = 1,
     force: bool = False,
@@ -50,11 +52,13 @@ def validate_suite(
     """Runs the suite in ``suite_dir`` on the Dask cluster of ``client``, one task a
     configuration not yet done in ``output_dir``, and returns the rows of ``suite.csv``.
 
-    The options are those of ``uwllf validate --suite``: ``samples`` paths per range and run,
-    the random streams of ``seed``, ``max_scatter`` events a path, the line-of-sight
-    ``estimator`` (``"backward"`` or ``"combined"``), ``only`` these configurations (by name),
-    ``ranges_al`` [AL of each scenario's ``c_ref``] in place of the suite file's, ``pool`` puts
-    every scenario in the paper's pool. ``output_dir`` is claimed as the CLI claims it: a new or
+    The options are those of ``uwllf validate --suite`` (``uwllf.SuiteOptions``): ``samples``
+    paths per range and run, taken on towards the relative standard error ``target_error``
+    (``--target-error``) up to ``max_samples`` paths (default 8 × ``samples``), the random
+    streams of ``seed``, ``max_scatter`` events a path, the line-of-sight ``estimator``
+    (``"backward"`` or ``"combined"``), ``only`` these configurations (by name), ``ranges_al``
+    [AL of each scenario's ``c_ref``] in place of the suite file's, ``pool`` puts every
+    scenario in the paper's pool. ``output_dir`` is claimed as the CLI claims it: a new or
     empty directory, or a suite run with the same options (resumed); other options, or a
     directory uwllf did not write, raise ``ValueError`` unless ``force``. Both paths must be the
     same on every worker (a shared filesystem).
@@ -76,25 +80,28 @@ def validate_suite(
         raise ValueError(f"retries must be at least 0, got {retries}")
     if threads_per_task < 1:
         raise ValueError(f"threads_per_task must be at least 1, got {threads_per_task}")
-    suite_dir = os.path.abspath(os.fspath(suite_dir))
-    output_dir = os.path.abspath(os.fspath(output_dir))
-    options: Dict[str, Any] = dict(
+    options = _uwllf.SuiteOptions(
+        os.path.abspath(os.fspath(suite_dir)),
         samples=samples,
         seed=seed,
         max_scatter=max_scatter,
         estimator=estimator,
         ranges_al=None if ranges_al is None else [float(x) for x in ranges_al],
         pool=pool,
+        only=None if only is None else list(only),
+        target_error=target_error,
+        max_samples=max_samples,
     )
-    selection = None if only is None else list(only)
-    pending = _uwllf.suite_open(suite_dir, output_dir, only=selection, force=force, **options)
+    output_dir = os.path.abspath(os.fspath(output_dir))
+    pending = _uwllf.suite_open(options, output_dir, force=force)
+    # Each task gets the keywords (plain data, for any serializer) and makes the options again.
+    task_options = dict(options.keywords(), suite_dir=str(options.suite_dir))
     futures = {
         name: client.submit(
             _run,
-            suite_dir,
+            task_options,
             output_dir,
             name,
-            options,
             threads_per_task,
             key=f"uwllf-suite-{name}-{os.urandom(4).hex()}",
             retries=retries,
@@ -106,8 +113,8 @@ def validate_suite(
         try:
             future.result()
         except Exception as e:  # a task that failed for good: recorded, never dropped
-            _uwllf.suite_record_failure(suite_dir, output_dir, name, f"task failed: {type(e).__name__}: {e}", **options)
-    assembled = _uwllf.suite_assemble(suite_dir, output_dir, only=selection, **options)
+            _uwllf.suite_record_failure(options, output_dir, name, f"task failed: {type(e).__name__}: {e}")
+    assembled = _uwllf.suite_assemble(options, output_dir)
     return _table(assembled["rows"], assembled["errors"])
 
 

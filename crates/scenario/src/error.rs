@@ -55,7 +55,7 @@ pub struct ScenarioError {
     /// The file (or `embedded default`).
     pub origin: String,
     /// 1-based line, where known.
-    pub line: Option<usize>,
+    pub line: Option<u32>,
     /// The key, where known.
     pub key: Option<String>,
     /// What is wrong, with the value and its unit.
@@ -64,7 +64,7 @@ pub struct ScenarioError {
     /// `(0, 0, 2000)`, `turbid`).
     pub value: Option<String>,
     /// The value's unit (`1/m`, `deg`; `1` for a pure number or a name), where it has one.
-    pub unit: Option<String>,
+    pub unit: Option<&'static str>,
 }
 
 impl fmt::Display for ScenarioError {
@@ -83,7 +83,7 @@ impl fmt::Display for ScenarioError {
 /// The 1-based line of `key` in the TOML `text`, found through `toml_edit`'s spans; the
 /// nearest enclosing key that exists when the key itself is absent (a missing key is reported
 /// at its table).
-pub fn locate(text: &str, path: &KeyPath) -> Option<usize> {
+pub fn locate(text: &str, path: &KeyPath) -> Option<u32> {
     let doc = toml_edit::Document::parse(text).ok()?;
     let mut item = doc.as_item();
     let mut best: Option<usize> = None;
@@ -240,8 +240,9 @@ pub fn printable(s: &str, max: usize) -> String {
 }
 
 /// 1-based line number of a byte offset.
-pub fn line_of(text: &str, offset: usize) -> usize {
-    text.as_bytes()[..offset.min(text.len())].iter().filter(|&&b| b == b'\n').count() + 1
+pub fn line_of(text: &str, offset: usize) -> u32 {
+    let breaks = text.as_bytes()[..offset.min(text.len())].iter().filter(|&&b| b == b'\n').count();
+    u32::try_from(breaks).map_or(u32::MAX, |n| n.saturating_add(1))
 }
 
 #[cfg(test)]

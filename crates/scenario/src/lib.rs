@@ -189,7 +189,7 @@ mod tests {
             let text = DEFAULT_SCENARIO.replacen(from, to, 1);
             let e = parse(&text, "t.toml", Path::new(".")).unwrap_err();
             assert!(e.key.as_deref().is_some_and(|k| k.starts_with(key)), "{to}: {e}");
-            let got = e.value.as_deref().zip(e.unit.as_deref());
+            let got = e.value.as_deref().zip(e.unit);
             assert_eq!(got, given, "{to}: {e}");
             if let Some((value, _)) = given {
                 assert!(e.message.contains(value), "{to}: {e}");

@@ -33,15 +33,16 @@ pub struct KeyError {
     /// The value refused, as the message shows it, where one value is at fault.
     pub value: Option<String>,
     /// Its unit (`1` for a pure number), where the value is a quantity.
-    pub unit: Option<String>,
+    pub unit: Option<&'static str>,
 }
 
 impl KeyError {
     /// This error naming the value it refused, `value` of `unit` (`""` or `"1"`: a pure
     /// number), as fields beside the message.
-    fn refusing(mut self, value: impl Into<String>, unit: &str) -> Self {
+    fn refusing(mut self, value: impl Into<String>, unit: &'static str) -> Self {
         self.value = Some(value.into());
-        self.unit = Some(if unit.is_empty() { "1".to_string() } else { unit.to_string() });
+        // A unit with a gloss (`m (as a range)`) is its first word.
+        self.unit = Some(unit.split_whitespace().next().unwrap_or("1"));
         self
     }
 }
@@ -74,7 +75,7 @@ fn lib(at: &KeyPath, e: uwllf_optics::Error) -> KeyError {
 
 /// A library's error (optics, model, design, phase) at `key`, with the value and unit it
 /// names as fields.
-fn named(key: KeyPath, message: String, given: Option<(String, &str)>) -> KeyError {
+fn named(key: KeyPath, message: String, given: Option<(String, &'static str)>) -> KeyError {
     match given {
         Some((value, unit)) => err(key, message).refusing(value, unit),
         None => err(key, message),
@@ -94,7 +95,7 @@ fn one_of<T: Copy>(
     }
 }
 
-fn positive(at: KeyPath, v: f64, unit: &str) -> Result<f64, KeyError> {
+fn positive(at: KeyPath, v: f64, unit: &'static str) -> Result<f64, KeyError> {
     if v.is_finite() && v > 0.0 {
         Ok(v)
     } else if v.is_nan() {
@@ -176,12 +177,12 @@ fn suffix(unit: &str) -> String {
 }
 
 /// A NaN where a number of `unit` belongs.
-fn nan(at: KeyPath, unit: &str) -> KeyError {
+fn nan(at: KeyPath, unit: &'static str) -> KeyError {
     err(at, format!("must be a finite number, got NaN{}", suffix(unit))).refusing("NaN", unit)
 }
 
 /// `v` in the closed interval [`lo`, `hi`] of `unit`.
-fn within(at: KeyPath, v: f64, (lo, hi): (f64, f64), unit: &str) -> Result<f64, KeyError> {
+fn within(at: KeyPath, v: f64, (lo, hi): (f64, f64), unit: &'static str) -> Result<f64, KeyError> {
     if v.is_nan() {
         Err(nan(at, unit))
     } else if v >= lo && v <= hi {

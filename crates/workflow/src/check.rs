@@ -482,7 +482,17 @@ pub struct Precision {
     pub max_samples: u64,
 }
 
+/// `--max-samples` when not given, in units of `--samples`.
+pub const MAX_SAMPLES_FACTOR: u64 = 8;
+
 impl Precision {
+    /// Runs taken to the relative standard error `relative` from `samples` paths, with at
+    /// most `max_samples` paths (default [`MAX_SAMPLES_FACTOR`] × `samples`): what
+    /// `--target-error` and `--max-samples` ask for, on the command line and in Python.
+    pub fn to_target(relative: f64, max_samples: Option<u64>, samples: u64) -> Precision {
+        Precision { relative, max_samples: max_samples.unwrap_or(samples.saturating_mul(MAX_SAMPLES_FACTOR)) }
+    }
+
     /// The paths to add to a run of `have` paths at relative error `error` to bring it to
     /// `self.relative` (a tenth more than the error's `1/√n` predicts, so at least a tenth of
     /// the run), or `None` when it is there or at the cap.

@@ -18,14 +18,8 @@ use crate::progress::Bar;
 
 /// `--target-error` and `--max-samples` (default 8 × `samples`).
 pub fn precision(a: &ValidateArgs, samples: u64) -> Option<Precision> {
-    a.target_error.map(|relative| Precision {
-        relative,
-        max_samples: a.max_samples.unwrap_or(samples.saturating_mul(MAX_SAMPLES_FACTOR)),
-    })
+    a.target_error.map(|relative| Precision::to_target(relative, a.max_samples, samples))
 }
-
-/// `--max-samples` when not given, in units of `--samples`.
-const MAX_SAMPLES_FACTOR: u64 = 8;
 
 /// The suite's options from the command line.
 fn options(a: &ValidateArgs) -> SuiteOptions {
