@@ -4,6 +4,7 @@ use std::path::PathBuf;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use uwllf_workflow::geometry::{BoardPattern, GeometryOptions};
+use uwllf_workflow::imaging::{ExposureMode, ImagingRequest};
 use uwllf_workflow::transport::{EstimatorKind, TransportOptions};
 
 use crate::output::Format;
@@ -385,6 +386,27 @@ pub struct ImagingArgs {
     /// Width of the mask's background ring around the target [px].
     #[arg(long, value_name = "PX", default_value_t = 12)]
     pub ring_px: u32,
+}
+
+impl From<&ImagingArgs> for ImagingRequest {
+    fn from(a: &ImagingArgs) -> Self {
+        ImagingRequest {
+            resolution: a.resolution,
+            samples: a.samples,
+            ring_px: a.ring_px,
+            exact: a.exact,
+            forward_scatter: a.forward_scatter,
+            noise: a.noise == NoiseArg::On,
+            bits: a.bits,
+            cos4: a.cos4,
+            gain: a.gain,
+            exposure: match a.exposure {
+                ExposureArg::Auto => ExposureMode::Auto,
+                ExposureArg::Fixed => ExposureMode::Fixed,
+            },
+            geometry: GeometryOptions::from(&a.geometry),
+        }
+    }
 }
 
 /// The surfaces of the scene (the renderer's and the Monte Carlo engine's): the target board

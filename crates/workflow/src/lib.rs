@@ -4,8 +4,10 @@
 //! validation suite over many ([`suite`], `uwllf validate --suite`), resumable configuration
 //! by configuration and spread over machines by `uwllf.distributed`, the experiment
 //! ([`experiment`], `uwllf experiment`; docs/model.md §9: simulate a plan, analyse its images,
-//! the closed loop, the curves without images), the run directories they write ([`staging`],
-//! [`lock`], [`resume`]), and the figures the reports share ([`figures`], [`layered`]).
+//! the closed loop, the curves without images, the comparison with the paper), the renderer's
+//! and sensor's settings of an image ([`imaging`]), the run directories they write
+//! ([`staging`], [`lock`], [`resume`]), and the figures the reports share ([`figures`],
+//! [`layered`]).
 //! Progress goes to an [`observer::Observer`] (or a [`uwllf_model::Progress`]); the fronts
 //! (the `uwllf` binary, the Python module) draw it.
 //!
@@ -21,6 +23,7 @@ mod error;
 pub mod experiment;
 pub mod figures;
 pub mod geometry;
+pub mod imaging;
 pub mod layered;
 pub mod lock;
 pub mod observer;

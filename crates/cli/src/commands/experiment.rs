@@ -10,6 +10,7 @@ use uwllf_workflow::experiment::closed_loop::{self, LoopRow};
 use uwllf_workflow::experiment::simulate::{self, Luminance, Made, SimulateRequest};
 use uwllf_workflow::experiment::transport::REGIONS_CSV;
 use uwllf_workflow::experiment::{plan_record, scenario_record};
+use uwllf_workflow::imaging::ImagingRequest;
 
 use crate::args::{EngineArg, ExperimentCommand, SimulateArgs};
 use crate::output::{self, Format};
@@ -44,7 +45,7 @@ fn run_simulation(a: &SimulateArgs) -> anyhow::Result<Simulation> {
     let (loaded, _) = super::load_with(a.scenario.as_deref(), a.spread, a.scattering)?;
     let plan = uwllf_workflow::experiment::plan(&a.plan)?;
     let scene = loaded.resolved.scene.clone();
-    let imaging = super::imaging::imaging(&a.imaging, &scene)?;
+    let imaging = uwllf_workflow::imaging::imaging(&ImagingRequest::from(&a.imaging), &scene)?;
     let experiment = Experiment {
         scene,
         options: loaded.resolved.options,

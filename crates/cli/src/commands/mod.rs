@@ -8,7 +8,6 @@ mod detect;
 mod experiment;
 mod field;
 mod fov;
-mod imaging;
 mod model;
 mod montecarlo;
 mod render;

@@ -6,6 +6,7 @@ use anyhow::Context;
 use uwllf_render::image_io;
 use uwllf_render::sensor::masked_contrast;
 use uwllf_render::{Pinhole, RenderScene, render};
+use uwllf_workflow::imaging::ImagingRequest;
 
 use crate::args::RenderArgs;
 use crate::output::{self, Format, num, opt_num};
@@ -48,7 +49,7 @@ pub fn run(a: &RenderArgs) -> anyhow::Result<ExitCode> {
         s.target = s.target.at_range(r).context("--range-m")?;
     }
     let scene = loaded.resolved.scene.clone();
-    let imaging = super::imaging::imaging(&a.imaging, &scene)?;
+    let imaging = uwllf_workflow::imaging::imaging(&ImagingRequest::from(&a.imaging), &scene)?;
     let model = uwllf_model::Model::new(scene, loaded.resolved.options).context("preparing the model")?;
     let model_eval = model.evaluate_range(model.scene().target.range_m())?;
     let rs = RenderScene::new(model, imaging.board, imaging.pool)?;

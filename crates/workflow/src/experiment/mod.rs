@@ -10,12 +10,15 @@
 //! - [`closed_loop`]: a simulation analysed and held against the model;
 //! - [`curves`]: the plan's contrast and received-illuminance curves without images, by the
 //!   model or by line-of-sight Monte Carlo, resumable by divergence.
+//! - [`compare`]: a transport curves run set beside the paper's stated results and the model's
+//!   curves on the same plan, its report written into the run.
 //!
 //! Each takes a request (the options, as a front translates its arguments) and an
 //! [`Observer`](crate::observer::Observer), and returns what it found; the fronts format it.
 
 pub mod analyze;
 pub mod closed_loop;
+pub mod compare;
 pub mod curves;
 pub mod figures;
 pub mod measure;

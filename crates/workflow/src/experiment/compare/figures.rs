@@ -4,13 +4,13 @@
 //! near-area contrast against intensity (Fig. 7's statement), and the DD against divergence
 //! per intensity (cf. paper Fig. 6(b)).
 
-use uwllf_report::{LinePlot, Marker, Plot, RefLine, Series, SeriesKind, Style};
-use uwllf_workflow::check::SIGMAS;
+use uwllf_report::{LinePlot, Marker, Plot, RefLine, Series, SeriesKind, Style, num};
 
 use super::findings::{self, NEAR_AREA_AL, PAPER_NEGATIVE_AL, Picks};
 use super::run::CurvesRun;
+use crate::check::SIGMAS;
+use crate::error::Result;
 use crate::figures::{Figure, render_figure};
-use crate::output::num;
 
 /// The paper's DD points (Section III): (divergence [deg], DD [AL], label).
 const PAPER_DD: [(f64, f64, &str); 2] =
@@ -50,7 +50,7 @@ fn distinct_curves(run: &CurvesRun, divergence_deg: f64) -> Vec<(f64, String)> {
 }
 
 /// The comparison's figures.
-pub(super) fn figures(transport: &CurvesRun, models: &[CurvesRun]) -> anyhow::Result<Vec<Figure>> {
+pub(super) fn figures(transport: &CurvesRun, models: &[CurvesRun]) -> Result<Vec<Figure>> {
     let p = Picks::of(transport);
     let c_th = transport.c_th;
     let errors = |run: &CurvesRun, f: f64, d: f64| -> Vec<f64> {

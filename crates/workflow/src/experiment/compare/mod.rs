@@ -1,64 +1,99 @@
-//! `uwllf experiment compare RUN_DIR [--model-run DIR ...]`: a transport curves run set
+//! The comparison with the paper (`uwllf experiment compare`): a transport curves run set
 //! beside the paper's stated results (Section III, Figs. 6(b), 7, 8; docs/model.md §9 "The
 //! comparison with the paper") and the analytic model's curves on the same plan.
 //!
-//! Reads the run directories of `experiment curves` (the transport's and one per scattering
-//! model), computes the findings ([`findings`]) and draws the figures ([`figures`]), and
-//! writes them into the transport's run directory, holding its lock: `report.html`,
-//! `findings.md` (the table for a README), `findings.json` and `plots/compare-*.svg|png`, each
-//! file atomically. A directory that is not such a run, or a missing or unreadable file, is
-//! refused naming the file (exit 2).
+//! [`compare`] reads the run directories of [`super::curves`] (the transport's and one per
+//! scattering model), computes the findings ([`findings`]) and draws the figures, and writes
+//! them into the transport's run directory, holding its lock: `report.html`, `findings.md`
+//! (the table for a README), `findings.json` and `plots/compare-*.svg|png`, each file
+//! atomically. A directory that is not such a run, or a missing or unreadable file, is
+//! refused naming the file. It returns the findings and what it wrote; the fronts format them.
 
 mod figures;
-mod findings;
+pub mod findings;
 mod run;
 
-use std::path::Path;
-use std::process::ExitCode;
+use std::path::PathBuf;
 
-use anyhow::{Context, ensure};
-use uwllf_report::{NoteKind, Report};
+use uwllf_report::{NoteKind, Report, num};
 
-use crate::args::CompareArgs;
+use crate::error::{Error, IoContext, Result, write_atomic};
 use crate::figures::Figure;
 use crate::lock::RunLock;
-use crate::output::{self, Format, num};
 use findings::{Finding, Verdict};
 use run::CurvesRun;
 
-/// The files written into the run directory.
-const REPORT: &str = "report.html";
-const MARKDOWN: &str = "findings.md";
-const JSON: &str = "findings.json";
-/// The command's name, in findings.json.
-const COMMAND: &str = "experiment compare";
+pub use findings::table;
 
-pub fn run(a: &CompareArgs) -> anyhow::Result<ExitCode> {
-    let transport = CurvesRun::read(&a.run_dir)?;
-    ensure!(
-        transport.engine == "montecarlo",
-        "{}: RUN_DIR must be a transport run (`experiment curves --engine montecarlo`), this one is --engine {}; \
-         give a model run with --model-run",
-        transport.file().display(),
-        transport.engine
-    );
-    let mut models = Vec::new();
-    for dir in &a.model_runs {
+/// The report written into the run directory.
+pub const REPORT: &str = "report.html";
+/// The findings table in Markdown, written into the run directory.
+pub const MARKDOWN: &str = "findings.md";
+/// The findings as JSON, written into the run directory.
+pub const JSON: &str = "findings.json";
+/// The command's name, in findings.json.
+pub const COMMAND: &str = "experiment compare";
+
+/// What to compare: a transport run and the model runs to set beside it.
+#[derive(Debug, Clone)]
+pub struct CompareRequest {
+    /// The run directory of `experiment curves --engine montecarlo`; the comparison is
+    /// written into it.
+    pub run_dir: PathBuf,
+    /// Run directories of `experiment curves --engine model` on the same scenario and plan,
+    /// one per scattering model.
+    pub model_runs: Vec<PathBuf>,
+}
+
+/// What the comparison found and wrote.
+#[derive(Debug, Clone)]
+pub struct Compared {
+    /// One row a finding of the paper's.
+    pub findings: Vec<Finding>,
+    /// The model runs' scattering models, in the order given (the table's model columns).
+    pub models: Vec<String>,
+    /// findings.json as written.
+    pub summary: serde_json::Value,
+    /// report.html.
+    pub report: PathBuf,
+    /// findings.md.
+    pub markdown: PathBuf,
+    /// findings.json.
+    pub json: PathBuf,
+    /// The figures, `plots/compare-*.svg` and `.png`.
+    pub plots: Vec<PathBuf>,
+}
+
+/// Compares the transport run of `request` with the paper and its model runs, and writes the
+/// comparison into the transport's run directory. Nothing is written when a run is refused.
+pub fn compare(request: &CompareRequest) -> Result<Compared> {
+    let transport = CurvesRun::read(&request.run_dir)?;
+    if transport.engine != "montecarlo" {
+        return Err(Error::Input(format!(
+            "{}: RUN_DIR must be a transport run (`experiment curves --engine montecarlo`), this one is --engine {}; \
+             give a model run with --model-run",
+            transport.file().display(),
+            transport.engine
+        )));
+    }
+    let mut models: Vec<CurvesRun> = Vec::new();
+    for dir in &request.model_runs {
         let m = CurvesRun::read(dir)?;
         transport.check_beside(&m)?;
-        ensure!(
-            !models.iter().any(|o: &CurvesRun| o.scattering == m.scattering),
-            "{}: a second model run of scattering {}; give one run per scattering model",
-            m.file().display(),
-            m.scattering
-        );
+        if models.iter().any(|o| o.scattering == m.scattering) {
+            return Err(Error::Input(format!(
+                "{}: a second model run of scattering {}; give one run per scattering model",
+                m.file().display(),
+                m.scattering
+            )));
+        }
         models.push(m);
     }
     let found = findings::findings(&transport, &models);
     let names: Vec<String> = models.iter().map(|m| m.scattering.clone()).collect();
     let figures = figures::figures(&transport, &models)?;
     let md = markdown_file(&transport, &models, &found, &names);
-    let json = serde_json::json!({
+    let summary = serde_json::json!({
         "uwllf_version": env!("CARGO_PKG_VERSION"),
         "command": COMMAND,
         "scenario": transport.scenario,
@@ -77,46 +112,34 @@ pub fn run(a: &CompareArgs) -> anyhow::Result<ExitCode> {
     });
     let html = report(&transport, &models, &found, &names, &figures);
 
-    let _lock = RunLock::take(&a.run_dir)?;
-    let dir = &a.run_dir;
-    let plots = dir.join("plots");
-    std::fs::create_dir_all(&plots).with_context(|| format!("creating {}", plots.display()))?;
+    let _lock = RunLock::take(&request.run_dir)?;
+    let dir = &request.run_dir;
+    let plots_dir = dir.join("plots");
+    std::fs::create_dir_all(&plots_dir).io(|| format!("creating {}", plots_dir.display()))?;
+    let mut plots = Vec::new();
     for f in &figures {
-        write_bytes(&plots.join(format!("{}.svg", f.name)), f.svg.as_bytes())?;
-        write_bytes(&plots.join(format!("{}.png", f.name)), &f.png)?;
+        for (ext, bytes) in [("svg", f.svg.as_bytes()), ("png", &f.png[..])] {
+            let path = plots_dir.join(format!("{}.{ext}", f.name));
+            write_atomic(&path, bytes)?;
+            plots.push(path);
+        }
     }
-    let json_text = serde_json::to_string_pretty(&json)? + "\n";
-    write_bytes(&dir.join(JSON), json_text.as_bytes())?;
-    write_bytes(&dir.join(MARKDOWN), md.as_bytes())?;
-    write_bytes(&dir.join(REPORT), html.as_bytes())?;
-
-    let text = match a.format {
-        Format::Json => json_text,
-        Format::Csv => {
-            let (header, rows) = findings::table(&found, &names);
-            let mut t = output::csv_record(&header);
-            for r in rows {
-                t.push_str(&output::csv_record(&r));
-            }
-            t
-        }
-        Format::Table => {
-            let (header, rows) = findings::table(&found, &names);
-            let header: Vec<&str> = header.iter().map(String::as_str).collect();
-            let mut t = output::column_table(&header, &rows);
-            t.push_str(&output::key_value_table(&[(
-                "written".into(),
-                format!("{}, {MARKDOWN}, {JSON}, plots/compare-*", dir.join(REPORT).display()),
-            )]));
-            t
-        }
-    };
-    output::emit(&text, None)?;
-    Ok(ExitCode::SUCCESS)
-}
-
-fn write_bytes(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
-    uwllf_fsio::write_atomic(path, bytes).map_err(|e| anyhow::anyhow!("writing {}: {e}", path.display()))
+    let json_text = serde_json::to_string_pretty(&summary)
+        .map_err(|e| Error::Io { what: format!("formatting {JSON}"), error: e.into() })?
+        + "\n";
+    let (json_file, md_file, html_file) = (dir.join(JSON), dir.join(MARKDOWN), dir.join(REPORT));
+    write_atomic(&json_file, json_text.as_bytes())?;
+    write_atomic(&md_file, md.as_bytes())?;
+    write_atomic(&html_file, html.as_bytes())?;
+    Ok(Compared {
+        findings: found,
+        models: names,
+        summary,
+        report: html_file,
+        markdown: md_file,
+        json: json_file,
+        plots,
+    })
 }
 
 /// Whether the run's plan is the paper's whole Table 3.
@@ -131,7 +154,6 @@ fn is_paper_plan(run: &CurvesRun) -> bool {
         && sorted(&p.intensity_fractions) == sorted(&run.fractions)
         && sorted(&p.divergences_deg) == sorted(&run.divergences_deg)
 }
-
 /// What the reader must know before trusting a row: a reduced plan, capped effort, an
 /// unfinished run.
 fn caveats(run: &CurvesRun) -> Vec<String> {

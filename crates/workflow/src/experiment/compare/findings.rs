@@ -10,12 +10,12 @@
 
 use serde::Serialize;
 use uwllf_lab::curve::{CurvePoint, analyse};
-use uwllf_workflow::check::SIGMAS;
+use uwllf_report::num;
 
 use super::run::CurvesRun;
-use crate::output::num;
-use uwllf_workflow::experiment::analyze::nearest;
-use uwllf_workflow::experiment::curves::PointRow;
+use crate::check::SIGMAS;
+use crate::experiment::analyze::nearest;
+use crate::experiment::curves::PointRow;
 
 /// The divergence the paper designed and states its DD at (Section III): 7.6°.
 pub(super) const PAPER_DIVERGENCE_DEG: f64 = 7.6;
@@ -36,12 +36,12 @@ pub(super) const NEAR_AREA_AL: (f64, f64) = (1.5, 5.25);
 /// Fig. 7(a)'s divergence, 11.4°.
 pub(super) const FIG7_DIVERGENCE_DEG: f64 = 11.4;
 /// A model value within this fraction of the transport's agrees with it (as `validate`).
-const MODEL_TOLERANCE: f64 = 0.10;
+pub const MODEL_TOLERANCE: f64 = 0.10;
 
 /// Whether two readings agree.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
-pub(super) enum Verdict {
+pub enum Verdict {
     /// Within the interval (or the tolerance).
     Agrees,
     /// A bound ("at least R") that does not exclude the other value.
@@ -53,6 +53,7 @@ pub(super) enum Verdict {
 }
 
 impl Verdict {
+    /// As the findings table says it.
     pub fn word(self) -> &'static str {
         match self {
             Verdict::Agrees => "agrees",
@@ -65,13 +66,14 @@ impl Verdict {
 
 /// One run's value of a finding.
 #[derive(Debug, Clone, Serialize)]
-pub(super) struct Reading {
+pub struct Reading {
     /// Whether the run can say anything (the configuration is in its plan, ...).
     pub available: bool,
     /// The value in the finding's unit (`None`: there is none, e.g. nothing detectable).
     pub value: Option<f64>,
-    /// The ∓2σ interval of a transport value (a model's is the value itself).
+    /// The ∓2σ interval of a transport value (a model's is the value itself): its low end...
     pub low: Option<f64>,
+    /// ... and its high end.
     pub high: Option<f64>,
     /// Only a lower bound: still detectable at the plan's last distance.
     pub at_least: bool,
@@ -109,28 +111,35 @@ impl Reading {
 
 /// A model run's reading and how it stands against the transport.
 #[derive(Debug, Clone, Serialize)]
-pub(super) struct ModelReading {
+pub struct ModelReading {
+    /// The model run's scattering model.
     pub scattering: String,
+    /// Its value of the finding.
     pub reading: Reading,
+    /// How it stands against the transport's.
     pub vs_transport: Verdict,
 }
 
 /// One row of the findings table.
 #[derive(Debug, Clone, Serialize)]
-pub(super) struct Finding {
+pub struct Finding {
     /// A stable key.
     pub id: &'static str,
     /// What is compared, naming the configuration taken.
     pub finding: String,
     /// The unit of the values.
     pub unit: &'static str,
-    /// The paper's statement, and where it is.
+    /// The paper's statement...
     pub paper: String,
+    /// ... and where it is.
     pub paper_source: &'static str,
+    /// The transport run's value.
     pub transport: Reading,
+    /// How the transport stands against the paper.
     pub transport_vs_paper: Verdict,
     /// How the transport was judged against the paper.
     pub rule: String,
+    /// Each model run's value, in the order of the runs.
     pub models: Vec<ModelReading>,
 }
 
@@ -616,8 +625,9 @@ pub(super) fn markdown(findings: &[Finding], models: &[String]) -> String {
     md
 }
 
-/// The findings table: a header and a row each.
-pub(super) fn table(findings: &[Finding], models: &[String]) -> (Vec<String>, Vec<Vec<String>>) {
+/// The findings table: a header and a row a finding, with two columns for each of `models`
+/// (the scattering models, as [`super::Compared::models`]).
+pub fn table(findings: &[Finding], models: &[String]) -> (Vec<String>, Vec<Vec<String>>) {
     let mut header =
         vec!["finding".to_string(), "paper".into(), "transport (∓2σ)".into(), "transport vs paper".into()];
     for m in models {

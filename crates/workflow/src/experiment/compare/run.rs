@@ -1,14 +1,15 @@
 //! A run directory of `uwllf experiment curves` read back: its marker, curves.json (the points
 //! and each configuration's DD, DOF and negative-contrast zone) and the options it recorded.
-//! Anything that is not such a run is refused naming the file.
+//! Anything that is not such a run is refused naming the file ([`Error::Input`], or
+//! [`Error::Record`] for a curves.json that cannot be used).
 
 use std::path::{Path, PathBuf};
 
-use anyhow::{Context, bail, ensure};
 use serde::Deserialize;
 
+use crate::error::{Error, IoContext, Result};
+use crate::experiment::curves::{COMMAND, ConfigRow, JSON, PointRow};
 use crate::staging::{MARKER, marker_command};
-use uwllf_workflow::experiment::curves::{COMMAND, ConfigRow, JSON, PointRow};
 
 /// A curves run as `experiment compare` needs it.
 #[derive(Debug, Clone)]
@@ -77,49 +78,55 @@ struct Thresholds {
 
 impl CurvesRun {
     /// Reads the run in `dir`; an error names the file that is missing or wrong.
-    pub fn read(dir: &Path) -> anyhow::Result<Self> {
-        ensure!(dir.is_dir(), "{}: no such run directory (a run of `uwllf {COMMAND}`)", dir.display());
+    pub fn read(dir: &Path) -> Result<Self> {
+        if !dir.is_dir() {
+            return Err(Error::Input(format!(
+                "{}: no such run directory (a run of `uwllf {COMMAND}`)",
+                dir.display()
+            )));
+        }
         let marker = dir.join(MARKER);
         match marker_command(dir) {
             Some(c) if c == COMMAND => {}
-            Some(c) => bail!("{}: a run of `uwllf {c}`, not of `uwllf {COMMAND}`", marker.display()),
-            None => bail!(
-                "{}: missing or unreadable: {} is not a run directory of `uwllf {COMMAND}`",
-                marker.display(),
-                dir.display()
-            ),
+            Some(c) => {
+                return Err(Error::Input(format!(
+                    "{}: a run of `uwllf {c}`, not of `uwllf {COMMAND}`",
+                    marker.display()
+                )));
+            }
+            None => {
+                return Err(Error::Input(format!(
+                    "{}: missing or unreadable: {} is not a run directory of `uwllf {COMMAND}`",
+                    marker.display(),
+                    dir.display()
+                )));
+            }
         }
         let path = dir.join(JSON);
-        let text = std::fs::read_to_string(&path).with_context(|| {
-            format!("{}: cannot read the run's curves (has the run written any?)", path.display())
-        })?;
+        let text = std::fs::read_to_string(&path)
+            .io(|| format!("{}: cannot read the run's curves (has the run written any?)", path.display()))?;
+        // Each refusal of the file's content names it.
+        let bad = |message: String| Error::Record { path: path.clone(), message };
         let f: File = serde_json::from_str(&text)
-            .with_context(|| format!("{}: not the curves.json of `uwllf {COMMAND}`", path.display()))?;
-        ensure!(
-            f.command == COMMAND,
-            "{}: written by `uwllf {}`, not `uwllf {COMMAND}`",
-            path.display(),
-            f.command
-        );
-        ensure!(
-            !f.points.is_empty(),
-            "{}: holds no points (no divergence of the plan finished)",
-            path.display()
-        );
+            .map_err(|e| bad(format!("not the curves.json of `uwllf {COMMAND}`: {e}")))?;
+        if f.command != COMMAND {
+            return Err(bad(format!("written by `uwllf {}`, not `uwllf {COMMAND}`", f.command)));
+        }
+        if f.points.is_empty() {
+            return Err(bad("holds no points (no divergence of the plan finished)".into()));
+        }
         let m_per_al = f
             .points
             .iter()
             .find(|p| p.distance_al > 0.0 && p.distance_m > 0.0)
             .map(|p| p.distance_m / p.distance_al)
-            .with_context(|| format!("{}: no point with a positive distance in AL", path.display()))?;
-        ensure!(
-            m_per_al.is_finite() && f.thresholds.contrast > 0.0 && f.thresholds.energy_lx >= 0.0,
-            "{}: its thresholds or distances are not usable (C_th {}, E_th {} lx, {} m per AL)",
-            path.display(),
-            f.thresholds.contrast,
-            f.thresholds.energy_lx,
-            m_per_al
-        );
+            .ok_or_else(|| bad("no point with a positive distance in AL".into()))?;
+        if !(m_per_al.is_finite() && f.thresholds.contrast > 0.0 && f.thresholds.energy_lx >= 0.0) {
+            return Err(bad(format!(
+                "its thresholds or distances are not usable (C_th {}, E_th {} lx, {} m per AL)",
+                f.thresholds.contrast, f.thresholds.energy_lx, m_per_al
+            )));
+        }
         let mut distances_m = f.distances_m;
         distances_m.sort_by(f64::total_cmp);
         distances_m.dedup();
@@ -155,21 +162,23 @@ impl CurvesRun {
     }
 
     /// Refuses a model run that is not on this (transport) run's scenario and plan.
-    pub fn check_beside(&self, model: &CurvesRun) -> anyhow::Result<()> {
+    pub fn check_beside(&self, model: &CurvesRun) -> Result<()> {
         let file = model.file();
-        ensure!(
-            model.engine == "model",
-            "{}: --model-run needs a run of `uwllf {COMMAND} --engine model`, this one is --engine {}",
-            file.display(),
-            model.engine
-        );
-        ensure!(
-            model.scenario == self.scenario,
-            "{}: the model run is of the scenario \"{}\", the transport run of \"{}\"",
-            file.display(),
-            model.scenario,
-            self.scenario
-        );
+        if model.engine != "model" {
+            return Err(Error::Input(format!(
+                "{}: --model-run needs a run of `uwllf {COMMAND} --engine model`, this one is --engine {}",
+                file.display(),
+                model.engine
+            )));
+        }
+        if model.scenario != self.scenario {
+            return Err(Error::Input(format!(
+                "{}: the model run is of the scenario \"{}\", the transport run of \"{}\"",
+                file.display(),
+                model.scenario,
+                self.scenario
+            )));
+        }
         let same = |a: &[f64], b: &[f64]| {
             let sorted = |v: &[f64]| {
                 let mut v = v.to_vec();
@@ -184,12 +193,13 @@ impl CurvesRun {
             ("intensity_fractions", &model.fractions, &self.fractions),
             ("divergences_deg", &model.divergences_deg, &self.divergences_deg),
         ] {
-            ensure!(
-                same(a, b),
-                "{}: the model run's plan has {what} {a:?}, the transport run's {b:?}: run the model on the \
-                 transport run's plan",
-                file.display()
-            );
+            if !same(a, b) {
+                return Err(Error::Input(format!(
+                    "{}: the model run's plan has {what} {a:?}, the transport run's {b:?}: run the model on the \
+                     transport run's plan",
+                    file.display()
+                )));
+            }
         }
         Ok(())
     }
