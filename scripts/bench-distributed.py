@@ -14,10 +14,12 @@ Needs uwllf (the wheel) and dask[distributed] installed.
 """
 
 import argparse
+import json
 import shutil
 import tempfile
 import time
 from pathlib import Path
+from typing import List
 
 from distributed import Client, LocalCluster
 
@@ -48,6 +50,20 @@ def warm(suite: Path, out: Path) -> None:
         uwllf.suite_run_configuration(options, out, name, threads=2)
 
 
+def tasks(out: Path) -> List[float]:
+    """The tasks' own seconds (each configuration's check, from suite.json)."""
+    return [d["wall_s"] for d in json.loads((out / "suite.json").read_text())["scenarios"]]
+
+
+def two_worker_bound(walls: List[float]) -> float:
+    """The least time two workers can take for tasks of these lengths, scheduled longest
+    first (a lower bound up to LPT's 7/6)."""
+    loads = [0.0, 0.0]
+    for w in sorted(walls, reverse=True):
+        loads[loads.index(min(loads))] += w
+    return max(loads)
+
+
 def timed(workers: int, suite: Path, out: Path, samples: int) -> float:
     with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
         with Client(cluster) as client:
@@ -73,11 +89,15 @@ def main() -> None:
         one = timed(1, suite, Path(tmp) / "one", a.samples)
         two = timed(2, suite, Path(tmp) / "two", a.samples)
         same = (Path(tmp) / "one" / "suite.csv").read_bytes() == (Path(tmp) / "two" / "suite.csv").read_bytes()
+        walls = tasks(Path(tmp) / "one")
     print(f"{a.configurations} configurations, {a.samples} paths a run, 2 ranges each")
     print(f"1 worker:  {one:.2f} s")
     print(f"2 workers: {two:.2f} s")
     print(f"ratio:     {two / one:.2f} (target <= 0.6)")
     print(f"suite.csv identical: {same}")
+    print(f"tasks (1 worker): {sum(walls):.2f} s summed, longest {max(walls):.2f} s; "
+          f"two workers, longest first, at best {two_worker_bound(walls):.2f} s "
+          f"({two_worker_bound(walls) / one:.2f} of 1 worker)")
 
 
 if __name__ == "__main__":

@@ -9,23 +9,19 @@ use pyo3::types::PyDict;
 use uwllf_model::Model;
 use uwllf_render::render::MAX_SIDE_PX;
 use uwllf_render::sensor::{Sensor, masked_contrast};
-use uwllf_render::{Board, Pattern, Pinhole, RenderScene, RenderSettings, render as render_scene};
+use uwllf_render::{Board, Pinhole, RenderScene, RenderSettings, render as render_scene};
+use uwllf_workflow::geometry::GeometryOptions;
 
 use crate::interrupt::interruptible;
 use crate::scenario::Scenario;
 use crate::value_error;
 
-/// The board `uwllf render` and `uwllf montecarlo` use by default: plain, the size and
-/// reflectance of the scenario's target, facing the camera at the target's range.
-pub(crate) fn plain_board(t: &uwllf_optics::Target) -> Board {
-    Board {
-        centre_m: uwllf_optics::Vec3::new(0.0, 0.0, t.range_m()),
-        width_m: t.width_m(),
-        height_m: t.height_m(),
-        tilt_rad: 0.0,
-        reflectance: t.reflectance(),
-        pattern: Pattern::Plain,
-    }
+/// The board `uwllf render` and `uwllf montecarlo` use by default (their geometry options'
+/// defaults): plain, the size and reflectance of the scenario's target, facing the camera at
+/// the target's range.
+pub(crate) fn plain_board(scene: &uwllf_optics::Scene) -> PyResult<Board> {
+    let (board, _) = GeometryOptions::default().surfaces(scene).map_err(value_error)?;
+    Ok(board)
 }
 
 /// `data` (row after row) as a numpy array of shape `(height, width)`.
@@ -79,7 +75,7 @@ pub fn render<'py>(
         )));
     }
     let (w, h) = (w as u32, h as u32);
-    let board = plain_board(&scene.target);
+    let board = plain_board(&scene)?;
     let sensor = Sensor { noise, ..Sensor::default() }.validated().map_err(value_error)?;
     let settings = RenderSettings::new(w, h);
     let options = resolved.options;

@@ -5,7 +5,7 @@
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use uwllf_montecarlo::line_of_sight::{AXIS_STREAM, Estimator};
-use uwllf_montecarlo::{Estimate, LineOfSightEstimate, McScene, Strategies, TraceSettings};
+use uwllf_montecarlo::{Estimate, LineOfSightEstimate, Strategies, TraceSettings};
 use uwllf_optics::UnitVec3;
 
 use crate::image::plain_board;
@@ -54,15 +54,8 @@ pub fn montecarlo<'py>(
         .map_err(|e| value_error(format!("montecarlo: {e}")))?;
     let trace = TraceSettings::new(max_scatter, Strategies::default())
         .map_err(|e| value_error(format!("montecarlo: max_scatter = {max_scatter}: {e}")))?;
-    let mc = McScene::new(
-        scene.water.clone(),
-        &scene.sources,
-        scene.camera.exposure_s(),
-        Some(plain_board(&scene.target)),
-        None,
-        scene.backdrop,
-    )
-    .map_err(|e| value_error(format!("montecarlo: the Monte Carlo scene: {e}")))?;
+    let mc = uwllf_workflow::transport::mc_scene(&scene, Some(plain_board(&scene)?), None)
+        .map_err(|e| value_error(format!("montecarlo: {e}")))?;
     let r = interruptible(py, |stop| {
         LineOfSightEstimate::run_until(
             &mc,

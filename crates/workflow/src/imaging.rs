@@ -53,6 +53,27 @@ pub struct ImagingRequest {
     pub geometry: GeometryOptions,
 }
 
+impl ImagingRequest {
+    /// The options as a run's option record, named as the command line names them
+    /// (`--samples`, …), `settings` being what [`imaging`] made of them (the resolution as
+    /// resolved): a resume with any of them changed would mix two experiments.
+    pub fn record(&self, settings: &RenderSettings) -> Vec<(&'static str, String)> {
+        let on_off = |on: bool| if on { "on" } else { "off" }.to_string();
+        vec![
+            ("--resolution", format!("{}x{}", settings.width, settings.height)),
+            ("--samples", self.samples.to_string()),
+            ("--exact", self.exact.to_string()),
+            ("--noise", on_off(self.noise)),
+            ("--bits", self.bits.to_string()),
+            ("--exposure", format!("{:?}", self.exposure).to_lowercase()),
+            ("--cos4", self.cos4.to_string()),
+            ("--gain", self.gain.map_or("default".into(), |v| v.to_string())),
+            ("--forward-scatter", self.forward_scatter.map_or("off".into(), |v| v.to_string())),
+            ("--ring-px", self.ring_px.to_string()),
+        ]
+    }
+}
+
 /// Everything the renderer needs besides the model.
 #[derive(Debug, Clone)]
 pub struct Imaging {

@@ -9,7 +9,6 @@ use uwllf_render::experiment::{Experiment, Plan};
 use uwllf_workflow::experiment::closed_loop::{self, LoopRow};
 use uwllf_workflow::experiment::simulate::{self, Luminance, Made, SimulateRequest};
 use uwllf_workflow::experiment::transport::REGIONS_CSV;
-use uwllf_workflow::experiment::{plan_record, scenario_record};
 use uwllf_workflow::imaging::ImagingRequest;
 
 use crate::args::{EngineArg, ExperimentCommand, SimulateArgs};
@@ -45,7 +44,8 @@ fn run_simulation(a: &SimulateArgs) -> anyhow::Result<Simulation> {
     let (loaded, _) = super::load_with(a.scenario.as_deref(), a.spread, a.scattering)?;
     let plan = uwllf_workflow::experiment::plan(&a.plan)?;
     let scene = loaded.resolved.scene.clone();
-    let imaging = uwllf_workflow::imaging::imaging(&ImagingRequest::from(&a.imaging), &scene)?;
+    let request = ImagingRequest::from(&a.imaging);
+    let imaging = uwllf_workflow::imaging::imaging(&request, &scene)?;
     let experiment = Experiment {
         scene,
         options: loaded.resolved.options,
@@ -86,7 +86,7 @@ fn run_simulation(a: &SimulateArgs) -> anyhow::Result<Simulation> {
             effort: uwllf_workflow::regions::effort("--paths", a.paths, a.target_error, a.max_paths)?,
         },
     };
-    let shaping = simulate_options(a, &loaded, &plan, &experiment);
+    let shaping = simulate::shaping(&loaded, &plan, a.imaging.seed, &request, &experiment.settings, a.tiff);
     let run = simulate::simulate(
         SimulateRequest {
             plan,
@@ -171,37 +171,6 @@ fn print_failed(failed: &[(uwllf_render::experiment::Item, String)]) {
             item.index, item.distance_m, item.intensity_fraction, item.divergence_deg
         );
     }
-}
-
-/// The options that shape a simulation's images, as a user would type them: a resume with
-/// any of them changed would mix two experiments.
-fn simulate_options(
-    a: &SimulateArgs,
-    loaded: &crate::scenario::Loaded,
-    plan: &Plan,
-    e: &Experiment,
-) -> Vec<(&'static str, String)> {
-    let i = &a.imaging;
-    let g = &i.geometry;
-    vec![
-        ("scenario", scenario_record(loaded)),
-        ("--plan", plan_record(plan)),
-        ("--seed", i.seed.to_string()),
-        ("--resolution", format!("{}x{}", e.settings.width, e.settings.height)),
-        ("--samples", i.samples.to_string()),
-        ("--exact", i.exact.to_string()),
-        ("--noise", format!("{:?}", i.noise).to_lowercase()),
-        ("--bits", i.bits.to_string()),
-        ("--exposure", format!("{:?}", i.exposure).to_lowercase()),
-        ("--cos4", i.cos4.to_string()),
-        ("--gain", i.gain.map_or("default".into(), |v| v.to_string())),
-        ("--forward-scatter", i.forward_scatter.map_or("off".into(), |v| v.to_string())),
-        ("--ring-px", i.ring_px.to_string()),
-        ("--tiff", a.tiff.to_string()),
-    ]
-    .into_iter()
-    .chain(g.options())
-    .collect()
 }
 
 fn simulate(a: &SimulateArgs) -> anyhow::Result<ExitCode> {

@@ -27,10 +27,10 @@ use crate::staging::Staging;
 const DEFAULT_LINE_SAMPLES: u64 = 1_000_000;
 /// Paths per pixel by default.
 const DEFAULT_PIXEL_SAMPLES: u64 = 64;
+/// Most pixels a side: the renderer's.
+use uwllf_workflow::imaging::MAX_SIDE as MAX_SIDE_PX;
 /// Most paths on a line of sight and for a whole image: the workflow's caps.
 use uwllf_workflow::transport::{MAX_IMAGE_PATHS, MAX_LINE_PATHS as MAX_LINE_SAMPLES};
-/// Most pixels a side.
-const MAX_SIDE_PX: usize = 8192;
 
 pub fn run(a: &MonteCarloArgs) -> anyhow::Result<ExitCode> {
     let mut loaded = crate::scenario::load(a.scenario.as_deref())?;

@@ -10,10 +10,13 @@ use std::time::Instant;
 
 use uwllf_montecarlo::TraceSettings;
 use uwllf_montecarlo::region::RegionEffort;
+use uwllf_render::RenderSettings;
 use uwllf_render::experiment::{Experiment, Plan, RunSummary};
+use uwllf_scenario::Loaded;
 
 use super::transport::{McTransport, RegionsRun, regions_only};
 use crate::error::Result;
+use crate::imaging::ImagingRequest;
 use crate::lock::RunLock;
 use crate::observer::{Advance, Observer};
 use crate::resume::Resume;
@@ -61,6 +64,28 @@ pub struct SimulateRequest {
     pub output_dir: PathBuf,
     /// Replace a directory that is not an earlier run's, or one with other options.
     pub force: bool,
+}
+
+/// The options that shape a simulation's images, as [`SimulateRequest`]'s `shaping` records them:
+/// the scenario (by fingerprint), the plan, the seed, the imaging options, the image format and
+/// the surfaces, each named as the command line names it.
+pub fn shaping(
+    loaded: &Loaded,
+    plan: &Plan,
+    seed: u64,
+    imaging: &ImagingRequest,
+    settings: &RenderSettings,
+    tiff: bool,
+) -> Vec<(&'static str, String)> {
+    let mut record = vec![
+        ("scenario", super::scenario_record(loaded)),
+        ("--plan", super::plan_record(plan)),
+        ("--seed", seed.to_string()),
+    ];
+    record.extend(imaging.record(settings));
+    record.push(("--tiff", tiff.to_string()));
+    record.extend(imaging.geometry.options());
+    record
 }
 
 /// What a simulation made.
