@@ -184,14 +184,7 @@ impl Scenario {
             // `OSError(errno, strerror, filename)` is the subclass of the errno
             // (`FileNotFoundError`, `PermissionError`) and names the file.
             Some(errno) => pyo3::exceptions::PyOSError::new_err((errno, e.to_string(), origin.clone())),
-            None => scenario_error(&Error {
-                origin: origin.clone(),
-                line: None,
-                key: None,
-                message: format!("cannot read the scenario: {e}"),
-                value: None,
-                unit: None,
-            }),
+            None => scenario_error(&Error::unreadable(&origin, e)),
         })?;
         let base = path.parent().unwrap_or(Path::new(".")).to_path_buf();
         Scenario::make(py, text.into(), origin, base, Vec::new())

@@ -67,6 +67,20 @@ pub struct ScenarioError {
     pub unit: Option<&'static str>,
 }
 
+impl ScenarioError {
+    /// A scenario file at `origin` that could not be read (`error`: why).
+    pub fn unreadable(origin: &str, error: impl fmt::Display) -> Self {
+        ScenarioError {
+            origin: origin.to_string(),
+            line: None,
+            key: None,
+            message: format!("cannot read the scenario: {error}"),
+            value: None,
+            unit: None,
+        }
+    }
+}
+
 impl fmt::Display for ScenarioError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         write!(f, "{}", self.origin)?;

@@ -56,14 +56,7 @@ pub fn load_edited(path: Option<&Path>, edit: &Edit) -> Result<Loaded, ScenarioE
         None => parse_edited(DEFAULT_SCENARIO, DEFAULT_ORIGIN, Path::new("."), edit),
         Some(p) => {
             let origin = p.display().to_string();
-            let text = std::fs::read_to_string(p).map_err(|e| ScenarioError {
-                origin: origin.clone(),
-                line: None,
-                key: None,
-                message: format!("cannot read the scenario: {e}"),
-                value: None,
-                unit: None,
-            })?;
+            let text = std::fs::read_to_string(p).map_err(|e| ScenarioError::unreadable(&origin, e))?;
             let base = p.parent().unwrap_or(Path::new("."));
             parse_edited(&text, &origin, base, edit)
         }
