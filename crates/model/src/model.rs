@@ -253,26 +253,20 @@ impl Model {
         Ok(los)
     }
 
-    /// Each prepared source with `d = p − position` and `l = |d|`, refusing a point at a source
-    /// (`range_m` is the target's range, for the message).
-    fn sources_to(&self, p: Vec3, range_m: f64) -> Result<Vec<(&Beam, Vec3, f64)>, Error> {
-        self.scene
-            .sources
-            .iter()
-            .zip(&self.beams)
-            .map(|(source, beam)| {
-                let d = p - beam.position_m;
-                let l = d.length();
-                if l < AT_SOURCE_M {
-                    return Err(Error::TargetAtSource {
-                        source_name: source.name().to_string(),
-                        range_m,
-                        distance_m: l,
-                    });
-                }
-                Ok((beam, d, l))
-            })
-            .collect()
+    /// Refuses a point `p` at a source (`range_m` is the target's range, for the message).
+    /// Called for every evaluated point, so it allocates nothing.
+    fn clear_of_sources(&self, p: Vec3, range_m: f64) -> Result<(), Error> {
+        for (source, beam) in self.scene.sources.iter().zip(&self.beams) {
+            let l = (p - beam.position_m).length();
+            if l < AT_SOURCE_M {
+                return Err(Error::TargetAtSource {
+                    source_name: source.name().to_string(),
+                    range_m,
+                    distance_m: l,
+                });
+            }
+        }
+        Ok(())
     }
 
     /// `E_src` per level \[lx\] at `p`, refusing a point at a source; with
@@ -281,7 +275,10 @@ impl Model {
     fn source_irradiance(&self, p: Vec3) -> Result<PerLevel, Error> {
         let mut e = PerLevel::ZERO;
         let view = p.normalize_or_zero();
-        for (beam, d, l) in self.sources_to(p, p.length())? {
+        self.clear_of_sources(p, p.length())?;
+        for beam in &self.beams {
+            let d = p - beam.position_m;
+            let l = d.length();
             let cosine = if self.options.board_cosine { (d.dot(view) / l).max(0.0) } else { 1.0 };
             e.add_to(beam.level, beam.irradiance_at(d, l) * cosine);
         }
@@ -311,7 +308,7 @@ impl Model {
     pub fn light_at(&self, p: Vec3) -> Option<PerLevel> {
         match self.options.scattering {
             Scattering::Multiple => {
-                self.sources_to(p, p.length()).ok()?;
+                self.clear_of_sources(p, p.length()).ok()?;
                 Some(self.face_irradiance(p, -p.normalize_or_zero()).1)
             }
             Scattering::Duntley => self.source_irradiance(p).ok(),
@@ -359,7 +356,7 @@ impl Model {
         // the lamps' scattered light there; nothing from a source the point is at (the centre
         // is checked below).
         let irradiance = |q: Vec3| self.face_irradiance(q, facing);
-        self.sources_to(p, r)?;
+        self.clear_of_sources(p, r)?;
         let camera = &self.scene.camera;
         let factor = rho * camera.tau() * camera.aperture_ratio() * camera.aperture_ratio() / 4.0;
         let (core, all) = irradiance(p);
