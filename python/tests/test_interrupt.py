@@ -7,6 +7,7 @@ import time
 
 import pytest
 
+import numpy as np
 import uwllf
 
 
@@ -41,6 +42,14 @@ def test_ctrl_c_stops_montecarlo(default):
     # The module still works, and gives what it gave before.
     again = uwllf.montecarlo(default, samples=2000, seed=1)
     assert again == uwllf.montecarlo(default, samples=2000, seed=1)
+
+
+def test_ctrl_c_stops_a_montecarlo_image(default):
+    # 256 × 192 pixels at 512 paths a pixel: some 2.5e7 paths, many minutes; each row is short.
+    took = interrupted_after(0.5, lambda: uwllf.montecarlo(default, resolution_px=(256, 192), samples=512, seed=2))
+    assert took < 0.5 + 10.0, f"{took:.1f} s"
+    small = uwllf.montecarlo(default, resolution_px=(8, 6), samples=4, seed=1)
+    assert np.array_equal(small["luminance"], uwllf.montecarlo(default, resolution_px=(8, 6), samples=4, seed=1)["luminance"])
 
 
 def with_design(scenario, **settings):

@@ -140,6 +140,21 @@ def test_montecarlo_is_the_cli_montecarlo(default):
     assert {k: cli_at[k] for k in at} == at
 
 
+def test_montecarlo_image_is_the_cli_image(default, tmp_path):
+    ours = uwllf.montecarlo(default, resolution_px=(16, 12), samples=6, seed=3, max_scatter=8)
+    cli = cli_json("montecarlo", "--resolution", "16x12", "--samples", "6", "--seed", "3", "--max-scatter", "8",
+                   "-o", str(tmp_path / "mc"))
+    for key in ["luminance", "stderr"]:
+        assert ours[key].shape == (12, 16) and ours[key].dtype == np.float64, key
+        assert np.array_equal(ours[key], np.load(tmp_path / "mc" / f"{key}.npy")), key
+    assert ours["regions"].dtype == np.uint8 and set(np.unique(ours["regions"])) <= {0, 128, 255}
+    for name, key in [("target", "target_mean_cd_m2"), ("background_ring", "background_ring_mean_cd_m2")]:
+        region = cli["regions"][name]
+        assert (ours[key], ours[f"{key}_stderr"]) == ((region["mean"], region["stderr"]) if region else (None, None))
+    assert ours["samples_per_pixel"] == 6 and ours["resolution_px"] == (16, 12)
+    assert ours["vertices"] == cli["vertices"]
+
+
 def test_montecarlo_values_come_with_standard_errors(default):
     m = uwllf.montecarlo(default, samples=2000, seed=1)
     for key in ["target_luminance_cd_m2", "path_luminance_cd_m2", "background_luminance_cd_m2", "contrast",
@@ -290,6 +305,9 @@ BAD_ARGUMENTS = [
     (lambda s: uwllf.montecarlo(s, samples=1), ValueError, "samples"),
     (lambda s: uwllf.montecarlo(s, range_m=-2.0), ValueError, "range_m"),
     (lambda s: uwllf.montecarlo(s, samples=10, max_scatter=0), ValueError, "max_scatter"),
+    (lambda s: uwllf.montecarlo(s, resolution_px=(0, 10)), ValueError, "resolution_px"),
+    (lambda s: uwllf.montecarlo(s, resolution_px=(8000, 8000), samples=64), ValueError, "paths"),
+    (lambda s: uwllf.montecarlo(s, resolution_px=(8, 8), samples=1), ValueError, "samples"),
     (lambda s: uwllf.field(s, x_m=(float("nan"), 1.0)), ValueError, "field"),
     (lambda s: uwllf.field(s, points=(0, 4)), ValueError, "field"),
     (lambda s: uwllf.Scenario.load("/nonexistent/uwllf/scenario.toml"), FileNotFoundError, "scenario.toml"),

@@ -168,15 +168,21 @@ def montecarlo(
     scenario: Scenario,
     *,
     range_m: Optional[float] = None,
-    samples: int = 1_000_000,
+    samples: Optional[int] = None,
     seed: int = 1,
     max_scatter: int = 64,
+    resolution_px: Optional[Tuple[int, int]] = None,
 ) -> Dict[str, Any]:
-    """Photon transport on the camera axis (``uwllf montecarlo --axis``): L_T, L(0, r0),
-    L(0, r2), C and their parts [cd/m²], each with ``<key>_stderr``. L(0, r0) is the
-    background less ``blocked_luminance_cd_m2``, what the board hides of it, measured on the
-    background's own paths (``target_run_path_luminance_cd_m2`` is the board's run's
-    estimate); C = (L_T − blocked) / L(0, r2). Ctrl-C stops it within a round of paths and
+    """Photon transport on the camera axis (``uwllf montecarlo --axis``, ``samples`` paths a
+    run, default 1e6): L_T, L(0, r0), L(0, r2), C and their parts [cd/m²], each with
+    ``<key>_stderr``. L(0, r0) is the background less ``blocked_luminance_cd_m2``, what the
+    board hides of it, measured on the background's own paths
+    (``target_run_path_luminance_cd_m2`` is the board's run's estimate); C = (L_T − blocked) /
+    L(0, r2). With ``resolution_px = (width, height)`` the camera's image instead (``uwllf
+    montecarlo --resolution``, ``samples`` paths a pixel, default 64): ``luminance`` and
+    ``stderr`` (float64 [cd/m²], shape (height, width)), ``regions`` (uint8: 255 board, 128
+    background ring, 0 the rest), ``target_mean_cd_m2`` and ``background_ring_mean_cd_m2``
+    with their ``_stderr``. Ctrl-C stops it within a round of paths (a row of the image) and
     raises ``KeyboardInterrupt``."""
 
 class SuiteOptions:

@@ -39,6 +39,19 @@ pub fn render(
     seed: u64,
     row_done: impl Fn() + Sync,
 ) -> McImage {
+    render_until(tracer, pinhole, samples_per_pixel, seed, row_done, || false).expect("never cancelled")
+}
+
+/// [`render`], stopping once `cancelled()` turns true (looked at before each row): `None` when
+/// it did, the rows not begun left untraced.
+pub fn render_until(
+    tracer: &Tracer,
+    pinhole: &Pinhole,
+    samples_per_pixel: u64,
+    seed: u64,
+    row_done: impl Fn() + Sync,
+    cancelled: impl Fn() -> bool + Sync,
+) -> Option<McImage> {
     let (w, h) = (pinhole.width as usize, pinhole.height as usize);
     let mut luminance = vec![0.0; w * h];
     let mut stderr = vec![0.0; w * h];
@@ -48,6 +61,9 @@ pub fn render(
         .enumerate()
         .map(|(y, (lum_row, err_row))| {
             let mut vertices = 0;
+            if cancelled() {
+                return vertices;
+            }
             for (x, (lum, err)) in lum_row.iter_mut().zip(err_row.iter_mut()).enumerate() {
                 let pixel = (y * w + x) as u64;
                 let (mut sum, mut sum_sq) = (0.0, 0.0);
@@ -68,7 +84,17 @@ pub fn render(
             vertices
         })
         .sum();
-    McImage { width: pinhole.width, height: pinhole.height, luminance, stderr, samples_per_pixel, vertices }
+    if cancelled() {
+        return None;
+    }
+    Some(McImage {
+        width: pinhole.width,
+        height: pinhole.height,
+        luminance,
+        stderr,
+        samples_per_pixel,
+        vertices,
+    })
 }
 
 /// Which region of the image a pixel belongs to, for comparing images region by region.

@@ -104,6 +104,22 @@ impl Regions {
     }
 }
 
+/// The mask label of every pixel of `pinhole` (row-major): the target, the background ring
+/// (the board scaled by [`uwllf_montecarlo::image::RING_SCALE`]) and the rest, as
+/// `uwllf_imageio::mask` writes them (`regions.png` of `uwllf montecarlo`, the `regions` of
+/// Python's `uwllf.montecarlo`).
+pub fn labels(pinhole: &Pinhole, board: Option<&uwllf_optics::Board>) -> Vec<u8> {
+    use uwllf_montecarlo::image::{Region, regions};
+    regions(pinhole, board)
+        .iter()
+        .map(|r| match r {
+            Region::Target => uwllf_imageio::mask::TARGET,
+            Region::BackgroundRing => uwllf_imageio::mask::BACKGROUND,
+            Region::Other => uwllf_imageio::mask::IGNORED,
+        })
+        .collect()
+}
+
 /// The pixels (row-major `y · width + x`) whose label in `labels` is `label`.
 pub fn pixels_labelled(labels: &[u8], label: u8) -> Vec<u32> {
     (0..labels.len() as u32).filter(|&i| labels[i as usize] == label).collect()

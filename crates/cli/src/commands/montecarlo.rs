@@ -130,19 +130,6 @@ fn head(a: &MonteCarloArgs, loaded: &crate::scenario::Loaded, scene: &Scene, tra
     })
 }
 
-/// The mask labels of `pinhole`'s pixels (row-major): the target, the background ring
-/// ([`regions`], the board scaled by [`uwllf_montecarlo::image::RING_SCALE`]) and the rest.
-fn region_labels(pinhole: &Pinhole, board: Option<&uwllf_optics::Board>) -> Vec<u8> {
-    regions(pinhole, board)
-        .iter()
-        .map(|r| match r {
-            Region::Target => uwllf_imageio::mask::TARGET,
-            Region::BackgroundRing => uwllf_imageio::mask::BACKGROUND,
-            Region::Other => uwllf_imageio::mask::IGNORED,
-        })
-        .collect()
-}
-
 /// `--regions-only`: the two region means and the contrast, without the image.
 #[allow(clippy::too_many_arguments)]
 fn regions_only(
@@ -156,7 +143,7 @@ fn regions_only(
     effort: RegionEffort,
 ) -> anyhow::Result<ExitCode> {
     use uwllf_workflow::regions::{BackgroundFrom, pixels_labelled, solve};
-    let labels = region_labels(pinhole, mc.board());
+    let labels = uwllf_workflow::regions::labels(pinhole, mc.board());
     let target = pixels_labelled(&labels, uwllf_imageio::mask::TARGET);
     let ring = pixels_labelled(&labels, uwllf_imageio::mask::BACKGROUND);
     let bar = Bar::new("regions", crate::progress::quiet());
@@ -443,7 +430,7 @@ fn image(
     let gray = |v: &[f64]| Gray::from_vec(w, h, v.to_vec());
     staging.write("luminance.npy", &encode_npy_f64(&gray(&img.luminance)?))?;
     staging.write("stderr.npy", &encode_npy_f64(&gray(&img.stderr)?))?;
-    let labels = region_labels(pinhole, mc.board());
+    let labels = uwllf_workflow::regions::labels(pinhole, mc.board());
     staging.write("regions.png", &encode_png8(&Gray::from_vec(w, h, labels)?)?)?;
     staging.write("luminance.png", &encode_png8(&preview(&img.luminance, w, h)?)?)?;
     let mut regions_json = json!({});
