@@ -36,22 +36,17 @@ pyo3::create_exception!(
 /// a notebook can point at the field without parsing the message.
 pub(crate) fn scenario_error(e: &uwllf_scenario::ScenarioError) -> PyErr {
     let err = ScenarioError::new_err(e.to_string());
-    Python::attach(|py| {
+    // None where a part is not known.
+    let set = Python::attach(|py| -> PyResult<()> {
         let v = err.value(py);
-        let parts = [
-            ("origin", Some(e.origin.clone().into_pyobject(py)?.into_any())),
-            ("line", e.line.map(|l| l.into_pyobject(py)).transpose()?.map(|l| l.into_any())),
-            ("key", e.key.as_deref().map(|k| k.into_pyobject(py)).transpose()?.map(|k| k.into_any())),
-            ("value", e.value.as_deref().map(|k| k.into_pyobject(py)).transpose()?.map(|k| k.into_any())),
-            ("unit", e.unit.map(|k| k.into_pyobject(py)).transpose()?.map(|k| k.into_any())),
-            ("reason", Some(e.message.as_str().into_pyobject(py)?.into_any())),
-        ];
-        for (name, part) in parts {
-            v.setattr(name, part)?;
-        }
-        PyResult::Ok(())
-    })
-    .map_or_else(|set| set, |()| err)
+        v.setattr("origin", e.origin.as_str())?;
+        v.setattr("line", e.line)?;
+        v.setattr("key", e.key.as_deref())?;
+        v.setattr("value", e.value.as_deref())?;
+        v.setattr("unit", e.unit)?;
+        v.setattr("reason", e.message.as_str())
+    });
+    set.map_or_else(|failed| failed, |()| err)
 }
 
 /// A `ValueError` for a bad argument or a request the model refuses (a range out of the

@@ -190,7 +190,7 @@ fn image<'py>(
     out.set_item("stderr", PyArray1::from_vec(py, img.stderr).reshape(shape)?)?;
     out.set_item(
         "regions",
-        PyArray1::from_vec(py, uwllf_workflow::regions::labels(&pinhole, mc.board())).reshape(shape)?,
+        PyArray1::from_vec(py, uwllf_workflow::regions::labels_of(&region)).reshape(shape)?,
     )?;
     out.set_item("resolution_px", (w, h))?;
     out.set_item("samples_per_pixel", samples)?;

@@ -93,15 +93,12 @@ impl PySuiteOptions {
         o.samples = samples;
         o.transport.seed = seed;
         o.transport.max_scatter = max_scatter;
-        o.transport.estimator = match estimator {
-            "backward" => EstimatorKind::Backward,
-            "combined" => EstimatorKind::Combined,
-            other => {
-                return Err(value_error(format!(
-                    "estimator must be \"backward\" or \"combined\", got {other:?}"
-                )));
-            }
-        };
+        o.transport.estimator = [EstimatorKind::Backward, EstimatorKind::Combined]
+            .into_iter()
+            .find(|k| k.name() == estimator)
+            .ok_or_else(|| {
+                value_error(format!("estimator must be \"backward\" or \"combined\", got {estimator:?}"))
+            })?;
         if max_samples.is_some() && target_error.is_none() {
             return Err(value_error("max_samples caps a run taken to target_error: give target_error too"));
         }

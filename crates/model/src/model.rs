@@ -253,11 +253,13 @@ impl Model {
         Ok(los)
     }
 
-    /// Refuses a point `p` at a source (`range_m` is the target's range, for the message).
-    /// Called for every evaluated point, so it allocates nothing.
-    fn clear_of_sources(&self, p: Vec3, range_m: f64) -> Result<(), Error> {
-        for (source, beam) in self.scene.sources.iter().zip(&self.beams) {
-            let l = (p - beam.position_m).length();
+    /// Each prepared source with `d = p − position` and `l = |d|`, an error for a point at a
+    /// source (`range_m` is the target's range, for the message). Called for every evaluated
+    /// point, so it allocates nothing.
+    fn sources_to(&self, p: Vec3, range_m: f64) -> impl Iterator<Item = Result<(&Beam, Vec3, f64), Error>> {
+        self.scene.sources.iter().zip(&self.beams).map(move |(source, beam)| {
+            let d = p - beam.position_m;
+            let l = d.length();
             if l < AT_SOURCE_M {
                 return Err(Error::TargetAtSource {
                     source_name: source.name().to_string(),
@@ -265,8 +267,13 @@ impl Model {
                     distance_m: l,
                 });
             }
-        }
-        Ok(())
+            Ok((beam, d, l))
+        })
+    }
+
+    /// Refuses a point `p` at a source ([`Model::sources_to`]).
+    fn clear_of_sources(&self, p: Vec3, range_m: f64) -> Result<(), Error> {
+        self.sources_to(p, range_m).try_for_each(|s| s.map(drop))
     }
 
     /// `E_src` per level \[lx\] at `p`, refusing a point at a source; with
@@ -275,10 +282,8 @@ impl Model {
     fn source_irradiance(&self, p: Vec3) -> Result<PerLevel, Error> {
         let mut e = PerLevel::ZERO;
         let view = p.normalize_or_zero();
-        self.clear_of_sources(p, p.length())?;
-        for beam in &self.beams {
-            let d = p - beam.position_m;
-            let l = d.length();
+        for source in self.sources_to(p, p.length()) {
+            let (beam, d, l) = source?;
             let cosine = if self.options.board_cosine { (d.dot(view) / l).max(0.0) } else { 1.0 };
             e.add_to(beam.level, beam.irradiance_at(d, l) * cosine);
         }

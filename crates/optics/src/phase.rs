@@ -266,12 +266,11 @@ impl PhaseError {
                 Some((v.to_string(), "1"))
             }
             PhaseError::UnknownWater { name } => Some((name.clone(), "1")),
+            PhaseError::InFile { error, .. } => error.given(),
             _ => None,
         }
     }
-}
 
-impl PhaseError {
     /// The 0-based table point an error of [`Tabulated::new`] is about, if any.
     fn point_index(&self) -> Option<usize> {
         match self {

@@ -109,8 +109,13 @@ impl Regions {
 /// `uwllf_imageio::mask` writes them (`regions.png` of `uwllf montecarlo`, the `regions` of
 /// Python's `uwllf.montecarlo`).
 pub fn labels(pinhole: &Pinhole, board: Option<&uwllf_optics::Board>) -> Vec<u8> {
-    use uwllf_montecarlo::image::{Region, regions};
-    regions(pinhole, board)
+    labels_of(&uwllf_montecarlo::image::regions(pinhole, board))
+}
+
+/// [`labels`] of regions already found.
+pub fn labels_of(regions: &[uwllf_montecarlo::image::Region]) -> Vec<u8> {
+    use uwllf_montecarlo::image::Region;
+    regions
         .iter()
         .map(|r| match r {
             Region::Target => uwllf_imageio::mask::TARGET,

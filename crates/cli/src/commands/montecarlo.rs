@@ -430,7 +430,7 @@ fn image(
     let gray = |v: &[f64]| Gray::from_vec(w, h, v.to_vec());
     staging.write("luminance.npy", &encode_npy_f64(&gray(&img.luminance)?))?;
     staging.write("stderr.npy", &encode_npy_f64(&gray(&img.stderr)?))?;
-    let labels = uwllf_workflow::regions::labels(pinhole, mc.board());
+    let labels = uwllf_workflow::regions::labels_of(&region);
     staging.write("regions.png", &encode_png8(&Gray::from_vec(w, h, labels)?)?)?;
     staging.write("luminance.png", &encode_png8(&preview(&img.luminance, w, h)?)?)?;
     let mut regions_json = json!({});
