@@ -143,8 +143,8 @@ impl AngularInterval {
         if off.is_nan() || off <= 1e-12 || b.partial_cmp(&a) != Some(Ordering::Greater) {
             return None;
         }
-        let theta_b = if b.is_finite() { off.atan2(foot - b) } else { PI };
-        let theta_a = off.atan2(foot - a);
+        let theta_b = if b.is_finite() { libm::atan2(off, foot - b) } else { PI };
+        let theta_a = libm::atan2(off, foot - a);
         (theta_b > theta_a).then_some(AngularInterval { foot, off, a, b, theta_a, theta_b, range: None })
     }
 
@@ -162,7 +162,7 @@ impl AngularInterval {
 
     /// The scattering angle at `t` \[rad\].
     pub fn angle_at(&self, t: f64) -> f64 {
-        self.off.atan2(self.foot - t)
+        libm::atan2(self.off, self.foot - t)
     }
 
     /// Where on the line the angle is `theta`, clamped to the interval \[m\].

@@ -6,9 +6,11 @@
 //! Gauss–Legendre of `f` (in `ln θ` on the logarithmic cells of the forward peak, where `f θ`
 //! is smooth). Within a cell the density is a power law `∝ θ^k` through `f` at both ends on
 //! the logarithmic cells (exact for a power-law peak) and linear in θ on the others, scaled to
-//! the cell's mass; both shapes invert in closed form, so sampling is one binary search and a
-//! few transcendental functions, and [`InverseCdf::density`] and [`InverseCdf::cdf_at`] give
+//! the cell's mass; both shapes invert in closed form, so sampling is a guided search of a few
+//! nodes (`crate::guide`) and a few transcendental functions, and [`InverseCdf::density`] and [`InverseCdf::cdf_at`] give
 //! exactly the distribution that [`InverseCdf::sample`] draws from.
+
+use crate::guide::{Binning, Guide};
 
 /// 8-point Gauss–Legendre nodes (positive half) and weights on [−1, 1] (Abramowitz & Stegun
 /// 25.4.30), exact for polynomials of degree 15.
@@ -33,6 +35,10 @@ pub(crate) enum CellShape {
     PowerLaw {
         /// Exponent `k` (dimensionless).
         k: f64,
+        /// `ln(θ_b/θ_a)`, worked out once.
+        ln_r: f64,
+        /// `e^q − 1` with `q = (k + 1) ln(θ_b/θ_a)`, worked out once.
+        exp_m1_q: f64,
     },
     /// `f` linear in θ between its values at both ends (up to the cell's scale).
     Linear {
@@ -42,6 +48,24 @@ pub(crate) enum CellShape {
         fb: f64,
     },
 }
+
+/// One cell of the table: everything a look-up reads, in one cache line.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[repr(C, align(64))]
+struct Cell {
+    /// Its first node θ_a \[rad\].
+    a: f64,
+    /// The CDF at θ_a.
+    cdf: f64,
+    /// Its last node θ_b \[rad\].
+    b: f64,
+    /// Its normalised mass.
+    mass: f64,
+    shape: CellShape,
+}
+
+/// Bins of the CDF's guide, about one a cell or more (the tables have 2 000–6 000 cells).
+const CDF_BINS: usize = 8192;
 
 /// The inverse CDF of a density of one angle on a grid.
 #[derive(Debug, Clone, PartialEq)]
@@ -53,7 +77,12 @@ pub(crate) struct InverseCdf {
     /// Normalised mass of each cell (kept apart from `cdf` so that small cells near `P = 1`
     /// keep their digits).
     pub(crate) mass: Vec<f64>,
-    shape: Vec<CellShape>,
+    /// The same cells as the look-ups read them.
+    cells: Vec<Cell>,
+    /// Where among the cells' first nodes an angle falls, and among their CDFs a probability
+    /// (`crate::guide`).
+    node_guide: Guide,
+    cdf_guide: Guide,
     /// `∫ f dθ` over the grid before normalising.
     pub(crate) raw_total: f64,
 }
@@ -78,7 +107,8 @@ impl InverseCdf {
                     b.ln(),
                 );
                 mass.push(m);
-                shape.push(CellShape::PowerLaw { k: (f(b).ln() - f(a).ln()) / (b / a).ln() });
+                let (k, ln_r) = ((f(b).ln() - f(a).ln()) / (b / a).ln(), (b / a).ln());
+                shape.push(CellShape::PowerLaw { k, ln_r, exp_m1_q: ((k + 1.0) * ln_r).exp_m1() });
             } else {
                 mass.push(gauss_legendre8(&f, a, b));
                 shape.push(CellShape::Linear { fa: f(a), fb: f(b) });
@@ -96,7 +126,21 @@ impl InverseCdf {
         // Exactly 1 at the end, so that ξ < 1 never falls beyond the last cell.
         let last = cdf.len() - 1;
         cdf[last] = 1.0;
-        Self { nodes_rad, cdf, mass, shape, raw_total }
+        let cells = (0..cells)
+            .map(|i| Cell {
+                a: nodes_rad[i],
+                cdf: cdf[i],
+                b: nodes_rad[i + 1],
+                mass: mass[i],
+                shape: shape[i],
+            })
+            .collect();
+        // The last node and the CDF's 1 are left out of the guides: a value at or beyond them
+        // falls in the last cell either way.
+        let lo = nodes_rad.iter().copied().find(|&t| t > 0.0).unwrap_or(f64::MIN_POSITIVE);
+        let node_guide = Guide::new(&nodes_rad[..last], Binning::Octaves { lo });
+        let cdf_guide = Guide::new(&cdf[..last], Binning::Unit { bins: CDF_BINS });
+        Self { nodes_rad, cdf, mass, cells, node_guide, cdf_guide, raw_total }
     }
 
     /// The grid's first and last node \[rad\].
@@ -104,26 +148,26 @@ impl InverseCdf {
         (self.nodes_rad[0], self.nodes_rad[self.nodes_rad.len() - 1])
     }
 
-    fn cell_of(&self, theta: f64) -> usize {
-        self.nodes_rad.partition_point(|&t| t <= theta).saturating_sub(1).min(self.mass.len() - 1)
+    /// The cell whose nodes hold `theta` (the first or last beyond the grid).
+    fn cell_of(&self, theta: f64) -> &Cell {
+        let cells = &self.cells;
+        let i = self.node_guide.count_at_most(theta, |i| cells[i].a).saturating_sub(1).min(cells.len() - 1);
+        &cells[i]
     }
 
     /// θ \[rad\] for `xi` in [0, 1].
     pub(crate) fn sample(&self, xi: f64) -> f64 {
         let target = xi.clamp(0.0, 1.0);
-        let cells = self.mass.len();
-        let i = self.cdf.partition_point(|&c| c <= target).saturating_sub(1).min(cells - 1);
-        let m = self.mass[i];
-        let u = if m > 0.0 { ((target - self.cdf[i]) / m).clamp(0.0, 1.0) } else { 0.0 };
-        let (a, b) = (self.nodes_rad[i], self.nodes_rad[i + 1]);
-        let theta = match self.shape[i] {
-            CellShape::PowerLaw { k } => {
-                let ln_r = (b / a).ln();
-                let q = (k + 1.0) * ln_r;
-                if q.abs() < 1e-12 {
+        let cells = &self.cells;
+        let i = self.cdf_guide.count_at_most(target, |i| cells[i].cdf).saturating_sub(1).min(cells.len() - 1);
+        let &Cell { a, b, cdf, mass: m, shape } = &cells[i];
+        let u = if m > 0.0 { ((target - cdf) / m).clamp(0.0, 1.0) } else { 0.0 };
+        let theta = match shape {
+            CellShape::PowerLaw { k, ln_r, exp_m1_q } => {
+                if ((k + 1.0) * ln_r).abs() < 1e-12 {
                     a * (u * ln_r).exp()
                 } else {
-                    a * ((u * q.exp_m1()).ln_1p() / (k + 1.0)).exp()
+                    a * ((u * exp_m1_q).ln_1p() / (k + 1.0)).exp()
                 }
             }
             CellShape::Linear { fa, fb } => {
@@ -148,16 +192,13 @@ impl InverseCdf {
     pub(crate) fn cdf_at(&self, theta: f64) -> f64 {
         let (lo, hi) = self.domain();
         let theta = theta.clamp(lo, hi);
-        let i = self.cell_of(theta);
-        let (a, b) = (self.nodes_rad[i], self.nodes_rad[i + 1]);
-        let u = match self.shape[i] {
-            CellShape::PowerLaw { k } => {
-                let ln_r = (b / a).ln();
-                let q = (k + 1.0) * ln_r;
-                if q.abs() < 1e-12 {
+        let &Cell { a, b, cdf, mass, shape } = self.cell_of(theta);
+        let u = match shape {
+            CellShape::PowerLaw { k, ln_r, exp_m1_q } => {
+                if ((k + 1.0) * ln_r).abs() < 1e-12 {
                     (theta / a).ln() / ln_r
                 } else {
-                    ((k + 1.0) * (theta / a).ln()).exp_m1() / q.exp_m1()
+                    ((k + 1.0) * (theta / a).ln()).exp_m1() / exp_m1_q
                 }
             }
             CellShape::Linear { fa, fb } => {
@@ -166,7 +207,7 @@ impl InverseCdf {
                 if sum > 0.0 { (fa * t + 0.5 * (fb - fa) * t * t) / (0.5 * sum) } else { t }
             }
         };
-        (self.cdf[i] + self.mass[i] * u.clamp(0.0, 1.0)).min(1.0)
+        (cdf + mass * u.clamp(0.0, 1.0)).min(1.0)
     }
 
     /// The normalised density the table draws θ with, per radian, at `theta` (0 outside the
@@ -176,14 +217,11 @@ impl InverseCdf {
         if !(theta >= lo && theta <= hi) {
             return 0.0;
         }
-        let i = self.cell_of(theta);
-        let (a, b) = (self.nodes_rad[i], self.nodes_rad[i + 1]);
-        let m = self.mass[i];
-        match self.shape[i] {
-            CellShape::PowerLaw { k } => {
-                let ln_r = (b / a).ln();
+        let &Cell { a, b, mass: m, shape, .. } = self.cell_of(theta);
+        match shape {
+            CellShape::PowerLaw { k, ln_r, exp_m1_q } => {
                 let q = (k + 1.0) * ln_r;
-                let integral = if q.abs() < 1e-12 { a * ln_r } else { a * q.exp_m1() / (k + 1.0) };
+                let integral = if q.abs() < 1e-12 { a * ln_r } else { a * exp_m1_q / (k + 1.0) };
                 m * (k * (theta / a).ln()).exp() / integral
             }
             CellShape::Linear { fa, fb } => {

@@ -3,7 +3,7 @@
 //! `uwllf-model`.
 //!
 //! - [`sampling`]: the phase functions' samplers (docs/model.md §1), on a tabulated inverse CDF
-//!   (`inverse_cdf`) for the peaked ones;
+//!   (`inverse_cdf`, looked up through a guide table, `guide`) for the peaked ones;
 //! - [`glow`]: sampling a lamp's forward glow (phase-weighted equiangular distances,
 //!   glow-directed directions);
 //! - [`scene`]: water, lamps and the renderer's surfaces (docs/model.md §3, §9);
@@ -26,6 +26,7 @@ pub mod error;
 pub mod estimate;
 pub mod ghost;
 pub mod glow;
+mod guide;
 pub mod image;
 mod inverse_cdf;
 pub mod light_tracing;

@@ -696,9 +696,11 @@ enum Lobe {
     Lambert { normal: Vec3 },
 }
 
-/// The angle between unit vectors, accurate near 0 and π: `2 atan2(|a − b|, |a + b|)`.
+/// The angle between unit vectors, accurate near 0 and π: `2 atan2(|a − b|, |a + b|)`, by
+/// `libm`'s (musl's) `atan2`, within an ulp of the platform's and faster: the tracer asks for
+/// it several times a vertex (BENCHMARKS.md, "Speed").
 pub fn angle_between(a: Vec3, b: Vec3) -> f64 {
-    2.0 * (a - b).length().atan2((a + b).length())
+    2.0 * libm::atan2((a - b).length(), (a + b).length())
 }
 
 #[cfg(test)]

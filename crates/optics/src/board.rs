@@ -49,7 +49,9 @@ pub struct BoardHit {
 
 impl Board {
     fn axes(&self) -> (Vec3, Vec3, Vec3) {
-        let (s, c) = self.tilt_rad.sin_cos();
+        // A board facing the camera skips the sine and cosine: the Monte Carlo asks at every
+        // stretch of every path. sin(±0) = ±0, so the axes are the same to the bit.
+        let (s, c) = if self.tilt_rad == 0.0 { (self.tilt_rad, 1.0) } else { self.tilt_rad.sin_cos() };
         let across = Vec3::new(c, 0.0, -s);
         let up = Vec3::Y;
         let normal = Vec3::new(s, 0.0, c); // points away from the camera at tilt 0
