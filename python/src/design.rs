@@ -12,6 +12,7 @@ use numpy::ndarray::Array2;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use uwllf_design::{Coverage, FeasibleRegion, Margins, Policy};
+use uwllf_workflow::check::Precision;
 use uwllf_workflow::design::verify::{DEFAULT_SAMPLES, check_samples};
 use uwllf_workflow::design::{Request, VerifyRequest};
 use uwllf_workflow::staging::Staging;
@@ -66,7 +67,10 @@ impl Sweep {
 /// `sweep.csv`, `range.csv`, `plots/`, `report.html`, `summary.json` (`force=True` replaces a
 /// directory uwllf did not write). `verify=True` adds the Monte Carlo's check of the chosen point
 /// and the built source (`--verify`: the summary's `verify`), at `samples` paths per range and
-/// run (default 1e6, about a minute on two cores) from the streams of `seed`.
+/// run (default 1e6, about a minute on two cores) from the streams of `seed`; with
+/// `target_error` (a fraction) each run goes on from there, in rounds, until its relative
+/// standard error is at most that or it has traced `max_samples` paths (default 8 × `samples`),
+/// as `--target-error` and `--max-samples` do.
 ///
 /// Raises `ValueError` for a bad argument or a report directory that cannot be used. The GIL
 /// is released while the design runs.
@@ -74,7 +78,7 @@ impl Sweep {
 #[pyo3(signature = (
     scenario, *, energy_margin = None, contrast_margin = None, policy = None, budget_cd = None,
     coverage_width_m = None, phi_rad = None, intensity_cd = None, field = true, report_dir = None,
-    force = false, verify = false, samples = None, seed = 1
+    force = false, verify = false, samples = None, seed = 1, target_error = None, max_samples = None
 ))]
 #[allow(clippy::too_many_arguments)]
 pub fn design<'py>(
@@ -93,6 +97,8 @@ pub fn design<'py>(
     verify: bool,
     samples: Option<u64>,
     seed: u64,
+    target_error: Option<f64>,
+    max_samples: Option<u64>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let loaded = &scenario.loaded;
     let mut s = loaded.resolved.design.clone();
@@ -136,15 +142,19 @@ pub fn design<'py>(
         (None, None) => None,
         _ => return Err(value_error("phi_rad and intensity_cd go together: give both or neither")),
     };
-    let verify = match (verify, samples) {
-        (false, Some(_)) => return Err(value_error("samples applies to verify=True only")),
-        (false, None) => None,
-        (true, n) => {
-            let n = n.unwrap_or(DEFAULT_SAMPLES);
+    if max_samples.is_some() && target_error.is_none() {
+        return Err(value_error("max_samples applies with target_error only"));
+    }
+    let verify = match (verify, samples.is_some() || target_error.is_some()) {
+        (false, true) => return Err(value_error("samples and target_error apply to verify=True only")),
+        (false, false) => None,
+        (true, _) => {
+            let n = samples.unwrap_or(DEFAULT_SAMPLES);
             check_samples("samples", n).map_err(py_error)?;
             Some(VerifyRequest {
                 samples: n,
                 transport: TransportOptions { seed, ..TransportOptions::default() },
+                precision: target_error.map(|f| Precision::to_target(f, max_samples, n)),
             })
         }
     };

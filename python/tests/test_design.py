@@ -81,6 +81,9 @@ def test_the_sweep_has_its_documented_shapes_and_dtypes(default_design):
         ({"phi_rad": 0.14, "intensity_cd": -1.0}, "intensity_cd"),
         ({"samples": 1000}, "verify=True"),
         ({"verify": True, "samples": 1}, "samples must be at least 2 paths"),
+        ({"target_error": 0.1}, "verify=True"),
+        ({"verify": True, "target_error": 0.0}, "target-error must be a fraction between 0 and 1"),
+        ({"verify": True, "max_samples": 1000}, "max_samples applies with target_error only"),
     ],
 )
 def test_a_bad_argument_raises_value_error(kwargs, message):
@@ -102,12 +105,17 @@ def test_report_dir_writes_the_report_and_refuses_a_foreign_directory(tmp_path):
     assert (foreign / "notes.txt").read_text() == "precious"
 
 
-def test_verify_is_the_cli_check_to_the_last_digit(tmp_path):
+@pytest.mark.parametrize(
+    "flags, kwargs",
+    [([], {}), (["--target-error", "0.3", "--max-samples", "40000"], {"target_error": 0.3, "max_samples": 40000})],
+)
+def test_verify_is_the_cli_check_to_the_last_digit(tmp_path, flags, kwargs):
     # The same streams (seed 1) at a small effort: the Monte Carlo's values and verdicts of
-    # `uwllf design --verify --samples 4000` (wall times aside).
-    ours = uwllf.design(uwllf.Scenario.default(), field=False, verify=True, samples=4000)
-    cli = cli_design(tmp_path, "--verify", "--samples", "4000")
+    # `uwllf design --verify --samples 4000` (wall times aside), fixed or to a target error.
+    ours = uwllf.design(uwllf.Scenario.default(), field=False, verify=True, samples=4000, **kwargs)
+    cli = cli_design(tmp_path, "--verify", "--samples", "4000", *flags)
     assert ours["verify"]["samples_per_run"] == 4000
+    assert ours["verify"]["target_error"] == kwargs.get("target_error")
 
     def strip(v):
         if isinstance(v, dict):

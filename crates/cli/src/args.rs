@@ -293,6 +293,15 @@ pub struct DesignArgs {
     /// quarter each. Default 1e6.
     #[arg(long, value_name = "PATHS", requires = "verify")]
     pub samples: Option<u64>,
+    /// With --verify: take each run on from --samples, in rounds, until its relative standard
+    /// error [fraction] is at most this (the target's luminance at a range, the background),
+    /// or it reaches --max-samples: 0.05 for 5 % at the design range (BENCHMARKS.md: some
+    /// minutes on two cores).
+    #[arg(long, value_name = "FRACTION", requires = "verify")]
+    pub target_error: Option<f64>,
+    /// With --target-error: the most paths [paths] a run may take (default 8 × --samples).
+    #[arg(long, value_name = "PATHS", requires = "target_error")]
+    pub max_samples: Option<u64>,
     /// Transport options of --verify.
     #[command(flatten, next_help_heading = "Monte Carlo check (with --verify)")]
     pub transport: TransportArgs,

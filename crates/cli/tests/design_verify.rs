@@ -1,6 +1,8 @@
 //! `uwllf design --verify` (README, "The Monte Carlo's check"): the Monte Carlo values of a
 //! reduced effort agree with a longer, independent run within 3 standard errors, the record
-//! holds both designs, and bad `--samples` exit 2 naming the flag, the value and the unit.
+//! holds both designs, `--target-error` takes the design range's run on to it and leaves the
+//! bracketing ranges at their counts, and bad `--samples` or `--target-error` exit 2 naming
+//! the flag, the value and the unit.
 
 use std::path::Path;
 
@@ -76,6 +78,43 @@ fn a_reduced_effort_agrees_with_a_longer_run_within_three_standard_errors() {
 }
 
 #[test]
+fn a_target_error_takes_the_design_range_on_to_it() {
+    let dir = TempDir::new().unwrap();
+    let mut args = SMALL.to_vec();
+    args.extend(["--verify", "--samples", "4000", "--target-error", "0.15", "--max-samples", "200000"]);
+    args.extend(["--format", "json", "-o", "out"]);
+    let o = uwllf(dir.path(), &args);
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    let v = &serde_json::from_slice::<Value>(&o.stdout).unwrap()["verify"];
+    assert_eq!(v["target_error"], 0.15);
+    assert_eq!(v["max_samples_per_run"], 200000);
+    for d in v["designs"].as_array().unwrap() {
+        let at = d["monte_carlo_at_ranges"].as_array().unwrap();
+        let paths: Vec<u64> = at.iter().map(|r| r["samples"].as_u64().unwrap()).collect();
+        // The bracketing ranges keep their quarter of --samples; the design range went on.
+        for (k, &n) in paths.iter().enumerate() {
+            if k != 2 {
+                assert_eq!(n, 1000, "{}: range {k} took {n} paths", d["design"]);
+            }
+        }
+        let lt = d["at_design_range"].as_array().unwrap().iter().find(|q| q["quantity"] == "L_T").unwrap();
+        let error = lt["relative_stderr"].as_f64().unwrap();
+        assert!(
+            error <= 0.15 || paths[2] == 200000,
+            "{}: L_T ± {error} with {} paths, neither at the target nor at the cap",
+            d["design"],
+            paths[2]
+        );
+        assert!(paths[2] > 4000, "{}: the design range did not go on ({} paths)", d["design"], paths[2]);
+    }
+    let report = std::fs::read_to_string(dir.path().join("out").join("report.html")).unwrap();
+    assert!(
+        report.contains("relative standard error of 15 %"),
+        "the report does not say what the runs were taken to"
+    );
+}
+
+#[test]
 fn bad_samples_exit_2_naming_the_flag_value_and_unit() {
     let dir = TempDir::new().unwrap();
     let cases: &[(&[&str], &str)] = &[
@@ -86,6 +125,14 @@ fn bad_samples_exit_2_naming_the_flag_value_and_unit() {
         (&["--verify", "--samples", "many"], "--samples <PATHS>"),
         // --samples sets the check's paths: without the check it is an error, not ignored.
         (&["--samples", "1000"], "--verify"),
+        (&["--verify", "--target-error", "0"], "--target-error must be a fraction between 0 and 1"),
+        (&["--verify", "--target-error", "1.5"], "got 1.5"),
+        (
+            &["--verify", "--target-error", "0.05", "--max-samples", "1"],
+            "--max-samples must be at least 2 paths",
+        ),
+        (&["--target-error", "0.05"], "--verify"),
+        (&["--verify", "--max-samples", "1000"], "--target-error"),
     ];
     for (extra, expected) in cases {
         let mut args = SMALL.to_vec();

@@ -539,6 +539,10 @@ pub struct Check<'a> {
     pub range_samples: Option<&'a [u64]>,
     /// Runs extended to a precision (`None`: the counts above).
     pub precision: Option<Precision>,
+    /// Which ranges' runs the precision takes on, one flag a range (`None`: every range); the
+    /// background's run always (`design --verify` takes the design range alone to it, the
+    /// ranges that bracket the detection distance keep their counts).
+    pub precise_ranges: Option<&'a [bool]>,
     /// The Monte Carlo transport.
     pub transport: &'a TransportOptions,
     /// The board and the pool.
@@ -559,12 +563,19 @@ impl Check<'_> {
     /// Paths the check traces (what its progress counts to); to a precision, the most it may.
     pub fn paths(&self) -> u64 {
         let per_run = |n: u64| self.transport.paths_per_run(n);
-        let run = |n: u64| per_run(self.precision.map_or(n, |p| p.max_samples.max(n)));
+        let run = |n: u64, precise: bool| {
+            per_run(self.precision.filter(|_| precise).map_or(n, |p| p.max_samples.max(n)))
+        };
         // The background's passes over its paths, one per so many ranges' ghosts.
         let backgrounds =
             self.transport.estimator().map_or(1, |e| BackgroundRun::passes_for(e, self.ranges_m.len()));
-        backgrounds * run(self.samples)
-            + (0..self.ranges_m.len()).map(|k| run(self.samples_at(k))).sum::<u64>()
+        backgrounds * run(self.samples, true)
+            + (0..self.ranges_m.len()).map(|k| run(self.samples_at(k), self.precise_at(k))).sum::<u64>()
+    }
+
+    /// Whether range `k`'s run is taken to the precision.
+    fn precise_at(&self, k: usize) -> bool {
+        self.precise_ranges.is_none_or(|p| p.get(k).copied().unwrap_or(false))
     }
 
     /// Paths of range `k`'s run with the board.
@@ -726,7 +737,7 @@ impl Check<'_> {
             traced += per_run(with_target.samples);
             let range_al = scene.water.range_al(r);
             let past_goals = undetectable_from_al.is_some_and(|from| range_al > from + 1.0);
-            let with_target = if past_goals {
+            let with_target = if past_goals || !self.precise_at(k) {
                 with_target
             } else {
                 let what = format!("{} m", num(r));

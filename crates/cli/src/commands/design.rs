@@ -7,6 +7,7 @@ use std::process::ExitCode;
 
 use anyhow::Context;
 use uwllf_design::{Coverage, Policy, SweepBounds, Unit};
+use uwllf_workflow::check::Precision;
 use uwllf_workflow::design::{self, Request, VerifyRequest};
 use uwllf_workflow::transport::TransportOptions;
 
@@ -135,9 +136,13 @@ pub fn run(a: &DesignArgs) -> anyhow::Result<ExitCode> {
         settings: s,
         point: a.phi_rad.zip(a.intensity_cd),
         field: !a.no_field,
-        verify: a.verify.then(|| VerifyRequest {
-            samples: a.samples.unwrap_or(design::verify::DEFAULT_SAMPLES),
-            transport: TransportOptions::from(&a.transport),
+        verify: a.verify.then(|| {
+            let samples = a.samples.unwrap_or(design::verify::DEFAULT_SAMPLES);
+            VerifyRequest {
+                samples,
+                transport: TransportOptions::from(&a.transport),
+                precision: a.target_error.map(|f| Precision::to_target(f, a.max_samples, samples)),
+            }
         }),
     };
     // The check's arguments before anything is swept or written.

@@ -76,6 +76,7 @@ pub fn run(a: &ValidateArgs) -> anyhow::Result<ExitCode> {
         ranges_m: &ranges,
         samples,
         range_samples: None,
+        precise_ranges: None,
         precision,
         transport: &transport,
         geometry: &geometry,

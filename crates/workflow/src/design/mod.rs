@@ -28,6 +28,7 @@ use uwllf_report::num;
 use uwllf_scenario::Loaded;
 use uwllf_scenario::resolve::DesignSettings;
 
+use crate::check::Precision;
 use crate::error::{Error, Result};
 use crate::staging::Staging;
 use crate::transport::TransportOptions;
@@ -62,6 +63,9 @@ pub struct VerifyRequest {
     pub samples: u64,
     /// The transport's options.
     pub transport: TransportOptions,
+    /// Each run taken on, in rounds, to a relative standard error (`--target-error`, with
+    /// `--max-samples`) instead of its fixed count; `None`: the counts.
+    pub precision: Option<Precision>,
 }
 
 impl Request {
@@ -80,6 +84,9 @@ impl Request {
         }
         if let Some(v) = &self.verify {
             verify::check_samples("--samples", v.samples)?;
+            if let Some(p) = v.precision {
+                p.check()?;
+            }
             v.transport.settings()?;
             v.transport.estimator()?;
         }
@@ -493,6 +500,7 @@ fn check_design(
     let required = problem.required_thresholds();
     let settings = Settings {
         samples: v.samples,
+        precision: v.precision,
         transport: &v.transport,
         options: *problem.options(),
         design_range_m: problem.design_range_m(),

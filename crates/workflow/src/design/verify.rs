@@ -17,8 +17,8 @@ use uwllf_report::num;
 use uwllf_report::{NoteKind, Report};
 
 use crate::check::{
-    AGREEMENT, Check, Checked, MAX_SAMPLES, Point, QUANTITIES, READINGS, SIGMAS, Shift, Verdict, point,
-    sampled_dd,
+    AGREEMENT, Check, Checked, MAX_SAMPLES, Point, Precision, QUANTITIES, READINGS, SIGMAS, Shift, Verdict,
+    point, sampled_dd,
 };
 use crate::error::{Error, Result};
 use crate::geometry::GeometryOptions;
@@ -36,6 +36,14 @@ pub const RANGES: usize = 5;
 /// fraction of the design range's paths (the design range's values are the check's point;
 /// a bracketing range's error moves the distance's interval, not the verdicts).
 pub const BRACKET_SHARE: f64 = 0.25;
+
+/// The ranges `--target-error` takes on: the design range alone (with the background); the
+/// others, there for the detection distance, keep their counts.
+const PRECISE_RANGES: [bool; RANGES] = {
+    let mut p = [false; RANGES];
+    p[RANGES / 2] = true;
+    p
+};
 
 /// Paths of each range's run: `samples` at the design range (the middle one), the
 /// [`BRACKET_SHARE`] of it (at least 2) at the others.
@@ -65,6 +73,12 @@ pub struct VerifyRecord {
     pub samples_per_run: u64,
     /// Paths of each bracketing range's run (there for the detection distance).
     pub bracket_samples_per_run: u64,
+    /// With `--target-error`: the relative standard error each run was taken on to from those
+    /// counts, in rounds (the target's luminance at a range, the background), and the most paths
+    /// a run might take; the paths each took are in `monte_carlo_at_ranges`.
+    pub target_error: Option<f64>,
+    /// The most paths a run might take, with `target_error`.
+    pub max_samples_per_run: Option<u64>,
     /// The seed of the random streams.
     pub seed: u64,
     /// Scattering events a path may take.
@@ -169,6 +183,8 @@ pub struct DetectionCheck {
 pub struct Settings<'a> {
     /// Paths at the design range and for the background.
     pub samples: u64,
+    /// Every run taken on to a relative standard error, from its count (`None`: the counts).
+    pub precision: Option<Precision>,
     /// The transport's options (seed, scattering events, estimator).
     pub transport: &'a TransportOptions,
     /// The design's model options (the reading compared).
@@ -231,7 +247,8 @@ pub fn total_paths(s: &Settings, candidates: &[Candidate]) -> u64 {
                 ranges_m: &ranges,
                 samples: s.samples,
                 range_samples: Some(&range_samples(s.samples)),
-                precision: None,
+                precision: s.precision,
+                precise_ranges: Some(&PRECISE_RANGES),
                 transport: s.transport,
                 geometry: &geometry,
             }
@@ -262,7 +279,8 @@ pub fn run(
             ranges_m: &ranges,
             samples: s.samples,
             range_samples: Some(&per_range),
-            precision: None,
+            precision: s.precision,
+            precise_ranges: Some(&PRECISE_RANGES),
             transport: s.transport,
             geometry: &geometry,
         };
@@ -275,6 +293,8 @@ pub fn run(
     Ok(VerifyRecord {
         samples_per_run: s.samples,
         bracket_samples_per_run: range_samples(s.samples)[0],
+        target_error: s.precision.map(|p| p.relative),
+        max_samples_per_run: s.precision.map(|p| p.max_samples),
         seed: s.transport.seed,
         max_scatter: s.transport.max_scatter,
         reading: READINGS[k].name,
@@ -333,7 +353,8 @@ fn verified(c: &Candidate, s: &Settings, k: usize, ranges: &[f64], checked: &Che
         .zip(per_range)
         .map(|(r, samples)| RangeValues {
             range_m: r.range_m,
-            samples,
+            // Taken to a precision, what the run took.
+            samples: if s.precision.is_some() { r.monte_carlo.paths } else { samples },
             e_rsum_lx: r.monte_carlo.e_rsum_lx,
             contrast: r.monte_carlo.contrast,
             largest_path_share: r.monte_carlo.largest_path_share,
@@ -391,6 +412,17 @@ fn thresholds(row: &crate::check::Row, s: &Settings) -> (&'static str, String) {
 }
 
 impl VerifyRecord {
+    /// `", each run taken on to …"` with `--target-error`, else nothing.
+    fn precision_text(&self) -> String {
+        match (self.target_error, self.max_samples_per_run) {
+            (Some(f), Some(n)) => format!(
+                ", each run taken on to a relative standard error of {} % (the target's luminance, the background), at most {n} paths a run",
+                num(100.0 * f)
+            ),
+            _ => String::new(),
+        }
+    }
+
     /// The summary's rows: the effort, and per design its values at the design range, the
     /// thresholds' verdict and the detection distance.
     pub fn rows(&self) -> Vec<(String, String)> {
@@ -398,10 +430,11 @@ impl VerifyRecord {
             "Monte Carlo check".to_string(),
             format!(
                 "{} paths at the design range and for the background, {} at each of {} more ranges \
-                 for the detection distance, seed {}, {:.1} s; model reading {}; water {}",
+                 for the detection distance{}, seed {}, {:.1} s; model reading {}; water {}",
                 self.samples_per_run,
                 self.bracket_samples_per_run,
                 RANGES - 1,
+                self.precision_text(),
                 self.seed,
                 self.wall_s,
                 self.reading,
@@ -433,7 +466,7 @@ impl VerifyRecord {
         r.paragraph(&format!(
             "Monte Carlo photon transport (uwllf validate's line-of-sight check) in the water {}, open water, \
              the board plain: {} paths at the design range and for the background, {} at each of {} more ranges \
-             that bracket the detection distance; seed {}, up to {} scattering events, {:.1} s. It is set beside \
+             that bracket the detection distance{}; seed {}, up to {} scattering events, {:.1} s. It is set beside \
              the design's own model (reading {}). The model holds where it is within {:.0} % of Monte Carlo; it \
              fails where it is off by more even allowing {} standard errors or the largest single path's share; \
              else the Monte Carlo error is too large to tell. Monte Carlo's detection distance is interpolated \
@@ -442,6 +475,7 @@ impl VerifyRecord {
             self.samples_per_run,
             self.bracket_samples_per_run,
             RANGES - 1,
+            self.precision_text(),
             self.seed,
             self.max_scatter,
             self.wall_s,

@@ -80,6 +80,7 @@ impl Prepared {
             ranges_m: &self.ranges_m,
             samples: o.samples,
             range_samples: None,
+            precise_ranges: None,
             precision: o.precision,
             transport: &o.transport,
             geometry: &self.geometry,
