@@ -11,31 +11,22 @@
 
 use std::time::Instant;
 
+#[path = "support/design_case.rs"]
+mod design_case;
 #[path = "support/over_seeds.rs"]
 mod over_seeds;
 use over_seeds::OverSeeds;
 
 use uwllf_montecarlo::light_tracing::{Split, combined};
-use uwllf_montecarlo::{McScene, RayEstimate, Strategies, TraceSettings};
-use uwllf_optics::{Board, Pattern, UnitVec3, Vec3, paper};
+use uwllf_montecarlo::{RayEstimate, Strategies, TraceSettings};
+use uwllf_optics::{UnitVec3, paper};
 
 fn main() {
     let arg = |i: usize| std::env::args().nth(i);
     let n: u64 = arg(1).and_then(|s| s.parse().ok()).unwrap_or(200_000);
     let range: f64 = arg(2).and_then(|s| s.parse().ok()).unwrap_or(paper::DESIGN_RANGE_M);
     let seeds: u64 = arg(3).and_then(|s| s.parse().ok()).unwrap_or(6);
-    let case = paper::design_case();
-    let board = Board {
-        centre_m: Vec3::new(0.0, 0.0, range),
-        width_m: case.target.width_m(),
-        height_m: case.target.height_m(),
-        tilt_rad: 0.0,
-        reflectance: case.target.reflectance(),
-        pattern: Pattern::Plain,
-    };
-    let exposure = case.camera.exposure_s();
-    let with =
-        McScene::new(case.water.clone(), &case.sources, exposure, Some(board), None, None).expect("scene");
+    let with = design_case::with_board(range);
     let open = with.without_board();
     let settings = TraceSettings::new(64, Strategies::default()).expect("settings");
     println!(

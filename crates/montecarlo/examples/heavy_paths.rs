@@ -7,28 +7,20 @@
 //!
 //! `cargo run --release -p uwllf-montecarlo --example heavy_paths [-- N [RANGE [SEEDS]]]`
 
+#[path = "support/design_case.rs"]
+mod design_case;
+
 use rayon::prelude::*;
 use uwllf_montecarlo::estimate::sample_rng;
-use uwllf_montecarlo::{McScene, Strategies, TraceSettings, Tracer};
-use uwllf_optics::{Board, Pattern, UnitVec3, Vec3, paper};
+use uwllf_montecarlo::{Strategies, TraceSettings, Tracer};
+use uwllf_optics::{UnitVec3, Vec3, paper};
 
 fn main() {
     let arg = |i: usize| std::env::args().nth(i);
     let n: u64 = arg(1).and_then(|s| s.parse().ok()).unwrap_or(200_000);
     let range: f64 = arg(2).and_then(|s| s.parse().ok()).unwrap_or(paper::DESIGN_RANGE_M);
     let seeds: u64 = arg(3).and_then(|s| s.parse().ok()).unwrap_or(3);
-    let case = paper::design_case();
-    let board = Board {
-        centre_m: Vec3::new(0.0, 0.0, range),
-        width_m: case.target.width_m(),
-        height_m: case.target.height_m(),
-        tilt_rad: 0.0,
-        reflectance: case.target.reflectance(),
-        pattern: Pattern::Plain,
-    };
-    let scene =
-        McScene::new(case.water.clone(), &case.sources, case.camera.exposure_s(), Some(board), None, None)
-            .expect("scene");
+    let scene = design_case::with_board(range);
     let tracer = Tracer::new(&scene, TraceSettings::new(64, Strategies::default()).expect("settings"));
     println!("{n} paths a seed, default scenario, board at {range} m on the axis, up to 64 events");
     let mut estimates = Vec::new();

@@ -11,33 +11,23 @@
 
 use std::time::Instant;
 
+#[path = "support/design_case.rs"]
+mod design_case;
 #[path = "support/over_seeds.rs"]
 mod over_seeds;
 use over_seeds::OverSeeds;
 
 use uwllf_montecarlo::light_tracing::{Split, combined};
 use uwllf_montecarlo::line_of_sight::{AXIS_STREAM, estimate_ray};
-use uwllf_montecarlo::{McScene, Strategies, TraceSettings, Tracer};
-use uwllf_optics::{Board, Pattern, UnitVec3, Vec3, paper};
+use uwllf_montecarlo::{Strategies, TraceSettings, Tracer};
+use uwllf_optics::{UnitVec3, paper};
 
 /// The seeds of the four runs of each configuration.
 const SEEDS: [u64; 4] = [1, 2, 3, 4];
 
 fn main() {
     let samples: u64 = std::env::args().nth(1).and_then(|s| s.parse().ok()).unwrap_or(200_000);
-    let case = paper::design_case();
-    let target = case.target;
-    let board = Board {
-        centre_m: Vec3::new(0.0, 0.0, paper::DESIGN_RANGE_M),
-        width_m: target.width_m(),
-        height_m: target.height_m(),
-        tilt_rad: 0.0,
-        reflectance: target.reflectance(),
-        pattern: Pattern::Plain,
-    };
-    let exposure = case.camera.exposure_s();
-    let with_board =
-        McScene::new(case.water.clone(), &case.sources, exposure, Some(board), None, None).expect("scene");
+    let with_board = design_case::with_board(paper::DESIGN_RANGE_M);
     let open = with_board.without_board();
     let all = Strategies::default();
     let configs: [(&str, Strategies, Option<f64>); 10] = [
