@@ -73,9 +73,9 @@ pub struct VerifyRecord {
     pub samples_per_run: u64,
     /// Paths of each bracketing range's run (there for the detection distance).
     pub bracket_samples_per_run: u64,
-    /// With `--target-error`: the relative standard error each run was taken on to from those
-    /// counts, in rounds (the target's luminance at a range, the background), and the most paths
-    /// a run might take; the paths each took are in `monte_carlo_at_ranges`.
+    /// With `--target-error`: the relative standard error the design range's run and the
+    /// background's were taken on to from those counts, in rounds (the target's luminance, the
+    /// background); the paths each range took are in `monte_carlo_at_ranges`.
     pub target_error: Option<f64>,
     /// The most paths a run might take, with `target_error`.
     pub max_samples_per_run: Option<u64>,
@@ -183,7 +183,8 @@ pub struct DetectionCheck {
 pub struct Settings<'a> {
     /// Paths at the design range and for the background.
     pub samples: u64,
-    /// Every run taken on to a relative standard error, from its count (`None`: the counts).
+    /// The design range's run and the background's taken on to a relative standard error from
+    /// their counts (`None`: the counts).
     pub precision: Option<Precision>,
     /// The transport's options (seed, scattering events, estimator).
     pub transport: &'a TransportOptions,
@@ -412,11 +413,12 @@ fn thresholds(row: &crate::check::Row, s: &Settings) -> (&'static str, String) {
 }
 
 impl VerifyRecord {
-    /// `", each run taken on to …"` with `--target-error`, else nothing.
+    /// `", the design range's and the background's runs taken on to …"` with
+    /// `--target-error`, else nothing.
     fn precision_text(&self) -> String {
         match (self.target_error, self.max_samples_per_run) {
             (Some(f), Some(n)) => format!(
-                ", each run taken on to a relative standard error of {} % (the target's luminance, the background), at most {n} paths a run",
+                ", the design range's and the background's runs taken on to a relative standard error of {} % (the target's luminance, the background), at most {n} paths a run",
                 num(100.0 * f)
             ),
             _ => String::new(),
