@@ -68,9 +68,9 @@ impl Sweep {
 /// directory uwllf did not write). `verify=True` adds the Monte Carlo's check of the chosen point
 /// and the built source (`--verify`: the summary's `verify`), at `samples` paths per range and
 /// run (default 1e6, about a minute on two cores) from the streams of `seed`; with
-/// `target_error` (a fraction) each run goes on from there, in rounds, until its relative
-/// standard error is at most that or it has traced `max_samples` paths (default 8 × `samples`),
-/// as `--target-error` and `--max-samples` do.
+/// `target_error` (a fraction) the design range's run and the background's go on from there, in
+/// rounds, until their relative standard errors are at most that or a run has traced
+/// `max_samples` paths (default 8 × `samples`), as `--target-error` and `--max-samples` do.
 ///
 /// Raises `ValueError` for a bad argument or a report directory that cannot be used. The GIL
 /// is released while the design runs.

@@ -97,6 +97,8 @@ def design(
     verify: bool = False,
     samples: Optional[int] = None,
     seed: int = 1,
+    target_error: Optional[float] = None,
+    max_samples: Optional[int] = None,
 ) -> Dict[str, Any]:
     """The design method (docs/model.md §8, Eq. 8-10): the dict ``uwllf design --format json``
     prints (``feasible``, ``phi_a_rad``, ``i_a_cd``, ``detection_distance_m``, ``water``, ...)
@@ -107,7 +109,9 @@ def design(
     given point, verified). ``field=False`` skips the field maps. With ``report_dir`` the CLI's
     report directory is written (report.html, summary.json, sweep.csv, ...). ``verify=True``
     adds the Monte Carlo's check (``--verify``, the summary's ``verify``) at ``samples`` paths
-    per range and run (default 1e6) from the streams of ``seed``. Raises ``ValueError`` for a
+    per range and run (default 1e6) from the streams of ``seed``; ``target_error`` takes the
+    design range's run and the background's on to that relative standard error, at most
+    ``max_samples`` paths a run (``--target-error``, ``--max-samples``). Raises ``ValueError`` for a
     bad argument or an unusable report directory. Ctrl-C stops the sweep within a divergence,
     or the check within a round of paths, and raises ``KeyboardInterrupt`` (no report is
     written)."""

@@ -293,10 +293,10 @@ pub struct DesignArgs {
     /// quarter each. Default 1e6.
     #[arg(long, value_name = "PATHS", requires = "verify")]
     pub samples: Option<u64>,
-    /// With --verify: take each run on from --samples, in rounds, until its relative standard
-    /// error [fraction] is at most this (the target's luminance at a range, the background),
-    /// or it reaches --max-samples: 0.05 for 5 % at the design range (BENCHMARKS.md: some
-    /// minutes on two cores).
+    /// With --verify: take the design range's run and the background's on from --samples, in
+    /// rounds, until their relative standard errors [fraction] are at most this (the target's
+    /// luminance, the background), or a run reaches --max-samples; the bracketing ranges keep
+    /// their counts. 0.05 for 5 % at the design range (BENCHMARKS.md: some minutes on two cores).
     #[arg(long, value_name = "FRACTION", requires = "verify")]
     pub target_error: Option<f64>,
     /// With --target-error: the most paths [paths] a run may take (default 8 × --samples).

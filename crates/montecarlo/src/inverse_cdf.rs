@@ -70,14 +70,9 @@ const CDF_BINS: usize = 8192;
 /// The inverse CDF of a density of one angle on a grid.
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) struct InverseCdf {
-    /// Grid nodes \[rad\], increasing.
-    pub(crate) nodes_rad: Vec<f64>,
-    /// The CDF at the nodes, normalised: `cdf[0] = 0`, `cdf[n] = 1` exactly.
-    pub(crate) cdf: Vec<f64>,
-    /// Normalised mass of each cell (kept apart from `cdf` so that small cells near `P = 1`
-    /// keep their digits).
-    pub(crate) mass: Vec<f64>,
-    /// The same cells as the look-ups read them.
+    /// The cells between the grid's increasing nodes, each with the normalised CDF at its first
+    /// node (0 at the first cell; 1 exactly at the last node) and its normalised mass (kept
+    /// apart from the CDF so that small cells near `P = 1` keep their digits).
     cells: Vec<Cell>,
     /// Where among the cells' first nodes an angle falls, and among their CDFs a probability
     /// (`crate::guide`).
@@ -140,12 +135,25 @@ impl InverseCdf {
         let lo = nodes_rad.iter().copied().find(|&t| t > 0.0).unwrap_or(f64::MIN_POSITIVE);
         let node_guide = Guide::new(&nodes_rad[..last], Binning::Octaves { lo });
         let cdf_guide = Guide::new(&cdf[..last], Binning::Unit { bins: CDF_BINS });
-        Self { nodes_rad, cdf, mass, cells, node_guide, cdf_guide, raw_total }
+        Self { cells, node_guide, cdf_guide, raw_total }
     }
 
     /// The grid's first and last node \[rad\].
     pub(crate) fn domain(&self) -> (f64, f64) {
-        (self.nodes_rad[0], self.nodes_rad[self.nodes_rad.len() - 1])
+        (self.cells[0].a, self.cells[self.cells.len() - 1].b)
+    }
+
+    /// The cells of the table.
+    #[cfg(test)]
+    pub(crate) fn cell_count(&self) -> usize {
+        self.cells.len()
+    }
+
+    /// Cell `i`: its nodes `(θ_a, θ_b)` \[rad\], the CDF at `θ_a` and its mass.
+    #[cfg(test)]
+    pub(crate) fn cell(&self, i: usize) -> ((f64, f64), f64, f64) {
+        let c = &self.cells[i];
+        ((c.a, c.b), c.cdf, c.mass)
     }
 
     /// The cell whose nodes hold `theta` (the first or last beyond the grid).
@@ -271,8 +279,8 @@ mod tests {
         // ∫_1e-6^0.1 θ^−1.3 dθ in closed form against the table's raw mass of those cells.
         let t = table();
         let exact = (1e-6f64.powf(-0.3) - 0.1f64.powf(-0.3)) / 0.3;
-        let cut = t.nodes_rad.iter().position(|&x| (x - 0.1).abs() < 1e-12).unwrap();
-        let got = t.cdf[cut] * t.raw_total;
+        let cut = (0..t.cell_count()).find(|&i| (t.cell(i).0.0 - 0.1).abs() < 1e-12).unwrap();
+        let got = t.cell(cut).1 * t.raw_total;
         assert!((got - exact).abs() < 1e-9 * exact, "{got} vs {exact}");
     }
 }

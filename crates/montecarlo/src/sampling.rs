@@ -320,10 +320,10 @@ mod tests {
                 assert!(t >= prev && (0.0..=PI).contains(&t), "xi {xi}: {t} after {prev}");
                 prev = t;
             }
-            for i in (1..table.mass.len()).step_by(97) {
-                let xi = table.cdf[i] + 0.5 * table.mass[i];
-                let t = table.sample(xi);
-                assert!(t >= table.nodes_rad[i] && t <= table.nodes_rad[i + 1]);
+            for i in (1..table.cell_count()).step_by(97) {
+                let ((a, b), cdf, mass) = table.cell(i);
+                let t = table.sample(cdf + 0.5 * mass);
+                assert!(t >= a && t <= b);
             }
         }
     }

@@ -63,8 +63,9 @@ pub struct VerifyRequest {
     pub samples: u64,
     /// The transport's options.
     pub transport: TransportOptions,
-    /// Each run taken on, in rounds, to a relative standard error (`--target-error`, with
-    /// `--max-samples`) instead of its fixed count; `None`: the counts.
+    /// The design range's run and the background's taken on, in rounds, to a relative standard
+    /// error (`--target-error`, with `--max-samples`) instead of their fixed counts; `None`:
+    /// the counts.
     pub precision: Option<Precision>,
 }
 
