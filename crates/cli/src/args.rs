@@ -502,6 +502,11 @@ pub struct TransportArgs {
     /// not from both the board and the water.
     #[arg(long)]
     pub no_board_splitting: bool,
+    /// Switch off splitting in the glow: a path that sees a lamp's glow brighter than a share
+    /// of the scene's scale then goes on as one path, not as several of a part of its weight
+    /// each (BENCHMARKS.md, "Splitting in the glow").
+    #[arg(long)]
+    pub no_glow_splitting: bool,
     /// On a line of sight: backward path tracing (the default; the image is always traced
     /// backward) or combined (light tracing for the lamps' forward glow, backward tracing for
     /// the rest), the cross-check.
@@ -528,6 +533,7 @@ impl From<&TransportArgs> for TransportOptions {
             no_phase_equiangular: t.no_phase_equiangular,
             no_glow_directed: t.no_glow_directed,
             no_board_splitting: t.no_board_splitting,
+            no_glow_splitting: t.no_glow_splitting,
             estimator: match t.estimator {
                 EstimatorArg::Backward => EstimatorKind::Backward,
                 EstimatorArg::Combined => EstimatorKind::Combined,

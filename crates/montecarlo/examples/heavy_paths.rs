@@ -5,7 +5,9 @@
 //! then the spread of the seeds' estimates (their standard deviation, relative) beside the mean
 //! of their stated errors: where the two differ, the stated error is not to be trusted.
 //!
-//! `cargo run --release -p uwllf-montecarlo --example heavy_paths [-- N [RANGE [SEEDS]]]`
+//! `cargo run --release -p uwllf-montecarlo --example heavy_paths [-- N [RANGE [SEEDS [WHAT
+//! [SPLIT]]]]]`: WHAT `target` (the default) or `background` (the total radiance with no
+//! board); SPLIT `split` (the default) or `unsplit` (no splitting in the glow).
 
 #[path = "support/design_case.rs"]
 mod design_case;
@@ -20,16 +22,29 @@ fn main() {
     let n: u64 = arg(1).and_then(|s| s.parse().ok()).unwrap_or(200_000);
     let range: f64 = arg(2).and_then(|s| s.parse().ok()).unwrap_or(paper::DESIGN_RANGE_M);
     let seeds: u64 = arg(3).and_then(|s| s.parse().ok()).unwrap_or(3);
-    let scene = design_case::with_board(range);
-    let tracer = Tracer::new(&scene, TraceSettings::new(64, Strategies::default()).expect("settings"));
-    println!("{n} paths a seed, default scenario, board at {range} m on the axis, up to 64 events");
+    let background = arg(4).is_some_and(|w| w == "background");
+    let glow_splitting = arg(5).is_none_or(|s| s != "unsplit");
+    let scene = if background {
+        design_case::with_board(range).without_board()
+    } else {
+        design_case::with_board(range)
+    };
+    let strategies = Strategies { glow_splitting, ..Strategies::default() };
+    let tracer = Tracer::new(&scene, TraceSettings::new(64, strategies).expect("settings"));
+    let what = if background { "the background (no board)" } else { "L_T, board" };
+    println!(
+        "{n} paths a seed, default scenario, {what} at {range} m on the axis, up to 64 events, glow splitting {glow_splitting}"
+    );
     let mut estimates = Vec::new();
     let mut stated = Vec::new();
     for seed in 1..=seeds {
         let start = std::time::Instant::now();
         let mut values: Vec<f64> = (0..n)
             .into_par_iter()
-            .map(|i| tracer.radiance(Vec3::ZERO, UnitVec3::Z, &mut sample_rng(seed, 0, i)).target())
+            .map(|i| {
+                let tally = tracer.radiance(Vec3::ZERO, UnitVec3::Z, &mut sample_rng(seed, 0, i));
+                if background { tally.total() } else { tally.target() }
+            })
             .collect();
         let t = start.elapsed().as_secs_f64();
         let sum: f64 = values.iter().sum();
@@ -51,7 +66,7 @@ fn main() {
             .map(|&k| format!("top {k}: {:.1} % / {:.1} %", held(k).0, held(k).1))
             .collect();
         println!(
-            "seed {seed}: L_T {mean:.4} ± {:.1} % cd/m², {t:.1} s; of the squares / the sum, {}",
+            "seed {seed}: {mean:.4} ± {:.1} % cd/m², {t:.1} s; of the squares / the sum, {}",
             100.0 * error,
             parts.join(", ")
         );
@@ -61,7 +76,7 @@ fn main() {
         let mean = estimates.iter().sum::<f64>() / k;
         let spread = (estimates.iter().map(|e| (e - mean).powi(2)).sum::<f64>() / (k - 1.0)).sqrt() / mean;
         println!(
-            "over {seeds} seeds: L_T {mean:.4} cd/m², spread {:.1} %, stated error {:.1} % on average",
+            "over {seeds} seeds: {mean:.4} cd/m², spread {:.1} %, stated error {:.1} % on average",
             100.0 * spread,
             100.0 * stated.iter().sum::<f64>() / k
         );

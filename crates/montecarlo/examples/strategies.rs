@@ -7,7 +7,8 @@
 //! wall time of one run and the efficiency `1 / (σ² t)` from the spread, relative to all
 //! strategies.
 //!
-//! `cargo run --release -p uwllf-montecarlo --example strategies [-- SAMPLES]`
+//! `cargo run --release -p uwllf-montecarlo --example strategies [-- SAMPLES [ONLY]]`: with
+//! ONLY, the configurations whose name holds it, after all strategies (the reference).
 
 use std::time::Instant;
 
@@ -30,7 +31,7 @@ fn main() {
     let with_board = design_case::with_board(paper::DESIGN_RANGE_M);
     let open = with_board.without_board();
     let all = Strategies::default();
-    let configs: [(&str, Strategies, Option<f64>); 10] = [
+    let configs: [(&str, Strategies, Option<f64>); 11] = [
         ("all strategies", all, None),
         ("combined: + light tracing, glow 0.3 rad", all, Some(0.3)),
         ("no phase-weighted equiangular", Strategies { phase_equiangular: false, ..all }, None),
@@ -44,6 +45,7 @@ fn main() {
         ("no free-flight NEE", Strategies { free_flight: false, ..all }, None),
         ("no equiangular", Strategies { equiangular: false, ..all }, None),
         ("no splitting at the board", Strategies { board_splitting: false, ..all }, None),
+        ("no splitting in the glow", Strategies { glow_splitting: false, ..all }, None),
         (
             "free flight only",
             Strategies {
@@ -53,13 +55,18 @@ fn main() {
                 phase_equiangular: false,
                 glow_directed: false,
                 board_splitting: false,
+                glow_splitting: false,
             },
             None,
         ),
     ];
+    let only = std::env::args().nth(2);
     println!("{samples} paths each, max 64 events, paper design case at 5.10 m on the axis");
     let mut reference = [0.0; 2];
     for (i, (name, strategies, combine)) in configs.iter().enumerate() {
+        if i > 0 && only.as_ref().is_some_and(|o| !name.contains(o.as_str())) {
+            continue;
+        }
         let settings = TraceSettings::new(64, *strategies).expect("settings");
         for (j, (what, scene)) in [("background", &open), ("target", &with_board)].into_iter().enumerate() {
             let tracer = Tracer::new(scene, settings);

@@ -49,6 +49,15 @@
 //!   from inside its beam), so a higher floor, or roulette on a direction of small weight
 //!   aimed into the glow, turned the few paths that reach it into a heavy tail.
 //!
+//! **Splitting in the glow** ([`Strategies::glow_splitting`]): the backward paths that carry
+//! most of the board's light at the paper's design range leave the board towards a lamp and
+//! follow its beam back, turning a degree or two a vertex; the glow each stretch sees grows
+//! tenfold a vertex as the path closes in (the transmittance the path no longer pays). Unsplit,
+//! the 0.5 % heaviest of them held 91–95 % of `L_T`'s sum. A path whose light has grown
+//! [`GLOW_SPLIT_GROWTH`] times over the first it gathered goes on as several paths of a part of
+//! its weight (unbiased: each copy's expectation is the path's), so that stretch of the
+//! integral is drawn many times over.
+//!
 //! [`Tracer::with_split`] can leave the paths that start in the lamp's forward glow to the
 //! light tracer (`crate::light_tracing`), the cross-check estimator.
 //!
@@ -91,6 +100,14 @@ pub struct Strategies {
     /// flight picks one, and at the paper's 7 optical lengths only `e^{−7}` of the paths
     /// reach the board to gather its scattered light.
     pub board_splitting: bool,
+    /// Splitting in a lamp's glow: a path whose stretch has just gathered in-water light `x`
+    /// (at its unsplit weight) goes on from its next water vertex as `n` paths of `1/n` its
+    /// weight, `n` the growth of `x / (GLOW_SPLIT_GROWTH · x₀)` since its last split, `x₀`
+    /// the first light it gathered (at least [`GLOW_SPLIT_FLOOR`] of the scene's scale), at
+    /// most [`GLOW_SPLIT_MOST`] over the path. The paths that follow a beam back towards its
+    /// lamp see a glow that grows tenfold a vertex; unsplit, a few of them carried most of
+    /// the target's light (BENCHMARKS.md, "Splitting in the glow").
+    pub glow_splitting: bool,
 }
 
 impl Default for Strategies {
@@ -102,6 +119,7 @@ impl Default for Strategies {
             phase_equiangular: true,
             glow_directed: true,
             board_splitting: true,
+            glow_splitting: true,
         }
     }
 }
@@ -143,6 +161,23 @@ pub const LOBE_SHARE: f64 = 0.8;
 /// so that a stretch passing a distance `D ∝ α` from the point lamp, whose in-water estimate
 /// goes as `1/D`, keeps a finite variance. The glow-directed directions share it.
 const LAMP_CONE_RAD: f64 = GLOW_OFFSET_MAX_RAD;
+
+/// Most paths one path from the camera becomes by splitting in the glow (beside the board's
+/// two branches).
+pub const GLOW_SPLIT_MOST: f64 = 64.0;
+
+/// How far a stretch's light must outgrow the first a path gathered before the path splits
+/// in two under [`Strategies::glow_splitting`]: 1e4 gave the most paths' worth a second on
+/// the default scenario's axis at 5.1 m, against 1e2, 1e3, 3e3 and 1e5 (BENCHMARKS.md,
+/// "Splitting in the glow").
+pub const GLOW_SPLIT_GROWTH: f64 = 1e4;
+
+/// The least first light [`GLOW_SPLIT_GROWTH`] is taken of, as a share of the scene's glow
+/// scale `b c Σ I / 4π` (the light scattered once, evenly, within one attenuation length of
+/// all its lamps' intensity): a path whose first light only grazed a beam does not split
+/// wherever it goes after. 1e-8 keeps what splitting buys at 5.1 m in the default scenario and
+/// costs little where it buys nothing (Henyey–Greenstein 0.8 at 3.5 m); 3e-6 lost the former.
+pub const GLOW_SPLIT_FLOOR: f64 = 1e-8;
 
 /// Below this path weight Russian roulette plays; survivors carry this weight.
 pub const ROULETTE_WEIGHT: f64 = 2e-4;
@@ -233,6 +268,14 @@ struct Walk {
     glow_elsewhere: bool,
     /// The ghosts the path has passed through, a bit each (`crate::ghost`).
     crossed: u64,
+    /// How many paths this one became a share of by splitting in the glow (its weight is
+    /// already divided by it).
+    split: f64,
+    /// The in-water light of the stretch just drawn, at the weight the path would have
+    /// unsplit [cd/m²].
+    seen: f64,
+    /// The first such light the path gathered that was not 0 (0 until then).
+    first: f64,
 }
 
 impl Walk {
@@ -245,6 +288,9 @@ impl Walk {
             history: History::START,
             glow_elsewhere: true,
             crossed: 0,
+            split: 1.0,
+            seen: 0.0,
+            first: 0.0,
         }
     }
 }
@@ -341,6 +387,8 @@ pub struct Tracer<'a> {
     glow: GlowSampler,
     settings: TraceSettings,
     split: Split,
+    /// The least first light a path's importance is taken of [cd/m²] ([`GLOW_SPLIT_FLOOR`]).
+    glow_floor_cd_m2: f64,
 }
 
 impl<'a> Tracer<'a> {
@@ -353,6 +401,7 @@ impl<'a> Tracer<'a> {
             glow: GlowSampler::new(phase),
             settings,
             split: Split::glow(0.0),
+            glow_floor_cd_m2: glow_floor(scene),
         }
     }
 
@@ -420,6 +469,10 @@ impl<'a> Tracer<'a> {
                     ghosts.note(&crossings, walk.crossed, t, point, lamp, beta * x)
                 });
                 walk.history.tally(tally, walk.beta * x, true, false);
+                walk.seen = walk.beta * walk.split * x;
+                if walk.first == 0.0 {
+                    walk.first = walk.seen;
+                }
             }
             if let Some(surface) = boundary.surface {
                 let point = ray.at(length);
@@ -484,15 +537,20 @@ impl<'a> Tracer<'a> {
                 walk.history.volume_events += 1;
                 walk.crossed = ghosts.crossed_by(&crossings, walk.crossed, flight);
                 let point = ray.at(flight);
-                let (next, weight) =
-                    self.new_direction(point, Lobe::Phase { incoming: ray.direction.get() }, rng);
-                if walk.history.events == 1
-                    && angle_between(next.get(), ray.direction.get()) < self.split.camera_angle_rad
-                {
-                    walk.glow_elsewhere = false;
+                let incoming = ray.direction.get();
+                let copies = self.copies(&walk);
+                if copies > 1 {
+                    let n = copies as f64;
+                    walk.beta /= n;
+                    walk.floor /= n;
+                    walk.split *= n;
+                    for _ in 1..copies {
+                        let mut copy = walk;
+                        self.scatter(&mut copy, point, incoming, rng);
+                        self.walk(copy, tally, ghosts, rng);
+                    }
                 }
-                walk.beta *= weight;
-                walk.ray = Ray { origin: point, direction: next };
+                self.scatter(&mut walk, point, incoming, rng);
             } else if let Some(surface) = boundary.surface {
                 walk.crossed = ghosts.crossed_by(&crossings, walk.crossed, length);
                 self.reflect(&mut walk, length, surface, rng);
@@ -500,6 +558,31 @@ impl<'a> Tracer<'a> {
                 break;
             }
         }
+    }
+
+    /// How many paths `walk` goes on as from its next water vertex under
+    /// [`Strategies::glow_splitting`]: the growth of its importance, the light it has just
+    /// seen over [`GLOW_SPLIT_GROWTH`] times the first it gathered (at most
+    /// [`GLOW_SPLIT_MOST`]), since its last split, rounded down; 1 where it has not doubled.
+    fn copies(&self, walk: &Walk) -> usize {
+        if !self.settings.strategies.glow_splitting || walk.first <= 0.0 {
+            return 1;
+        }
+        let reference = walk.first.max(self.glow_floor_cd_m2);
+        let importance = (walk.seen / (GLOW_SPLIT_GROWTH * reference)).min(GLOW_SPLIT_MOST);
+        let growth = importance / walk.split;
+        if growth >= 2.0 { growth as usize } else { 1 }
+    }
+
+    /// Scatters `walk` in the water at `point`, where it arrived along `incoming`: a new
+    /// direction and its weight.
+    fn scatter(&self, walk: &mut Walk, point: Vec3, incoming: Vec3, rng: &mut impl Rng) {
+        let (next, weight) = self.new_direction(point, Lobe::Phase { incoming }, rng);
+        if walk.history.events == 1 && angle_between(next.get(), incoming) < self.split.camera_angle_rad {
+            walk.glow_elsewhere = false;
+        }
+        walk.beta *= weight;
+        walk.ray = Ray { origin: point, direction: next };
     }
 
     /// Turns `walk` off `surface`, met at `length` along its ray: the reflectance, a new
@@ -685,6 +768,13 @@ impl<'a> Tracer<'a> {
         let direction = UnitVec3::new("new direction", next).expect("a sampled direction is a unit vector");
         (direction, if pdf > 0.0 { f / pdf } else { 0.0 })
     }
+}
+
+/// [`GLOW_SPLIT_FLOOR`] of `scene`'s glow scale `b c Σ I / 4π` [cd/m²].
+fn glow_floor(scene: &McScene) -> f64 {
+    let water = scene.water();
+    let intensity: f64 = scene.lamps().iter().map(|l| l.intensity_cd).sum();
+    GLOW_SPLIT_FLOOR * water.b_per_m() * water.c_per_m() * intensity / (4.0 * std::f64::consts::PI)
 }
 
 /// What a vertex scatters with, besides the lamp-directed strategies.

@@ -427,6 +427,40 @@ fn splitting_at_the_board_leaves_the_means_as_they_were() {
     }
 }
 
+/// Splitting in the glow changes how many paths go on from a vertex, not what they estimate:
+/// with it on and off, each part of the line of sight agrees within 3 standard errors of the
+/// difference, on a board in a wide beam and on the paper's board at 3 m, lit by the beam's
+/// scattered light; and on the paper's board it does split (more vertices a path).
+#[test]
+fn splitting_in_the_glow_leaves_the_means_as_they_were() {
+    let cases = [("benign, 2 m", benign(true), 20_000), ("paper, 3 m", paper_scene(3.0), 20_000)];
+    for (name, scene, paths) in cases {
+        let run = |glow_splitting: bool, seed: u64| {
+            let strategies = Strategies { glow_splitting, ..Strategies::default() };
+            let tracer = Tracer::new(&scene, TraceSettings::new(16, strategies).unwrap());
+            estimate_ray(&tracer, UnitVec3::Z, paths, seed, AXIS_STREAM, |_| {})
+        };
+        let (off, on) = (run(false, 31), run(true, 32));
+        for (what, a, b) in [
+            ("target direct", off.target_direct, on.target_direct),
+            ("target scattered", off.target_scattered, on.target_scattered),
+            ("path", off.path, on.path),
+        ] {
+            let z = z_score(a, b);
+            eprintln!("{name}, {what}: off {a:?}, on {b:?} (z = {z:+.2})");
+            assert!(z.abs() < 3.0, "{name}, {what}: off {a:?}, on {b:?}, z = {z}");
+        }
+        if name.starts_with("paper") {
+            assert!(
+                on.vertices > off.vertices,
+                "{name}: {} vertices split, {} not",
+                on.vertices,
+                off.vertices
+            );
+        }
+    }
+}
+
 #[test]
 fn the_background_less_what_a_ghost_blocks_is_the_path_in_front_of_the_board() {
     use std::ops::ControlFlow;

@@ -58,6 +58,8 @@ pub struct TransportOptions {
     pub no_glow_directed: bool,
     /// Switch off splitting at the board.
     pub no_board_splitting: bool,
+    /// Switch off splitting in a lamp's glow.
+    pub no_glow_splitting: bool,
     /// The estimator on a line of sight.
     pub estimator: EstimatorKind,
     /// The combined estimator's split angle [rad].
@@ -77,6 +79,7 @@ impl Default for TransportOptions {
             no_phase_equiangular: false,
             no_glow_directed: false,
             no_board_splitting: false,
+            no_glow_splitting: false,
             estimator: EstimatorKind::Backward,
             glow_angle_rad: 0.3,
             camera_angle_rad: 0.3,
@@ -94,6 +97,7 @@ impl TransportOptions {
             phase_equiangular: !self.no_phase_equiangular,
             glow_directed: !self.no_glow_directed && !self.no_lamp_directed,
             board_splitting: !self.no_board_splitting,
+            glow_splitting: !self.no_glow_splitting,
         };
         TraceSettings::new(self.max_scatter, strategies)
             .map_err(|e| Error::model("--max-scatter / strategies", e))
@@ -133,6 +137,7 @@ impl TransportOptions {
             ("--no-phase-equiangular", self.no_phase_equiangular.to_string()),
             ("--no-glow-directed", self.no_glow_directed.to_string()),
             ("--no-board-splitting", self.no_board_splitting.to_string()),
+            ("--no-glow-splitting", self.no_glow_splitting.to_string()),
             ("--estimator", self.estimator.name().to_string()),
             ("--glow-angle-rad", self.glow_angle_rad.to_string()),
             ("--camera-angle-rad", self.camera_angle_rad.to_string()),

@@ -124,7 +124,10 @@ fn head(a: &MonteCarloArgs, loaded: &crate::scenario::Loaded, scene: &Scene, tra
             "equiangular": trace.strategies.equiangular,
             "free_flight": trace.strategies.free_flight,
             "lamp_directed": trace.strategies.lamp_directed,
+            "phase_equiangular": trace.strategies.phase_equiangular,
+            "glow_directed": trace.strategies.glow_directed,
             "board_splitting": trace.strategies.board_splitting,
+            "glow_splitting": trace.strategies.glow_splitting,
         },
         "threads": rayon::current_num_threads(),
     })
@@ -257,7 +260,10 @@ fn strategies_note(trace: &TraceSettings) -> String {
         (s.equiangular, "equiangular"),
         (s.free_flight, "free flight"),
         (s.lamp_directed, "lamp-directed"),
+        (s.phase_equiangular, "phase-weighted equiangular"),
+        (s.glow_directed, "glow-directed"),
         (s.board_splitting, "board splitting"),
+        (s.glow_splitting, "glow splitting"),
     ]
     .into_iter()
     .filter_map(|(b, n)| b.then_some(n))

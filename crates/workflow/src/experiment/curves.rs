@@ -608,13 +608,14 @@ fn options(r: &CurvesRequest) -> Vec<(&'static str, String)> {
             (
                 "strategies",
                 format!(
-                    "equiangular {}, free flight {}, lamp directed {}, phase equiangular {}, glow directed {}, board splitting {}",
+                    "equiangular {}, free flight {}, lamp directed {}, phase equiangular {}, glow directed {}, board splitting {}, glow splitting {}",
                     !t.no_equiangular,
                     !t.no_free_flight,
                     !t.no_lamp_directed,
                     !t.no_phase_equiangular,
                     !t.no_glow_directed,
-                    !t.no_board_splitting
+                    !t.no_board_splitting,
+                    !t.no_glow_splitting
                 ),
             ),
             ("--estimator", t.estimator.name().into()),
