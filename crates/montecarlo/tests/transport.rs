@@ -12,7 +12,9 @@ use uwllf_montecarlo::light_tracing::{Split, combined};
 use uwllf_montecarlo::line_of_sight::{AXIS_STREAM, Estimator, estimate_ray};
 use uwllf_montecarlo::scene::Lamp;
 use uwllf_montecarlo::single_scatter::path_luminance;
-use uwllf_montecarlo::{Estimate, LineOfSightEstimate, McScene, Strategies, TraceSettings, Tracer};
+use uwllf_montecarlo::{
+    Estimate, LineOfSightEstimate, McScene, RayEstimate, Strategies, TraceSettings, Tracer,
+};
 use uwllf_optics::{
     Aim, Board, Cone, FournierForand, HenyeyGreenstein, Level, LightSource, Pattern, Phase, Pinhole,
     UnitVec3, Vec3, Water, paper,
@@ -403,23 +405,9 @@ fn a_camera_angle_of_pi_leaves_no_path_to_the_photons() {
 /// so understates both its mean and its error.
 #[test]
 fn splitting_at_the_board_leaves_the_means_as_they_were() {
-    let cases = [("benign, 2 m", benign(true), 20_000), ("paper, 1.5 m", paper_scene(1.5), 20_000)];
-    for (name, scene, paths) in cases {
-        let run = |board_splitting: bool, seed: u64| {
-            let strategies = Strategies { board_splitting, ..Strategies::default() };
-            let tracer = Tracer::new(&scene, TraceSettings::new(16, strategies).unwrap());
-            estimate_ray(&tracer, UnitVec3::Z, paths, seed, AXIS_STREAM, |_| {})
-        };
-        let (off, on) = (run(false, 21), run(true, 22));
-        for (what, a, b) in [
-            ("target direct", off.target_direct, on.target_direct),
-            ("target scattered", off.target_scattered, on.target_scattered),
-            ("path", off.path, on.path),
-        ] {
-            let z = z_score(a, b);
-            eprintln!("{name}, {what}: off {a:?}, on {b:?} (z = {z:+.2})");
-            assert!(z.abs() < 3.0, "{name}, {what}: off {a:?}, on {b:?}, z = {z}");
-        }
+    let switch = |board_splitting| Strategies { board_splitting, ..Strategies::default() };
+    for (name, scene) in [("benign, 2 m", benign(true)), ("paper, 1.5 m", paper_scene(1.5))] {
+        let (off, on) = same_means_on_and_off(name, &scene, switch, [21, 22]);
         assert!(
             name.starts_with("paper") || on.target_scattered.stderr < off.target_scattered.stderr,
             "{name}: splitting is the less noisy on the board's scattered light: {on:?} vs {off:?}"
@@ -433,23 +421,9 @@ fn splitting_at_the_board_leaves_the_means_as_they_were() {
 /// scattered light; and on the paper's board it does split (more vertices a path).
 #[test]
 fn splitting_in_the_glow_leaves_the_means_as_they_were() {
-    let cases = [("benign, 2 m", benign(true), 20_000), ("paper, 3 m", paper_scene(3.0), 20_000)];
-    for (name, scene, paths) in cases {
-        let run = |glow_splitting: bool, seed: u64| {
-            let strategies = Strategies { glow_splitting, ..Strategies::default() };
-            let tracer = Tracer::new(&scene, TraceSettings::new(16, strategies).unwrap());
-            estimate_ray(&tracer, UnitVec3::Z, paths, seed, AXIS_STREAM, |_| {})
-        };
-        let (off, on) = (run(false, 31), run(true, 32));
-        for (what, a, b) in [
-            ("target direct", off.target_direct, on.target_direct),
-            ("target scattered", off.target_scattered, on.target_scattered),
-            ("path", off.path, on.path),
-        ] {
-            let z = z_score(a, b);
-            eprintln!("{name}, {what}: off {a:?}, on {b:?} (z = {z:+.2})");
-            assert!(z.abs() < 3.0, "{name}, {what}: off {a:?}, on {b:?}, z = {z}");
-        }
+    let switch = |glow_splitting| Strategies { glow_splitting, ..Strategies::default() };
+    for (name, scene) in [("benign, 2 m", benign(true)), ("paper, 3 m", paper_scene(3.0))] {
+        let (off, on) = same_means_on_and_off(name, &scene, switch, [31, 32]);
         if name.starts_with("paper") {
             assert!(
                 on.vertices > off.vertices,
@@ -459,6 +433,32 @@ fn splitting_in_the_glow_leaves_the_means_as_they_were() {
             );
         }
     }
+}
+
+/// 20 000 paths on the axis of `scene` with a strategy `switch`ed off and on (seeds `seeds`),
+/// each part of the line of sight asserted to agree within 3 standard errors of the difference
+/// (a false alarm 0.27 % a comparison); the two runs.
+fn same_means_on_and_off(
+    name: &str,
+    scene: &McScene,
+    switch: impl Fn(bool) -> Strategies,
+    seeds: [u64; 2],
+) -> (RayEstimate, RayEstimate) {
+    let run = |on: bool, seed: u64| {
+        let tracer = Tracer::new(scene, TraceSettings::new(16, switch(on)).unwrap());
+        estimate_ray(&tracer, UnitVec3::Z, 20_000, seed, AXIS_STREAM, |_| {})
+    };
+    let (off, on) = (run(false, seeds[0]), run(true, seeds[1]));
+    for (what, a, b) in [
+        ("target direct", off.target_direct, on.target_direct),
+        ("target scattered", off.target_scattered, on.target_scattered),
+        ("path", off.path, on.path),
+    ] {
+        let z = z_score(a, b);
+        eprintln!("{name}, {what}: off {a:?}, on {b:?} (z = {z:+.2})");
+        assert!(z.abs() < 3.0, "{name}, {what}: off {a:?}, on {b:?}, z = {z}");
+    }
+    (off, on)
 }
 
 #[test]
@@ -485,7 +485,7 @@ fn the_background_less_what_a_ghost_blocks_is_the_path_in_front_of_the_board() {
     // The ghosts change no path: the same sums as the plain run.
     let tracer = Tracer::new(&open, settings);
     let plain = estimate_ray(&tracer, UnitVec3::Z, 20_000, 5, BACKGROUND_STREAM, |_| {});
-    assert_eq!(uwllf_montecarlo::RayEstimate::from_sums(&noted.sums), plain);
+    assert_eq!(RayEstimate::from_sums(&noted.sums), plain);
     for (k, &r) in ranges.iter().enumerate() {
         let with = McScene::new(
             water.clone(),
