@@ -296,7 +296,7 @@ pub struct DesignArgs {
     /// With --verify: take the design range's run and the background's on from --samples, in
     /// rounds, until their relative standard errors [fraction] are at most this (the target's
     /// luminance, the background), or a run reaches --max-samples; the bracketing ranges keep
-    /// their counts. 0.05 for 5 % at the design range (BENCHMARKS.md: some minutes on two cores).
+    /// their counts. 0.05 for 5 % at the design range (BENCHMARKS.md: about a minute on two cores).
     #[arg(long, value_name = "FRACTION", requires = "verify")]
     pub target_error: Option<f64>,
     /// With --target-error: the most paths [paths] a run may take (default 8 × --samples).
@@ -502,9 +502,9 @@ pub struct TransportArgs {
     /// not from both the board and the water.
     #[arg(long)]
     pub no_board_splitting: bool,
-    /// Switch off splitting in the glow: a path that sees a lamp's glow brighter than a share
-    /// of the scene's scale then goes on as one path, not as several of a part of its weight
-    /// each (BENCHMARKS.md, "Splitting in the glow").
+    /// Switch off splitting in the glow: a path whose light has grown 1e4 times over the first
+    /// it gathered (following a beam back to its lamp) then goes on as one path, not as several
+    /// of a part of its weight each (BENCHMARKS.md, "Splitting in the glow").
     #[arg(long)]
     pub no_glow_splitting: bool,
     /// On a line of sight: backward path tracing (the default; the image is always traced

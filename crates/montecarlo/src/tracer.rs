@@ -110,6 +110,21 @@ pub struct Strategies {
     pub glow_splitting: bool,
 }
 
+impl Strategies {
+    /// Each strategy by its name (the field's) and whether it is on, in the fields' order.
+    pub fn named(&self) -> [(&'static str, bool); 7] {
+        [
+            ("equiangular", self.equiangular),
+            ("free_flight", self.free_flight),
+            ("lamp_directed", self.lamp_directed),
+            ("phase_equiangular", self.phase_equiangular),
+            ("glow_directed", self.glow_directed),
+            ("board_splitting", self.board_splitting),
+            ("glow_splitting", self.glow_splitting),
+        ]
+    }
+}
+
 impl Default for Strategies {
     fn default() -> Self {
         Strategies {

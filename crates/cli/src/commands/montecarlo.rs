@@ -120,15 +120,12 @@ fn head(a: &MonteCarloArgs, loaded: &crate::scenario::Loaded, scene: &Scene, tra
         "range_al": scene.water.range_al(scene.target.range_m()),
         "max_scatter": trace.max_scatter,
         "seed": a.transport.seed,
-        "strategies": {
-            "equiangular": trace.strategies.equiangular,
-            "free_flight": trace.strategies.free_flight,
-            "lamp_directed": trace.strategies.lamp_directed,
-            "phase_equiangular": trace.strategies.phase_equiangular,
-            "glow_directed": trace.strategies.glow_directed,
-            "board_splitting": trace.strategies.board_splitting,
-            "glow_splitting": trace.strategies.glow_splitting,
-        },
+        "strategies": trace
+            .strategies
+            .named()
+            .into_iter()
+            .map(|(name, on)| (name.to_string(), Value::Bool(on)))
+            .collect::<serde_json::Map<_, _>>(),
         "threads": rayon::current_num_threads(),
     })
 }
@@ -255,19 +252,13 @@ pub fn put(out: &mut Value, name: &str, e: Estimate) {
 }
 
 fn strategies_note(trace: &TraceSettings) -> String {
-    let s = trace.strategies;
-    let on: Vec<&str> = [
-        (s.equiangular, "equiangular"),
-        (s.free_flight, "free flight"),
-        (s.lamp_directed, "lamp-directed"),
-        (s.phase_equiangular, "phase-weighted equiangular"),
-        (s.glow_directed, "glow-directed"),
-        (s.board_splitting, "board splitting"),
-        (s.glow_splitting, "glow splitting"),
-    ]
-    .into_iter()
-    .filter_map(|(b, n)| b.then_some(n))
-    .collect();
+    let on: Vec<String> = trace
+        .strategies
+        .named()
+        .into_iter()
+        .filter(|&(_, on)| on)
+        .map(|(name, _)| name.replace('_', " "))
+        .collect();
     on.join(" + ")
 }
 

@@ -235,6 +235,28 @@ fn reading_of(options: ModelOptions) -> Result<usize> {
     })
 }
 
+/// The check of candidate `c` at `ranges` ([`ranges`]), `per_range` paths a range
+/// ([`range_samples`]), to `s`'s precision at the design range alone.
+fn check_of<'a>(
+    s: &'a Settings,
+    c: &'a Candidate,
+    ranges: &'a [f64],
+    per_range: &'a [u64; RANGES],
+    geometry: &'a GeometryOptions,
+) -> Check<'a> {
+    Check {
+        scene: &c.scene,
+        options: s.options,
+        ranges_m: ranges,
+        samples: s.samples,
+        range_samples: Some(per_range),
+        precision: s.precision,
+        precise_ranges: Some(&PRECISE_RANGES),
+        transport: s.transport,
+        geometry,
+    }
+}
+
 /// Paths all the checks of `candidates` trace (what the progress bar counts to).
 pub fn total_paths(s: &Settings, candidates: &[Candidate]) -> u64 {
     let geometry = open_water();
@@ -242,18 +264,7 @@ pub fn total_paths(s: &Settings, candidates: &[Candidate]) -> u64 {
         .iter()
         .map(|c| {
             let ranges = ranges(s.design_range_m, c.model_detection_distance_m);
-            Check {
-                scene: &c.scene,
-                options: s.options,
-                ranges_m: &ranges,
-                samples: s.samples,
-                range_samples: Some(&range_samples(s.samples)),
-                precision: s.precision,
-                precise_ranges: Some(&PRECISE_RANGES),
-                transport: s.transport,
-                geometry: &geometry,
-            }
-            .paths()
+            check_of(s, c, &ranges, &range_samples(s.samples), &geometry).paths()
         })
         .sum()
 }
@@ -274,17 +285,7 @@ pub fn run(
     for c in candidates {
         let ranges = ranges(s.design_range_m, c.model_detection_distance_m);
         let per_range = range_samples(s.samples);
-        let check = Check {
-            scene: &c.scene,
-            options: s.options,
-            ranges_m: &ranges,
-            samples: s.samples,
-            range_samples: Some(&per_range),
-            precision: s.precision,
-            precise_ranges: Some(&PRECISE_RANGES),
-            transport: s.transport,
-            geometry: &geometry,
-        };
+        let check = check_of(s, c, &ranges, &per_range, &geometry);
         let checked = check
             .run_until(&|done, note| progress(offset + done, &format!("{}: {note}", c.what)), cancelled)
             .map_err(|e| Error::model(format!("the Monte Carlo check of the {}", c.what), e))?;
