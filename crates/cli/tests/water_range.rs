@@ -165,13 +165,13 @@ fn a_range_is_met_in_every_sampled_water() {
 }
 
 /// The multiple-scattering model's contrast at 1.2 m is not monotonic in c (measured with
-/// `uwllf model --range-m 1.2`, the paper's source: C = 1.195, 1.168, 1.341 at c = 2.0, 2.2,
-/// 2.4 /m), so over c = [2.0, 2.4] /m the centre binds, not an end of c.
+/// `uwllf model --range-m 1.2`, the paper's source: C = 1.196, 1.170, 1.198 at c = 2.0, 2.1,
+/// 2.2 /m), so over c = [2.0, 2.2] /m the centre binds, not an end of c.
 #[test]
 fn the_binding_water_need_not_be_an_end_of_c() {
     let dir = TempDir::new().unwrap();
     let text =
-        with_water("[2.0, 2.4]", "0.8328767123287671", "{ kind = \"petzold\", water = \"turbid-harbor\" }")
+        with_water("[2.0, 2.2]", "0.8328767123287671", "{ kind = \"petzold\", water = \"turbid-harbor\" }")
             .replace("range_m = 5.10", "range_m = 1.2");
     fs::write(dir.path().join("near.toml"), text).unwrap();
     let args = [
@@ -195,7 +195,7 @@ fn the_binding_water_need_not_be_an_end_of_c() {
     let j = json(&uwllf(dir.path(), &args));
     let samples = j["water"]["samples"].as_array().unwrap();
     let binding = &samples[j["water"]["binding"].as_u64().unwrap() as usize];
-    assert_eq!(binding["c_per_m"], 2.2, "{samples:?}");
+    assert_eq!(binding["c_per_m"], 2.1, "{samples:?}");
     assert_eq!(binding["centre"], true);
     // Contrast binds (energy is ×100 over), and the summary's contrast margin is the centre's.
     assert_eq!(j["contrast_margin"], binding["contrast_margin"]);

@@ -595,11 +595,13 @@ mod tests {
                 }
             }
             let points: usize = map.scans.iter().map(|s| s.ranges_m.len()).sum();
-            // Measured: at most 2.2 mm (duntley) and 2.8 mm (multiple) apart, no cell detectable in
-            // one and not the other, the same threshold ending each, on 938 and 1420 of the
-            // 6180 scan points (956 before the shadow read the light at the target's centre,
-            // 2026-12-24): under a quarter of the fine scan's.
-            assert!(worst < 5e-3, "{scattering:?}: detection distances up to {worst} m off the fine scan's");
+            // Measured: at most 2.2 mm (duntley) and 5.9 mm (multiple; 2.8 mm before the return by
+            // transport, 2026-12-25: the narrowest beam's energy crossing near its maximum, where
+            // the map's 9 cm steps bend) apart, no cell detectable in one and not the other, the
+            // same threshold ending each, on 938 and 1420 of the 6180 scan points (956 before
+            // the shadow read the light at the target's centre, 2026-12-24): under a quarter of
+            // the fine scan's. Within one step of the fine scan.
+            assert!(worst < 1e-2, "{scattering:?}: detection distances up to {worst} m off the fine scan's");
             assert_eq!((missed, limit_differs), (0, 0), "{scattering:?}");
             assert!(points * 4 < 6 * ranges.len(), "{scattering:?}: {points} points");
         }

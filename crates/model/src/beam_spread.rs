@@ -166,6 +166,29 @@ impl Beam {
         self.intensity_cd / (l * l) * bracket
     }
 
+    /// The unscattered cone's irradiance \[lx\] (normal to the light) averaged over a patch
+    /// about `d` (from the lamp, `l = |d|`) that the lamp sees `half_width_rad` wide either way:
+    /// `I e^{−c l} / l²` times the share of the patch inside the cone, taken as a linear ramp
+    /// across its edge (0 when the patch lies outside, 1 inside; the step of
+    /// [`Beam::irradiance_at`] when `half_width_rad` is 0). A target's return sums such
+    /// patches, and a step at each patch's centre would make its light jump as the cone's edge
+    /// passes one (docs/multiple-scattering.md §4).
+    pub fn unscattered_over(&self, d: Vec3, l: f64, half_width_rad: f64) -> f64 {
+        if self.c * l > 745.0 || !l.is_finite() || l <= 0.0 {
+            return 0.0;
+        }
+        let off_axis = (d.dot(self.cone.axis.get()) / l).clamp(-1.0, 1.0).acos();
+        let inside = self.cone.cos_half_angle.clamp(-1.0, 1.0).acos() - off_axis;
+        let share = if half_width_rad > 0.0 {
+            (0.5 + 0.5 * inside / half_width_rad).clamp(0.0, 1.0)
+        } else if inside >= 0.0 {
+            1.0
+        } else {
+            0.0
+        };
+        if share == 0.0 { 0.0 } else { share * self.intensity_cd / (l * l) * (-self.c * l).exp() }
+    }
+
     /// `E_src` \[lx\] at the point `p` \[m\].
     pub fn irradiance(&self, p: Vec3) -> f64 {
         let d = p - self.position_m;

@@ -174,7 +174,8 @@ impl Model {
         if let Some(Provenance::Rebuilt { path, reason }) = provenance {
             warnings.push(Warning::ScatteringTableRebuilt { path: path.display().to_string(), reason });
         }
-        let target_return = multiple.then(|| TargetReturn::new(&scene.water, &scene.target));
+        let target_return =
+            pencil.as_ref().map(|p| TargetReturn::new(&scene.water, &scene.target, p.clone()));
         let mut model = Model {
             scene,
             options,
@@ -314,7 +315,7 @@ impl Model {
         match self.options.scattering {
             Scattering::Multiple => {
                 self.clear_of_sources(p, p.length()).ok()?;
-                Some(self.face_irradiance(p, -p.normalize_or_zero()).1)
+                Some(self.face_irradiance(p, -p.normalize_or_zero(), 0.0).1)
             }
             Scattering::Duntley => self.source_irradiance(p).ok(),
         }
@@ -324,7 +325,10 @@ impl Model {
     /// `facing` (a unit vector into the water it faces): (the unscattered beams by the cosine of
     /// their incidence, that plus the lamps' scattered light); nothing from a source `q` is at.
     #[inline]
-    fn face_irradiance(&self, q: Vec3, facing: Vec3) -> (PerLevel, PerLevel) {
+    ///
+    /// `half_width_m` \[m\]: the unscattered cones are averaged over a patch of the face that
+    /// wide either way ([`Beam::unscattered_over`]); 0 for the point.
+    fn face_irradiance(&self, q: Vec3, facing: Vec3, half_width_m: f64) -> (PerLevel, PerLevel) {
         let (mut core, mut all) = (PerLevel::ZERO, PerLevel::ZERO);
         for beam in &self.beams {
             let d = q - beam.position_m;
@@ -332,7 +336,7 @@ impl Model {
             if l < AT_SOURCE_M {
                 continue;
             }
-            let direct = beam.irradiance_at(d, l) * (-d.dot(facing) / l).max(0.0);
+            let direct = beam.unscattered_over(d, l, half_width_m / l) * (-d.dot(facing) / l).max(0.0);
             core.add_to(beam.level, direct);
             let scattered =
                 beam.multiple.as_ref().map_or(0.0, |m| beam.intensity_cd * m.planar_per_cd(d, l, facing));
@@ -360,11 +364,11 @@ impl Model {
         // unscattered beams by the cosine of their incidence on a face towards the camera, plus
         // the lamps' scattered light there; nothing from a source the point is at (the centre
         // is checked below).
-        let irradiance = |q: Vec3| self.face_irradiance(q, facing);
+        let irradiance = |q: Vec3, half_width_m: f64| self.face_irradiance(q, facing, half_width_m);
         self.clear_of_sources(p, r)?;
         let camera = &self.scene.camera;
         let factor = rho * camera.tau() * camera.aperture_ratio() * camera.aperture_ratio() / 4.0;
-        let (core, all) = irradiance(p);
+        let (core, all) = irradiance(p, 0.0);
         let direct = core * ((-c * r).exp() * factor);
         let total = match &self.target_return {
             Some(target) => {
@@ -376,8 +380,8 @@ impl Model {
                 let mirrored = p.y == 0.0
                     && self.beams.iter().all(|b| b.position_m.y == 0.0 && b.cone.axis.get().y == 0.0);
                 // Irradiance, not luminance: ρ/π and the camera's factor are common to all points.
-                let at = |x: f64, y: f64| {
-                    if x == 0.0 && y == 0.0 { all } else { irradiance(p + e1 * x + e2 * y).1 }
+                let at = |x: f64, y: f64, half_width_m: f64| {
+                    if x == 0.0 && y == 0.0 { all } else { irradiance(p + e1 * x + e2 * y, half_width_m).1 }
                 };
                 target.luminance(r, mirrored, at) * factor
             }

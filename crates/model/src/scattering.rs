@@ -10,9 +10,10 @@ pub enum Scattering {
     /// (docs/model.md §4–6). Its `Spread` option applies.
     #[default]
     Duntley,
-    /// The project's model of multiple scattering: the beam spread by forward scattering in
-    /// the small-angle approximation, wide-angle light scattered out of it, and the return
-    /// paths blurred the same way (docs/multiple-scattering.md).
+    /// The project's model of multiple scattering: each lamp's light field summed from a
+    /// pencil beam's, tabulated once per water by photon transport; the path luminance by the
+    /// transfer equation along the line of sight; the target's return by where the camera's
+    /// ray first meets the target (docs/multiple-scattering.md).
     Multiple,
 }
 

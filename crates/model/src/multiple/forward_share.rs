@@ -17,8 +17,8 @@
 
 use uwllf_optics::Phase;
 
+use super::angle_sampler::AngleSampler;
 use super::green::{SHADOW_CAPS_RAD, cap_averaged, cap_grid_angle_rad};
-use super::kernel::AngleSampler;
 
 /// Angles of the cumulative's table, logarithmic from [`FIRST_ANGLE_RAD`] to π.
 const ANGLES: usize = 512;

@@ -16,8 +16,10 @@
 //! radial direction `r̂` and their azimuth `φ` about it, measured from the plane of `r̂` and the
 //! beam's axis (the field is symmetric about that plane, so a collision's azimuth is folded
 //! into `[0, π]`); `max(0, −ω · n)` is the light coming onto the side the normal faces. The first collision is left out: the unscattered beam is
-//! exact in the model. The table depends on `ω₀` and `p` only, so it is built once per water
-//! and kept on disk ([`PencilField::for_water`]).
+//! exact in the model. The same photons, taken as a ray from the camera, also give where the
+//! scattered light first passes planes across the beam ([`super::return_spread`]): the spread
+//! that carries a target's light back to the camera. The table depends on `ω₀` and `p` only,
+//! so it is built once per water and kept on disk ([`PencilField::for_water`]).
 
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex, OnceLock};
@@ -27,9 +29,10 @@ use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 use uwllf_optics::{Phase, PhaseFunction, Water};
 
+use super::angle_sampler::AngleSampler;
 use super::azimuth::{Azimuthal, PencilRows};
 use super::forward_share::ForwardShare;
-use super::kernel::AngleSampler;
+use super::return_spread::{PlaneCrossings, ReturnSpread};
 
 /// Farthest optical distance tabulated.
 pub const MAX_OPTICAL_DISTANCE: f64 = 30.0;
@@ -66,7 +69,7 @@ const DELTA_NODES: usize = 37;
 const SEED: u64 = 0x6772_6565_6e5f_7431;
 /// Bumped whenever the table's meaning or layout changes: a cache of another version is
 /// rebuilt.
-const FORMAT_VERSION: u32 = 6;
+const FORMAT_VERSION: u32 = 7;
 const MAGIC: &[u8; 8] = b"UWLLFGRN";
 
 /// The tabulated field of a pencil beam (see the module docs).
@@ -84,6 +87,8 @@ pub struct PencilField {
     /// `shadow[((i · PSI + j) · DIRECTIONS + n) · 3 + c]`: the emission of light scattered by
     /// less than `SHADOW_CAPS_RAD[c]` (cumulative).
     shadow: Vec<f64>,
+    /// Where the pencil's scattered light first meets planes across it: the target's return.
+    return_spread: ReturnSpread,
     /// The cells azimuth-major, for the lamps' sums over their cones (made on first use).
     rows: PencilRows,
     /// The phase function's share of scattering within an angle, for the shadow's caps
@@ -170,6 +175,7 @@ impl PencilField {
                 emission: vec![0.0; cells],
                 planar: vec![0.0; cells],
                 shadow: vec![0.0; 3 * cells],
+                return_spread: ReturnSpread::none(),
                 rows: PencilRows::default(),
                 share: ForwardShare::new(phase),
             };
@@ -194,13 +200,20 @@ impl PencilField {
         pilot.set_stream(0);
         let mut pilot_collisions = 0u64;
         for _ in 0..BATCH {
-            trace_photon(&mut pilot, &sampler, albedo, alpha_rad, |_, _, _, _| pilot_collisions += 1);
+            trace_photon(
+                &mut pilot,
+                &sampler,
+                albedo,
+                alpha_rad,
+                |_, _, _, _| pilot_collisions += 1,
+                |_, _, _, _| {},
+            );
         }
         let per_batch = pilot_collisions.max(1);
         let affordable = (COLLISION_BUDGET / per_batch).max(1) as usize;
         let batches = (photons / BATCH).clamp(1, affordable.max(MIN_BATCHES));
         let photons = batches * BATCH;
-        let (emission, planar, shadow) = (0..batches)
+        let (emission, planar, shadow, crossings) = (0..batches)
             .into_par_iter()
             .map(|batch| {
                 let mut rng = ChaCha8Rng::seed_from_u64(SEED);
@@ -208,8 +221,16 @@ impl PencilField {
                 let mut emission = vec![0.0; cells];
                 let mut planar = vec![0.0; cells];
                 let mut shadow = vec![0.0; 3 * cells];
+                let mut crossings = PlaneCrossings::default();
                 for _ in 0..BATCH {
-                    trace_photon(&mut rng, &sampler, albedo, alpha_rad, |pos, tau, dir, w| {
+                    // The deepest the photon has been; the unscattered step's planes are the
+                    // exact `e^{−τ}` of the return, not tallied.
+                    let mut deepest = 0.0;
+                    let moved = |from, to: [f64; 3], w, scattered| match scattered {
+                        true => crossings.step(from, to, w, &mut deepest),
+                        false => deepest = to[2],
+                    };
+                    let collide = |pos: [f64; 3], tau: f64, dir, w: f64| {
                         let (cos_gamma, phi) = local_angles(pos, tau, dir);
                         let base = (tau_cell(tau) * PSI_CELLS + psi_cell(pos[2] / tau)) * DIRECTIONS;
                         response.tally(
@@ -220,17 +241,19 @@ impl PencilField {
                             &mut planar[base..base + DIRECTIONS],
                             &mut shadow[3 * base..3 * (base + DIRECTIONS)],
                         );
-                    });
+                    };
+                    trace_photon(&mut rng, &sampler, albedo, alpha_rad, collide, moved);
                 }
-                (emission, planar, shadow)
+                (emission, planar, shadow, crossings)
             })
             .reduce(
-                || (vec![0.0; cells], vec![0.0; cells], vec![0.0; 3 * cells]),
-                |(mut e1, mut p1, mut s1), (e2, p2, s2)| {
+                || (vec![0.0; cells], vec![0.0; cells], vec![0.0; 3 * cells], PlaneCrossings::default()),
+                |(mut e1, mut p1, mut s1, mut c1), (e2, p2, s2, c2)| {
                     e1.iter_mut().zip(&e2).for_each(|(a, b)| *a += b);
                     p1.iter_mut().zip(&p2).for_each(|(a, b)| *a += b);
                     s1.iter_mut().zip(&s2).for_each(|(a, b)| *a += b);
-                    (e1, p1, s1)
+                    c1.add(&c2);
+                    (e1, p1, s1, c1)
                 },
             );
         let mut field = PencilField {
@@ -240,6 +263,7 @@ impl PencilField {
             emission,
             planar,
             shadow,
+            return_spread: crossings.into_spread(photons),
             rows: PencilRows::default(),
             share: ForwardShare::new(phase),
         };
@@ -296,6 +320,12 @@ impl PencilField {
     pub fn shadow(&self, i: usize, j: usize) -> &[f64] {
         let at = 3 * (i * PSI_CELLS + j) * DIRECTIONS;
         &self.shadow[at..at + 3 * DIRECTIONS]
+    }
+
+    /// Where the pencil's scattered light first meets planes across it (the target's return,
+    /// docs/multiple-scattering.md §4).
+    pub fn return_spread(&self) -> &ReturnSpread {
+        &self.return_spread
     }
 
     /// The water's share of scattering within an angle (the target's shadow below and
@@ -487,13 +517,15 @@ impl Response {
 /// Traces one photon from the origin along `+z` (or, with `alpha_rad > 0`, along a direction
 /// drawn uniformly in the cone of that half-angle about `+z`) to [`MAX_OPTICAL_DISTANCE`] or its
 /// end by roulette, calling `collide(pos, τ, dir, w)` at every collision after the first (with
-/// the weight and direction it arrives with).
+/// the weight and direction it arrives with), and `moved(from, to, w, scattered)` for every
+/// straight step (`scattered`: not the first, unscattered one).
 fn trace_photon(
     rng: &mut ChaCha8Rng,
     sampler: &AngleSampler,
     albedo: f64,
     alpha_rad: f64,
     mut collide: impl FnMut([f64; 3], f64, [f64; 3], f64),
+    mut moved: impl FnMut([f64; 3], [f64; 3], f64, bool),
 ) {
     let mut pos = [0.0f64; 3];
     let mut dir = [0.0, 0.0, 1.0];
@@ -505,9 +537,11 @@ fn trace_photon(
     let mut first = true;
     loop {
         let step = -(1.0 - rng.random::<f64>()).ln();
+        let from = pos;
         for a in 0..3 {
             pos[a] += step * dir[a];
         }
+        moved(from, pos, w, !first);
         let tau = (pos[0] * pos[0] + pos[1] * pos[1] + pos[2] * pos[2]).sqrt();
         if tau >= MAX_OPTICAL_DISTANCE {
             return;
@@ -573,7 +607,7 @@ fn read(path: &Path, key: &str, phase: &Phase) -> Result<PencilField, String> {
         Ok(m) => m,
     };
     let cells = TAU_CELLS * PSI_CELLS * DIRECTIONS;
-    let expected = 8 + 4 + 8 + key.len() as u64 + 8 * (5 * cells as u64 + 1) + 4;
+    let expected = 8 + 4 + 8 + key.len() as u64 + 8 * (5 * cells as u64 + ReturnSpread::len() as u64 + 1) + 4;
     if !meta.is_file() || meta.len() != expected {
         return Err(format!("{} bytes, expected {expected}", meta.len()));
     }
@@ -594,7 +628,9 @@ fn read(path: &Path, key: &str, phase: &Phase) -> Result<PencilField, String> {
     let albedo = numbers.next().ok_or("truncated")?;
     let emission: Vec<f64> = numbers.by_ref().take(cells).collect();
     let planar: Vec<f64> = numbers.by_ref().take(cells).collect();
-    let shadow: Vec<f64> = numbers.take(3 * cells).collect();
+    let shadow: Vec<f64> = numbers.by_ref().take(3 * cells).collect();
+    let return_spread =
+        ReturnSpread::from_values(numbers.collect()).ok_or("a return spread that is not a share")?;
     if emission.iter().chain(&planar).chain(&shadow).any(|v| !v.is_finite() || *v < 0.0) {
         return Err("a value that is negative or not finite".into());
     }
@@ -607,6 +643,7 @@ fn read(path: &Path, key: &str, phase: &Phase) -> Result<PencilField, String> {
         emission,
         planar,
         shadow,
+        return_spread,
         rows: PencilRows::default(),
         share: ForwardShare::new(phase),
     })
@@ -623,7 +660,9 @@ fn write(path: &Path, key: &str, field: &PencilField) -> std::io::Result<()> {
     body.extend_from_slice(&(key.len() as u64).to_le_bytes());
     body.extend_from_slice(key.as_bytes());
     body.extend_from_slice(&field.albedo.to_le_bytes());
-    for v in field.emission.iter().chain(&field.planar).chain(&field.shadow) {
+    for v in
+        field.emission.iter().chain(&field.planar).chain(&field.shadow).chain(field.return_spread.values())
+    {
         body.extend_from_slice(&v.to_le_bytes());
     }
     let crc = crc32fast::hash(&body);

@@ -8,9 +8,9 @@
 //! - [`green`]: the light field of a pencil beam in infinite water, in optical units,
 //!   tabulated once per water by photon transport and cached on disk;
 //! - [`lamp_field`]: one lamp's scattered light, the pencil's summed over its cone;
-//! - [`kernel`]: the small-angle spread of forward-scattered light, per phase function, for
-//! - [`return_transmittance`]: the share of a target's luminance that reaches the camera
-//!   within the target's image, unscattered or forward-scattered.
+//! - [`return_spread`]: where the scattered light of a ray from the camera meets a plane in
+//!   front of it (tallied with the pencil's table), which carries a target's light back to the
+//!   camera and sets the light that reaches the line of sight through the target's place.
 //!
 //! The unscattered beam stays exact (`I e^{−c l} / l²` inside the cone, as in
 //! `crate::beam_spread` without Duntley's spread term); the path luminance is the exact
@@ -18,11 +18,12 @@
 //! `L = ∫ e^{−c s} j(s) ds`, with the emission `j` of the unscattered beam (single
 //! scattering) and of the lamps' scattered light (the tables).
 
+mod angle_sampler;
 mod azimuth;
 pub mod forward_share;
 pub mod green;
-pub mod kernel;
 pub mod lamp_field;
+pub mod return_spread;
 
 use std::sync::Arc;
 
@@ -31,26 +32,8 @@ use uwllf_optics::{Target, Water};
 use crate::per_level::PerLevel;
 
 pub use green::PencilField;
-pub use kernel::SpreadKernel;
 pub use lamp_field::LampField;
-
-/// The transmittance of a target's luminance to the camera over `range_m` \[m\]: the
-/// unscattered `e^{−c r}` plus the forward-scattered light that stays within the target's
-/// angular radius `radius_rad` (docs/multiple-scattering.md §4):
-///
-/// ```text
-/// T(r) = e^{−(c − b_f) r} · [e^{−b_f r} + Σ_n Pois(n; b_f r) · P(|u_n| < radius)]
-/// ```
-pub fn return_transmittance(
-    kernel: &SpreadKernel,
-    c_per_m: f64,
-    b_forward_per_m: f64,
-    range_m: f64,
-    radius_rad: f64,
-) -> f64 {
-    let mean = b_forward_per_m * range_m;
-    (-(c_per_m - b_forward_per_m) * range_m).exp() * kernel.fraction_within(mean, radius_rad)
-}
+pub use return_spread::ReturnSpread;
 
 /// Gaps of the shadow's table \[m\]: logarithmic from this…
 const GAP_MIN_M: f64 = 1e-4;
@@ -59,29 +42,26 @@ const GAP_OPTICAL_LENGTHS: f64 = 40.0;
 const GAP_POINTS: usize = 121;
 
 /// What the multiple-scattering model needs of the target, prepared once per model: its
-/// size, the water's small-angle kernel, and the share of light leaving the target's plane
-/// that reaches a point `gap` in front of it within the target's angular radius (the shadow
-/// of [`crate::path::LineOfSight::target_shadow`]).
+/// size, the water's return spread (in the pencil's table), and the share of light leaving the
+/// target's plane that reaches a point `gap` in front of it within the target's angular radius
+/// (the shadow of [`crate::path::LineOfSight::target_shadow`]).
 #[derive(Debug, Clone)]
 pub struct TargetReturn {
-    kernel: Arc<SpreadKernel>,
+    pencil: Arc<PencilField>,
     c: f64,
-    b_forward: f64,
     half_w_m: f64,
     half_h_m: f64,
     radius_m: f64,
     ln_gap_min: f64,
     ln_gap_step: f64,
-    /// `T(gap, atan(R / gap))` on the gap grid.
+    /// `T(gap, R / gap)` on the gap grid.
     beyond: Vec<f64>,
 }
 
 impl TargetReturn {
-    /// Prepares `target` in `water`.
-    pub fn new(water: &Water, target: &Target) -> Self {
-        let kernel = SpreadKernel::for_phase(water.phase());
+    /// Prepares `target` in `water`, whose pencil table is `pencil`.
+    pub fn new(water: &Water, target: &Target, pencil: Arc<PencilField>) -> Self {
         let c = water.c_per_m();
-        let b_forward = water.b_per_m() * kernel.forward_fraction();
         let radius_m = (target.width_m() * target.height_m() / std::f64::consts::PI).sqrt();
         let ln_gap_min = GAP_MIN_M.ln();
         let ln_gap_step =
@@ -89,13 +69,12 @@ impl TargetReturn {
         let beyond = (0..GAP_POINTS)
             .map(|i| {
                 let gap = (ln_gap_min + i as f64 * ln_gap_step).exp();
-                return_transmittance(&kernel, c, b_forward, gap, (radius_m / gap).atan())
+                pencil.return_spread().at(c * gap).within(radius_m / gap)
             })
             .collect();
         TargetReturn {
-            kernel,
+            pencil,
             c,
-            b_forward,
             half_w_m: 0.5 * target.width_m(),
             half_h_m: 0.5 * target.height_m(),
             radius_m,
@@ -126,7 +105,7 @@ impl TargetReturn {
     }
 
     /// The luminance the camera sees at the target's centre at `range_m`, from its own
-    /// luminance (or anything proportional to it) `luminance_at(x, y)` ([`target_return`]).
+    /// luminance (or anything proportional to it) `luminance_at(x, y, h)` ([`target_return`]).
     /// `mirrored`: the light is the same at `(x, y)` and `(x, −y)` (every lamp in the plane
     /// through the target's centre and the camera that holds its `x` axis), so half the
     /// target is evaluated.
@@ -134,12 +113,11 @@ impl TargetReturn {
         &self,
         range_m: f64,
         mirrored: bool,
-        luminance_at: impl Fn(f64, f64) -> PerLevel,
+        luminance_at: impl Fn(f64, f64, f64) -> PerLevel,
     ) -> PerLevel {
         target_return(
-            &self.kernel,
+            self.pencil.return_spread(),
             self.c,
-            self.b_forward,
             range_m,
             Face { half_w_m: self.half_w_m, half_h_m: self.half_h_m, mirrored },
             luminance_at,
@@ -171,28 +149,28 @@ const RETURN_GRID: usize = 11;
 
 /// The luminance \[cd/m²\] the camera sees at the centre of a rectangular target
 /// `2 half_w × 2 half_h` \[m\] at `range_m` \[m\] whose own luminance at `(x, y)` (from its
-/// centre, in its plane) is `luminance_at(x, y)`: the unscattered centre plus
-/// the light from every part of the target that forward scattering brings into the centre's
-/// line of sight (docs/multiple-scattering.md §4). By reciprocity the weights are the spread
-/// of a ray from the camera to the target's plane, [`SpreadKernel`] at `n̄ = b_f r`; a ray that
-/// lands beside the target brings none of its light. The target is cut into a grid of cells;
-/// each takes the kernel's share of the angles it spans (the centre cell, the share within its
-/// own radius).
+/// centre, in its plane), averaged over a patch `h` \[m\] wide either way (0: the point), is
+/// `luminance_at(x, y, h)`: the unscattered centre plus
+/// the light from every part of the target that scattering brings into the centre's line of
+/// sight (docs/multiple-scattering.md §4). By reciprocity the weights are where a ray from the
+/// camera first meets the target's plane, [`ReturnSpread`] at `τ = c r`; a ray that lands
+/// beside the target brings none of its light. The target is cut into a grid of cells; each
+/// takes the spread's share of the apparent angles it spans (the centre cell, the share within
+/// its own radius).
 ///
 /// ```text
-/// L_T = e^{−(c − b_f) r} · [e^{−n̄} L(0) + Σ_cells P(u ∈ cell) · L(cell)]
+/// L_T = e^{−c r} L(0) + Σ_cells P_τ(u ∈ cell) · L(cell)
 /// ```
 pub fn target_return(
-    kernel: &SpreadKernel,
+    spread: &ReturnSpread,
     c_per_m: f64,
-    b_forward_per_m: f64,
     range_m: f64,
     face: Face,
-    luminance_at: impl Fn(f64, f64) -> PerLevel,
+    luminance_at: impl Fn(f64, f64, f64) -> PerLevel,
 ) -> PerLevel {
     let Face { half_w_m, half_h_m, mirrored } = face;
-    let mean = b_forward_per_m * range_m;
-    let spread = (-(c_per_m - b_forward_per_m) * range_m).exp();
+    let spread_here = spread.at(c_per_m * range_m);
+    let scatters = spread_here.unscattered() < 1.0;
     // The corners, edge midpoints and centre first: an evenly lit target needs no more.
     let mut coarse = [[PerLevel::ZERO; 3]; 3];
     for (i, row) in coarse.iter_mut().enumerate() {
@@ -200,28 +178,29 @@ pub fn target_return(
             row[j] = if mirrored && j == 0 {
                 row[2]
             } else {
-                luminance_at((i as f64 - 1.0) * half_w_m, (j as f64 - 1.0) * half_h_m)
+                luminance_at((i as f64 - 1.0) * half_w_m, (j as f64 - 1.0) * half_h_m, 0.0)
             };
         }
     }
     let centre = coarse[1][1];
-    let mut total = centre * (-mean).exp();
-    if mean > 0.0 && evenly_lit(&coarse) {
+    let mut total = centre * spread_here.unscattered();
+    if scatters && evenly_lit(&coarse) {
         // The whole target as bright as its centre: the scattered share within the disc of its
         // area is all there is to add.
-        let spread_here = kernel.spread_at(mean);
         let radius = (4.0 * half_w_m * half_h_m / std::f64::consts::PI).sqrt() / range_m;
         total += centre * (spread_here.within(radius) - spread_here.unscattered());
-    } else if mean > 0.0 {
+    } else if scatters {
         let (dx, dy) = (2.0 * half_w_m / RETURN_GRID as f64, 2.0 * half_h_m / RETURN_GRID as f64);
+        // Each cell's light is its patch's (half the side of a square of its area either way),
+        // so a cone's edge that crosses the board moves the return smoothly.
+        let cell_half_m = 0.5 * (dx * dy).sqrt();
         // The centre cell: the scattered share within its equal-area radius.
         let inner = (dx * dy / std::f64::consts::PI).sqrt() / range_m;
-        let spread_here = kernel.spread_at(mean);
         let within = |w: f64| spread_here.within(w) - spread_here.unscattered();
         let inner_share = within(inner);
         total += centre * inner_share;
-        // Every other cell: the kernel's density at its centre times its solid angle, scaled so
-        // the cells of one ring of the grid hold what the kernel puts there. The share depends
+        // Every other cell: the spread's density at its centre times its solid angle, scaled so
+        // the cells of one ring of the grid hold what the spread puts there. The share depends
         // on |i| and |j| only.
         let half = RETURN_GRID / 2;
         let share = |i: usize, j: usize| -> f64 {
@@ -250,19 +229,19 @@ pub fn target_return(
                 let s = shares[i.unsigned_abs() as usize][j.unsigned_abs() as usize]
                     * if mirrored && j > 0 { 2.0 } else { 1.0 };
                 if s > 0.0 {
-                    total += luminance_at(i as f64 * dx, j as f64 * dy) * s;
+                    total += luminance_at(i as f64 * dx, j as f64 * dy, cell_half_m) * s;
                 }
             }
         }
     }
-    total * spread
+    total
 }
 
 #[cfg(test)]
 mod tests {
     use uwllf_optics::{Level, PetzoldWater, Phase, Tabulated};
 
-    use super::{Face, PerLevel, SpreadKernel, target_return};
+    use super::{Face, PencilField, PerLevel, target_return};
 
     fn level(v: f64) -> PerLevel {
         let mut p = PerLevel::ZERO;
@@ -272,15 +251,16 @@ mod tests {
 
     #[test]
     fn a_mirrored_target_returns_what_the_whole_one_does() {
-        let kernel =
-            SpreadKernel::for_phase(&Phase::Tabulated(Tabulated::petzold(PetzoldWater::TurbidHarbor)));
+        let phase = Phase::Tabulated(Tabulated::petzold(PetzoldWater::TurbidHarbor));
+        let pencil = PencilField::build_with(0.8, &phase, 20_000);
         // Lit unevenly (so the grid is used), the same above and below y = 0.
-        let luminance =
-            |x: f64, y: f64| level(if x > 0.05 { 3.0 } else { 1.0 } + 0.1 * y * y + 0.4 * x + 2.0 * y.abs());
+        let luminance = |x: f64, y: f64, _| {
+            level(if x > 0.05 { 3.0 } else { 1.0 } + 0.1 * y * y + 0.4 * x + 2.0 * y.abs())
+        };
         for range_m in [0.3, 2.0, 7.0] {
             let face = |mirrored| Face { half_w_m: 0.27, half_h_m: 0.225, mirrored };
-            let whole = target_return(&kernel, 1.4, 1.0, range_m, face(false), luminance);
-            let half = target_return(&kernel, 1.4, 1.0, range_m, face(true), luminance);
+            let whole = target_return(pencil.return_spread(), 1.4, range_m, face(false), luminance);
+            let half = target_return(pencil.return_spread(), 1.4, range_m, face(true), luminance);
             let (a, b) = (whole.total(), half.total());
             assert!((a / b - 1.0).abs() < 1e-12, "{range_m} m: {a} vs {b}");
         }
