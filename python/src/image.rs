@@ -7,7 +7,7 @@ use numpy::{PyArray1, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use uwllf_model::Model;
-use uwllf_render::render::MAX_SIDE_PX;
+use uwllf_render::render::image_size;
 use uwllf_render::sensor::{Sensor, masked_contrast};
 use uwllf_render::{Board, Pinhole, RenderScene, RenderSettings, render as render_scene};
 use uwllf_workflow::geometry::GeometryOptions;
@@ -68,13 +68,8 @@ pub fn render<'py>(
     }
     let (cw, ch) = scene.camera.resolution_px();
     let (w, h) = resolution_px.unwrap_or((cw.into(), ch.into()));
-    let side = 1..=i64::from(MAX_SIDE_PX);
-    if !(side.contains(&w) && side.contains(&h)) {
-        return Err(value_error(format!(
-            "render: resolution_px ({w}, {h}) is outside 1 … {MAX_SIDE_PX} px a side"
-        )));
-    }
-    let (w, h) = (w as u32, h as u32);
+    let (w, h) =
+        image_size(w, h).map_err(|why| value_error(format!("render: resolution_px ({w}, {h}) {why}")))?;
     let board = plain_board(&scene)?;
     let sensor = Sensor { noise, ..Sensor::default() }.validated().map_err(value_error)?;
     let settings = RenderSettings::new(w, h);

@@ -149,13 +149,8 @@ fn image<'py>(
     samples: u64,
     seed: u64,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let max_side = uwllf_workflow::imaging::MAX_SIDE as i64;
-    if !((1..=max_side).contains(&w) && (1..=max_side).contains(&h)) {
-        return Err(value_error(format!(
-            "montecarlo: resolution_px ({w}, {h}) is outside 1 … {max_side} px a side"
-        )));
-    }
-    let (w, h) = (w as u32, h as u32);
+    let (w, h) = uwllf_render::render::image_size(w, h)
+        .map_err(|why| value_error(format!("montecarlo: resolution_px ({w}, {h}) {why}")))?;
     uwllf_workflow::paths::check_paths("samples", "a pixel", samples, MAX_IMAGE_PATHS)
         .map_err(|e| value_error(format!("montecarlo: {e}")))?;
     let paths = samples.saturating_mul(u64::from(w) * u64::from(h));

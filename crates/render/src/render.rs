@@ -29,6 +29,16 @@ use crate::pool::{Pool, PoolHit};
 /// Largest side of a rendered image [px].
 pub const MAX_SIDE_PX: u32 = 8192;
 
+/// `width × height` \[px\] as an image size the project makes (rendered or by transport), or
+/// why not, to follow the option or argument that gave it: 1 to [`MAX_SIDE_PX`] a side.
+pub fn image_size(width: i64, height: i64) -> Result<(u32, u32), String> {
+    let side = 1..=i64::from(MAX_SIDE_PX);
+    match side.contains(&width) && side.contains(&height) {
+        true => Ok((width as u32, height as u32)),
+        false => Err(format!("is outside 1 … {MAX_SIDE_PX} px a side")),
+    }
+}
+
 /// How the path luminance is computed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum PathMethod {
@@ -345,7 +355,7 @@ pub fn render(
     progress: &dyn Progress,
 ) -> Result<SceneImage, RenderError> {
     let (w, h) = (settings.width, settings.height);
-    if w == 0 || h == 0 || w > MAX_SIDE_PX || h > MAX_SIDE_PX {
+    if image_size(w.into(), h.into()).is_err() {
         return Err(RenderError::Resolution { width: w, height: h, max: MAX_SIDE_PX });
     }
     if !(1..=8).contains(&settings.samples_per_side) {

@@ -11,9 +11,6 @@ use uwllf_render::{Board, ForwardScatter, PathMethod, Pool, RenderSettings};
 use crate::error::{Error, Result};
 use crate::geometry::GeometryOptions;
 
-/// Most pixels a side (the renderer's limit).
-pub const MAX_SIDE: usize = uwllf_render::render::MAX_SIDE_PX as usize;
-
 /// The fraction of the full well the 99.9th percentile is exposed to under auto exposure.
 const AUTO_EXPOSURE_FRACTION: f64 = 0.8;
 
@@ -95,8 +92,9 @@ pub fn imaging(request: &ImagingRequest, scene: &Scene) -> Result<Imaging> {
     let bad = |m: String| Err(Error::InvalidOption(m));
     let (cw, ch) = scene.camera.resolution_px();
     let (w, h) = a.resolution.unwrap_or((cw as usize, ch as usize));
-    if !((1..=MAX_SIDE).contains(&w) && (1..=MAX_SIDE).contains(&h)) {
-        return bad(format!("--resolution {w}x{h} px is outside 1 … {MAX_SIDE} px a side"));
+    let side = |v: usize| i64::try_from(v).unwrap_or(i64::MAX);
+    if let Err(why) = uwllf_render::render::image_size(side(w), side(h)) {
+        return bad(format!("--resolution {w}x{h} px {why}"));
     }
     if !(1..=8).contains(&a.samples) {
         return bad(format!("--samples must be 1 to 8 a side, got {}", a.samples));

@@ -28,7 +28,6 @@ const DEFAULT_LINE_SAMPLES: u64 = 1_000_000;
 /// Paths per pixel by default.
 const DEFAULT_PIXEL_SAMPLES: u64 = 64;
 /// Most pixels a side: the renderer's.
-use uwllf_workflow::imaging::MAX_SIDE as MAX_SIDE_PX;
 /// Most paths on a line of sight and for a whole image: the workflow's caps.
 use uwllf_workflow::transport::{MAX_IMAGE_PATHS, MAX_LINE_PATHS as MAX_LINE_SAMPLES};
 
@@ -44,11 +43,10 @@ pub fn run(a: &MonteCarloArgs) -> anyhow::Result<ExitCode> {
     }
     let scene = loaded.resolved.scene.clone();
     let (w, h) = a.resolution;
-    ensure!(
-        (1..=MAX_SIDE_PX).contains(&w) && (1..=MAX_SIDE_PX).contains(&h),
-        "--resolution {w}x{h} px is outside 1 … {MAX_SIDE_PX} px a side"
-    );
-    let pinhole = Pinhole::new(&scene.camera, w as u32, h as u32);
+    let side = |v: usize| i64::try_from(v).unwrap_or(i64::MAX);
+    let (w, h) = uwllf_render::render::image_size(side(w), side(h))
+        .map_err(|why| anyhow::anyhow!("--resolution {w}x{h} px {why}"))?;
+    let pinhole = Pinhole::new(&scene.camera, w, h);
     let trace = TransportOptions::from(&a.transport).settings()?;
     let (board, pool) = GeometryOptions::from(&a.geometry).surfaces(&scene)?;
     let mc = mc_scene(&scene, Some(board), pool)?;
@@ -86,10 +84,7 @@ pub fn run(a: &MonteCarloArgs) -> anyhow::Result<ExitCode> {
         let direction = match a.pixel {
             None => UnitVec3::Z,
             Some((x, y)) => {
-                ensure!(
-                    (x as usize) < w && (y as usize) < h,
-                    "--pixel {x},{y} is outside the {w}x{h} px image"
-                );
+                ensure!(x < w && y < h, "--pixel {x},{y} is outside the {w}x{h} px image");
                 pinhole.centre_ray(x, y)
             }
         };
