@@ -86,6 +86,8 @@ pub struct Beam {
     f: f64,
     /// `7 √(2π / φ)`.
     g_peak: f64,
+    /// `sin(φ/2)`, for the ramp of [`Beam::unscattered_over`].
+    sin_half_angle: f64,
     c: f64,
     k: f64,
     spread: Spread,
@@ -109,6 +111,7 @@ impl Beam {
             spread_factor_unclamped: unclamped,
             f,
             g_peak: 7.0 * (2.0 * std::f64::consts::PI / phi).sqrt(),
+            sin_half_angle: (0.5 * phi).sin(),
             c: water.c_per_m(),
             k: water.k_per_m(),
             spread,
@@ -177,14 +180,19 @@ impl Beam {
         if self.c * l > 745.0 || !l.is_finite() || l <= 0.0 {
             return 0.0;
         }
-        let off_axis = (d.dot(self.cone.axis.get()) / l).clamp(-1.0, 1.0).acos();
-        let inside = self.cone.cos_half_angle.clamp(-1.0, 1.0).acos() - off_axis;
-        let share = if half_width_rad > 0.0 {
-            (0.5 + 0.5 * inside / half_width_rad).clamp(0.0, 1.0)
-        } else if inside >= 0.0 {
+        let cos_off = (d.dot(self.cone.axis.get()) / l).clamp(-1.0, 1.0);
+        let (cos_a, sin_a) = (self.cone.cos_half_angle, self.sin_half_angle);
+        // The ramp's ends, cos(α ∓ δ) to second order in δ (a patch is a small angle): most
+        // patches lie wholly inside or outside and need no angle.
+        let (c, s) = (1.0 - 0.5 * half_width_rad * half_width_rad, half_width_rad);
+        let share = if cos_off >= cos_a * c + sin_a * s {
             1.0
-        } else {
+        } else if cos_off <= cos_a * c - sin_a * s || half_width_rad <= 0.0 {
             0.0
+        } else {
+            // libm's acos (musl's), as the lamp tables' look-ups: within an ulp, in half the time.
+            let inside = 0.5 * self.divergence_rad - libm::acos(cos_off);
+            (0.5 + 0.5 * inside / half_width_rad).clamp(0.0, 1.0)
         };
         if share == 0.0 { 0.0 } else { share * self.intensity_cd / (l * l) * (-self.c * l).exp() }
     }

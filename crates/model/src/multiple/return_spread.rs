@@ -78,7 +78,7 @@ impl PlaneCrossings {
                 *v = acc;
             }
         }
-        ReturnSpread { cumulative }
+        ReturnSpread::with_logs(cumulative)
     }
 }
 
@@ -88,12 +88,19 @@ pub struct ReturnSpread {
     /// `cumulative[k · PER_PLANE + i]`: the scattered share first crossing plane `k` within
     /// bin `i`'s upper edge (the last: all of it).
     cumulative: Vec<f64>,
+    /// Their logarithms (−∞ for none), for the reading between planes.
+    ln_cumulative: Vec<f64>,
 }
 
 impl ReturnSpread {
     /// No scattered light at all (water that does not scatter).
     pub fn none() -> Self {
-        ReturnSpread { cumulative: vec![0.0; PLANES * PER_PLANE] }
+        ReturnSpread::with_logs(vec![0.0; PLANES * PER_PLANE])
+    }
+
+    fn with_logs(cumulative: Vec<f64>) -> Self {
+        let ln_cumulative = cumulative.iter().map(|v| v.ln()).collect();
+        ReturnSpread { cumulative, ln_cumulative }
     }
 
     /// The numbers, for the cache file.
@@ -113,13 +120,14 @@ impl ReturnSpread {
             && values.chunks_exact(PER_PLANE).all(|row| {
                 row.iter().all(|v| v.is_finite() && *v >= 0.0) && row.windows(2).all(|w| w[1] >= w[0])
             });
-        valid.then_some(ReturnSpread { cumulative: values })
+        valid.then(|| ReturnSpread::with_logs(values))
     }
 
-    /// The spread at optical depth `tau`: between the planes about it, geometrically where both
-    /// are positive (the light falls about exponentially with depth), linearly otherwise; in
-    /// proportion to `tau` in front of the first (single scattering), none past the last.
-    pub fn at(&self, tau: f64) -> SpreadAt<'_> {
+    /// The spread at optical depth `tau`: each bin's share read between the planes about it,
+    /// geometrically where both are positive (the light falls about exponentially with depth),
+    /// linearly otherwise; in proportion to `tau` in front of the first (single scattering),
+    /// none past the last. Made once for the many look-ups of a target's return.
+    pub fn at(&self, tau: f64) -> SpreadAt {
         let tau = tau.max(0.0);
         let (lo, hi, f, scale) = if tau < PLANE_FIRST {
             (0, 0, 0.0, tau / PLANE_FIRST)
@@ -130,22 +138,29 @@ impl ReturnSpread {
             let k = (x as usize).min(PLANES - 2);
             (k, k + 1, x - k as f64, 1.0)
         };
-        let row = |k: usize| &self.cumulative[k * PER_PLANE..(k + 1) * PER_PLANE];
-        SpreadAt { unscattered: (-tau).exp(), lo: row(lo), hi: row(hi), f, scale }
+        let (a, b) = (lo * PER_PLANE, hi * PER_PLANE);
+        let scattered = std::array::from_fn(|i| {
+            let (la, lb) = (self.ln_cumulative[a + i], self.ln_cumulative[b + i]);
+            let between = if la.is_finite() && lb.is_finite() {
+                (la + f * (lb - la)).exp()
+            } else {
+                self.cumulative[a + i] + f * (self.cumulative[b + i] - self.cumulative[a + i])
+            };
+            scale * between
+        });
+        SpreadAt { unscattered: (-tau).exp(), scattered }
     }
 }
 
 /// The spread at one depth ([`ReturnSpread::at`]).
 #[derive(Debug, Clone, Copy)]
-pub struct SpreadAt<'a> {
+pub struct SpreadAt {
     unscattered: f64,
-    lo: &'a [f64],
-    hi: &'a [f64],
-    f: f64,
-    scale: f64,
+    /// The scattered share within each bin's upper edge (the last: all of it).
+    scattered: [f64; PER_PLANE],
 }
 
-impl SpreadAt<'_> {
+impl SpreadAt {
     /// The unscattered share `e^{−τ}`.
     pub fn unscattered(&self) -> f64 {
         self.unscattered
@@ -157,17 +172,15 @@ impl SpreadAt<'_> {
         if u <= 0.0 {
             return self.unscattered;
         }
-        let scattered = |row: &[f64]| {
-            if u >= U_MAX {
-                return row[PER_PLANE - 1];
-            }
+        let row = &self.scattered;
+        let scattered = if u >= U_MAX {
+            row[PER_PLANE - 1]
+        } else {
             let k = u_bin(u);
             let (lower, below) = if k == 0 { (0.0, 0.0) } else { (u_edge(k - 1), row[k - 1]) };
             below + (u - lower) / (u_edge(k) - lower) * (row[k] - below)
         };
-        let (a, b) = (scattered(self.lo), scattered(self.hi));
-        let between = if a > 0.0 && b > 0.0 { a * (b / a).powf(self.f) } else { a + self.f * (b - a) };
-        self.unscattered + self.scale * between
+        self.unscattered + scattered
     }
 }
 
