@@ -294,6 +294,29 @@ mod tests {
         assert!((spread.unscattered() - (-tau).exp()).abs() < 1e-15);
     }
 
+    /// Energy: a photon that first meets a deeper plane met every shallower one first, so in
+    /// water that does not absorb (no roulette: weights stay 1) the share that meets a plane
+    /// never grows with depth and never exceeds the pencil's power, up to the noise of the
+    /// photons' unscattered share against the exact `e^{−τ}` (about 2e-3 at 40 000 photons).
+    #[test]
+    fn no_more_light_meets_a_deeper_plane() {
+        let pencil = PencilField::build_with(
+            1.0,
+            &Phase::HenyeyGreenstein(HenyeyGreenstein::new(0.8).unwrap()),
+            40_000,
+        );
+        let spread = pencil.return_spread();
+        let all = |k: usize| spread.at(plane(k)).within(f64::INFINITY);
+        for k in 0..PLANES {
+            assert!(all(k) <= 1.0 + 6e-3, "plane {k} at {}: {}", plane(k), all(k));
+            if k > 0 {
+                assert!(all(k) <= all(k - 1) + 6e-3, "plane {k}: {} after {}", all(k), all(k - 1));
+            }
+        }
+        // Scattering is not loss: near the source almost all of the power meets the plane.
+        assert!(all(0) > 0.99, "{}", all(0));
+    }
+
     #[test]
     fn water_that_absorbs_all_returns_only_the_unscattered_light() {
         // X-Val: Beer–Lambert, e^{−τ} whatever the angle.
