@@ -84,6 +84,13 @@ pub struct Imaging {
     pub sensor: Sensor,
 }
 
+/// `--resolution WxH` as an image size the project makes, or the message that says why not
+/// (the check of [`uwllf_render::render::image_size`]).
+pub fn resolution(w: usize, h: usize) -> std::result::Result<(u32, u32), String> {
+    let side = |v: usize| i64::try_from(v).unwrap_or(i64::MAX);
+    uwllf_render::render::image_size(side(w), side(h)).map_err(|why| format!("--resolution {w}x{h} px {why}"))
+}
+
 /// The settings of `request` against `scene`, each option checked in the order the command
 /// line's messages have always come in (resolution, samples, bits, the surfaces, forward
 /// scatter, the sensor).
@@ -92,9 +99,8 @@ pub fn imaging(request: &ImagingRequest, scene: &Scene) -> Result<Imaging> {
     let bad = |m: String| Err(Error::InvalidOption(m));
     let (cw, ch) = scene.camera.resolution_px();
     let (w, h) = a.resolution.unwrap_or((cw as usize, ch as usize));
-    let side = |v: usize| i64::try_from(v).unwrap_or(i64::MAX);
-    if let Err(why) = uwllf_render::render::image_size(side(w), side(h)) {
-        return bad(format!("--resolution {w}x{h} px {why}"));
+    if let Err(message) = resolution(w, h) {
+        return bad(message);
     }
     if !(1..=8).contains(&a.samples) {
         return bad(format!("--samples must be 1 to 8 a side, got {}", a.samples));

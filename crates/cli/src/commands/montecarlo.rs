@@ -43,9 +43,7 @@ pub fn run(a: &MonteCarloArgs) -> anyhow::Result<ExitCode> {
     }
     let scene = loaded.resolved.scene.clone();
     let (w, h) = a.resolution;
-    let side = |v: usize| i64::try_from(v).unwrap_or(i64::MAX);
-    let (w, h) = uwllf_render::render::image_size(side(w), side(h))
-        .map_err(|why| anyhow::anyhow!("--resolution {w}x{h} px {why}"))?;
+    let (w, h) = uwllf_workflow::imaging::resolution(w, h).map_err(anyhow::Error::msg)?;
     let pinhole = Pinhole::new(&scene.camera, w, h);
     let trace = TransportOptions::from(&a.transport).settings()?;
     let (board, pool) = GeometryOptions::from(&a.geometry).surfaces(&scene)?;
