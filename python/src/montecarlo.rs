@@ -163,9 +163,10 @@ fn image<'py>(
     let pinhole = Pinhole::new(&scene.camera, w, h);
     let tracer = Tracer::new(mc, trace);
     let start = std::time::Instant::now();
-    let img =
-        interruptible(py, |stop| render_until(&tracer, &pinhole, samples, seed, || {}, || stop.is_set()))?
-            .ok_or_else(|| value_error("montecarlo: stopped before the image was finished"))?;
+    let img = interruptible(py, |stop| {
+        render_until(&tracer, &pinhole, samples, seed, None, || {}, || stop.is_set())
+    })?
+    .ok_or_else(|| value_error("montecarlo: stopped before the image was finished"))?;
     let wall = start.elapsed().as_secs_f64();
     let region = regions(&pinhole, mc.board());
     let out = PyDict::new(py);

@@ -581,19 +581,15 @@ pub struct MonteCarloArgs {
     /// `--samples` then counts paths a region.
     #[arg(long, conflicts_with_all = ["axis", "pixel"])]
     pub regions_only: bool,
-    /// With --regions-only: run each region in rounds until its mean's relative standard error
-    /// is at most this, or it reaches --max-paths (unless --samples fixes the paths).
-    #[arg(
-        long,
-        value_name = "FRACTION",
-        default_value_t = 0.05,
-        requires = "regions_only",
-        conflicts_with = "samples"
-    )]
-    pub target_error: f64,
-    /// With --regions-only: the most paths a region may take on its way to --target-error.
-    #[arg(long, value_name = "N", default_value_t = 20_000_000, requires = "regions_only")]
-    pub max_paths: u64,
+    /// Run each region in rounds until its mean's relative standard error is at most this, or
+    /// it reaches --max-paths. With --regions-only the default is 0.05 (--samples fixes the
+    /// paths instead); on an image, the frame's target and ring means are taken on after it
+    /// by paths through their pixels only, the frame's own paths counted.
+    #[arg(long, value_name = "FRACTION", conflicts_with_all = ["axis", "pixel"])]
+    pub target_error: Option<f64>,
+    /// The most paths a region may take on its way to --target-error [default: 20000000].
+    #[arg(long, value_name = "N", conflicts_with_all = ["axis", "pixel"])]
+    pub max_paths: Option<u64>,
     /// Transport options.
     #[command(flatten)]
     pub transport: TransportArgs,

@@ -91,6 +91,47 @@ fn the_image_mode_writes_luminance_error_regions_and_scene() {
     assert_eq!(&lum[..6], b"\x93NUMPY");
 }
 
+/// `--target-error` on an image takes the frame's two region means on, from the frame's own
+/// paths through them, until each is at most the goal; the frame's means stay beside them.
+#[test]
+fn the_image_mode_takes_its_regions_on_to_a_target_error() {
+    let dir = TempDir::new().unwrap();
+    let out = uwllf(
+        dir.path(),
+        &[
+            "montecarlo",
+            "--resolution",
+            "32x24",
+            "--samples",
+            "2",
+            "--max-scatter",
+            "2",
+            "--target-error",
+            "0.04",
+            "-o",
+            "mc",
+            "--format",
+            "json",
+        ],
+        None,
+    );
+    let v = ok_json(&out);
+    for name in ["target", "background_ring"] {
+        let r = &v["regions"][name];
+        let f = |k: &str| r[k].as_f64().unwrap_or_else(|| panic!("{name}.{k}: {r}"));
+        let frame_paths = 2 * r["pixels"].as_u64().unwrap();
+        assert!(r["paths"].as_u64().unwrap() > frame_paths, "{name}: more paths than the frame's: {r}");
+        assert!(f("frame_stderr") / f("frame_mean") > 0.04, "{name}: the frame alone misses the goal: {r}");
+        assert!(f("stderr") / f("mean") <= 0.04, "{name}: {r}");
+        let sigma = f("stderr").hypot(f("frame_stderr"));
+        assert!((f("mean") - f("frame_mean")).abs() <= 3.0 * sigma, "{name}: {r}");
+    }
+    assert_eq!(v["regions_target_error"]["relative"], 0.04);
+    let summary: Value =
+        serde_json::from_slice(&fs::read(dir.path().join("mc/summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["regions"], v["regions"]);
+}
+
 #[test]
 fn bad_montecarlo_input_exits_2_and_leaves_nothing() {
     let dir = TempDir::new().unwrap();
@@ -120,6 +161,16 @@ fn bad_montecarlo_input_exits_2_and_leaves_nothing() {
                 vec!["montecarlo", "--axis", "--glow-angle-rad", "4"],
                 "--glow-angle-rad must lie in [0, π] rad, got 4 rad",
             ),
+            (
+                vec!["montecarlo", "--target-error", "0", "-o", "m"],
+                "--target-error must be a relative standard error",
+            ),
+            (vec!["montecarlo", "--max-paths", "9000", "-o", "m"], "give --target-error too"),
+            (
+                vec!["montecarlo", "--regions-only", "--samples", "9000", "--target-error", "0.1"],
+                "give one of them",
+            ),
+            (vec!["montecarlo", "--axis", "--target-error", "0.1"], "cannot be used with"),
             (vec!["validate", "--ranges-m", "1,0,3", "-o", "v"], "--ranges-m"),
             (vec!["validate", "--samples", "1", "-o", "v"], "--samples must be at least 2"),
         ],

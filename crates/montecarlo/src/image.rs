@@ -5,12 +5,15 @@
 //!
 //! Pixel `(x, y)` is stream `y · width + x`; its sample `k` is keyed (seed, pixel, k), so the
 //! image is the same on any number of threads. Rows run in parallel into preallocated rows.
+//! Given the regions, a render also keeps the sums of the paths through each region's pixels,
+//! so that a region's mean can be taken on from the frame's paths
+//! ([`crate::region::region_estimate_from`]).
 
 use rand::Rng;
 use rayon::prelude::*;
 use uwllf_optics::{Board, Pinhole, Ray, Vec3};
 
-use crate::estimate::{Estimate, sample_rng};
+use crate::estimate::{Estimate, Sums, sample_rng};
 use crate::tracer::Tracer;
 
 /// A luminance image and its standard-error image, row-major from the top row.
@@ -28,6 +31,26 @@ pub struct McImage {
     pub samples_per_pixel: u64,
     /// Path vertices visited in all.
     pub vertices: u64,
+    /// The sums of the paths through the target's pixels and the ring's, when the render was
+    /// given the regions ([`render_until`]).
+    pub region_sums: Option<RegionSums>,
+}
+
+/// The sums of a frame's paths through the pixels of its two regions.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct RegionSums {
+    /// Through the target region's pixels.
+    pub target: Sums,
+    /// Through the background ring's.
+    pub ring: Sums,
+}
+
+impl RegionSums {
+    fn merge(mut self, other: &RegionSums) -> RegionSums {
+        self.target.merge(&other.target);
+        self.ring.merge(&other.ring);
+        self
+    }
 }
 
 /// Renders `pinhole`'s image with `samples_per_pixel` paths a pixel; `row_done()` is called
@@ -39,36 +62,44 @@ pub fn render(
     seed: u64,
     row_done: impl Fn() + Sync,
 ) -> McImage {
-    render_until(tracer, pinhole, samples_per_pixel, seed, row_done, || false).expect("never cancelled")
+    render_until(tracer, pinhole, samples_per_pixel, seed, None, row_done, || false).expect("never cancelled")
 }
 
 /// [`render`], stopping once `cancelled()` turns true (looked at before each row): `None` when
-/// it did, the rows not begun left untraced.
+/// it did, the rows not begun left untraced. With `regions` (one a pixel, [`regions`]) the
+/// image keeps the sums of the paths through each region ([`McImage::region_sums`]).
 pub fn render_until(
     tracer: &Tracer,
     pinhole: &Pinhole,
     samples_per_pixel: u64,
     seed: u64,
+    regions: Option<&[Region]>,
     row_done: impl Fn() + Sync,
     cancelled: impl Fn() -> bool + Sync,
 ) -> Option<McImage> {
     let (w, h) = (pinhole.width as usize, pinhole.height as usize);
+    assert!(regions.is_none_or(|r| r.len() == w * h), "a region for every pixel");
     let mut luminance = vec![0.0; w * h];
     let mut stderr = vec![0.0; w * h];
-    let vertices: u64 = luminance
+    let rows: Vec<(u64, RegionSums)> = luminance
         .par_chunks_mut(w)
         .zip(stderr.par_chunks_mut(w))
         .enumerate()
         .map(|(y, (lum_row, err_row))| {
-            let mut vertices = 0;
+            let (mut vertices, mut sums) = (0, RegionSums::default());
             if cancelled() {
-                return vertices;
+                return (vertices, sums);
             }
             for (x, (lum, err)) in lum_row.iter_mut().zip(err_row.iter_mut()).enumerate() {
-                let pixel = (y * w + x) as u64;
+                let pixel = y * w + x;
                 let (mut sum, mut sum_sq) = (0.0, 0.0);
+                let mut region_sum = match regions.map(|r| r[pixel]) {
+                    Some(Region::Target) => Some(&mut sums.target),
+                    Some(Region::BackgroundRing) => Some(&mut sums.ring),
+                    _ => None,
+                };
                 for k in 0..samples_per_pixel {
-                    let mut rng = sample_rng(seed, pixel, k);
+                    let mut rng = sample_rng(seed, pixel as u64, k);
                     let (du, dv): (f64, f64) = (rng.random(), rng.random());
                     let direction = pinhole.ray(x as f64 + du, y as f64 + dv);
                     let t = tracer.radiance(Vec3::ZERO, direction, &mut rng);
@@ -76,14 +107,20 @@ pub fn render_until(
                     sum += v;
                     sum_sq += v * v;
                     vertices += t.vertices;
+                    if let Some(s) = region_sum.as_deref_mut() {
+                        s.add(&t);
+                    }
                 }
                 let e = Estimate::from_moments(sum, sum_sq, samples_per_pixel);
                 (*lum, *err) = (e.mean, e.stderr);
             }
             row_done();
-            vertices
+            (vertices, sums)
         })
-        .sum();
+        .collect();
+    // Summed in row order, so that the sums are the same on any number of threads.
+    let (vertices, sums) =
+        rows.iter().fold((0, RegionSums::default()), |(v, s), (rv, rs)| (v + rv, s.merge(rs)));
     if cancelled() {
         return None;
     }
@@ -94,6 +131,7 @@ pub fn render_until(
         stderr,
         samples_per_pixel,
         vertices,
+        region_sums: regions.map(|_| sums),
     })
 }
 

@@ -92,15 +92,29 @@ pub fn region_estimate(
     effort: RegionEffort,
     seed: u64,
     stream: u64,
+    report: impl FnMut(u64, f64),
+) -> RayEstimate {
+    region_estimate_from(tracer, pinhole, pixels, effort, seed, stream, Sums::default(), report)
+}
+
+/// [`region_estimate`] taken on from the sums `start` of paths already traced through the
+/// region's pixels (a rendered frame's, [`crate::image::McImage::region_sums`]): each of
+/// those is a sample of the same mean, a pixel's paths being its share of the region's, so
+/// they count towards the goal and stand in for the pilot; `RegionEffort::Fixed(n)` traces
+/// `n` more. A frame's paths are stratified by pixel, so the error they give is if anything
+/// too large.
+#[allow(clippy::too_many_arguments)]
+pub fn region_estimate_from(
+    tracer: &Tracer,
+    pinhole: &Pinhole,
+    pixels: &[u32],
+    effort: RegionEffort,
+    seed: u64,
+    stream: u64,
+    start: Sums,
     mut report: impl FnMut(u64, f64),
 ) -> RayEstimate {
-    let (first, goal) = match effort {
-        RegionEffort::Fixed(n) => (n, None),
-        RegionEffort::Target { relative, pilot, max_paths } => {
-            (pilot.min(max_paths), Some((relative, max_paths)))
-        }
-    };
-    let mut total = Sums::default();
+    let mut total = start;
     let run = |paths: u64, round: u64, total: &mut Sums, report: &mut dyn FnMut(u64, f64)| {
         let before = *total;
         let sums = region_sums(tracer, pinhole, pixels, paths, seed, round_stream(stream, round), |s| {
@@ -110,20 +124,26 @@ pub fn region_estimate(
         });
         total.merge(&sums);
     };
-    run(first, 0, &mut total, &mut report);
-    if let Some((relative, max_paths)) = goal {
-        for round in 1.. {
-            let e = total.estimate(6);
-            let have = total.n;
-            if pixels.is_empty() || e.relative_error() <= relative || have >= max_paths {
-                break;
+    match effort {
+        RegionEffort::Fixed(n) => run(n, 0, &mut total, &mut report),
+        RegionEffort::Target { relative, pilot, max_paths } => {
+            if total.n == 0 {
+                run(pilot.min(max_paths), 0, &mut total, &mut report);
             }
-            // σ ∝ 1/√n: the paths that bring the error to the goal, a tenth more for luck.
-            let need = (e.relative_error() / relative).powi(2) * 1.1;
-            let more = (have as f64 * (need - 1.0)).clamp(MIN_GROWTH * have as f64, MAX_GROWTH * have as f64);
-            let more = (more as u64).div_ceil(BATCH) * BATCH;
-            let more = more.min(max_paths - have).max(1);
-            run(more, round, &mut total, &mut report);
+            for round in 1.. {
+                let e = total.estimate(6);
+                let have = total.n;
+                if pixels.is_empty() || e.relative_error() <= relative || have >= max_paths {
+                    break;
+                }
+                // σ ∝ 1/√n: the paths that bring the error to the goal, a tenth more for luck.
+                let need = (e.relative_error() / relative).powi(2) * 1.1;
+                let more =
+                    (have as f64 * (need - 1.0)).clamp(MIN_GROWTH * have as f64, MAX_GROWTH * have as f64);
+                let more = (more as u64).div_ceil(BATCH) * BATCH;
+                let more = more.min(max_paths - have).max(1);
+                run(more, round, &mut total, &mut report);
+            }
         }
     }
     RayEstimate::from_sums(&total)
@@ -213,5 +233,50 @@ mod tests {
         let capped = RegionEffort::Target { relative: 1e-6, pilot: 1024, max_paths: 4096 };
         let b = region_estimate(&tracer, &pinhole, &pixels, capped, 3, TARGET_REGION_STREAM, |_, _| {});
         assert_eq!(b.samples, 4096);
+    }
+    /// A frame rendered with its regions keeps their paths' sums: the mean of those is the
+    /// mean of the region's pixels (each pixel has as many paths), and a region taken on from
+    /// them reaches its goal with more paths, agrees with an independent direct run within 3
+    /// standard errors, and is the same on a second run.
+    #[test]
+    fn a_region_is_taken_on_from_the_frames_paths() {
+        let (scene, pinhole) = scene();
+        let tracer = Tracer::new(&scene, TraceSettings::new(3, crate::Strategies::default()).unwrap());
+        let labels = regions(&pinhole, scene.board());
+        let image =
+            crate::image::render_until(&tracer, &pinhole, 8, 11, Some(&labels), || {}, || false).unwrap();
+        let frame = image.region_sums.expect("the regions' sums");
+        assert_eq!(image.luminance, render(&tracer, &pinhole, 8, 11, || {}).luminance, "the same image");
+        let pixels: Vec<u32> =
+            (0..labels.len() as u32).filter(|&i| labels[i as usize] == Region::Target).collect();
+        assert_eq!(frame.target.n, 8 * pixels.len() as u64);
+        let of_pixels = region_mean(&image, &labels, Region::Target).unwrap().mean;
+        let of_sums = RayEstimate::from_sums(&frame.target).total.mean;
+        assert!((of_sums / of_pixels - 1.0).abs() < 1e-12, "{of_sums} vs {of_pixels}");
+        assert!(
+            RayEstimate::from_sums(&frame.target).total.relative_error() > 0.05,
+            "the frame alone misses"
+        );
+        let effort = RegionEffort::Target { relative: 0.05, pilot: 512, max_paths: 400_000 };
+        let taken_on = || {
+            region_estimate_from(
+                &tracer,
+                &pinhole,
+                &pixels,
+                effort,
+                3,
+                TARGET_REGION_STREAM,
+                frame.target,
+                |_, _| {},
+            )
+        };
+        let a = taken_on();
+        assert!(a.total.relative_error() <= 0.05, "{a:?}");
+        assert!(a.samples > frame.target.n, "{} paths", a.samples);
+        assert_eq!(a, taken_on());
+        let direct =
+            region_estimate(&tracer, &pinhole, &pixels, effort, 7, RING_REGION_STREAM, |_, _| {}).total;
+        let sigma = (a.total.stderr.powi(2) + direct.stderr.powi(2)).sqrt();
+        assert!((a.total.mean - direct.mean).abs() <= 3.0 * sigma, "taken on {a:?}, direct {direct:?}");
     }
 }

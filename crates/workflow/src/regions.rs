@@ -5,11 +5,15 @@
 //! its own relative standard error, and the contrast `C = (L_T' − L_B) / L_B` of Eq. 7 follows
 //! with its error propagated. Where the board fills the frame and there is no ring, the
 //! background is the same target pixels in the scene without the board (the paper's
-//! near-range background, docs/model.md §9).
+//! near-range background, docs/model.md §9). A rendered frame's two means are taken on the
+//! same way from the frame's own paths through them ([`take_on_frame`]).
 
 use serde::{Deserialize, Serialize};
 use uwllf_montecarlo::estimate::mix;
-use uwllf_montecarlo::region::{RING_REGION_STREAM, RegionEffort, TARGET_REGION_STREAM, region_estimate};
+use uwllf_montecarlo::image::{Region, RegionSums};
+use uwllf_montecarlo::region::{
+    RING_REGION_STREAM, RegionEffort, TARGET_REGION_STREAM, region_estimate, region_estimate_from,
+};
 use uwllf_montecarlo::{Estimate, LineOfSightEstimate, McScene, RayEstimate, TraceSettings, Tracer};
 use uwllf_optics::Pinhole;
 
@@ -192,4 +196,33 @@ pub fn solve(
         target_pixels: target.len(),
         background_pixels: pixels,
     })
+}
+
+/// A rendered frame's target and background-ring means, each taken on from the frame's paths
+/// through its pixels (`frame`, [`uwllf_montecarlo::image::McImage::region_sums`]) by paths
+/// through those pixels only, under `effort` (the frame's paths count towards a goal and its
+/// cap): `uwllf montecarlo --target-error` on an image. `regions` is the frame's, one a pixel;
+/// a region without pixels gives `None`. `progress(note)` after each round of batches.
+pub fn take_on_frame(
+    tracer: &Tracer,
+    pinhole: &Pinhole,
+    regions: &[Region],
+    frame: &RegionSums,
+    effort: RegionEffort,
+    seed: u64,
+    progress: &dyn Fn(&str),
+) -> (Option<RayEstimate>, Option<RayEstimate>) {
+    let labels = labels_of(regions);
+    let one = |label: u8, start, stream, what: &'static str| {
+        let pixels = pixels_labelled(&labels, label);
+        (!pixels.is_empty()).then(|| {
+            let report =
+                |paths: u64, err: f64| progress(&format!("{what} {paths} paths ±{:.1} %", 100.0 * err));
+            region_estimate_from(tracer, pinhole, &pixels, effort, seed, stream, start, report)
+        })
+    };
+    (
+        one(uwllf_imageio::mask::TARGET, frame.target, TARGET_REGION_STREAM, "target"),
+        one(uwllf_imageio::mask::BACKGROUND, frame.ring, RING_REGION_STREAM, "ring"),
+    )
 }

@@ -9,12 +9,13 @@ use std::time::Instant;
 use anyhow::{Context, ensure};
 use serde_json::{Value, json};
 use uwllf_imageio::{Gray, encode_npy_f64, encode_png8};
-use uwllf_montecarlo::image::{Region, region_mean, regions, render};
+use uwllf_montecarlo::image::{Region, region_mean, regions, render_until};
 use uwllf_montecarlo::line_of_sight::{AXIS_STREAM, Estimator};
 use uwllf_montecarlo::region::RegionEffort;
 use uwllf_montecarlo::{Estimate, LineOfSightEstimate, RayEstimate, TraceSettings, Tracer};
 use uwllf_optics::{Pinhole, Scene, UnitVec3};
 use uwllf_workflow::geometry::GeometryOptions;
+use uwllf_workflow::regions::take_on_frame;
 use uwllf_workflow::transport::TransportOptions;
 
 use super::transport::{mc_scene, scene_json};
@@ -27,6 +28,10 @@ use crate::staging::Staging;
 const DEFAULT_LINE_SAMPLES: u64 = 1_000_000;
 /// Paths per pixel by default.
 const DEFAULT_PIXEL_SAMPLES: u64 = 64;
+/// A region's relative standard error with `--regions-only` by default.
+const DEFAULT_REGION_ERROR: f64 = 0.05;
+/// The most paths a region takes on its way to `--target-error` by default.
+const DEFAULT_MAX_REGION_PATHS: u64 = 20_000_000;
 /// Most pixels a side: the renderer's.
 /// Most paths on a line of sight and for a whole image: the workflow's caps.
 use uwllf_workflow::transport::{MAX_IMAGE_PATHS, MAX_LINE_PATHS as MAX_LINE_SAMPLES};
@@ -52,8 +57,18 @@ pub fn run(a: &MonteCarloArgs) -> anyhow::Result<ExitCode> {
     if let (true, Some(o)) = (line || a.regions_only, &a.output) {
         output::check_overwrite(o, a.force.force)?;
     }
+    ensure!(
+        a.max_paths.is_none() || a.regions_only || a.target_error.is_some(),
+        "--max-paths caps the paths a region takes on its way to --target-error: give --target-error too"
+    );
+    let max_paths = a.max_paths.unwrap_or(DEFAULT_MAX_REGION_PATHS);
     if a.regions_only {
-        let effort = uwllf_workflow::regions::effort("--samples", a.samples, a.target_error, a.max_paths)?;
+        ensure!(
+            a.samples.is_none() || a.target_error.is_none(),
+            "--samples fixes a region's paths and --target-error runs it to an error: give one of them"
+        );
+        let target_error = a.target_error.unwrap_or(DEFAULT_REGION_ERROR);
+        let effort = uwllf_workflow::regions::effort("--samples", a.samples, target_error, max_paths)?;
         let head = head(a, &loaded, &scene, &trace);
         return regions_only(a, head, &scene, &mc, pool, trace, &pinhole, effort);
     }
@@ -99,7 +114,12 @@ pub fn run(a: &MonteCarloArgs) -> anyhow::Result<ExitCode> {
         )
     } else {
         let names: Vec<&str> = scene.sources.iter().map(|s| s.name()).collect();
-        image(a, &names, head, &mc, trace, &pinhole, samples)
+        // Validated before the frame is traced, not after.
+        let take_on = a
+            .target_error
+            .map(|e| uwllf_workflow::regions::effort("--samples", None, e, max_paths))
+            .transpose()?;
+        image(a, &names, head, &mc, trace, &pinhole, samples, take_on)
     }
 }
 
@@ -397,6 +417,8 @@ fn line_of_sight(
     Ok(ExitCode::SUCCESS)
 }
 
+/// The image, and with `take_on` its two regions' means taken on from the frame's paths.
+#[allow(clippy::too_many_arguments)]
 fn image(
     a: &MonteCarloArgs,
     names: &[&str],
@@ -405,18 +427,31 @@ fn image(
     trace: TraceSettings,
     pinhole: &Pinhole,
     samples: u64,
+    take_on: Option<RegionEffort>,
 ) -> anyhow::Result<ExitCode> {
     let dir = a.output.clone().unwrap_or_else(|| "montecarlo-out".into());
     let mut staging = Staging::begin(&dir, "montecarlo", a.force.force)?;
     let tracer = Tracer::new(mc, trace);
+    let region = regions(pinhole, mc.board());
     let bar = Bar::new("montecarlo", crate::progress::quiet());
     let start = Instant::now();
     let rows = u64::from(pinhole.height);
-    let img = render(&tracer, pinhole, samples, a.transport.seed, || bar.tick(rows));
-    let wall = start.elapsed().as_secs_f64();
+    let img =
+        render_until(&tracer, pinhole, samples, a.transport.seed, Some(&region), || bar.tick(rows), || false)
+            .expect("never cancelled");
+    let frame_wall = start.elapsed().as_secs_f64();
     bar.finish();
+    let taken_on = take_on.map(|effort| {
+        let bar = Bar::new("regions", crate::progress::quiet());
+        let frame = img.region_sums.expect("rendered with its regions");
+        let r = take_on_frame(&tracer, pinhole, &region, &frame, effort, a.transport.seed, &|note| {
+            bar.set(0, 0, note)
+        });
+        bar.finish();
+        r
+    });
+    let wall = start.elapsed().as_secs_f64();
     let (w, h) = (pinhole.width, pinhole.height);
-    let region = regions(pinhole, mc.board());
     let gray = |v: &[f64]| Gray::from_vec(w, h, v.to_vec());
     staging.write("luminance.npy", &encode_npy_f64(&gray(&img.luminance)?))?;
     staging.write("stderr.npy", &encode_npy_f64(&gray(&img.stderr)?))?;
@@ -424,21 +459,48 @@ fn image(
     staging.write("regions.png", &encode_png8(&Gray::from_vec(w, h, labels)?)?)?;
     staging.write("luminance.png", &encode_png8(&preview(&img.luminance, w, h)?)?)?;
     let mut regions_json = json!({});
-    for (name, r) in [("target", Region::Target), ("background_ring", Region::BackgroundRing)] {
+    let taken: [Option<&RayEstimate>; 2] =
+        taken_on.as_ref().map_or([None, None], |(t, r)| [t.as_ref(), r.as_ref()]);
+    for ((name, r), taken) in
+        [("target", Region::Target), ("background_ring", Region::BackgroundRing)].into_iter().zip(taken)
+    {
         let pixels = region.iter().filter(|&&x| x == r).count();
         regions_json[name] = match region_mean(&img, &region, r) {
-            Some(e) => json!({ "mean": e.mean, "stderr": e.stderr, "pixels": pixels }),
+            Some(e) => {
+                let mut v = json!({ "mean": e.mean, "stderr": e.stderr, "pixels": pixels });
+                if let Some(t) = taken {
+                    // The frame's own means stay beside the taken-on ones.
+                    v["frame_mean"] = json!(e.mean);
+                    v["frame_stderr"] = json!(e.stderr);
+                    v["mean"] = json!(t.total.mean);
+                    v["stderr"] = json!(t.total.stderr);
+                    v["paths"] = json!(t.samples);
+                }
+                v
+            }
             None => Value::Null,
         };
     }
+    let vertices = img.vertices
+        + taken_on.as_ref().map_or(0, |(t, r)| {
+            let extra = |e: &Option<RayEstimate>, frame: u64| e.as_ref().map_or(0, |e| e.vertices - frame);
+            let frame = img.region_sums.unwrap_or_default();
+            extra(t, frame.target.vertices) + extra(r, frame.ring.vertices)
+        });
     out["mode"] = json!("image");
     out["resolution_px"] = json!([w, h]);
     out["samples_per_pixel"] = json!(samples);
     out["regions"] = regions_json;
+    out["regions_target_error"] = json!(take_on.map(|e| match e {
+        RegionEffort::Target { relative, max_paths, .. } =>
+            json!({ "relative": relative, "max_paths": max_paths }),
+        RegionEffort::Fixed(_) => Value::Null,
+    }));
     out["unit"] = json!("cd/m²");
-    out["vertices"] = json!(img.vertices);
+    out["vertices"] = json!(vertices);
+    out["frame_wall_s"] = json!(frame_wall);
     out["wall_s"] = json!(wall);
-    out["vertices_per_s_per_core"] = json!(img.vertices as f64 / wall / rayon::current_num_threads() as f64);
+    out["vertices_per_s_per_core"] = json!(vertices as f64 / wall / rayon::current_num_threads() as f64);
     out["files"] =
         json!(["luminance.npy", "stderr.npy", "regions.png", "luminance.png", "summary.json", "scene.json"]);
     staging.write(
@@ -459,12 +521,18 @@ fn image(
                 if r.is_null() {
                     "no pixels".to_string()
                 } else {
-                    format!(
-                        "{} ± {} cd/m² over {} px",
-                        num(r["mean"].as_f64().unwrap_or(0.0)),
-                        num(r["stderr"].as_f64().unwrap_or(0.0)),
-                        r["pixels"]
-                    )
+                    let f = |k: &str| num(r[k].as_f64().unwrap_or(0.0));
+                    let mean = format!("{} ± {} cd/m² over {} px", f("mean"), f("stderr"), r["pixels"]);
+                    match r["paths"].as_u64() {
+                        Some(paths) => {
+                            format!(
+                                "{mean}, {paths} paths (the frame's alone: {} ± {})",
+                                f("frame_mean"),
+                                f("frame_stderr")
+                            )
+                        }
+                        None => mean,
+                    }
                 }
             };
             output::key_value_table(&[
