@@ -1,4 +1,5 @@
-//! Adaptive Gauss–Kronrod quadrature of per-level integrands (docs/model.md §6 accuracy).
+//! Adaptive Gauss–Kronrod quadrature of per-level integrands (docs/model.md §6 accuracy), and
+//! fixed 8-point Gauss–Legendre for smooth scalar pieces.
 //!
 //! The path integral of Eq. 6 is split at every discontinuity before it gets here, so each
 //! piece is smooth and the 7/15-point Gauss–Kronrod pair (Piessens et al., QUADPACK 1983)
@@ -35,6 +36,22 @@ const WGK: [f64; 8] = [
 /// Gauss 7-point weights for XGK[1], XGK[3], XGK[5], XGK[7].
 const WG: [f64; 4] =
     [0.129_484_966_168_869_7, 0.279_705_391_489_276_7, 0.381_830_050_505_118_9, 0.417_959_183_673_469_4];
+
+/// 8-point Gauss–Legendre nodes (positive half) and weights on [−1, 1] (Abramowitz & Stegun
+/// 25.4.30), exact for polynomials of degree 15.
+const GL8: [(f64, f64); 4] = [
+    (0.183_434_642_495_649_8, 0.362_683_783_378_362),
+    (0.525_532_409_916_329, 0.313_706_645_877_887_3),
+    (0.796_666_477_413_626_7, 0.222_381_034_453_374_5),
+    (0.960_289_856_497_536_3, 0.101_228_536_290_376_3),
+];
+
+/// `∫_a^b f(x) dx` by 8-point Gauss–Legendre (a smooth piece, no error estimate). The Monte
+/// Carlo, which shares no code with the model it checks, has its own.
+pub fn gauss_legendre8(f: impl Fn(f64) -> f64, a: f64, b: f64) -> f64 {
+    let (mid, half) = (0.5 * (a + b), 0.5 * (b - a));
+    GL8.iter().map(|&(x, w)| w * (f(mid - half * x) + f(mid + half * x))).sum::<f64>() * half
+}
 
 /// Deepest bisection: 2^-40 of the starting interval, far below any geometry of interest.
 const MAX_DEPTH: u32 = 40;

@@ -184,24 +184,28 @@ pub fn target_return(
     }
     let centre = coarse[1][1];
     let mut total = centre * spread_here.unscattered();
+    // The scattered share that lands on the whole target.
+    let on_target =
+        spread_here.within_rectangle(half_w_m / range_m, half_h_m / range_m) - spread_here.unscattered();
     if scatters && evenly_lit(&coarse) {
-        // The whole target as bright as its centre: the scattered share within the disc of its
-        // area is all there is to add.
-        let radius = (4.0 * half_w_m * half_h_m / std::f64::consts::PI).sqrt() / range_m;
-        total += centre * (spread_here.within(radius) - spread_here.unscattered());
+        // The whole target as bright as its centre: the scattered share on it is all there is
+        // to add.
+        total += centre * on_target;
     } else if scatters {
         let (dx, dy) = (2.0 * half_w_m / RETURN_GRID as f64, 2.0 * half_h_m / RETURN_GRID as f64);
         // Each cell's light is its patch's (half the side of a square of its area either way),
         // so a cone's edge that crosses the board moves the return smoothly.
         let cell_half_m = 0.5 * (dx * dy).sqrt();
-        // The centre cell: the scattered share within its equal-area radius.
+        // The centre cell: the scattered share on it, where the spread is steepest.
+        let inner_share =
+            spread_here.within_rectangle(0.5 * dx / range_m, 0.5 * dy / range_m) - spread_here.unscattered();
+        total += centre * inner_share;
         let inner = (dx * dy / std::f64::consts::PI).sqrt() / range_m;
         let within = |w: f64| spread_here.within(w) - spread_here.unscattered();
-        let inner_share = within(inner);
-        total += centre * inner_share;
         // Every other cell: the spread's density at its centre times its solid angle, scaled so
-        // the cells of one ring of the grid hold what the spread puts there. The share depends
-        // on |i| and |j| only.
+        // the cells of one ring of the grid hold what the spread puts there, and then all of
+        // them so that they hold what lands on the target beside the centre cell (an evenly lit
+        // target returns the same by either branch). The share depends on |i| and |j| only.
         let half = RETURN_GRID / 2;
         let share = |i: usize, j: usize| -> f64 {
             let (x, y) = (i as f64 * dx, j as f64 * dy);
@@ -217,10 +221,17 @@ pub fn target_return(
             (within(hi) - within(lo)).max(0.0) * (dx * dy / (range_m * range_m)) / annulus
         };
         let mut shares = [[0.0; RETURN_GRID / 2 + 1]; RETURN_GRID / 2 + 1];
+        let mut held = 0.0;
         for (i, row) in shares.iter_mut().enumerate() {
             for (j, s) in row.iter_mut().enumerate() {
                 *s = if i == 0 && j == 0 { 0.0 } else { share(i, j) };
+                // Each (|i|, |j|) stands for 4 cells, or 2 on the centre lines.
+                held += *s * if i == 0 || j == 0 { 2.0 } else { 4.0 };
             }
+        }
+        let scale = if held > 0.0 { (on_target - inner_share).max(0.0) / held } else { 0.0 };
+        for s in shares.iter_mut().flatten() {
+            *s *= scale;
         }
         let half = half as i64;
         for i in -half..=half {
@@ -263,6 +274,29 @@ mod tests {
             let half = target_return(pencil.return_spread(), 1.4, range_m, face(true), luminance);
             let (a, b) = (whole.total(), half.total());
             assert!((a / b - 1.0).abs() < 1e-12, "{range_m} m: {a} vs {b}");
+        }
+    }
+    /// A target lit evenly but for its corners takes the grid (the corners are off by more than
+    /// the 2 % that lets the whole target be summed at once), whose cells never sample the
+    /// corners: it must return what the evenly lit one does, the spread's share on the whole
+    /// rectangle. The cells' own density sums held 1–2 % less (0.981–0.993 of it at 0.3–8 m).
+    #[test]
+    fn an_evenly_lit_target_returns_the_same_by_the_grid_and_at_once() {
+        let phase = Phase::Tabulated(Tabulated::petzold(PetzoldWater::TurbidHarbor));
+        let pencil = PencilField::build_with(0.8, &phase, 20_000);
+        let (hw, hh) = (0.27, 0.225);
+        let corners = |x: f64, y: f64, _| {
+            let corner = (x.abs() - hw).abs() < 1e-12 && (y.abs() - hh).abs() < 1e-12;
+            level(if corner { 1.03 } else { 1.0 })
+        };
+        let face = Face { half_w_m: hw, half_h_m: hh, mirrored: false };
+        for range_m in [0.3, 1.0, 2.0, 5.1, 8.0] {
+            let spread = pencil.return_spread();
+            let even = target_return(spread, 1.37, range_m, face, |_, _, _| level(1.0)).total();
+            let by_grid = target_return(spread, 1.37, range_m, face, corners).total();
+            let on_target = spread.at(1.37 * range_m).within_rectangle(hw / range_m, hh / range_m);
+            assert!((by_grid / even - 1.0).abs() < 1e-12, "{range_m} m: {by_grid} vs {even}");
+            assert!((even / on_target - 1.0).abs() < 1e-12, "{range_m} m: {even} vs {on_target}");
         }
     }
 }

@@ -14,6 +14,7 @@
 //! and added exactly. All orders and all angles of scattering are in it, the wide ones
 //! included, which a small-angle spread would lose.
 
+use crate::quadrature::gauss_legendre8;
 use std::sync::LazyLock;
 
 /// Planes across the beam: logarithmic in `τ` from [`PLANE_FIRST`] to [`PLANE_LAST`].
@@ -182,6 +183,22 @@ impl SpreadAt {
         };
         self.unscattered + scattered
     }
+
+    /// The share of the pencil's power that first meets the plane within the rectangle of
+    /// apparent angles `|u_x| ≤ a`, `|u_y| ≤ b` (tangents), unscattered included. The spread
+    /// is the same in every direction about the pencil, so this is the mean over direction of
+    /// [`SpreadAt::within`] out to the rectangle's edge, `(2/π) ∫_0^{π/2} F(R(θ)) dθ` with
+    /// `R(θ) = min(a / cos θ, b / sin θ)`, by Gauss–Legendre on either side of the corner
+    /// (docs/multiple-scattering.md §4).
+    pub fn within_rectangle(&self, a: f64, b: f64) -> f64 {
+        if a <= 0.0 || b <= 0.0 {
+            return self.unscattered;
+        }
+        let corner = (b / a).atan();
+        let below = gauss_legendre8(|t| self.within(a / t.cos()), 0.0, corner);
+        let above = gauss_legendre8(|t| self.within(b / t.sin()), corner, std::f64::consts::FRAC_PI_2);
+        std::f64::consts::FRAC_2_PI * (below + above)
+    }
 }
 
 /// The planes' depths and the bins' upper edges, computed once (a table's photons cross
@@ -315,6 +332,49 @@ mod tests {
         }
         // Scattering is not loss: near the source almost all of the power meets the plane.
         assert!(all(0) > 0.99, "{}", all(0));
+    }
+
+    /// X-Val: the share within a rectangle is the spread's density summed over it, cell by
+    /// cell of a fine grid (the density `F'(u) / 2πu` of the table's piecewise-linear `F`),
+    /// with the small disc about the pencil, where the density is steep, taken whole; a square
+    /// lies between its inner and outer discs.
+    #[test]
+    fn the_share_within_a_rectangle_is_the_density_summed_over_it() {
+        let pencil = PencilField::build_with(
+            0.8,
+            &Phase::HenyeyGreenstein(HenyeyGreenstein::new(0.8).unwrap()),
+            40_000,
+        );
+        for tau in [0.5, 3.0, 7.0] {
+            let spread = pencil.return_spread().at(tau);
+            let density = |u: f64| {
+                let h = 1e-4 * u;
+                (spread.within(u + h) - spread.within(u - h)) / (2.0 * h) / (std::f64::consts::TAU * u)
+            };
+            for (a, b) in [(0.1, 0.08), (0.02, 0.05)] {
+                let n = 800;
+                let (dx, dy) = (a / n as f64, b / n as f64);
+                let disc = 3.0 * dx.max(dy);
+                let mut sum = 0.0;
+                for i in 0..n {
+                    for j in 0..n {
+                        let u = ((i as f64 + 0.5) * dx).hypot((j as f64 + 0.5) * dy);
+                        if u > disc {
+                            sum += density(u) * dx * dy;
+                        }
+                    }
+                }
+                // The quarter's sum for the whole rectangle, and the disc's share (its
+                // quarter's cells were left out) whole.
+                let by_cells = 4.0 * sum + spread.within(disc);
+                let rect = spread.within_rectangle(a, b);
+                assert!((rect / by_cells - 1.0).abs() < 2e-3, "τ {tau}, {a} × {b}: {rect} vs {by_cells}");
+            }
+            let (inner, outer) = (spread.within(0.05), spread.within(0.05 * std::f64::consts::SQRT_2));
+            let square = spread.within_rectangle(0.05, 0.05);
+            assert!(inner < square && square < outer, "τ {tau}: {inner} < {square} < {outer}");
+            assert_eq!(spread.within_rectangle(0.0, 0.1), spread.unscattered());
+        }
     }
 
     #[test]
