@@ -436,9 +436,10 @@ fn image(
     let bar = Bar::new("montecarlo", crate::progress::quiet());
     let start = Instant::now();
     let rows = u64::from(pinhole.height);
-    let img =
-        render_until(&tracer, pinhole, samples, a.transport.seed, Some(&region), || bar.tick(rows), || false)
-            .expect("never cancelled");
+    // The regions' sums are kept only when they are to be taken on.
+    let keep = take_on.map(|_| region.as_slice());
+    let img = render_until(&tracer, pinhole, samples, a.transport.seed, keep, || bar.tick(rows), || false)
+        .expect("never cancelled");
     let frame_wall = start.elapsed().as_secs_f64();
     bar.finish();
     let taken_on = take_on.map(|effort| {

@@ -155,8 +155,8 @@ const RETURN_GRID: usize = 11;
 /// sight (docs/multiple-scattering.md §4). By reciprocity the weights are where a ray from the
 /// camera first meets the target's plane, [`ReturnSpread`] at `τ = c r`; a ray that lands
 /// beside the target brings none of its light. The target is cut into a grid of cells; each
-/// takes the spread's share of the apparent angles it spans (the centre cell, the share within
-/// its own radius).
+/// takes the spread's share of the apparent angles it spans (the centre cell, the share on its
+/// own rectangle), all of them together the share on the whole target.
 ///
 /// ```text
 /// L_T = e^{−c r} L(0) + Σ_cells P_τ(u ∈ cell) · L(cell)
@@ -184,14 +184,17 @@ pub fn target_return(
     }
     let centre = coarse[1][1];
     let mut total = centre * spread_here.unscattered();
+    if !scatters {
+        return total;
+    }
     // The scattered share that lands on the whole target.
     let on_target =
         spread_here.within_rectangle(half_w_m / range_m, half_h_m / range_m) - spread_here.unscattered();
-    if scatters && evenly_lit(&coarse) {
+    if evenly_lit(&coarse) {
         // The whole target as bright as its centre: the scattered share on it is all there is
         // to add.
         total += centre * on_target;
-    } else if scatters {
+    } else {
         let (dx, dy) = (2.0 * half_w_m / RETURN_GRID as f64, 2.0 * half_h_m / RETURN_GRID as f64);
         // Each cell's light is its patch's (half the side of a square of its area either way),
         // so a cone's edge that crosses the board moves the return smoothly.
