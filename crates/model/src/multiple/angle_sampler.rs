@@ -6,12 +6,17 @@ use uwllf_optics::{Phase, PhaseFunction};
 
 /// Angles of the inverse CDF.
 const CDF_POINTS: usize = 4000;
+/// Quantile buckets of the guide table: a draw searches only its bucket's stretch of the CDF.
+const GUIDE_BUCKETS: usize = 1024;
 
 /// Draws scattering angles below `max_rad` from a phase function, by its tabulated inverse
 /// CDF (logarithmic in the angle, so a forward peak is resolved).
 pub(crate) struct AngleSampler {
     angles_rad: Vec<f64>,
     cdf: Vec<f64>,
+    /// `guide[b]`: the first index whose CDF reaches the quantile `b / GUIDE_BUCKETS` (a draw
+    /// in bucket `b` lies between `guide[b]` and `guide[b + 1]`).
+    guide: Vec<usize>,
 }
 
 impl AngleSampler {
@@ -33,7 +38,11 @@ impl AngleSampler {
             acc += 0.5 * (density(w[0]) + density(w[1])) * (w[1] - w[0]);
             cdf.push(acc);
         }
-        AngleSampler { angles_rad, cdf }
+        let total = cdf[cdf.len() - 1];
+        let guide = (0..=GUIDE_BUCKETS)
+            .map(|b| cdf.partition_point(|&c| c < b as f64 / GUIDE_BUCKETS as f64 * total))
+            .collect();
+        AngleSampler { angles_rad, cdf, guide }
     }
 
     /// `∫_0^θ p 2π sin` \[dimensionless\] of the table, interpolated linearly in the angle
@@ -52,7 +61,10 @@ impl AngleSampler {
     /// The angle \[rad\] at the quantile `u` in [0, 1).
     pub(crate) fn sample(&self, u: f64) -> f64 {
         let target = u * self.cdf[self.cdf.len() - 1];
-        let i = self.cdf.partition_point(|&c| c < target).clamp(1, self.cdf.len() - 1);
+        // The binary search over the whole CDF, within the draw's bucket only.
+        let b = ((u * GUIDE_BUCKETS as f64) as usize).min(GUIDE_BUCKETS - 1);
+        let (lo, hi) = (self.guide[b], self.guide[b + 1]);
+        let i = (lo + self.cdf[lo..hi].partition_point(|&c| c < target)).clamp(1, self.cdf.len() - 1);
         let (c0, c1) = (self.cdf[i - 1], self.cdf[i]);
         let t = if c1 > c0 { (target - c0) / (c1 - c0) } else { 0.0 };
         self.angles_rad[i - 1] + t * (self.angles_rad[i] - self.angles_rad[i - 1])
@@ -63,6 +75,33 @@ impl AngleSampler {
 mod tests {
     use super::*;
     use uwllf_optics::HenyeyGreenstein;
+
+    #[test]
+    fn a_draw_is_the_whole_cdfs_search_within_its_bucket() {
+        // The guide table only narrows the search: every quantile, bucket edges included,
+        // finds the angle that a search of the whole CDF finds.
+        for phase in [
+            Phase::Tabulated(uwllf_optics::Tabulated::petzold(uwllf_optics::PetzoldWater::TurbidHarbor)),
+            Phase::HenyeyGreenstein(HenyeyGreenstein::new(0.95).unwrap()),
+        ] {
+            let s = AngleSampler::new(&phase, std::f64::consts::PI);
+            let whole = |u: f64| {
+                let target = u * s.cdf[s.cdf.len() - 1];
+                let i = s.cdf.partition_point(|&c| c < target).clamp(1, s.cdf.len() - 1);
+                let (c0, c1) = (s.cdf[i - 1], s.cdf[i]);
+                let t = if c1 > c0 { (target - c0) / (c1 - c0) } else { 0.0 };
+                s.angles_rad[i - 1] + t * (s.angles_rad[i] - s.angles_rad[i - 1])
+            };
+            let quantiles =
+                (0..20_000).map(|i| i as f64 / 20_000.0).chain((1..GUIDE_BUCKETS).flat_map(|b| {
+                    let u = b as f64 / GUIDE_BUCKETS as f64;
+                    [u, u - 1e-12, u + 1e-12]
+                }));
+            for u in quantiles {
+                assert_eq!(s.sample(u), whole(u), "{phase:?}, u = {u}");
+            }
+        }
+    }
 
     #[test]
     fn the_share_below_an_angle_of_henyey_greenstein_matches_its_closed_form() {

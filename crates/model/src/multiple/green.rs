@@ -54,12 +54,12 @@ pub const DIRECTIONS: usize = CHI_NODES * PHI_NODES;
 pub const SHADOW_CAPS_RAD: [f64; 3] =
     [0.174_532_925_199_432_95, 0.436_332_312_998_582_4, 0.872_664_625_997_164_8];
 /// Photons traced.
-const PHOTONS: usize = 300_000;
+const PHOTONS: usize = 1_200_000;
 const BATCH: usize = 10_000;
 /// Collisions (tallied ones) a table may cost: in water that hardly absorbs, photons make
 /// thousands and fewer are traced (at least [`MIN_BATCHES`] batches), so a build stays within
 /// seconds whatever the albedo.
-const COLLISION_BUDGET: u64 = 40_000_000;
+const COLLISION_BUDGET: u64 = 48_000_000;
 const MIN_BATCHES: usize = 4;
 /// Weight below which Russian roulette plays (survival 1 in 10).
 const ROULETTE_BELOW: f64 = 1e-3;
@@ -180,20 +180,14 @@ impl PencilField {
                 share: ForwardShare::new(phase),
             };
         }
-        let response = Response::new(phase);
         let sampler = AngleSampler::new(phase, std::f64::consts::PI);
-        let log_ratio = (MAX_OPTICAL_DISTANCE / TAU_FIRST).ln() / (TAU_CELLS - 1) as f64;
-        let tau_cell = |tau: f64| -> usize {
-            if tau < TAU_FIRST {
-                0
-            } else {
-                (1 + ((tau / TAU_FIRST).ln() / log_ratio) as usize).min(TAU_CELLS - 1)
-            }
-        };
-        let psi_cell = |cos_psi: f64| -> usize {
-            let x = (cos_psi.clamp(-1.0, 1.0).acos() / std::f64::consts::PI).sqrt();
-            ((x * PSI_CELLS as f64) as usize).min(PSI_CELLS - 1)
-        };
+        // A collision's cell by search among the edges (the radial edges past the first, the
+        // polar edges' cosines, decreasing), which costs less than the logarithm and arc cosine.
+        let inner_tau_edges = &tau_edges[1..TAU_CELLS];
+        let cos_psi_edges: Vec<f64> = psi_edges[1..PSI_CELLS].iter().map(|p| p.cos()).collect();
+        let tau_cell = |tau: f64| inner_tau_edges.partition_point(|&e| e <= tau);
+        let psi_cell = |cos_psi: f64| cos_psi_edges.partition_point(|&e| e >= cos_psi);
+        let response = Response::new(phase, albedo);
         // A pilot batch counts the collisions a photon makes in this water: in water that
         // hardly absorbs, photons wander long, so fewer are traced to keep the build bounded.
         let mut pilot = ChaCha8Rng::seed_from_u64(SEED);
@@ -213,56 +207,55 @@ impl PencilField {
         let affordable = (COLLISION_BUDGET / per_batch).max(1) as usize;
         let batches = (photons / BATCH).clamp(1, affordable.max(MIN_BATCHES));
         let photons = batches * BATCH;
-        let (emission, planar, shadow, crossings) = (0..batches)
+        // Each worker sums its batches' collisions by cell and direction bin; the bins are
+        // tallied to the direction nodes once, after, which costs what a collision's own tally
+        // did for each bin instead of each collision (docs/multiple-scattering.md §2).
+        let workers = rayon::current_num_threads().clamp(1, MAX_WORKERS).min(batches);
+        let (bins, crossings) = (0..workers)
             .into_par_iter()
-            .map(|batch| {
-                let mut rng = ChaCha8Rng::seed_from_u64(SEED);
-                rng.set_stream(batch as u64);
-                let mut emission = vec![0.0; cells];
-                let mut planar = vec![0.0; cells];
-                let mut shadow = vec![0.0; 3 * cells];
+            .map(|worker| {
+                let mut bins = CellBins::new();
                 let mut crossings = PlaneCrossings::default();
-                for _ in 0..BATCH {
-                    // The deepest the photon has been; the unscattered step's planes are the
-                    // exact `e^{−τ}` of the return, not tallied.
-                    let mut deepest = 0.0;
-                    let moved = |from, to: [f64; 3], w, scattered| match scattered {
-                        true => crossings.step(from, to, w, &mut deepest),
-                        false => deepest = to[2],
-                    };
-                    let collide = |pos: [f64; 3], tau: f64, dir, w: f64| {
-                        let (cos_gamma, phi) = local_angles(pos, tau, dir);
-                        let base = (tau_cell(tau) * PSI_CELLS + psi_cell(pos[2] / tau)) * DIRECTIONS;
-                        response.tally(
-                            cos_gamma,
-                            phi,
-                            (albedo * w, w),
-                            &mut emission[base..base + DIRECTIONS],
-                            &mut planar[base..base + DIRECTIONS],
-                            &mut shadow[3 * base..3 * (base + DIRECTIONS)],
-                        );
-                    };
-                    trace_photon(&mut rng, &sampler, albedo, alpha_rad, collide, moved);
+                for batch in (worker..batches).step_by(workers) {
+                    let mut rng = ChaCha8Rng::seed_from_u64(SEED);
+                    rng.set_stream(batch as u64);
+                    for _ in 0..BATCH {
+                        // The deepest the photon has been; the unscattered step's planes are
+                        // the exact `e^{−τ}` of the return, not tallied.
+                        let mut deepest = 0.0;
+                        let moved = |from, to: [f64; 3], w, scattered| match scattered {
+                            true => crossings.step(from, to, w, &mut deepest),
+                            false => deepest = to[2],
+                        };
+                        let collide = |pos: [f64; 3], tau: f64, dir, w: f64| {
+                            let (cos_gamma, cos_phi) = local_angles(pos, tau, dir);
+                            let cell = tau_cell(tau) * PSI_CELLS + psi_cell(pos[2] / tau);
+                            bins.add(cell * BINS + response.bin(cos_gamma, cos_phi), w as f32);
+                        };
+                        trace_photon(&mut rng, &sampler, albedo, alpha_rad, collide, moved);
+                    }
                 }
-                (emission, planar, shadow, crossings)
+                (bins.into_sums(), crossings)
             })
-            .reduce(
-                || (vec![0.0; cells], vec![0.0; cells], vec![0.0; 3 * cells], PlaneCrossings::default()),
-                |(mut e1, mut p1, mut s1, mut c1), (e2, p2, s2, c2)| {
-                    e1.iter_mut().zip(&e2).for_each(|(a, b)| *a += b);
-                    p1.iter_mut().zip(&p2).for_each(|(a, b)| *a += b);
-                    s1.iter_mut().zip(&s2).for_each(|(a, b)| *a += b);
-                    c1.add(&c2);
-                    (e1, p1, s1, c1)
-                },
-            );
+            .reduce_with(|(mut b1, mut c1), (b2, c2)| {
+                b1.iter_mut().zip(&b2).for_each(|(a, b)| *a += b);
+                c1.add(&c2);
+                (b1, c1)
+            })
+            .expect("at least one worker");
+        let mut tallied = vec![0.0; TAU_CELLS * PSI_CELLS * PER_CELL];
+        tallied
+            .par_chunks_mut(PER_CELL)
+            .zip(bins.par_chunks(BINS))
+            .for_each(|(out, bins)| response.expand(bins, out));
+        drop(bins);
         let mut field = PencilField {
             albedo,
             tau_edges,
             psi_edges,
-            emission,
-            planar,
-            shadow,
+            emission: vec![0.0; cells],
+            planar: vec![0.0; cells],
+            shadow: vec![0.0; 3 * cells],
             return_spread: crossings.into_spread(photons),
             rows: PencilRows::default(),
             share: ForwardShare::new(phase),
@@ -273,13 +266,17 @@ impl PencilField {
                 let (p0, p1) = (field.psi_edges[j], field.psi_edges[j + 1]);
                 let volume = std::f64::consts::TAU / 3.0 * (t1.powi(3) - t0.powi(3)) * (p0.cos() - p1.cos());
                 let scale = 1.0 / (photons as f64 * volume);
-                let base = (i * PSI_CELLS + j) * DIRECTIONS;
-                for at in base..base + DIRECTIONS {
-                    field.emission[at] *= scale;
-                    field.planar[at] *= scale;
-                }
-                for at in 3 * base..3 * (base + DIRECTIONS) {
-                    field.shadow[at] *= scale;
+                let cell = i * PSI_CELLS + j;
+                let out = &tallied[cell * PER_CELL..][..PER_CELL];
+                for (m, node) in out.chunks_exact(PER_AZIMUTH).enumerate() {
+                    for k in 0..CHI_NODES {
+                        let at = cell * DIRECTIONS + k * PHI_NODES + m;
+                        field.emission[at] = scale * node[k];
+                        field.planar[at] = scale * node[CHI_NODES + k];
+                        for c in 0..3 {
+                            field.shadow[3 * at + c] = scale * node[2 * CHI_NODES + 3 * k + c];
+                        }
+                    }
                 }
             }
         }
@@ -358,9 +355,9 @@ pub fn phi_node_rad(m: usize) -> f64 {
     std::f64::consts::PI * m as f64 / (PHI_NODES - 1) as f64
 }
 
-/// The angle `γ` of a direction from `r̂` (its cosine) and its azimuth about `r̂` from the plane
-/// of `r̂` and `+z`, folded into `[0, π]`, at position `pos` (`|pos| = tau`). On the axis the
-/// plane is taken through `+x`.
+/// The angle `γ` of a direction from `r̂` and its azimuth `φ` about `r̂` from the plane of `r̂`
+/// and `+z`, folded into `[0, π]`, at position `pos` (`|pos| = tau`), as their cosines. On the
+/// axis the plane is taken through `+x`; along `r̂` itself the azimuth is 0.
 #[inline]
 pub fn local_angles(pos: [f64; 3], tau: f64, dir: [f64; 3]) -> (f64, f64) {
     let r = [pos[0] / tau, pos[1] / tau, pos[2] / tau];
@@ -376,17 +373,88 @@ pub fn local_angles(pos: [f64; 3], tau: f64, dir: [f64; 3]) -> (f64, f64) {
     let e3 = [r[1] * e2[2] - r[2] * e2[1], r[2] * e2[0] - r[0] * e2[2], r[0] * e2[1] - r[1] * e2[0]];
     let x = dir[0] * e2[0] + dir[1] * e2[1] + dir[2] * e2[2];
     let y = dir[0] * e3[0] + dir[1] * e3[1] + dir[2] * e3[2];
-    (cos_gamma, y.atan2(x).abs())
+    let across = (x * x + y * y).sqrt();
+    (cos_gamma, if across > 0.0 { x / across } else { 1.0 })
 }
 
-/// The responses of a collision to every direction node: the phase function and the
-/// one-sided cosine, on a grid of `(γ, Δφ, χ)`.
+/// A collision's direction bins: `γ` on [`GAMMA_NODES`] and its folded azimuth on
+/// [`DELTA_NODES`]; a cell's collisions are summed by bin while photons are traced, and each
+/// bin is tallied to every direction node once, after ([`Response::expand`]).
+const BINS: usize = GAMMA_NODES * DELTA_NODES;
+/// The azimuth grid's steps between two azimuth nodes: the nodes lie on the grid, so a bin's
+/// azimuth from a node is a bin again.
+const DELTA_PER_PHI: usize = (DELTA_NODES - 1) / (PHI_NODES - 1);
+const _: () = assert!(DELTA_PER_PHI * (PHI_NODES - 1) == DELTA_NODES - 1);
+/// What a bin gives each azimuth node: emission at its `χ` nodes, planar irradiance at them,
+/// and the emission within each shadow cap (`k · 3 + c`).
+const PER_AZIMUTH: usize = 5 * CHI_NODES;
+/// What a cell's bins give all its nodes: [`PER_AZIMUTH`] for each azimuth node.
+const PER_CELL: usize = PHI_NODES * PER_AZIMUTH;
+/// Workers that trace a table at once, each with its own cell bins (60 MB).
+const MAX_WORKERS: usize = 8;
+
+/// Cells whose bins make one block (about 1 MB) of [`CellBins`].
+const CELLS_PER_BLOCK: usize = 37;
+/// Collisions that [`CellBins`] holds before it adds them to its bins.
+const PENDING: usize = 1 << 22;
+
+/// A worker's collision weights by cell and direction bin (60 MB). Collisions land in cells
+/// all over the table, and adding each where it lands made a third of the build wait on
+/// memory; so they are held by block of cells and added a block at a time, when some millions
+/// are held, so that each block's memory is fetched once for many collisions.
+struct CellBins {
+    sums: Vec<f32>,
+    /// `pending[b]`: the collisions of block `b` not yet added, `(bin index, weight)`.
+    pending: Vec<Vec<(u32, f32)>>,
+    held: usize,
+}
+
+impl CellBins {
+    fn new() -> Self {
+        let cells = TAU_CELLS * PSI_CELLS;
+        CellBins {
+            sums: vec![0.0; cells * BINS],
+            pending: vec![Vec::new(); cells.div_ceil(CELLS_PER_BLOCK)],
+            held: 0,
+        }
+    }
+
+    #[inline]
+    fn add(&mut self, index: usize, w: f32) {
+        self.pending[index / (CELLS_PER_BLOCK * BINS)].push((index as u32, w));
+        self.held += 1;
+        if self.held == PENDING {
+            self.flush();
+        }
+    }
+
+    fn flush(&mut self) {
+        for block in &mut self.pending {
+            for &(i, w) in block.iter() {
+                self.sums[i as usize] += w;
+            }
+            block.clear();
+        }
+        self.held = 0;
+    }
+
+    fn into_sums(mut self) -> Vec<f32> {
+        self.flush();
+        self.sums
+    }
+}
+
+/// The responses of a collision to every direction node: the phase function (times the
+/// albedo), the one-sided cosine, and the phase function within each shadow cap, on a grid
+/// of `(γ, Δφ, χ)`.
 struct Response {
-    /// `p[(g · DELTA + d) · CHI + k]`.
-    p: Vec<f64>,
-    cos: Vec<f64>,
-    /// The first shadow cap that holds the scattering angle (3: none).
-    cap: Vec<u8>,
+    /// `rows[(g · DELTA + d) · PER_AZIMUTH + x]`: `x < CHI` the emission `ω₀ p` towards node
+    /// `χ_x`, then `CHI` planar cosines, then `3 · CHI` shadow values (`ω₀ p` where the cap
+    /// `c` holds the scattering angle, else 0).
+    rows: Vec<f64>,
+    /// The cosines halfway between the `γ` nodes (decreasing), and between the `Δφ` nodes.
+    gamma_edges: Vec<f64>,
+    delta_edges: Vec<f64>,
 }
 
 /// Half-angle \[rad\] of the cap over which the phase function is averaged for the direction
@@ -438,7 +506,7 @@ pub(super) fn cap_grid_angle_rad(i: usize) -> f64 {
 }
 
 impl Response {
-    fn new(phase: &Phase) -> Self {
+    fn new(phase: &Phase, albedo: f64) -> Self {
         let averaged = cap_averaged(phase, std::f64::consts::PI);
         let value = |mu: f64| {
             let x = mu.clamp(-1.0, 1.0).acos() / std::f64::consts::PI * (CAP_GRID - 1) as f64;
@@ -446,68 +514,74 @@ impl Response {
             let f = x - i as f64;
             averaged[i] + f * (averaged[i + 1] - averaged[i])
         };
-        let mut p = vec![0.0; GAMMA_NODES * DELTA_NODES * CHI_NODES];
-        let mut cos = vec![0.0; GAMMA_NODES * DELTA_NODES * CHI_NODES];
-        let mut cap = vec![3u8; GAMMA_NODES * DELTA_NODES * CHI_NODES];
+        let mut rows = vec![0.0; BINS * PER_AZIMUTH];
         for g in 0..GAMMA_NODES {
             let gamma = std::f64::consts::PI * g as f64 / (GAMMA_NODES - 1) as f64;
             for d in 0..DELTA_NODES {
                 let delta = std::f64::consts::PI * d as f64 / (DELTA_NODES - 1) as f64;
+                let row = &mut rows[(g * DELTA_NODES + d) * PER_AZIMUTH..][..PER_AZIMUTH];
                 for k in 0..CHI_NODES {
                     let chi = chi_node_rad(k);
                     let mu =
                         (gamma.cos() * chi.cos() + gamma.sin() * chi.sin() * delta.cos()).clamp(-1.0, 1.0);
-                    let at = (g * DELTA_NODES + d) * CHI_NODES + k;
-                    p[at] = value(mu);
-                    cos[at] = (-mu).max(0.0);
-                    cap[at] = SHADOW_CAPS_RAD.iter().position(|&c| mu.acos() < c).unwrap_or(3) as u8;
+                    let e = albedo * value(mu);
+                    row[k] = e;
+                    row[CHI_NODES + k] = (-mu).max(0.0);
+                    let first_cap = SHADOW_CAPS_RAD.iter().position(|&c| mu.acos() < c).unwrap_or(3);
+                    for c in first_cap..3 {
+                        row[2 * CHI_NODES + 3 * k + c] = e;
+                    }
                 }
             }
         }
-        Response { p, cos, cap }
+        let halfway = |nodes: usize| -> Vec<f64> {
+            (0..nodes - 1)
+                .map(|i| (std::f64::consts::PI * (i as f64 + 0.5) / (nodes - 1) as f64).cos())
+                .collect()
+        };
+        Response { rows, gamma_edges: halfway(GAMMA_NODES), delta_edges: halfway(DELTA_NODES) }
     }
 
-    /// Adds `we · p` and `wp · cos` for a collision at `(γ, φ)` to every direction node, and
-    /// `we · p` to the shadow caps that hold the scattering angle.
-    ///
-    /// `φ` is folded into `[0, π]` ([`local_angles`]): the collision stands for itself and its
-    /// mirror image in the plane of `r̂` and the beam's axis, each with half the weight, and a
-    /// node at azimuth `φ_m` sees the two at `|φ − φ_m|` and `φ + φ_m`. (Counting the folded
-    /// collision whole at `|φ − φ_m|` gave every node off that plane the light scattered
-    /// towards it by small angles twice and its mirror's not at all: in light the same from
-    /// every direction, those nodes' shadow caps read up to twice the radiance in Petzold's
-    /// water.)
+    /// The bin of a collision whose direction makes `γ` with `r̂` and lies at azimuth `φ`
+    /// about it (folded into `[0, π]`), from their cosines ([`local_angles`]): the nearest node
+    /// of each.
     #[inline]
-    fn tally(
-        &self,
-        cos_gamma: f64,
-        phi: f64,
-        (we, wp): (f64, f64),
-        emission: &mut [f64],
-        planar: &mut [f64],
-        shadow: &mut [f64],
-    ) {
-        let g = (cos_gamma.clamp(-1.0, 1.0).acos() / std::f64::consts::PI * (GAMMA_NODES - 1) as f64).round()
-            as usize;
-        let (we, wp) = (0.5 * we, 0.5 * wp);
-        let delta_index =
-            |delta: f64| (delta / std::f64::consts::PI * (DELTA_NODES - 1) as f64).round() as usize;
-        for m in 0..PHI_NODES {
-            let node = phi_node_rad(m);
-            let near = delta_index((phi - node).abs());
-            // φ + φ_m, as an angle between azimuths (at most π).
-            let sum = phi + node;
-            let far = delta_index(if sum > std::f64::consts::PI { std::f64::consts::TAU - sum } else { sum });
-            for d in [near, far] {
-                let at = (g * DELTA_NODES + d) * CHI_NODES;
-                for k in 0..CHI_NODES {
-                    let n = k * PHI_NODES + m;
-                    let e = we * self.p[at + k];
-                    emission[n] += e;
-                    planar[n] += wp * self.cos[at + k];
-                    for c in self.cap[at + k] as usize..3 {
-                        shadow[3 * n + c] += e;
-                    }
+    fn bin(&self, cos_gamma: f64, cos_phi: f64) -> usize {
+        let g = self.gamma_edges.partition_point(|&e| e >= cos_gamma);
+        g * DELTA_NODES + self.delta_edges.partition_point(|&e| e >= cos_phi)
+    }
+
+    /// Adds a cell's binned collision weights `bins` ([`BINS`]) to every direction node:
+    /// `out[m · PER_AZIMUTH + x]` for azimuth node `m` and the response `x` of [`Response::rows`].
+    ///
+    /// `φ` was folded into `[0, π]`: a collision stands for itself and its mirror image in the
+    /// plane of `r̂` and the beam's axis, each with half the weight, and a node at azimuth `φ_m`
+    /// sees the two at `|φ − φ_m|` and `φ + φ_m` (as an angle between azimuths, at most π).
+    /// (Counting the folded collision whole at `|φ − φ_m|` gave every node off that plane the
+    /// light scattered towards it by small angles twice and its mirror's not at all: in light
+    /// the same from every direction, those nodes' shadow caps read up to twice the radiance
+    /// in Petzold's water.)
+    fn expand(&self, bins: &[f32], out: &mut [f64]) {
+        let last = DELTA_NODES - 1;
+        for g in 0..GAMMA_NODES {
+            let row = &bins[g * DELTA_NODES..][..DELTA_NODES];
+            if row.iter().all(|&v| v == 0.0) {
+                continue;
+            }
+            // The row's weight at each node's azimuth difference.
+            let mut at_delta = [[0.0f64; DELTA_NODES]; PHI_NODES];
+            for (d, &v) in row.iter().enumerate().filter(|(_, v)| **v != 0.0) {
+                let half = 0.5 * v as f64;
+                for (m, node) in at_delta.iter_mut().enumerate() {
+                    let s = DELTA_PER_PHI * m;
+                    node[d.abs_diff(s)] += half;
+                    node[(d + s).min(2 * last - d - s)] += half;
+                }
+            }
+            for (node, out) in at_delta.iter().zip(out.chunks_exact_mut(PER_AZIMUTH)) {
+                for (d, &w) in node.iter().enumerate().filter(|(_, w)| **w != 0.0) {
+                    let response = &self.rows[(g * DELTA_NODES + d) * PER_AZIMUTH..][..PER_AZIMUTH];
+                    out.iter_mut().zip(response).for_each(|(o, r)| *o += w * r);
                 }
             }
         }
@@ -531,7 +605,11 @@ fn trace_photon(
     let mut dir = [0.0, 0.0, 1.0];
     if alpha_rad > 0.0 {
         let cos = 1.0 - rng.random::<f64>() * (1.0 - alpha_rad.cos());
-        dir = turn(dir, cos.clamp(-1.0, 1.0).acos(), std::f64::consts::TAU * rng.random::<f64>());
+        dir = turn(
+            dir,
+            cos.clamp(-1.0, 1.0).acos().sin_cos(),
+            (std::f64::consts::TAU * rng.random::<f64>()).sin_cos(),
+        );
     }
     let mut w = 1.0;
     let mut first = true;
@@ -557,14 +635,17 @@ fn trace_photon(
             }
             w *= 10.0;
         }
-        dir = turn(dir, sampler.sample(rng.random()), std::f64::consts::TAU * rng.random::<f64>());
+        dir = turn(
+            dir,
+            sampler.sample(rng.random()).sin_cos(),
+            (std::f64::consts::TAU * rng.random::<f64>()).sin_cos(),
+        );
     }
 }
 
-/// `dir` turned by the polar angle `theta` at azimuth `phi` about itself.
-fn turn(dir: [f64; 3], theta: f64, phi: f64) -> [f64; 3] {
-    let (st, ct) = theta.sin_cos();
-    let (sp, cp) = phi.sin_cos();
+/// `dir` turned by the polar angle `θ` at azimuth `φ` about itself, each given as
+/// `(sin, cos)`.
+fn turn(dir: [f64; 3], (st, ct): (f64, f64), (sp, cp): (f64, f64)) -> [f64; 3] {
     let [x, y, z] = dir;
     if z.abs() > 0.999_999 {
         let s = z.signum();
@@ -686,10 +767,11 @@ mod tests {
         // 0.91 for Petzold's turbid harbour, green::cap_averaged), the same at every node, and
         // the emission scattered by less than a cap's angle is that cap's F̄, so E_k / F̄_k = 1:
         // the shadow reads the radiance. Directions on a grid uniform in cos γ and in φ over
-        // [0, π], the folded azimuth of `local_angles`. (With the folded collision counted whole
-        // at |φ − φ_m|, the nodes off the plane φ = 0, π got up to twice the light.) The caps'
-        // edges fall on the table's 1° × 5° grid of (γ, Δφ), coarse for the 10° cap at nodes far
-        // from r̂ (there it reads 0.87 in Henyey-Greenstein 0.8 water); the others within 3.5 %.
+        // [0, π], the folded azimuth of `local_angles`, binned and expanded as a build does.
+        // (With the folded collision counted whole at |φ − φ_m|, the nodes off the plane
+        // φ = 0, π got up to twice the light.) The caps' edges fall on the table's 1° × 5° grid
+        // of (γ, Δφ), coarse for the 10° cap at nodes far from r̂ (there it reads 0.87 in
+        // Henyey-Greenstein 0.8 water); the others within 3.5 %.
         for (phase, whole) in [
             (
                 Phase::Tabulated(uwllf_optics::Tabulated::petzold(uwllf_optics::PetzoldWater::TurbidHarbor)),
@@ -697,27 +779,64 @@ mod tests {
             ),
             (hg(0.8), 1.0),
         ] {
-            let response = Response::new(&phase);
+            let response = Response::new(&phase, 1.0);
             let share = ForwardShare::new(&phase);
             let (rows, columns) = (720, 360);
             let w = 2.0 * std::f64::consts::TAU / (rows * columns) as f64;
-            let (mut emission, mut planar, mut shadow) =
-                (vec![0.0; DIRECTIONS], vec![0.0; DIRECTIONS], vec![0.0; 3 * DIRECTIONS]);
+            let mut bins = vec![0.0f32; BINS];
             for i in 0..rows {
                 let cos_gamma = -1.0 + 2.0 * (i as f64 + 0.5) / rows as f64;
                 for j in 0..columns {
                     let phi = std::f64::consts::PI * (j as f64 + 0.5) / columns as f64;
-                    response.tally(cos_gamma, phi, (w, 0.0), &mut emission, &mut planar, &mut shadow);
+                    bins[response.bin(cos_gamma, phi.cos())] += w as f32;
                 }
             }
-            for n in 0..DIRECTIONS {
-                assert!((emission[n] / whole - 1.0).abs() < 0.02, "{phase:?}, node {n}: {}", emission[n]);
-                for (k, tolerance) in [0.15, 0.035, 0.035].into_iter().enumerate() {
-                    let radiance = shadow[3 * n + k] / share.tallied_at_cap(k);
-                    assert!((radiance - 1.0).abs() < tolerance, "{phase:?}, node {n}, cap {k}: {radiance}");
+            let mut out = vec![0.0; PER_CELL];
+            response.expand(&bins, &mut out);
+            for k in 0..CHI_NODES {
+                for m in 0..PHI_NODES {
+                    let node = &out[m * PER_AZIMUTH..][..PER_AZIMUTH];
+                    let emission = node[k];
+                    assert!((emission / whole - 1.0).abs() < 0.02, "{phase:?}, node {k}, {m}: {emission}");
+                    for (c, tolerance) in [0.15, 0.035, 0.035].into_iter().enumerate() {
+                        let radiance = node[2 * CHI_NODES + 3 * k + c] / share.tallied_at_cap(c);
+                        assert!(
+                            (radiance - 1.0).abs() < tolerance,
+                            "{phase:?}, node {k}, {m}, cap {c}: {radiance}"
+                        );
+                    }
                 }
             }
         }
+    }
+
+    #[test]
+    fn a_bin_is_the_nearest_node_in_each_angle() {
+        // The search among halfway cosines against rounding the angles themselves.
+        let response = Response::new(&hg(0.8), 1.0);
+        for i in 0..2000 {
+            let gamma = std::f64::consts::PI * (i as f64 + 0.37) / 2000.0;
+            let phi = std::f64::consts::PI * ((i * 7919) % 2000) as f64 / 2000.0 + 1e-4;
+            let g = (gamma / std::f64::consts::PI * (GAMMA_NODES - 1) as f64).round() as usize;
+            let d = (phi.min(std::f64::consts::PI) / std::f64::consts::PI * (DELTA_NODES - 1) as f64).round()
+                as usize;
+            assert_eq!(response.bin(gamma.cos(), phi.cos()), g * DELTA_NODES + d, "γ {gamma}, φ {phi}");
+        }
+    }
+
+    #[test]
+    fn collisions_held_and_added_by_block_are_their_sums() {
+        let mut bins = CellBins::new();
+        let cells = TAU_CELLS * PSI_CELLS * BINS;
+        let mut expected = vec![0.0f32; cells];
+        // More than PENDING, so a flush falls in the middle.
+        for n in 0..PENDING + 12_345 {
+            let i = (n * 2_654_435_761) % cells;
+            let w = 1.0 / (1 + n % 7) as f32;
+            bins.add(i, w);
+            expected[i] += w;
+        }
+        assert_eq!(bins.into_sums(), expected);
     }
 
     /// Net outward flux of the scattered light through the sphere through the middle of radial

@@ -60,7 +60,7 @@ impl PlaneCrossings {
             }
             let f = (tau - from[2]) / (to[2] - from[2]);
             let (x, y) = (from[0] + f * (to[0] - from[0]), from[1] + f * (to[1] - from[1]));
-            self.weights[k * PER_PLANE + u_bin(x.hypot(y) / tau)] += w;
+            self.weights[k * PER_PLANE + u_bin((x * x + y * y).sqrt() / tau)] += w;
         }
     }
 
@@ -248,20 +248,10 @@ fn u_edge(i: usize) -> f64 {
 
 /// The bin of `u`: the first whose upper edge is above it (the last for all past [`U_MAX`]).
 fn u_bin(u: f64) -> usize {
-    if u < U_MIN {
-        return 0;
-    }
     if u >= U_MAX {
         return PER_PLANE - 1;
     }
-    let mut i = (1 + ((u / U_MIN).ln() / u_log_step()) as usize).min(U_BINS);
-    while i > 0 && u_edge(i - 1) > u {
-        i -= 1;
-    }
-    while i < U_BINS && u_edge(i) <= u {
-        i += 1;
-    }
-    i
+    GRID.u_edges.partition_point(|&e| e <= u)
 }
 
 #[cfg(test)]
