@@ -164,15 +164,18 @@ fn a_range_is_met_in_every_sampled_water() {
     assert!(html.contains("binds"));
 }
 
-/// The multiple-scattering model's contrast at 1.2 m is not monotonic in c (measured with
-/// `uwllf model --range-m 1.2`, the paper's source: C = 1.196, 1.170, 1.198 at c = 2.0, 2.1,
-/// 2.2 /m), so over c = [2.0, 2.2] /m the centre binds, not an end of c.
+/// The centre of a range is a water of its own, and binds when its slack is the least: its
+/// contrast is `uwllf model`'s in the centre's water, and the binding water is the one of least
+/// contrast margin of all three, the centre included. (Until 2026-12-25 this test had the centre
+/// bind over c = [2.0, 2.2] /m at 1.2 m, where the model's contrast read 1.196, 1.170, 1.198:
+/// the pencil table's noise, gone with its four times quieter table; the model's contrast is
+/// now monotonic in c there, docs/multiple-scattering.md §6.)
 #[test]
-fn the_binding_water_need_not_be_an_end_of_c() {
+fn the_centre_of_a_range_is_a_water_of_its_own() {
     let dir = TempDir::new().unwrap();
+    let petzold = "{ kind = \"petzold\", water = \"turbid-harbor\" }";
     let text =
-        with_water("[2.0, 2.2]", "0.8328767123287671", "{ kind = \"petzold\", water = \"turbid-harbor\" }")
-            .replace("range_m = 5.10", "range_m = 1.2");
+        with_water("[2.0, 2.2]", "0.8328767123287671", petzold).replace("range_m = 5.10", "range_m = 1.2");
     fs::write(dir.path().join("near.toml"), text).unwrap();
     let args = [
         "design",
@@ -194,10 +197,18 @@ fn the_binding_water_need_not_be_an_end_of_c() {
     ];
     let j = json(&uwllf(dir.path(), &args));
     let samples = j["water"]["samples"].as_array().unwrap();
+    let centre = samples.iter().find(|s| s["centre"] == true).expect("the centre is sampled");
+    assert_eq!(centre["c_per_m"], 2.1, "{samples:?}");
+    let centre_water =
+        with_water("2.1", "0.8328767123287671", petzold).replace("range_m = 5.10", "range_m = 1.2");
+    fs::write(dir.path().join("centre.toml"), centre_water).unwrap();
+    let model = json(&uwllf(dir.path(), &["model", "centre.toml", "-q", "--format", "json"]));
+    let (by_design, by_model) = (centre["contrast"].as_f64().unwrap(), model["contrast"].as_f64().unwrap());
+    assert!((by_design / by_model - 1.0).abs() < 1e-9, "{by_design} vs {by_model}");
+    // Contrast binds (energy is ×100 over): the least contrast margin of the three waters.
+    let margin = |s: &serde_json::Value| s["contrast_margin"].as_f64().unwrap();
     let binding = &samples[j["water"]["binding"].as_u64().unwrap() as usize];
-    assert_eq!(binding["c_per_m"], 2.1, "{samples:?}");
-    assert_eq!(binding["centre"], true);
-    // Contrast binds (energy is ×100 over), and the summary's contrast margin is the centre's.
+    assert!(samples.iter().all(|s| margin(s) >= margin(binding)), "{samples:?}");
     assert_eq!(j["contrast_margin"], binding["contrast_margin"]);
 }
 

@@ -114,7 +114,7 @@ pub enum Provenance {
 
 impl PencilField {
     /// The table of `water` (its albedo and phase function): from this process's memory, else
-    /// from the disk cache ([`cache_dir`]), else built (about a second on two cores) and
+    /// from the disk cache ([`cache_dir`]), else built (some seconds on two cores) and
     /// cached. A cache file that is truncated, corrupt or of another version is rebuilt.
     pub fn for_water(water: &Water) -> (Arc<PencilField>, Provenance) {
         type Cache = Mutex<Vec<(String, Arc<PencilField>)>>;
@@ -467,10 +467,11 @@ const NODE_CAP_RAD: f64 = std::f64::consts::PI / (2.0 * (CHI_NODES - 1) as f64);
 /// The average samples the function in rings of equal area and so misses most of a forward peak
 /// steep within the cap's first two degrees: it holds 0.910 of Petzold's turbid harbour's
 /// scattering over the sphere (Henyey–Greenstein 0.95: 0.9999). Averaging against the water's
-/// cumulative share instead (which holds all of it) raised the suite's background about 10 %
-/// above the Monte Carlo's: the background within 10 % at 48 instead of 91 of 134 points, all
-/// quantities at 47 % instead of 58 % (docs/multiple-scattering.md §5). The excess it would
-/// uncover lies elsewhere and is not found, so the table keeps this average until it is.
+/// cumulative share instead (which holds all of it) raised the suite's background 5–10 % above
+/// the Monte Carlo's; with the table of 1.2e6 photons 475 of 730 points within 10 % against
+/// this average's 518, the background a median 1.06 of the Monte Carlo's against 0.97
+/// (docs/multiple-scattering.md §6). The excess it would uncover lies elsewhere and is not
+/// found, so the table keeps this average until it is.
 ///
 /// The grid's points from 0 to one step beyond `up_to_rad` (the whole grid for π).
 pub(super) fn cap_averaged(phase: &Phase, up_to_rad: f64) -> Vec<f64> {
