@@ -811,6 +811,80 @@ mod tests {
         }
     }
 
+    /// The light scattered twice from a pencil, towards direction `(χ, φ)` of the local frame,
+    /// averaged over cell `(i, j)`: `ω₀² ∫ e^{−z} p(θ₁) p̃(θ₂) e^{−d} / d² dz` over the pencil's
+    /// points `Q = (0, 0, z)`, `d = |P − Q|`, `θ₁` the turn at `Q` from `+z` towards `P`, `θ₂`
+    /// the turn at `P` towards the direction (`p̃` the cap-averaged function the table tallies).
+    fn twice_scattered(f: &PencilField, phase: &Phase, i: usize, j: usize, chi: f64, phi: f64) -> f64 {
+        let averaged = cap_averaged(phase, std::f64::consts::PI);
+        let p_cap = |mu: f64| {
+            let x = mu.clamp(-1.0, 1.0).acos() / std::f64::consts::PI * (CAP_GRID - 1) as f64;
+            let i = (x as usize).min(CAP_GRID - 2);
+            averaged[i] + (x - i as f64) * (averaged[i + 1] - averaged[i])
+        };
+        let albedo = f.albedo();
+        let (t0, t1) = (f.tau_edges()[i], f.tau_edges()[i + 1]);
+        let (p0, p1) = (f.psi_edges()[j], f.psi_edges()[j + 1]);
+        let n = 12;
+        let (mut sum, mut weight) = (0.0, 0.0);
+        for a in 0..n {
+            let tau = t0 + (t1 - t0) * (a as f64 + 0.5) / n as f64;
+            for b in 0..n {
+                let psi = p0 + (p1 - p0) * (b as f64 + 0.5) / n as f64;
+                let w = tau * tau * psi.sin();
+                let pos = [tau * psi.sin(), 0.0, tau * psi.cos()];
+                let r = [psi.sin(), 0.0, psi.cos()];
+                // e2: +z made perpendicular to r̂; e3 = r̂ × e2 (local_angles' frame).
+                let e2 = [-psi.cos() * psi.sin(), 0.0, 1.0 - psi.cos() * psi.cos()];
+                let e2n = (e2[0] * e2[0] + e2[2] * e2[2]).sqrt();
+                let e2 = [e2[0] / e2n, 0.0, e2[2] / e2n];
+                let e3 =
+                    [r[1] * e2[2] - r[2] * e2[1], r[2] * e2[0] - r[0] * e2[2], r[0] * e2[1] - r[1] * e2[0]];
+                let o: [f64; 3] = std::array::from_fn(|k| {
+                    chi.cos() * r[k] + chi.sin() * (phi.cos() * e2[k] + phi.sin() * e3[k])
+                });
+                let steps = 30_000;
+                let dz = MAX_OPTICAL_DISTANCE / steps as f64;
+                let mut line = 0.0;
+                for s in 0..steps {
+                    let z = (s as f64 + 0.5) * dz;
+                    let u = [pos[0], pos[1], pos[2] - z];
+                    let d = (u[0] * u[0] + u[1] * u[1] + u[2] * u[2]).sqrt();
+                    if z + d >= MAX_OPTICAL_DISTANCE {
+                        continue;
+                    }
+                    let cos1 = u[2] / d;
+                    let cos2 = (u[0] * o[0] + u[1] * o[1] + u[2] * o[2]) / d;
+                    line += (-z - d).exp() * phase.value(cos1) * p_cap(cos2) / (d * d) * dz;
+                }
+                sum += w * albedo * albedo * line;
+                weight += w;
+            }
+        }
+        sum / weight
+    }
+
+    #[test]
+    fn at_low_albedo_the_table_is_the_light_scattered_twice() {
+        // X-Val: with ω₀ = 0.002 the light scattered three times or more is a fraction of a
+        // percent of the twice scattered, so the table's emission is the semi-analytic double
+        // scattering of `twice_scattered` (Henyey-Greenstein 0.8; 0.986-1.029 of it at these
+        // cells and nodes with 1.2e7 photons, 2026-12-25; at ω₀ = 0.02 the table is 4-13 % above
+        // it from τ = 2 to 4.7, the third order that reaches beside the beam by two turns).
+        let phase = hg(0.8);
+        let f = PencilField::build_with(0.002, &phase, 12_000_000);
+        for (i, j) in [(36, 14), (36, 26), (38, 20), (40, 14), (40, 20), (42, 20)] {
+            for (k, m) in [(4, 0), (10, 3)] {
+                let table = f.emission(i, j)[k * PHI_NODES + m];
+                let exact = twice_scattered(&f, &phase, i, j, chi_node_rad(k), phi_node_rad(m));
+                assert!(
+                    (table / exact - 1.0).abs() < 0.05,
+                    "cell ({i}, {j}), node ({k}, {m}): table {table:e} against {exact:e}"
+                );
+            }
+        }
+    }
+
     #[test]
     fn a_bin_is_the_nearest_node_in_each_angle() {
         // The search among halfway cosines against rounding the angles themselves.

@@ -29,7 +29,8 @@ use super::green::{
     CHI_NODES, PHI_NODES, PencilField, SHADOW_CAPS_RAD, TAU_CELLS, chi_node_rad, phi_node_rad,
 };
 
-/// Sub-angles per pencil cell in the sum over the cone.
+/// Sub-angles per pencil cell in the sum over the cone, over the part of the cell that the
+/// cone reaches.
 const SUBSTEPS: usize = 8;
 /// Extra angles about the cone's edge in the lamp's table, over `[0, 2α]`.
 const EDGE_NODES: usize = 12;
@@ -128,21 +129,41 @@ impl LampField {
     fn weights(&self, j: usize) -> &[(usize, CellWeight)] {
         self.weights[j].get_or_init(|| {
             let (psi, alpha) = (self.psi_rad[j], self.alpha);
+            // About the point's direction, the circles of angle ψ' below `α − ψ` lie wholly in
+            // the cone and those between `|ψ − α|` and `ψ + α` partly; elsewhere none of the
+            // cone. The partial band is integrated over `ψ' = mid + half · sin t`, uniform in
+            // `t`: the share falls to 0 (or rises to 1) as a square root at the band's ends,
+            // which the substitution makes smooth, and the substeps cover the band and not the
+            // whole cell, however narrow the cone (docs/multiple-scattering.md §3).
+            let whole_below = (alpha - psi).max(0.0);
+            let (band_lo, band_hi) = ((psi - alpha).abs(), (psi + alpha).min(std::f64::consts::PI));
+            let (mid, half) = (0.5 * (band_lo + band_hi), 0.5 * (band_hi - band_lo));
+            let t_of = |x: f64| ((x - mid) / half).clamp(-1.0, 1.0).asin();
             self.pencil
                 .psi_edges()
                 .windows(2)
                 .enumerate()
                 .filter_map(|(j, cell)| {
-                    let h = (cell[1] - cell[0]) / SUBSTEPS as f64;
-                    let (mut full, mut map, mut partial) = (0.0, [[0.0; PHI_NODES]; PHI_NODES], false);
-                    for s in 0..SUBSTEPS {
-                        let p = cell[0] + (s as f64 + 0.5) * h;
-                        let share = cap_share(p, psi, alpha);
-                        if share >= 1.0 {
-                            full += p.sin() * h;
-                        } else if share > 0.0 {
-                            add_arc(&mut map, p.sin() * h, std::f64::consts::PI * share);
-                            partial = true;
+                    let mut full = match (cell[0], cell[1].min(whole_below)) {
+                        (lo, hi) if hi > lo => lo.cos() - hi.cos(),
+                        _ => 0.0,
+                    };
+                    let (mut map, mut partial) = ([[0.0; PHI_NODES]; PHI_NODES], false);
+                    let (lo, hi) = (cell[0].max(band_lo), cell[1].min(band_hi));
+                    if hi > lo && half > 0.0 {
+                        let (t0, t1) = (t_of(lo), t_of(hi));
+                        let dt = (t1 - t0) / SUBSTEPS as f64;
+                        for s in 0..SUBSTEPS {
+                            let t = t0 + (s as f64 + 0.5) * dt;
+                            let p = mid + half * t.sin();
+                            let w = p.sin() * half * t.cos() * dt;
+                            let share = cap_share(p, psi, alpha);
+                            if share >= 1.0 {
+                                full += w;
+                            } else if share > 0.0 {
+                                add_arc(&mut map, w, std::f64::consts::PI * share);
+                                partial = true;
+                            }
                         }
                     }
                     match (partial, full > 0.0) {
@@ -421,7 +442,44 @@ mod tests {
     use uwllf_optics::{Cone, UnitVec3, Vec3};
 
     use super::super::green::PencilField;
-    use super::{LampField, bracket, bracket_geometric, cap_share};
+    use super::{CellWeight, LampField, PHI_NODES, bracket, bracket_geometric, cap_share};
+
+    #[test]
+    fn the_cones_weights_hold_its_solid_angle_however_narrow() {
+        // X-Val: at every angle of the lamp's table, the weights on the pencil's cells sum to the
+        // cone's solid angle 2π(1 − cos α), for cones far narrower than a pencil cell (a
+        // midpoint rule over each cell's eighths gave 0 or up to 1.27 of it for α = 0.01 rad
+        // at ψ near 90°).
+        let phase = uwllf_optics::Phase::HenyeyGreenstein(uwllf_optics::HenyeyGreenstein::new(0.8).unwrap());
+        let pencil = Arc::new(PencilField::build_with(0.0, &phase, 10_000));
+        for divergence in [0.002, 0.02, 0.05, 0.14, 0.6, 2.0] {
+            let cone = Cone::new(Vec3::ZERO, UnitVec3::new("axis", Vec3::Z).unwrap(), divergence);
+            let lamp = LampField::new(cone, divergence, 1.0, &pencil);
+            let solid_angle = std::f64::consts::TAU * (1.0 - (0.5 * divergence as f64).cos());
+            for j in 0..lamp.psi_rad.len() {
+                let psi = lamp.psi_rad[j];
+                if psi > std::f64::consts::PI - 0.5 * divergence {
+                    continue;
+                }
+                let total: f64 = lamp
+                    .weights(j)
+                    .iter()
+                    .map(|(_, w)| match w {
+                        CellWeight::Circle(full) => std::f64::consts::TAU * full,
+                        CellWeight::Arc(entries) => {
+                            entries.iter().map(|&(_, _, v)| v).sum::<f64>() / PHI_NODES as f64
+                        }
+                    })
+                    .sum();
+                {
+                    assert!(
+                        (total / solid_angle - 1.0).abs() < 5e-3,
+                        "divergence {divergence}, ψ {psi}: {total} against {solid_angle}"
+                    );
+                }
+            }
+        }
+    }
 
     #[test]
     fn the_indexed_angle_bracket_agrees_with_the_search() {
