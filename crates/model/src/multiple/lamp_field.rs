@@ -455,7 +455,7 @@ mod tests {
         for divergence in [0.002, 0.02, 0.05, 0.14, 0.6, 2.0] {
             let cone = Cone::new(Vec3::ZERO, UnitVec3::new("axis", Vec3::Z).unwrap(), divergence);
             let lamp = LampField::new(cone, divergence, 1.0, &pencil);
-            let solid_angle = std::f64::consts::TAU * (1.0 - (0.5 * divergence as f64).cos());
+            let solid_angle = std::f64::consts::TAU * (1.0 - (0.5 * divergence).cos());
             for j in 0..lamp.psi_rad.len() {
                 let psi = lamp.psi_rad[j];
                 if psi > std::f64::consts::PI - 0.5 * divergence {
