@@ -64,7 +64,13 @@ impl AngleSampler {
         // The binary search over the whole CDF, within the draw's bucket only.
         let b = ((u * GUIDE_BUCKETS as f64) as usize).min(GUIDE_BUCKETS - 1);
         let (lo, hi) = (self.guide[b], self.guide[b + 1]);
-        let i = (lo + self.cdf[lo..hi].partition_point(|&c| c < target)).clamp(1, self.cdf.len() - 1);
+        self.angle_within(lo + self.cdf[lo..hi].partition_point(|&c| c < target), target)
+    }
+
+    /// The angle \[rad\] where the CDF reaches `target`, from `i`, the first index whose CDF
+    /// does: linear between the angles about it.
+    fn angle_within(&self, i: usize, target: f64) -> f64 {
+        let i = i.clamp(1, self.cdf.len() - 1);
         let (c0, c1) = (self.cdf[i - 1], self.cdf[i]);
         let t = if c1 > c0 { (target - c0) / (c1 - c0) } else { 0.0 };
         self.angles_rad[i - 1] + t * (self.angles_rad[i] - self.angles_rad[i - 1])
@@ -87,10 +93,7 @@ mod tests {
             let s = AngleSampler::new(&phase, std::f64::consts::PI);
             let whole = |u: f64| {
                 let target = u * s.cdf[s.cdf.len() - 1];
-                let i = s.cdf.partition_point(|&c| c < target).clamp(1, s.cdf.len() - 1);
-                let (c0, c1) = (s.cdf[i - 1], s.cdf[i]);
-                let t = if c1 > c0 { (target - c0) / (c1 - c0) } else { 0.0 };
-                s.angles_rad[i - 1] + t * (s.angles_rad[i] - s.angles_rad[i - 1])
+                s.angle_within(s.cdf.partition_point(|&c| c < target), target)
             };
             let quantiles =
                 (0..20_000).map(|i| i as f64 / 20_000.0).chain((1..GUIDE_BUCKETS).flat_map(|b| {

@@ -501,6 +501,14 @@ pub(super) fn cap_averaged(phase: &Phase, up_to_rad: f64) -> Vec<f64> {
 
 const CAP_GRID: usize = 721;
 
+/// The whole grid of [`cap_averaged`] read at the cosine `mu` of the scattering angle,
+/// linearly in the angle.
+fn cap_averaged_at(averaged: &[f64], mu: f64) -> f64 {
+    let x = mu.clamp(-1.0, 1.0).acos() / std::f64::consts::PI * (CAP_GRID - 1) as f64;
+    let i = (x as usize).min(CAP_GRID - 2);
+    averaged[i] + (x - i as f64) * (averaged[i + 1] - averaged[i])
+}
+
 /// The angle \[rad\] of point `i` of [`cap_averaged`]'s grid.
 pub(super) fn cap_grid_angle_rad(i: usize) -> f64 {
     std::f64::consts::PI * i as f64 / (CAP_GRID - 1) as f64
@@ -509,12 +517,7 @@ pub(super) fn cap_grid_angle_rad(i: usize) -> f64 {
 impl Response {
     fn new(phase: &Phase, albedo: f64) -> Self {
         let averaged = cap_averaged(phase, std::f64::consts::PI);
-        let value = |mu: f64| {
-            let x = mu.clamp(-1.0, 1.0).acos() / std::f64::consts::PI * (CAP_GRID - 1) as f64;
-            let i = (x as usize).min(CAP_GRID - 2);
-            let f = x - i as f64;
-            averaged[i] + f * (averaged[i + 1] - averaged[i])
-        };
+        let value = |mu: f64| cap_averaged_at(&averaged, mu);
         let mut rows = vec![0.0; BINS * PER_AZIMUTH];
         for g in 0..GAMMA_NODES {
             let gamma = std::f64::consts::PI * g as f64 / (GAMMA_NODES - 1) as f64;
@@ -817,11 +820,7 @@ mod tests {
     /// the turn at `P` towards the direction (`p̃` the cap-averaged function the table tallies).
     fn twice_scattered(f: &PencilField, phase: &Phase, i: usize, j: usize, chi: f64, phi: f64) -> f64 {
         let averaged = cap_averaged(phase, std::f64::consts::PI);
-        let p_cap = |mu: f64| {
-            let x = mu.clamp(-1.0, 1.0).acos() / std::f64::consts::PI * (CAP_GRID - 1) as f64;
-            let i = (x as usize).min(CAP_GRID - 2);
-            averaged[i] + (x - i as f64) * (averaged[i + 1] - averaged[i])
-        };
+        let p_cap = |mu: f64| cap_averaged_at(&averaged, mu);
         let albedo = f.albedo();
         let (t0, t1) = (f.tau_edges()[i], f.tau_edges()[i + 1]);
         let (p0, p1) = (f.psi_edges()[j], f.psi_edges()[j + 1]);

@@ -471,12 +471,10 @@ mod tests {
                         }
                     })
                     .sum();
-                {
-                    assert!(
-                        (total / solid_angle - 1.0).abs() < 5e-3,
-                        "divergence {divergence}, ψ {psi}: {total} against {solid_angle}"
-                    );
-                }
+                assert!(
+                    (total / solid_angle - 1.0).abs() < 5e-3,
+                    "divergence {divergence}, ψ {psi}: {total} against {solid_angle}"
+                );
             }
         }
     }
