@@ -315,41 +315,29 @@ impl Model {
         match self.options.scattering {
             Scattering::Multiple => {
                 self.clear_of_sources(p, p.length()).ok()?;
-                Some(self.face_irradiance(p, -p.normalize_or_zero(), 0.0).1)
+                Some(self.face_irradiance(p, -p.normalize_or_zero()))
             }
             Scattering::Duntley => self.source_irradiance(p).ok(),
         }
     }
 
     /// Under the multiple-scattering model, the irradiance per level at `q` on a face towards
-    /// `facing` (a unit vector into the water it faces): (the unscattered beams by the cosine of
-    /// their incidence, that plus the lamps' scattered light); nothing from a source `q` is at.
-    #[inline]
-    ///
-    /// `half_width_m` \[m\]: the unscattered cones are averaged over a patch of the face that
-    /// wide either way ([`Beam::unscattered_over`]); 0 for the point.
-    fn face_irradiance(&self, q: Vec3, facing: Vec3, half_width_m: f64) -> (PerLevel, PerLevel) {
-        let (mut core, mut all) = (PerLevel::ZERO, PerLevel::ZERO);
+    /// `facing` (a unit vector into the water it faces): the unscattered beams by the cosine of
+    /// their incidence plus the lamps' scattered light; nothing from a source `q` is at.
+    fn face_irradiance(&self, q: Vec3, facing: Vec3) -> PerLevel {
+        let mut all = PerLevel::ZERO;
         for beam in &self.beams {
-            let d = q - beam.position_m;
-            let l = d.length();
-            if l < AT_SOURCE_M {
-                continue;
-            }
-            let direct = beam.unscattered_over(d, l, half_width_m / l) * (-d.dot(facing) / l).max(0.0);
-            core.add_to(beam.level, direct);
-            let scattered =
-                beam.multiple.as_ref().map_or(0.0, |m| beam.intensity_cd * m.planar_per_cd(d, l, facing));
+            let (direct, scattered) = beam_face_irradiance(beam, q, facing, 0.0, true);
             all.add_to(beam.level, direct + scattered);
         }
-        (core, all)
+        all
     }
 
     /// [`Model::surface_luminance`] under the multiple-scattering model: a target facing the
     /// camera at `p`, lit by each lamp's unscattered cone (by the cosine of its incidence) and
     /// its scattered light on the face (docs/multiple-scattering.md §3); the camera sees its
     /// centre through [`TargetReturn::luminance`], the forward-scattered light of the whole
-    /// target included (§4).
+    /// target included (§4), each lamp's light summed on its own.
     fn surface_luminance_multiple(
         &self,
         p: Vec3,
@@ -360,30 +348,38 @@ impl Model {
         let facing = -away;
         let water = &self.scene.water;
         let c = water.c_per_m();
-        // Irradiance at a point of the target's face, (unscattered, all) per level: the
-        // unscattered beams by the cosine of their incidence on a face towards the camera, plus
-        // the lamps' scattered light there; nothing from a source the point is at (the centre
-        // is checked below).
-        let irradiance = |q: Vec3, half_width_m: f64| self.face_irradiance(q, facing, half_width_m);
         self.clear_of_sources(p, r)?;
         let camera = &self.scene.camera;
         let factor = rho * camera.tau() * camera.aperture_ratio() * camera.aperture_ratio() / 4.0;
-        let (core, all) = irradiance(p, 0.0);
+        // The unscattered beams at the face's centre by the cosine of their incidence on a face
+        // towards the camera (the return below adds the lamps' scattered light).
+        let mut core = PerLevel::ZERO;
+        for beam in &self.beams {
+            core.add_to(beam.level, beam_face_irradiance(beam, p, facing, 0.0, false).0);
+        }
         let direct = core * ((-c * r).exp() * factor);
         let total = match &self.target_return {
             Some(target) => {
                 // The target's plane: e1 horizontal, e2 up for a target on the axis.
                 let e1 = Vec3::Y.cross(away).try_normalize().unwrap_or(Vec3::X);
                 let e2 = away.cross(e1);
-                // A target in the plane y = 0 with every lamp in it (placed and aimed) sees the
-                // same light above and below that plane: e2 is ±y there.
-                let mirrored = p.y == 0.0
-                    && self.beams.iter().all(|b| b.position_m.y == 0.0 && b.cone.axis.get().y == 0.0);
-                // Irradiance, not luminance: ρ/π and the camera's factor are common to all points.
-                let at = |x: f64, y: f64, half_width_m: f64| {
-                    if x == 0.0 && y == 0.0 { all } else { irradiance(p + e1 * x + e2 * y, half_width_m).1 }
+                // A target in the plane y = 0 sees the same light above and below that plane
+                // from a lamp in it (placed and aimed): e2 is ±y there.
+                let mirrored = |k: usize| {
+                    let b = &self.beams[k];
+                    p.y == 0.0 && b.position_m.y == 0.0 && b.cone.axis.get().y == 0.0
                 };
-                target.luminance(r, mirrored, at) * factor
+                // Irradiance, not luminance: ρ/π and the camera's factor are common to all points.
+                let at = |k: usize, x: f64, y: f64, half_width_m: f64, scattered: bool| {
+                    let beam = &self.beams[k];
+                    let (direct, scattered) =
+                        beam_face_irradiance(beam, p + e1 * x + e2 * y, facing, half_width_m, scattered);
+                    let (mut d, mut s) = (PerLevel::ZERO, PerLevel::ZERO);
+                    d.add_to(beam.level, direct);
+                    s.add_to(beam.level, scattered);
+                    (d, s)
+                };
+                target.luminance(r, self.beams.len(), mirrored, at) * factor
             }
             None => direct,
         };
@@ -696,4 +692,28 @@ impl Model {
             warnings,
         })
     }
+}
+/// One lamp's irradiance \[lx\] at `q` on a face towards `facing` (a unit vector into the water
+/// it faces), (its unscattered cone by the cosine of its incidence, averaged over a patch
+/// `half_width_m` \[m\] wide either way ([`Beam::unscattered_over`]; 0 for the point), its
+/// scattered light there when `scattered` and the model has it); nothing from a lamp `q` is at.
+#[inline]
+fn beam_face_irradiance(
+    beam: &Beam,
+    q: Vec3,
+    facing: Vec3,
+    half_width_m: f64,
+    scattered: bool,
+) -> (f64, f64) {
+    let d = q - beam.position_m;
+    let l = d.length();
+    if l < AT_SOURCE_M {
+        return (0.0, 0.0);
+    }
+    let direct = beam.unscattered_over(d, l, half_width_m / l) * (-d.dot(facing) / l).max(0.0);
+    let scattered = match &beam.multiple {
+        Some(m) if scattered => beam.intensity_cd * m.planar_per_cd(d, l, facing),
+        _ => 0.0,
+    };
+    (direct, scattered)
 }

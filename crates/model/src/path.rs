@@ -36,6 +36,17 @@ const DEFAULT_SHADOW_TOL: f64 = 1e-4;
 /// Simpson steps of the target's shadow (even).
 const SHADOW_STEPS: usize = 16;
 
+/// One step of the target shadow's rule ([`LineOfSight::target_shadow`]): the distance from
+/// the camera \[m\], the target's angular radius \[rad\], the share of the target's light that
+/// crosses the gap, and the rule's weight with the attenuation back to the camera.
+#[derive(Debug, Clone, Copy, Default)]
+struct Step {
+    s: f64,
+    cap: f64,
+    beyond: f64,
+    weight: f64,
+}
+
 /// The integrand and its split points along one line of sight from the camera.
 #[derive(Debug)]
 pub struct LineOfSight<'a> {
@@ -276,6 +287,27 @@ impl<'a> LineOfSight<'a> {
         let (lo, hi) = ((0.01 * radius_m).min(0.5 * r0).ln(), r0.ln());
         let n = SHADOW_STEPS;
         let h = (hi - lo) / n as f64;
+        // What the steps share between lamps: each step's gap, the target's angular radius
+        // there, the share of its light that crosses the gap, and Simpson's weight times the
+        // Jacobian and the way back to the camera.
+        let mut steps = [Step::default(); SHADOW_STEPS + 1];
+        for (i, step) in steps.iter_mut().enumerate() {
+            let gap = (lo + i as f64 * h).exp();
+            let s = r0 - gap;
+            let simpson = if i == 0 || i == n {
+                1.0
+            } else if i % 2 == 1 {
+                4.0
+            } else {
+                2.0
+            };
+            *step = Step {
+                s,
+                cap: (radius_m / gap).atan(),
+                beyond: target.beyond(gap),
+                weight: simpson * gap * (-c * s).exp(),
+            };
+        }
         let mut total = PerLevel::ZERO;
         for beam in self.beams {
             let Some(m) = &beam.multiple else { continue };
@@ -289,28 +321,18 @@ impl<'a> LineOfSight<'a> {
             }
             let Some(at_target) = m.cap_radiances(centre, at_lamp, -v) else { continue };
             let mut sum = 0.0;
-            for i in 0..=n {
-                let gap = (lo + i as f64 * h).exp();
-                let s = r0 - gap;
-                let d = v * s - beam.position_m;
+            for step in &steps {
+                let d = v * step.s - beam.position_m;
                 let l = d.length();
                 if l == 0.0 {
                     continue;
                 }
-                let cap = (radius_m / gap).atan();
                 // The light arriving here from within the cap that crossed the target's plane:
                 // what arrives at the target's centre from beyond it, carried over the gap by
                 // `T`, and never more than all that arrives here from within the cap.
-                let here = m.emission_within_per_cd(d, l, -v, cap);
-                let through = target.beyond(gap) * at_target.emission_within_per_cd(cap);
-                let w = if i == 0 || i == n {
-                    1.0
-                } else if i % 2 == 1 {
-                    4.0
-                } else {
-                    2.0
-                };
-                sum += w * gap * (-c * s).exp() * here.min(through);
+                let here = m.emission_within_per_cd(d, l, -v, step.cap);
+                let through = step.beyond * at_target.emission_within_per_cd(step.cap);
+                sum += step.weight * here.min(through);
             }
             total.add_to(beam.level, beam.intensity_cd * sum);
         }

@@ -27,8 +27,9 @@ const FIRST_ANGLE_RAD: f64 = 1e-5;
 /// `F(β)` and the tallied `F̄` at the table's caps (see the module docs).
 #[derive(Debug, Clone, PartialEq)]
 pub struct ForwardShare {
-    /// `ln β` of the table, increasing.
+    /// `ln β` of the table, increasing by `ln_step`.
     ln_angles: Vec<f64>,
+    ln_step: f64,
     /// `F` at each angle (0 … 1).
     cumulative: Vec<f64>,
     /// `F̄` at each of [`SHADOW_CAPS_RAD`].
@@ -63,7 +64,7 @@ impl ForwardShare {
             acc += piece;
         }
         debug_assert_eq!(k, 3, "the averaged grid reaches the last cap");
-        ForwardShare { ln_angles, cumulative, tallied_at_caps }
+        ForwardShare { ln_angles, ln_step: ratio, cumulative, tallied_at_caps }
     }
 
     /// `F(β)`: the share of scattering by less than `beta_rad`.
@@ -80,7 +81,14 @@ impl ForwardShare {
         if x >= self.ln_angles[n - 1] {
             return 1.0;
         }
-        let i = self.ln_angles.partition_point(|&v| v <= x) - 1;
+        // The angles are even in ln β: the index at once, then mended for rounding.
+        let mut i = (((x - self.ln_angles[0]) / self.ln_step) as usize).min(n - 2);
+        while i > 0 && self.ln_angles[i] > x {
+            i -= 1;
+        }
+        while i + 2 < n && self.ln_angles[i + 1] <= x {
+            i += 1;
+        }
         let f = (x - self.ln_angles[i]) / (self.ln_angles[i + 1] - self.ln_angles[i]);
         self.cumulative[i] + f * (self.cumulative[i + 1] - self.cumulative[i])
     }

@@ -34,6 +34,7 @@ use crate::per_level::PerLevel;
 pub use green::PencilField;
 pub use lamp_field::LampField;
 pub use return_spread::ReturnSpread;
+use return_spread::SpreadAt;
 
 /// Gaps of the shadow's table \[m\]: logarithmic from this…
 const GAP_MIN_M: f64 = 1e-4;
@@ -105,22 +106,23 @@ impl TargetReturn {
     }
 
     /// The luminance the camera sees at the target's centre at `range_m`, from its own
-    /// luminance (or anything proportional to it) `luminance_at(x, y, h)` ([`target_return`]).
-    /// `mirrored`: the light is the same at `(x, y)` and `(x, −y)` (every lamp in the plane
-    /// through the target's centre and the camera that holds its `x` axis), so half the
-    /// target is evaluated.
+    /// luminance (or anything proportional to it), the sum of `parts` lights:
+    /// `luminance_at(part, x, y, h)` ([`target_return`]). `mirrored(part)`: that part's light
+    /// is the same at `(x, y)` and `(x, −y)` (a lamp in the plane through the target's centre
+    /// and the camera that holds its `x` axis), so half the target is evaluated for it.
     pub fn luminance(
         &self,
         range_m: f64,
-        mirrored: bool,
-        luminance_at: impl Fn(f64, f64, f64) -> PerLevel,
+        parts: usize,
+        mirrored: impl Fn(usize) -> bool,
+        light_at: impl Fn(usize, f64, f64, f64, bool) -> (PerLevel, PerLevel),
     ) -> PerLevel {
         target_return(
             self.pencil.return_spread(),
             self.c,
             range_m,
-            Face { half_w_m: self.half_w_m, half_h_m: self.half_h_m, mirrored },
-            luminance_at,
+            Face { half_w_m: self.half_w_m, half_h_m: self.half_h_m },
+            Lights { parts, mirrored, light_at },
         )
     }
 }
@@ -132,69 +134,62 @@ fn evenly_lit(luminance: &[[PerLevel; 3]; 3]) -> bool {
     luminance.iter().flatten().all(|l| (l.total() - c).abs() <= 0.02 * c)
 }
 
-/// A rectangular target's face: `2 half_w × 2 half_h` \[m\], and whether its light is the same
-/// at `(x, y)` and `(x, −y)` (half the face is then evaluated).
+/// Whether the target's luminance, averaged over its four reflections `(±x, ±y)`, is within 2 %
+/// of its centre's at its corners and edge midpoints (`luminance` as in [`evenly_lit`]). The
+/// return's weights are the same at the four, so a light that varies linearly across the
+/// target returns what one as bright as its centre does.
+fn evenly_lit_on_average(luminance: &[[PerLevel; 3]; 3]) -> bool {
+    let l = |i: usize, j: usize| luminance[i][j].total();
+    let c = l(1, 1);
+    let corners = 0.25 * (l(0, 0) + l(0, 2) + l(2, 0) + l(2, 2));
+    let across = 0.5 * (l(0, 1) + l(2, 1));
+    let up = 0.5 * (l(1, 0) + l(1, 2));
+    [corners, across, up].iter().all(|v| (v - c).abs() <= 0.02 * c)
+}
+
+/// A rectangular target's face: `2 half_w × 2 half_h` \[m\].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Face {
     /// Half the width \[m\].
     pub half_w_m: f64,
     /// Half the height \[m\].
     pub half_h_m: f64,
-    /// The light is the same at `(x, y)` and `(x, −y)`.
-    pub mirrored: bool,
+}
+
+/// The light on a target as a sum of `parts` (one a lamp). Part `k`'s luminance at `(x, y)`
+/// from the target's centre, in its plane, is `light_at(k, x, y, h, scattered)`: (its
+/// unscattered light averaged over a patch `h` \[m\] wide either way (0: the point), its
+/// scattered light at the point when `scattered`, else zero); `mirrored(k)`: it is the same at
+/// `(x, −y)`. The return is linear in the light, so each part takes the coarsest sum its own
+/// light allows: a wide lamp that lights the target evenly needs no grid beside a narrow one
+/// that does not.
+pub struct Lights<M, L> {
+    /// How many parts.
+    pub parts: usize,
+    /// Whether a part's light is the same at `(x, y)` and `(x, −y)`.
+    pub mirrored: M,
+    /// A part's (unscattered, scattered) luminance at `(x, y)`.
+    pub light_at: L,
 }
 
 /// Points across the target (each way) at which the return's blur is summed.
 const RETURN_GRID: usize = 11;
 
-/// The luminance \[cd/m²\] the camera sees at the centre of a rectangular target
-/// `2 half_w × 2 half_h` \[m\] at `range_m` \[m\] whose own luminance at `(x, y)` (from its
-/// centre, in its plane), averaged over a patch `h` \[m\] wide either way (0: the point), is
-/// `luminance_at(x, y, h)`: the unscattered centre plus
-/// the light from every part of the target that scattering brings into the centre's line of
-/// sight (docs/multiple-scattering.md §4). By reciprocity the weights are where a ray from the
-/// camera first meets the target's plane, [`ReturnSpread`] at `τ = c r`; a ray that lands
-/// beside the target brings none of its light. The target is cut into a grid of cells; each
-/// takes the spread's share of the apparent angles it spans (the centre cell, the share on its
-/// own rectangle), all of them together the share on the whole target.
-///
-/// ```text
-/// L_T = e^{−c r} L(0) + Σ_cells P_τ(u ∈ cell) · L(cell)
-/// ```
-pub fn target_return(
-    spread: &ReturnSpread,
-    c_per_m: f64,
-    range_m: f64,
-    face: Face,
-    luminance_at: impl Fn(f64, f64, f64) -> PerLevel,
-) -> PerLevel {
-    let Face { half_w_m, half_h_m, mirrored } = face;
-    let spread_here = spread.at(c_per_m * range_m);
-    let scatters = spread_here.unscattered() < 1.0;
-    // The corners, edge midpoints and centre first: an evenly lit target needs no more.
-    let mut coarse = [[PerLevel::ZERO; 3]; 3];
-    for (i, row) in coarse.iter_mut().enumerate() {
-        for j in [1, 2, 0] {
-            row[j] = if mirrored && j == 0 {
-                row[2]
-            } else {
-                luminance_at((i as f64 - 1.0) * half_w_m, (j as f64 - 1.0) * half_h_m, 0.0)
-            };
-        }
-    }
-    let centre = coarse[1][1];
-    let mut total = centre * spread_here.unscattered();
-    if !scatters {
-        return total;
-    }
-    // The scattered share that lands on the whole target.
-    let on_target =
-        spread_here.within_rectangle(half_w_m / range_m, half_h_m / range_m) - spread_here.unscattered();
-    if evenly_lit(&coarse) {
-        // The whole target as bright as its centre: the scattered share on it is all there is
-        // to add.
-        total += centre * on_target;
-    } else {
+/// The return's weights of the grid's cells beside the centre, by `(|i|, |j|)`, and the centre
+/// cell's scattered share.
+struct GridShares {
+    inner_share: f64,
+    shares: [[f64; RETURN_GRID / 2 + 1]; RETURN_GRID / 2 + 1],
+    dx: f64,
+    dy: f64,
+    cell_half_m: f64,
+}
+
+impl GridShares {
+    /// The grid over `face` at `range_m`, the spread `spread_here`, whose scattered share on the
+    /// whole target is `on_target`.
+    fn new(spread_here: &SpreadAt, range_m: f64, face: Face, on_target: f64) -> Self {
+        let Face { half_w_m, half_h_m } = face;
         let (dx, dy) = (2.0 * half_w_m / RETURN_GRID as f64, 2.0 * half_h_m / RETURN_GRID as f64);
         // Each cell's light is its patch's (half the side of a square of its area either way),
         // so a cone's edge that crosses the board moves the return smoothly.
@@ -202,14 +197,12 @@ pub fn target_return(
         // The centre cell: the scattered share on it, where the spread is steepest.
         let inner_share =
             spread_here.within_rectangle(0.5 * dx / range_m, 0.5 * dy / range_m) - spread_here.unscattered();
-        total += centre * inner_share;
         let inner = (dx * dy / std::f64::consts::PI).sqrt() / range_m;
         let within = |w: f64| spread_here.within(w) - spread_here.unscattered();
         // Every other cell: the spread's density at its centre times its solid angle, scaled so
         // the cells of one ring of the grid hold what the spread puts there, and then all of
         // them so that they hold what lands on the target beside the centre cell (an evenly lit
         // target returns the same by either branch). The share depends on |i| and |j| only.
-        let half = RETURN_GRID / 2;
         let share = |i: usize, j: usize| -> f64 {
             let (x, y) = (i as f64 * dx, j as f64 * dy);
             let w = x.hypot(y) / range_m;
@@ -236,16 +229,105 @@ pub fn target_return(
         for s in shares.iter_mut().flatten() {
             *s *= scale;
         }
-        let half = half as i64;
+        GridShares { inner_share, shares, dx, dy, cell_half_m }
+    }
+
+    /// The scattered light the grid brings to the centre from a light whose centre is
+    /// `centre` and whose light over a cell at `(x, y)` is `light_over(x, y, h)`.
+    fn sum(
+        &self,
+        centre: PerLevel,
+        mirrored: bool,
+        light_over: impl Fn(f64, f64, f64) -> PerLevel,
+    ) -> PerLevel {
+        let mut total = centre * self.inner_share;
+        let half = (RETURN_GRID / 2) as i64;
         for i in -half..=half {
             for j in if mirrored { 0..=half } else { -half..=half } {
                 // A mirrored row above the centre stands for the one below it too.
-                let s = shares[i.unsigned_abs() as usize][j.unsigned_abs() as usize]
+                let s = self.shares[i.unsigned_abs() as usize][j.unsigned_abs() as usize]
                     * if mirrored && j > 0 { 2.0 } else { 1.0 };
                 if s > 0.0 {
-                    total += luminance_at(i as f64 * dx, j as f64 * dy, cell_half_m) * s;
+                    total += light_over(i as f64 * self.dx, j as f64 * self.dy, self.cell_half_m) * s;
                 }
             }
+        }
+        total
+    }
+}
+
+/// The luminance \[cd/m²\] the camera sees at the centre of a rectangular target `face` at
+/// `range_m` \[m\] lit by `lights`: the unscattered centre plus the light from every part of
+/// the target that scattering brings into the centre's line of sight
+/// (docs/multiple-scattering.md §4). By reciprocity the weights are where a ray from the
+/// camera first meets the target's plane, [`ReturnSpread`] at `τ = c r`; a ray that lands
+/// beside the target brings none of its light. The target is cut into a grid of cells; each
+/// takes the spread's share of the apparent angles it spans (the centre cell, the share on its
+/// own rectangle), all of them together the share on the whole target. A light within 2 % of
+/// its centre's at the corners and edge midpoints takes the share on the whole target at once.
+///
+/// ```text
+/// L_T = e^{−c r} L(0) + Σ_cells P_τ(u ∈ cell) · L(cell)
+/// ```
+pub fn target_return<M: Fn(usize) -> bool, L: Fn(usize, f64, f64, f64, bool) -> (PerLevel, PerLevel)>(
+    spread: &ReturnSpread,
+    c_per_m: f64,
+    range_m: f64,
+    face: Face,
+    lights: Lights<M, L>,
+) -> PerLevel {
+    let Face { half_w_m, half_h_m } = face;
+    let spread_here = spread.at(c_per_m * range_m);
+    let scatters = spread_here.unscattered() < 1.0;
+    // The scattered share that lands on the whole target.
+    let on_target = if scatters {
+        spread_here.within_rectangle(half_w_m / range_m, half_h_m / range_m) - spread_here.unscattered()
+    } else {
+        0.0
+    };
+    // Built for the first light that needs it.
+    let mut grid: Option<GridShares> = None;
+    let mut total = PerLevel::ZERO;
+    for part in 0..lights.parts {
+        let at = |x: f64, y: f64, h: f64, scattered: bool| (lights.light_at)(part, x, y, h, scattered);
+        let mirrored = (lights.mirrored)(part);
+        let (direct, scattered) = at(0.0, 0.0, 0.0, true);
+        let centre = direct + scattered;
+        total += centre * spread_here.unscattered();
+        if !scatters {
+            continue;
+        }
+        // The corners, edge midpoints and centre first: an evenly lit target needs no more.
+        let mut coarse = [[(PerLevel::ZERO, PerLevel::ZERO); 3]; 3];
+        for (i, row) in coarse.iter_mut().enumerate() {
+            for j in [1, 2, 0] {
+                row[j] = if i == 1 && j == 1 {
+                    (direct, scattered)
+                } else if mirrored && j == 0 {
+                    row[2]
+                } else {
+                    at((i as f64 - 1.0) * half_w_m, (j as f64 - 1.0) * half_h_m, 0.0, true)
+                };
+            }
+        }
+        if evenly_lit(&coarse.map(|row| row.map(|(d, s)| d + s))) {
+            // The whole target as bright as its centre: the scattered share on it is all there
+            // is to add.
+            total += centre * on_target;
+            continue;
+        }
+        let grid = grid.get_or_insert_with(|| GridShares::new(&spread_here, range_m, face, on_target));
+        if evenly_lit_on_average(&coarse.map(|row| row.map(|(_, s)| s))) {
+            // The scattered light is smooth, and here even but for a slope that the return's
+            // symmetric weights cancel: the grid for the unscattered cone alone, which needs no
+            // table.
+            total += scattered * on_target;
+            total += grid.sum(direct, mirrored, |x, y, h| at(x, y, h, false).0);
+        } else {
+            total += grid.sum(centre, mirrored, |x, y, h| {
+                let (d, s) = at(x, y, h, true);
+                d + s
+            });
         }
     }
     total
@@ -255,7 +337,7 @@ pub fn target_return(
 mod tests {
     use uwllf_optics::{Level, PetzoldWater, Phase, Tabulated};
 
-    use super::{Face, PencilField, PerLevel, target_return};
+    use super::{Face, Lights, PencilField, PerLevel, target_return};
 
     fn level(v: f64) -> PerLevel {
         let mut p = PerLevel::ZERO;
@@ -263,43 +345,116 @@ mod tests {
         p
     }
 
+    fn pencil() -> PencilField {
+        let phase = Phase::Tabulated(Tabulated::petzold(PetzoldWater::TurbidHarbor));
+        PencilField::build_with(0.8, &phase, 20_000)
+    }
+
+    const FACE: Face = Face { half_w_m: 0.27, half_h_m: 0.225 };
+
+    /// One light, `(unscattered, scattered)` at `(x, y)`, mirrored or not.
+    fn one(
+        mirrored: bool,
+        light: impl Fn(f64, f64) -> (f64, f64),
+    ) -> Lights<impl Fn(usize) -> bool, impl Fn(usize, f64, f64, f64, bool) -> (PerLevel, PerLevel)> {
+        Lights {
+            parts: 1,
+            mirrored: move |_| mirrored,
+            light_at: move |_, x, y, _, scattered| {
+                let (d, s) = light(x, y);
+                (level(d), level(if scattered { s } else { 0.0 }))
+            },
+        }
+    }
+
     #[test]
     fn a_mirrored_target_returns_what_the_whole_one_does() {
-        let phase = Phase::Tabulated(Tabulated::petzold(PetzoldWater::TurbidHarbor));
-        let pencil = PencilField::build_with(0.8, &phase, 20_000);
-        // Lit unevenly (so the grid is used), the same above and below y = 0.
-        let luminance = |x: f64, y: f64, _| {
-            level(if x > 0.05 { 3.0 } else { 1.0 } + 0.1 * y * y + 0.4 * x + 2.0 * y.abs())
+        let pencil = pencil();
+        // Lit unevenly (so the grid is used, for the scattered light too), the same above and
+        // below y = 0.
+        let light = |x: f64, y: f64| {
+            let l = if x > 0.05 { 3.0 } else { 1.0 } + 0.1 * y * y + 0.4 * x + 2.0 * y.abs();
+            (l, 0.5 * l)
         };
         for range_m in [0.3, 2.0, 7.0] {
-            let face = |mirrored| Face { half_w_m: 0.27, half_h_m: 0.225, mirrored };
-            let whole = target_return(pencil.return_spread(), 1.4, range_m, face(false), luminance);
-            let half = target_return(pencil.return_spread(), 1.4, range_m, face(true), luminance);
+            let whole = target_return(pencil.return_spread(), 1.4, range_m, FACE, one(false, light));
+            let half = target_return(pencil.return_spread(), 1.4, range_m, FACE, one(true, light));
             let (a, b) = (whole.total(), half.total());
             assert!((a / b - 1.0).abs() < 1e-12, "{range_m} m: {a} vs {b}");
         }
     }
+
     /// A target lit evenly but for its corners takes the grid (the corners are off by more than
     /// the 2 % that lets the whole target be summed at once), whose cells never sample the
     /// corners: it must return what the evenly lit one does, the spread's share on the whole
-    /// rectangle. The cells' own density sums held 1–2 % less (0.981–0.993 of it at 0.3–8 m).
+    /// rectangle, whether the corners' light is unscattered or scattered. The cells' own
+    /// density sums held 1–2 % less (0.981–0.993 of it at 0.3–8 m).
     #[test]
     fn an_evenly_lit_target_returns_the_same_by_the_grid_and_at_once() {
-        let phase = Phase::Tabulated(Tabulated::petzold(PetzoldWater::TurbidHarbor));
-        let pencil = PencilField::build_with(0.8, &phase, 20_000);
-        let (hw, hh) = (0.27, 0.225);
-        let corners = |x: f64, y: f64, _| {
-            let corner = (x.abs() - hw).abs() < 1e-12 && (y.abs() - hh).abs() < 1e-12;
-            level(if corner { 1.03 } else { 1.0 })
+        let pencil = pencil();
+        let (hw, hh) = (FACE.half_w_m, FACE.half_h_m);
+        let corner = |x: f64, y: f64| {
+            if (x.abs() - hw).abs() < 1e-12 && (y.abs() - hh).abs() < 1e-12 { 1.04 } else { 1.0 }
         };
-        let face = Face { half_w_m: hw, half_h_m: hh, mirrored: false };
         for range_m in [0.3, 1.0, 2.0, 5.1, 8.0] {
             let spread = pencil.return_spread();
-            let even = target_return(spread, 1.37, range_m, face, |_, _, _| level(1.0)).total();
-            let by_grid = target_return(spread, 1.37, range_m, face, corners).total();
+            let even = target_return(spread, 1.37, range_m, FACE, one(false, |_, _| (1.0, 0.0))).total();
             let on_target = spread.at(1.37 * range_m).within_rectangle(hw / range_m, hh / range_m);
-            assert!((by_grid / even - 1.0).abs() < 1e-12, "{range_m} m: {by_grid} vs {even}");
             assert!((even / on_target - 1.0).abs() < 1e-12, "{range_m} m: {even} vs {on_target}");
+            for scattered in [false, true] {
+                let light = |x, y| if scattered { (0.0, corner(x, y)) } else { (corner(x, y), 0.0) };
+                let by_grid = target_return(spread, 1.37, range_m, FACE, one(false, light)).total();
+                assert!(
+                    (by_grid / even - 1.0).abs() < 1e-12,
+                    "scattered {scattered}, {range_m} m: {by_grid} vs {even}"
+                );
+            }
+        }
+    }
+
+    /// The return's weights are the same at `(±x, ±y)`, so a light that slopes across the
+    /// target returns what its centre's does: the grid's sum of a sloping unscattered light is
+    /// the scattered one's, taken at once.
+    #[test]
+    fn a_slope_across_the_target_returns_what_its_centre_does() {
+        let pencil = pencil();
+        let slope = |x: f64, y: f64| 1.0 + 0.6 * x - 0.5 * y;
+        for range_m in [0.3, 1.0, 2.0, 5.1, 8.0] {
+            let spread = pencil.return_spread();
+            let by_grid = target_return(spread, 1.37, range_m, FACE, one(false, |x, y| (slope(x, y), 0.0)));
+            let at_once = target_return(spread, 1.37, range_m, FACE, one(false, |x, y| (0.0, slope(x, y))));
+            let centre = target_return(spread, 1.37, range_m, FACE, one(false, |_, _| (1.0, 0.0)));
+            let (g, o, c) = (by_grid.total(), at_once.total(), centre.total());
+            assert!(
+                (g / c - 1.0).abs() < 1e-12 && (o / c - 1.0).abs() < 1e-12,
+                "{range_m} m: {g}, {o} vs {c}"
+            );
+        }
+    }
+
+    /// Two lamps return what each does alone, summed: one lights the target evenly, the other
+    /// crosses it with its cone's edge.
+    #[test]
+    fn two_lights_return_the_sum_of_each() {
+        let pencil = pencil();
+        let spread = pencil.return_spread();
+        let lights: [fn(f64, f64) -> (f64, f64); 2] =
+            [|_, _| (2.0, 0.3), |x, y| (if x > 0.1 { 5.0 } else { 0.0 }, 1.0 + x * x + y * y)];
+        for range_m in [0.3, 2.0, 7.0] {
+            let alone: f64 = lights
+                .iter()
+                .map(|&l| target_return(spread, 1.4, range_m, FACE, one(false, l)).total())
+                .sum();
+            let both = Lights {
+                parts: 2,
+                mirrored: |_| false,
+                light_at: |k: usize, x, y, _, scattered: bool| {
+                    let (d, s) = lights[k](x, y);
+                    (level(d), level(if scattered { s } else { 0.0 }))
+                },
+            };
+            let together = target_return(spread, 1.4, range_m, FACE, both).total();
+            assert!((together / alone - 1.0).abs() < 1e-12, "{range_m} m: {together} vs {alone}");
         }
     }
 }
