@@ -337,7 +337,7 @@ pub fn target_return<M: Fn(usize) -> bool, L: Fn(usize, f64, f64, f64, bool) -> 
 mod tests {
     use uwllf_optics::{Level, PetzoldWater, Phase, Tabulated};
 
-    use super::{Face, Lights, PencilField, PerLevel, target_return};
+    use super::{Face, Lights, PencilField, PerLevel, ReturnSpread, target_return};
 
     fn level(v: f64) -> PerLevel {
         let mut p = PerLevel::ZERO;
@@ -352,19 +352,26 @@ mod tests {
 
     const FACE: Face = Face { half_w_m: 0.27, half_h_m: 0.225 };
 
-    /// One light, `(unscattered, scattered)` at `(x, y)`, mirrored or not.
-    fn one(
+    /// A light's (unscattered, scattered) luminance at `(x, y)`.
+    type Light = fn(f64, f64) -> (f64, f64);
+
+    /// What a target `FACE` at `range_m` in water of `c` 1.37 /m returns of one light,
+    /// `(unscattered, scattered)` at `(x, y)`, mirrored or not.
+    fn returned(
+        spread: &ReturnSpread,
+        range_m: f64,
         mirrored: bool,
         light: impl Fn(f64, f64) -> (f64, f64),
-    ) -> Lights<impl Fn(usize) -> bool, impl Fn(usize, f64, f64, f64, bool) -> (PerLevel, PerLevel)> {
-        Lights {
+    ) -> f64 {
+        let lights = Lights {
             parts: 1,
             mirrored: move |_| mirrored,
             light_at: move |_, x, y, _, scattered| {
                 let (d, s) = light(x, y);
                 (level(d), level(if scattered { s } else { 0.0 }))
             },
-        }
+        };
+        target_return(spread, 1.37, range_m, FACE, lights).total()
     }
 
     #[test]
@@ -377,9 +384,8 @@ mod tests {
             (l, 0.5 * l)
         };
         for range_m in [0.3, 2.0, 7.0] {
-            let whole = target_return(pencil.return_spread(), 1.4, range_m, FACE, one(false, light));
-            let half = target_return(pencil.return_spread(), 1.4, range_m, FACE, one(true, light));
-            let (a, b) = (whole.total(), half.total());
+            let a = returned(pencil.return_spread(), range_m, false, light);
+            let b = returned(pencil.return_spread(), range_m, true, light);
             assert!((a / b - 1.0).abs() < 1e-12, "{range_m} m: {a} vs {b}");
         }
     }
@@ -398,12 +404,12 @@ mod tests {
         };
         for range_m in [0.3, 1.0, 2.0, 5.1, 8.0] {
             let spread = pencil.return_spread();
-            let even = target_return(spread, 1.37, range_m, FACE, one(false, |_, _| (1.0, 0.0))).total();
+            let even = returned(spread, range_m, false, |_, _| (1.0, 0.0));
             let on_target = spread.at(1.37 * range_m).within_rectangle(hw / range_m, hh / range_m);
             assert!((even / on_target - 1.0).abs() < 1e-12, "{range_m} m: {even} vs {on_target}");
             for scattered in [false, true] {
                 let light = |x, y| if scattered { (0.0, corner(x, y)) } else { (corner(x, y), 0.0) };
-                let by_grid = target_return(spread, 1.37, range_m, FACE, one(false, light)).total();
+                let by_grid = returned(spread, range_m, false, light);
                 assert!(
                     (by_grid / even - 1.0).abs() < 1e-12,
                     "scattered {scattered}, {range_m} m: {by_grid} vs {even}"
@@ -421,10 +427,9 @@ mod tests {
         let slope = |x: f64, y: f64| 1.0 + 0.6 * x - 0.5 * y;
         for range_m in [0.3, 1.0, 2.0, 5.1, 8.0] {
             let spread = pencil.return_spread();
-            let by_grid = target_return(spread, 1.37, range_m, FACE, one(false, |x, y| (slope(x, y), 0.0)));
-            let at_once = target_return(spread, 1.37, range_m, FACE, one(false, |x, y| (0.0, slope(x, y))));
-            let centre = target_return(spread, 1.37, range_m, FACE, one(false, |_, _| (1.0, 0.0)));
-            let (g, o, c) = (by_grid.total(), at_once.total(), centre.total());
+            let g = returned(spread, range_m, false, |x, y| (slope(x, y), 0.0));
+            let o = returned(spread, range_m, false, |x, y| (0.0, slope(x, y)));
+            let c = returned(spread, range_m, false, |_, _| (1.0, 0.0));
             assert!(
                 (g / c - 1.0).abs() < 1e-12 && (o / c - 1.0).abs() < 1e-12,
                 "{range_m} m: {g}, {o} vs {c}"
@@ -438,13 +443,10 @@ mod tests {
     fn two_lights_return_the_sum_of_each() {
         let pencil = pencil();
         let spread = pencil.return_spread();
-        let lights: [fn(f64, f64) -> (f64, f64); 2] =
+        let lights: [Light; 2] =
             [|_, _| (2.0, 0.3), |x, y| (if x > 0.1 { 5.0 } else { 0.0 }, 1.0 + x * x + y * y)];
         for range_m in [0.3, 2.0, 7.0] {
-            let alone: f64 = lights
-                .iter()
-                .map(|&l| target_return(spread, 1.4, range_m, FACE, one(false, l)).total())
-                .sum();
+            let alone: f64 = lights.iter().map(|&l| returned(spread, range_m, false, l)).sum();
             let both = Lights {
                 parts: 2,
                 mirrored: |_| false,
@@ -453,7 +455,7 @@ mod tests {
                     (level(d), level(if scattered { s } else { 0.0 }))
                 },
             };
-            let together = target_return(spread, 1.4, range_m, FACE, both).total();
+            let together = target_return(spread, 1.37, range_m, FACE, both).total();
             assert!((together / alone - 1.0).abs() < 1e-12, "{range_m} m: {together} vs {alone}");
         }
     }
