@@ -6,7 +6,7 @@ Usage: scripts/suite-recheck.py RUN_DIR OUT_DIR [--uwllf PATH] [--suite-dir DIR]
 
 Reads RUN_DIR/suite.csv and detection.csv, recomputes the `multiple` reading's values with
 `uwllf model --range-m` at every (scenario, range) and its detection distance with
-`uwllf detect`, and writes OUT_DIR/suite.csv and detection.csv in the same form (relative
+`uwllf detect` (both with `--pool` for a suite entry in the pool), and writes OUT_DIR/suite.csv and detection.csv in the same form (relative
 errors recomputed), ready for scripts/suite-summary.py OUT_DIR. The Monte Carlo columns and
 the other readings are copied as they were. The detection distance of `detect` searches the
 model's curve finely, as `validate` does.
@@ -29,8 +29,12 @@ READING = "multiple"
 
 
 def scenario_files(suite_dir):
+    """Each suite entry's name: its scenario file and the flags that put it in the pool."""
     suite = tomllib.loads((suite_dir / "suite.toml").read_text())
-    return {e.get("name", Path(e["file"]).stem): suite_dir / e["file"] for e in suite["scenario"]}
+    return {
+        e.get("name", Path(e["file"]).stem): (suite_dir / e["file"], ["--pool"] if e.get("pool") else [])
+        for e in suite["scenario"]
+    }
 
 
 def run(uwllf, *args):
@@ -57,7 +61,8 @@ def main():
             continue
         key = (r["scenario"], r["range_m"])
         if key not in cache:
-            cache[key] = run(a.uwllf, "model", str(files[r["scenario"]]), "--range-m", r["range_m"])[0]
+            path, pool = files[r["scenario"]]
+            cache[key] = run(a.uwllf, "model", str(path), "--range-m", r["range_m"], *pool)[0]
         model = float(cache[key][QUANTITIES[r["quantity"]]])
         mc = float(r["mc"]) if r["mc"] else None
         r["model"] = repr(model)
@@ -72,7 +77,8 @@ def main():
     if a.only:
         det = [d for d in det if d["scenario"] in a.only]
     for d in det:
-        dd = run(a.uwllf, "detect", str(files[d["scenario"]]))[0]["detection_distance_m"]
+        path, pool = files[d["scenario"]]
+        dd = run(a.uwllf, "detect", str(path), *pool)[0]["detection_distance_m"]
         d[f"{READING}_dd_m"] = dd
     os.makedirs(a.out_dir, exist_ok=True)
     for name, table in (("suite.csv", rows), ("detection.csv", det)):

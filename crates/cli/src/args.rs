@@ -163,6 +163,9 @@ pub struct ModelArgs {
     /// Step of the curve \[m\].
     #[arg(long, value_name = "M", requires = "from_m", value_parser = parse_positive_m, allow_negative_numbers = true)]
     pub step_m: Option<f64>,
+    /// The pool, for the model's walls.
+    #[command(flatten)]
+    pub pool: PoolArgs,
 }
 
 /// `uwllf detect`.
@@ -170,6 +173,38 @@ pub struct ModelArgs {
 pub struct DetectArgs {
     #[command(flatten)]
     pub common: Common,
+    /// The pool, for the model's walls.
+    #[command(flatten)]
+    pub pool: PoolArgs,
+}
+
+/// The pool for the model alone (`model`, `detect`): the flags of the renderer's and the Monte
+/// Carlo's [`GeometryArgs`] that the model reads.
+#[derive(Debug, Clone, Args)]
+pub struct PoolArgs {
+    /// The camera in the paper's pool (8 m × 3.6 m × 2 m): under `--scattering multiple` its
+    /// walls and floor send back part of the lamps' light (docs/multiple-scattering.md §5).
+    #[arg(long)]
+    pub pool: bool,
+    /// Reflectance of the pool's walls and floor.
+    #[arg(long, value_name = "R", default_value_t = 0.3)]
+    pub pool_reflectance: f64,
+    /// Distance of the camera from the pool's near wall [m].
+    #[arg(long, value_name = "M", default_value_t = 0.5)]
+    pub camera_from_wall_m: f64,
+}
+
+impl PoolArgs {
+    /// The pool asked for, checked as the Monte Carlo's (exit 2 on a bad value).
+    pub fn pool(&self, scene: &uwllf_optics::Scene) -> anyhow::Result<Option<uwllf_optics::Pool>> {
+        let geometry = GeometryOptions {
+            pool: self.pool,
+            pool_reflectance: self.pool_reflectance,
+            camera_from_wall_m: self.camera_from_wall_m,
+            ..GeometryOptions::default()
+        };
+        Ok(geometry.surfaces(scene)?.1)
+    }
 }
 
 /// `--policy`.

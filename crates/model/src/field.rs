@@ -256,7 +256,7 @@ impl Model {
                 let out = match self.line_of_sight(dir) {
                     Err(_) => (vec![f64::NAN; n_rad], f64::NAN),
                     Ok(los) => {
-                        let end = self.backdrop_range_along(dir).unwrap_or(f64::INFINITY);
+                        let end = self.end_along(dir).unwrap_or(f64::INFINITY);
                         let background = (los.background() + self.backdrop_luminance(dir)).total();
                         let mut acc = 0.0;
                         let mut prev = 0.0;

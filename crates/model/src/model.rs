@@ -4,7 +4,7 @@
 use std::sync::OnceLock;
 
 use rayon::prelude::*;
-use uwllf_optics::{Scene, UnitVec3, Vec3};
+use uwllf_optics::{Pool, Scene, UnitVec3, Vec3};
 
 use crate::beam_spread::{Beam, Spread};
 use crate::contrast::{Evaluation, apparent_contrast};
@@ -13,7 +13,7 @@ use crate::error::Error;
 use crate::illuminance::ReceivedIlluminance;
 use crate::layer::Levels;
 use crate::multiple::green::Provenance;
-use crate::multiple::{PencilField, TargetReturn};
+use crate::multiple::{PencilField, TargetReturn, Walls};
 use crate::path::LineOfSight;
 use crate::per_level::PerLevel;
 use crate::scattering::Scattering;
@@ -49,6 +49,10 @@ pub struct ModelOptions {
     /// Carlo's board and the multiple-scattering model take it); off by default, the paper's
     /// Eq. 3 (docs/model.md §5). The multiple-scattering model always uses the cosine.
     pub board_cosine: bool,
+    /// The pool the camera is in, if any: under the multiple-scattering model its walls and
+    /// floor send back part of the lamps' light (docs/multiple-scattering.md §5); Duntley's
+    /// model takes open water.
+    pub pool: Option<Pool>,
 }
 
 impl Default for ModelOptions {
@@ -63,6 +67,7 @@ impl Default for ModelOptions {
             detection: DetectionSettings::new(0.2, 15.0 / 1.43, 0.01).expect("valid defaults"),
             rel_tol: DEFAULT_REL_TOL,
             board_cosine: false,
+            pool: None,
         }
     }
 }
@@ -78,6 +83,8 @@ pub struct Model {
     warnings: Vec<Warning>,
     /// The target's return under the multiple-scattering model (docs/multiple-scattering.md §4).
     target_return: Option<TargetReturn>,
+    /// The pool's walls under the multiple-scattering model (docs/multiple-scattering.md §5).
+    walls: Option<Walls>,
     /// The axis's path luminance accumulated on the first on-axis evaluation, under the
     /// multiple-scattering model (a sweep that only scans curves never needs it).
     axis_path: OnceLock<AxisPath>,
@@ -176,6 +183,10 @@ impl Model {
         }
         let target_return =
             pencil.as_ref().map(|p| TargetReturn::new(&scene.water, &scene.target, p.clone()));
+        let walls = match (&pencil, options.pool) {
+            (Some(p), Some(pool)) => Some(Walls::new(pool, &beams, &scene.water, p)),
+            _ => None,
+        };
         let mut model = Model {
             scene,
             options,
@@ -183,16 +194,14 @@ impl Model {
             axis_background: PerLevel::ZERO,
             warnings,
             target_return,
+            walls,
             axis_path: OnceLock::new(),
             axis_reach_m: 0.0,
         };
         let axis = model.line_of_sight(UnitVec3::Z)?;
         let background = axis.background() + model.backdrop_luminance(UnitVec3::Z);
-        let reach_m = model
-            .options
-            .detection
-            .max_range_m()
-            .min(model.backdrop_range_along(UnitVec3::Z).unwrap_or(f64::INFINITY));
+        let reach_m =
+            model.options.detection.max_range_m().min(model.end_along(UnitVec3::Z).unwrap_or(f64::INFINITY));
         let reached = axis.budget_reached();
         model.axis_background = background;
         model.axis_reach_m = reach_m;
@@ -232,15 +241,32 @@ impl Model {
         self.scene.backdrop.and_then(|b| (vz > 0.0).then(|| b.range_m() / vz))
     }
 
+    /// Where a line of sight along `direction` ends \[m\]: at the backdrop, or where it leaves
+    /// the pool's water under the multiple-scattering model; `None` in open water.
+    pub(crate) fn end_along(&self, direction: UnitVec3) -> Option<f64> {
+        let backdrop = self.backdrop_range_along(direction);
+        match self.walls.as_ref().and_then(|w| w.exit(direction)) {
+            Some((exit, _)) => Some(backdrop.map_or(exit, |b| b.min(exit))),
+            None => backdrop,
+        }
+    }
+
     /// The line of sight along `direction`, refused when it passes through a source.
     pub(crate) fn line_of_sight(&self, direction: UnitVec3) -> Result<LineOfSight<'_>, Error> {
         let los = LineOfSight::new(
             &self.beams,
             &self.scene.water,
             direction,
-            self.backdrop_range_along(direction),
+            self.end_along(direction),
             self.options.rel_tol,
         );
+        let los = match &self.walls {
+            Some(walls) => {
+                let end = self.end_along(direction).unwrap_or(MAX_RANGE_M);
+                los.with_walls(walls.along(direction, end, &self.scene.water))
+            }
+            None => los,
+        };
         let ray = uwllf_optics::Ray { origin: Vec3::ZERO, direction };
         for (source, beam) in self.scene.sources.iter().zip(&self.beams) {
             let clearance = ray.distance_to(beam.position_m);
@@ -379,7 +405,9 @@ impl Model {
                     s.add_to(beam.level, scattered);
                     (d, s)
                 };
-                target.luminance(r, self.beams.len(), mirrored, at) * factor
+                let walls = self.walls.as_ref().map_or(PerLevel::ZERO, |w| w.irradiance(p, facing));
+                (target.luminance(r, self.beams.len(), mirrored, at) + walls * target.evenly_lit_share(r))
+                    * factor
             }
             None => direct,
         };
@@ -388,9 +416,20 @@ impl Model {
         Ok((received, luminance))
     }
 
-    /// A lit backdrop's own luminance along `direction` (0 without one, or where it is black).
+    /// A lit backdrop's own luminance along `direction` (0 without one, or where it is black),
+    /// or the pool's wall's where the line of sight ends on one first (through the water's
+    /// attenuation, without the return's blur).
     pub(crate) fn backdrop_luminance(&self, direction: UnitVec3) -> PerLevel {
-        match (self.scene.backdrop, self.backdrop_range_along(direction)) {
+        let backdrop = self.backdrop_range_along(direction);
+        if let Some((exit, true)) = self.walls.as_ref().and_then(|w| w.exit(direction))
+            && backdrop.is_none_or(|b| exit < b)
+            && let Some(walls) = &self.walls
+        {
+            let q = direction.get() * exit;
+            let c = self.scene.water.c_per_m();
+            return walls.luminance_at(q, walls.normal_at(q), &self.beams) * (-c * exit).exp();
+        }
+        match (self.scene.backdrop, backdrop) {
             (Some(b), Some(s)) if b.reflectance() > 0.0 => self
                 .surface_luminance(direction.get() * s, b.reflectance())
                 .map(|(_, l)| l)
@@ -581,7 +620,7 @@ impl Model {
     /// field.
     pub fn detect(&self) -> Result<Detection, Error> {
         let settings = self.options.detection;
-        let limit = self.backdrop_range_along(UnitVec3::Z).map_or(f64::INFINITY, |b| b * (1.0 - 1e-9));
+        let limit = self.end_along(UnitVec3::Z).map_or(f64::INFINITY, |b| b * (1.0 - 1e-9));
         let ranges = settings.ranges(limit);
         let axis = self.line_of_sight(UnitVec3::Z)?;
         let (paths, scan_budget_reached) = self.cumulative_path(&ranges)?;
@@ -698,7 +737,7 @@ impl Model {
 /// `half_width_m` \[m\] wide either way ([`Beam::unscattered_over`]; 0 for the point), its
 /// scattered light there when `scattered` and the model has it); nothing from a lamp `q` is at.
 #[inline]
-fn beam_face_irradiance(
+pub(crate) fn beam_face_irradiance(
     beam: &Beam,
     q: Vec3,
     facing: Vec3,

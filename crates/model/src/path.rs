@@ -27,6 +27,7 @@ use smallvec::SmallVec;
 use uwllf_optics::{Phase, Ray, UnitVec3, Water};
 
 use crate::beam_spread::Beam;
+use crate::multiple::WallPath;
 use crate::per_level::PerLevel;
 use crate::quadrature;
 
@@ -60,6 +61,9 @@ pub struct LineOfSight<'a> {
     rel_tol: f64,
     /// Set when an integral stopped at the quadrature's budget before meeting `rel_tol`.
     budget_reached: AtomicBool,
+    /// A pool's walls' light along this line (docs/multiple-scattering.md §5), added to every
+    /// integral.
+    walls: Option<WallPath>,
 }
 
 impl Clone for LineOfSight<'_> {
@@ -72,6 +76,7 @@ impl Clone for LineOfSight<'_> {
             end_m: self.end_m,
             rel_tol: self.rel_tol,
             budget_reached: AtomicBool::new(self.budget_reached()),
+            walls: self.walls.clone(),
         }
     }
 }
@@ -118,7 +123,26 @@ impl<'a> LineOfSight<'a> {
         }
         cuts.sort_by(f64::total_cmp);
         cuts.dedup();
-        LineOfSight { beams, water, direction, cuts, end_m, rel_tol, budget_reached: AtomicBool::new(false) }
+        LineOfSight {
+            beams,
+            water,
+            direction,
+            cuts,
+            end_m,
+            rel_tol,
+            budget_reached: AtomicBool::new(false),
+            walls: None,
+        }
+    }
+
+    /// The same line of sight with a pool's walls' light along it ([`WallPath`]).
+    pub fn with_walls(self, walls: WallPath) -> Self {
+        LineOfSight { walls: Some(walls), ..self }
+    }
+
+    /// The walls' part of `L(a, b)` (zero without walls).
+    fn walls_between(&self, a: f64, b: f64) -> PerLevel {
+        self.walls.as_ref().map_or(PerLevel::ZERO, |w| w.luminance(a, b))
     }
 
     /// Whether any integral along this line of sight so far stopped at the quadrature's
@@ -146,6 +170,7 @@ impl<'a> LineOfSight<'a> {
             end_m: None,
             rel_tol: DEFAULT_SHADOW_TOL,
             budget_reached: AtomicBool::new(false),
+            walls: None,
         }
     }
 
@@ -226,7 +251,8 @@ impl<'a> LineOfSight<'a> {
         if self.cuts.iter().any(|&c| c > a && c < b) {
             return None;
         }
-        Some(quadrature::gauss_kronrod_15(&|s: f64| self.integrand(s), a, b))
+        let (rule, error) = quadrature::gauss_kronrod_15(&|s: f64| self.integrand(s), a, b);
+        Some((rule + self.walls_between(a, b), error))
     }
 
     /// [`LineOfSight::luminance_after`] from the span's [`LineOfSight::first_rule`]: the rule
@@ -250,7 +276,7 @@ impl<'a> LineOfSight<'a> {
             return PerLevel::ZERO;
         }
         let f = |s: f64| self.integrand(s);
-        let mut total = PerLevel::ZERO;
+        let mut total = self.walls_between(a, b);
         let mut lo = a;
         // The integrand is non-negative, so a piece needs no more absolute accuracy than
         // rel_tol of the sum so far: far pieces, orders of magnitude smaller, cost one rule.

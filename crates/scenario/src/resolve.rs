@@ -749,7 +749,8 @@ pub fn resolve(file: &ScenarioFile, base_dir: &std::path::Path) -> Result<Resolv
     let scene = Scene { water, camera, target, sources, backdrop };
     let board_cosine = file.model.board_cosine.unwrap_or(false);
     filled.model.board_cosine = Some(board_cosine);
-    let options = ModelOptions { scattering, spread, levels, thresholds, detection, rel_tol, board_cosine };
+    let options =
+        ModelOptions { scattering, spread, levels, thresholds, detection, rel_tol, board_cosine, pool: None };
     let resolved = Resolved {
         name: file.name.clone().unwrap_or_else(|| "unnamed scenario".into()),
         scene,

@@ -622,13 +622,15 @@ impl Check<'_> {
             p.check()?;
         }
         let trace = self.transport.settings()?;
-        let models = READINGS.iter().map(|r| r.model(scene, self.options)).collect::<Result<Vec<_>>>()?;
+        // The models know the pool the transport runs in (its walls under `multiple`).
+        let (_, pool) = self.geometry.surfaces(scene)?;
+        let options = ModelOptions { pool, ..self.options };
+        let models = READINGS.iter().map(|r| r.model(scene, options)).collect::<Result<Vec<_>>>()?;
         let per_run = |n: u64| self.transport.paths_per_run(n);
 
         // The background has no target: one run serves every range, and notes what the board
         // at each range would block of it (uwllf_montecarlo::ghost), up to MAX_GHOSTS ranges a
         // run; more ranges run the same paths again for the next boards.
-        let (_, pool) = self.geometry.surfaces(scene)?;
         let open = mc_scene(scene, None, pool)?;
         let estimator = self.transport.estimator()?;
         let seed = self.transport.seed;

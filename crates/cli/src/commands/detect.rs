@@ -12,7 +12,7 @@ pub fn run(a: &DetectArgs) -> anyhow::Result<ExitCode> {
     if let Some(o) = &a.common.output {
         output::check_overwrite(o, a.common.force.force)?;
     }
-    let (loaded, model) = super::load(&a.common)?;
+    let (loaded, model) = super::load_in_pool(&a.common, &a.pool)?;
     let d = model.detect().context("running the detection scan")?;
     let r = DetectionRecord::new(&d, &model);
     let text = match a.common.format {

@@ -48,6 +48,21 @@ pub(crate) fn load(common: &Common) -> anyhow::Result<(Loaded, uwllf_model::Mode
     load_with(common.scenario.as_deref(), common.spread, common.scattering)
 }
 
+/// [`load`] with the model in the pool of `pool` (the walls of the multiple-scattering model).
+pub(crate) fn load_in_pool(
+    common: &Common,
+    pool: &crate::args::PoolArgs,
+) -> anyhow::Result<(Loaded, uwllf_model::Model)> {
+    let (mut loaded, model) = load(common)?;
+    let Some(pool) = pool.pool(&loaded.resolved.scene)? else { return Ok((loaded, model)) };
+    loaded.resolved.options.pool = Some(pool);
+    let model = loaded
+        .resolved
+        .model()
+        .with_context(|| format!("preparing the model of {} in the pool", loaded.origin))?;
+    Ok((loaded, model))
+}
+
 /// The scenario at `path` (or the default), with `spread` and `scattering` applied, and its
 /// model.
 pub(crate) fn load_with(

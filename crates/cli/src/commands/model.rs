@@ -16,7 +16,7 @@ pub fn run(a: &ModelArgs) -> anyhow::Result<ExitCode> {
     if let Some(o) = &a.common.output {
         output::check_overwrite(o, a.common.force.force)?;
     }
-    let (loaded, model) = super::load(&a.common)?;
+    let (loaded, model) = super::load_in_pool(&a.common, &a.pool)?;
     let water = &loaded.resolved.scene.water;
     let text = if let Some(from) = a.from_m {
         let (to, step) = (a.to_m.expect("clap requires --to-m"), a.step_m.expect("clap requires --step-m"));

@@ -24,6 +24,7 @@ pub mod forward_share;
 pub mod green;
 pub mod lamp_field;
 pub mod return_spread;
+pub mod walls;
 
 use std::sync::Arc;
 
@@ -35,6 +36,7 @@ pub use green::PencilField;
 pub use lamp_field::LampField;
 pub use return_spread::ReturnSpread;
 use return_spread::SpreadAt;
+pub use walls::{WallPath, Walls};
 
 /// Gaps of the shadow's table \[m\]: logarithmic from this…
 const GAP_MIN_M: f64 = 1e-4;
@@ -88,6 +90,16 @@ impl TargetReturn {
     /// The radius \[m\] of the disc of the target's area.
     pub fn radius_m(&self) -> f64 {
         self.radius_m
+    }
+
+    /// What the camera sees at the target's centre at `range_m` of a light as bright all over
+    /// the target as at its centre, per unit of it: the unscattered share and the scattered
+    /// share on the whole target ([`target_return`]'s evenly lit target).
+    pub fn evenly_lit_share(&self, range_m: f64) -> f64 {
+        self.pencil
+            .return_spread()
+            .at(self.c * range_m)
+            .within_rectangle(self.half_w_m / range_m, self.half_h_m / range_m)
     }
 
     /// The share of the light leaving the target's plane that arrives `gap_m` \[m\] in front of
