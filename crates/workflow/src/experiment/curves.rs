@@ -682,7 +682,10 @@ struct Results {
 /// `curves`). A divergence that fails is recorded in [`Curves::failed`] and the run goes on.
 pub fn curves(request: &CurvesRequest, observer: &dyn Observer) -> Result<Curves> {
     let r = request;
-    let loaded = r.loaded;
+    // The model in the Monte Carlo's pool, if any (its walls, docs/multiple-scattering.md §5).
+    let mut in_pool = r.loaded.clone();
+    in_pool.resolved.options.pool = r.geometry.surfaces(&r.loaded.resolved.scene)?.1;
+    let loaded = &in_pool;
     let plan = &r.plan;
     let effort = r.effort;
     let scene = loaded.resolved.scene.clone();
