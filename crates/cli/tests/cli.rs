@@ -1054,3 +1054,24 @@ fn the_example_plan_file_runs() {
     let manifest = fs::read_to_string(dir.path().join("run/manifest.csv")).unwrap();
     assert_eq!(manifest.lines().count(), 25, "a header and 24 rows:\n{manifest}");
 }
+
+#[test]
+fn the_model_in_the_pool_adds_its_walls_light_and_names_the_pool() {
+    let dir = TempDir::new().unwrap();
+    let open = json(&run_ok(dir.path(), &["model", "--format", "json", "-q"]).stdout);
+    let pool = json(&run_ok(dir.path(), &["model", "--format", "json", "-q", "--pool"]).stdout);
+    assert!(open.get("pool").is_none(), "open water names no pool: {open}");
+    assert_eq!(num(&pool["pool"], "reflectance"), 0.3);
+    assert_eq!(num(&pool["pool"], "far_wall_m"), 7.5);
+    // The walls send light back: more background, more light on the board.
+    let more = |key: &str| num(&pool, key) / num(&open, key);
+    assert!(more("background_luminance_cd_m2") > 1.02, "{}", more("background_luminance_cd_m2"));
+    assert!(more("e_rsum_lx") > 1.0, "{}", more("e_rsum_lx"));
+    let detect = run_ok(dir.path(), &["detect", "--format", "json", "-q", "--pool"]);
+    assert!(num(&json(&detect.stdout), "detection_distance_m") < 7.5, "the scan ends at the far wall");
+    expect_bad_flags(
+        &["model", "--pool", "--pool-reflectance", "1.5"],
+        &["--pool-reflectance", "[0, 1]", "1.5"],
+    );
+    expect_bad_flags(&["detect", "--pool", "--camera-from-wall-m", "9"], &["--camera-from-wall-m", "9 m"]);
+}

@@ -19,6 +19,39 @@ pub struct Provenance<'a> {
     pub scattering: &'static str,
     /// The spread option used (docs/model.md §4; the duntley model's only).
     pub spread: &'static str,
+    /// The pool the model took, if any (its walls under `multiple`, docs/multiple-scattering.md §5).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub pool: Option<PoolRecord>,
+}
+
+/// A pool as a result names it: its walls' places \[m\] about the camera and their reflectance.
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct PoolRecord {
+    /// Left wall \[m\].
+    pub x_min_m: f64,
+    /// Right wall \[m\].
+    pub x_max_m: f64,
+    /// Floor \[m\].
+    pub floor_m: f64,
+    /// Water surface \[m\].
+    pub surface_m: f64,
+    /// Far wall \[m\].
+    pub far_wall_m: f64,
+    /// Reflectance of the walls and floor.
+    pub reflectance: f64,
+}
+
+impl From<uwllf_optics::Pool> for PoolRecord {
+    fn from(p: uwllf_optics::Pool) -> Self {
+        PoolRecord {
+            x_min_m: p.x_min,
+            x_max_m: p.x_max,
+            floor_m: p.y_min,
+            surface_m: p.y_max,
+            far_wall_m: p.z_max,
+            reflectance: p.reflectance,
+        }
+    }
 }
 
 /// A record with its provenance, flattened into one JSON object.
@@ -44,6 +77,7 @@ impl Loaded {
             scenario_origin: &self.origin,
             scattering: self.resolved.options.scattering.name(),
             spread: self.resolved.options.spread.name(),
+            pool: self.resolved.options.pool.map(PoolRecord::from),
         }
     }
 }
