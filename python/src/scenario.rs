@@ -9,6 +9,7 @@ use std::sync::{Arc, OnceLock};
 
 use pyo3::prelude::*;
 use uwllf_model::Model;
+use uwllf_optics::Pool;
 use uwllf_scenario::file::{PhaseItem, PhaseSection, PhaseSpec, Uncertain};
 use uwllf_scenario::{DEFAULT_ORIGIN, DEFAULT_SCENARIO, Edit, Loaded, ScenarioError as Error, ScenarioFile};
 
@@ -103,7 +104,7 @@ pub struct Scenario {
     base_dir: PathBuf,
     /// The changes made since it was read.
     changes: Vec<Change>,
-    /// The resolved scenario.
+    /// The resolved scenario (the pool of `in_pool`, if any, in its model options).
     pub(crate) loaded: Loaded,
     /// Its model, built on first use.
     model: OnceLock<Model>,
@@ -116,6 +117,7 @@ impl Scenario {
         origin: String,
         base_dir: PathBuf,
         changes: Vec<Change>,
+        pool: Option<Pool>,
     ) -> Result<Self, Error> {
         let owned: Vec<(String, String)> = changes.iter().flat_map(Change::flags).collect();
         let apply = |f: &mut ScenarioFile| changes.iter().for_each(|c| c.apply(f));
@@ -123,7 +125,8 @@ impl Scenario {
             apply: Some(&apply),
             flags: owned.iter().map(|(k, f)| (k.as_str(), f.as_str())).collect(),
         };
-        let loaded = uwllf_scenario::parse_edited(&text, &origin, &base_dir, &edit)?;
+        let mut loaded = uwllf_scenario::parse_edited(&text, &origin, &base_dir, &edit)?;
+        loaded.resolved.options.pool = pool;
         Ok(Scenario { text, origin, base_dir, changes, loaded, model: OnceLock::new() })
     }
 
@@ -135,8 +138,9 @@ impl Scenario {
         origin: String,
         base_dir: PathBuf,
         changes: Vec<Change>,
+        pool: Option<Pool>,
     ) -> PyResult<Self> {
-        let s = Scenario::resolve(text, origin, base_dir, changes).map_err(|e| scenario_error(&e))?;
+        let s = Scenario::resolve(text, origin, base_dir, changes, pool).map_err(|e| scenario_error(&e))?;
         for line in s.loaded.warnings() {
             let message = CString::new(line.replace('\0', "\\0")).expect("NULs replaced");
             PyErr::warn(py, &py.get_type::<pyo3::exceptions::PyUserWarning>(), &message, 1)?;
@@ -148,7 +152,8 @@ impl Scenario {
     fn changed(&self, py: Python<'_>, change: Change) -> PyResult<Self> {
         let mut changes = self.changes.clone();
         changes.push(change);
-        Scenario::make(py, self.text.clone(), self.origin.clone(), self.base_dir.clone(), changes)
+        let pool = self.loaded.resolved.options.pool;
+        Scenario::make(py, self.text.clone(), self.origin.clone(), self.base_dir.clone(), changes, pool)
     }
 
     /// The model of the scenario, built (with the GIL released) on first use.
@@ -168,7 +173,14 @@ impl Scenario {
     /// The embedded default scenario: the paper's design case (Table 2, Eq. 8–9).
     #[staticmethod]
     fn default(py: Python<'_>) -> PyResult<Self> {
-        Scenario::make(py, DEFAULT_SCENARIO.into(), DEFAULT_ORIGIN.into(), PathBuf::from("."), Vec::new())
+        Scenario::make(
+            py,
+            DEFAULT_SCENARIO.into(),
+            DEFAULT_ORIGIN.into(),
+            PathBuf::from("."),
+            Vec::new(),
+            None,
+        )
     }
 
     /// Reads the scenario file at `path` (TOML, docs/scenario.md); a phase table named in it
@@ -187,7 +199,7 @@ impl Scenario {
             None => scenario_error(&Error::unreadable(&origin, e)),
         })?;
         let base = path.parent().unwrap_or(Path::new(".")).to_path_buf();
-        Scenario::make(py, text.into(), origin, base, Vec::new())
+        Scenario::make(py, text.into(), origin, base, Vec::new(), None)
     }
 
     /// Reads a scenario from TOML `text`; a phase table named in it is found relative to
@@ -199,7 +211,7 @@ impl Scenario {
     #[pyo3(signature = (text, base_dir = None))]
     fn from_toml(py: Python<'_>, text: &str, base_dir: Option<PathBuf>) -> PyResult<Self> {
         let base = base_dir.unwrap_or_else(|| PathBuf::from("."));
-        Scenario::make(py, text.into(), TEXT_ORIGIN.into(), base, Vec::new())
+        Scenario::make(py, text.into(), TEXT_ORIGIN.into(), base, Vec::new(), None)
     }
 
     /// The scenario as TOML with every default filled in (what `uwllf scenario show` prints),
@@ -207,6 +219,41 @@ impl Scenario {
     /// scenario.
     fn to_toml(&self) -> String {
         uwllf_scenario::to_toml(&self.loaded.resolved.filled)
+    }
+
+    /// A copy with the camera in the paper's pool (8 m × 3.6 m × 2 m), `camera_from_wall_m`
+    /// [m] from its near wall, its walls and floor Lambertian of `reflectance`: under the
+    /// multiple-scattering model they send part of the lamps' light back into the water
+    /// (docs/multiple-scattering.md §5). `reflectance = None` puts it back in open water.
+    ///
+    /// Raises `ValueError` naming the keyword and the value when either is out of range.
+    #[pyo3(signature = (*, reflectance = Some(0.3), camera_from_wall_m = 0.5))]
+    fn in_pool(&self, py: Python<'_>, reflectance: Option<f64>, camera_from_wall_m: f64) -> PyResult<Self> {
+        if !(camera_from_wall_m.is_finite() && camera_from_wall_m > 0.0 && camera_from_wall_m < 8.0) {
+            return Err(value_error(format!(
+                "camera_from_wall_m must lie in (0, 8) m (the pool is 8 m long), got {camera_from_wall_m} m"
+            )));
+        }
+        if let Some(r) = reflectance
+            && !(r.is_finite() && (0.0..=1.0).contains(&r))
+        {
+            return Err(value_error(format!("reflectance must lie in [0, 1], got {r}")));
+        }
+        let pool = reflectance.map(|r| Pool::paper(camera_from_wall_m, r));
+        Scenario::make(
+            py,
+            self.text.clone(),
+            self.origin.clone(),
+            self.base_dir.clone(),
+            self.changes.clone(),
+            pool,
+        )
+    }
+
+    /// The pool's reflectance, or `None` in open water.
+    #[getter]
+    fn pool_reflectance(&self) -> Option<f64> {
+        self.loaded.resolved.options.pool.map(|p| p.reflectance)
     }
 
     /// A copy with the water changed: beam attenuation `c_per_m` [1/m] (the diffuse

@@ -55,6 +55,18 @@ def test_detect_of_the_default_is_the_cli_json(default):
     assert uwllf.detect(default) == cli_json("detect")
 
 
+def test_the_model_in_the_pool_is_the_cli_json(default):
+    pool = default.in_pool()
+    assert pool.pool_reflectance == 0.3 and default.pool_reflectance is None
+    assert uwllf.model(pool) == cli_json("model", "--pool")
+    assert uwllf.detect(pool) == cli_json("detect", "--pool")
+    dark = default.in_pool(reflectance=0.1, camera_from_wall_m=1.0)
+    assert uwllf.model(dark) == cli_json("model", "--pool", "--pool-reflectance", "0.1", "--camera-from-wall-m", "1")
+    # A changed copy keeps its pool; `reflectance=None` is open water again.
+    assert pool.with_water(albedo=0.8).pool_reflectance == 0.3
+    assert uwllf.model(pool.in_pool(reflectance=None)) == uwllf.model(default)
+
+
 def test_a_loaded_file_is_the_cli_json():
     path = REPO / "scenarios" / "default.toml"
     assert uwllf.model(uwllf.Scenario.load(path)) == cli_json("model", str(path))
@@ -310,6 +322,8 @@ BAD_ARGUMENTS = [
     (lambda s: uwllf.montecarlo(s, resolution_px=(8, 8), samples=1), ValueError, "samples"),
     (lambda s: uwllf.field(s, x_m=(float("nan"), 1.0)), ValueError, "field"),
     (lambda s: uwllf.field(s, points=(0, 4)), ValueError, "field"),
+    (lambda s: s.in_pool(reflectance=1.5), ValueError, "reflectance must lie in [0, 1], got 1.5"),
+    (lambda s: s.in_pool(camera_from_wall_m=9.0), ValueError, "camera_from_wall_m"),
     (lambda s: uwllf.Scenario.load("/nonexistent/uwllf/scenario.toml"), FileNotFoundError, "scenario.toml"),
     (lambda s: uwllf.Scenario.load(REPO / "scenarios"), IsADirectoryError, "scenarios"),
 ]

@@ -58,6 +58,11 @@ class Scenario:
         intensity_cd: Optional[float] = None,
     ) -> "Scenario":
         """A copy with source ``i``'s full divergence [rad] and on-axis intensity [cd] changed."""
+    def in_pool(self, *, reflectance: Optional[float] = 0.3, camera_from_wall_m: float = 0.5) -> "Scenario":
+        """A copy in the paper's pool (its walls under the multiple-scattering model);
+        ``reflectance=None``: open water again."""
+    @property
+    def pool_reflectance(self) -> Optional[float]: ...
     @property
     def name(self) -> str: ...
     @property
