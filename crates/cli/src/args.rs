@@ -178,12 +178,13 @@ pub struct DetectArgs {
     pub pool: PoolArgs,
 }
 
-/// The pool for the model alone (`model`, `detect`): the flags of the renderer's and the Monte
-/// Carlo's [`GeometryArgs`] that the model reads.
+/// The pool: alone on `model` and `detect`, in [`GeometryArgs`] wherever there is a board too.
 #[derive(Debug, Clone, Args)]
 pub struct PoolArgs {
-    /// The camera in the paper's pool (8 m × 3.6 m × 2 m): under `--scattering multiple` its
-    /// walls and floor send back part of the lamps' light (docs/multiple-scattering.md §5).
+    /// Put the camera in the paper's pool (8 m × 3.6 m × 2 m): walls and floor as Lambertian
+    /// planes for the Monte Carlo and the renderer, and under `--scattering multiple` for the
+    /// model (`model`, `detect`, `validate`, `experiment curves`): they send part of the
+    /// lamps' light back into the water (docs/multiple-scattering.md §5).
     #[arg(long)]
     pub pool: bool,
     /// Reflectance of the pool's walls and floor.
@@ -472,15 +473,9 @@ pub struct GeometryArgs {
     /// Tilt of the board about the vertical [deg].
     #[arg(long, value_name = "DEG", default_value_t = 0.0, allow_hyphen_values = true)]
     pub tilt_deg: f64,
-    /// Put the camera in the paper's pool (8 m × 3.6 m × 2 m): walls and floor as Lambertian planes.
-    #[arg(long)]
-    pub pool: bool,
-    /// Reflectance of the pool's walls and floor.
-    #[arg(long, value_name = "R", default_value_t = 0.3)]
-    pub pool_reflectance: f64,
-    /// Distance of the camera from the pool's near wall [m].
-    #[arg(long, value_name = "M", default_value_t = 0.5)]
-    pub camera_from_wall_m: f64,
+    /// The pool.
+    #[command(flatten)]
+    pub pool: PoolArgs,
 }
 
 impl GeometryArgs {
@@ -501,9 +496,9 @@ impl From<&GeometryArgs> for GeometryOptions {
             board_width_m: g.board_width_m,
             board_height_m: g.board_height_m,
             tilt_deg: g.tilt_deg,
-            pool: g.pool,
-            pool_reflectance: g.pool_reflectance,
-            camera_from_wall_m: g.camera_from_wall_m,
+            pool: g.pool.pool,
+            pool_reflectance: g.pool.pool_reflectance,
+            camera_from_wall_m: g.pool.camera_from_wall_m,
         }
     }
 }

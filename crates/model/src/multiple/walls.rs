@@ -53,6 +53,18 @@ struct Patch {
     radiance: PerLevel,
 }
 
+impl Patch {
+    /// From the patch to `q` in front of it: `d`, `l = |d|`, the cosine from its normal, and
+    /// `l²` padded by the patch's area over π (a point nearer a patch than its size sees at
+    /// most a plane's light, `πL`); `None` behind it.
+    fn towards(&self, q: Vec3) -> Option<(Vec3, f64, f64, f64)> {
+        let d = q - self.centre;
+        let l = d.length();
+        let cos_w = d.dot(self.normal) / l;
+        (l > 0.0 && cos_w > 0.0).then(|| (d, l, cos_w, l * l + self.area_m2 / std::f64::consts::PI))
+    }
+}
+
 /// A pool's walls and floor, lit by the lamps (see the module docs).
 #[derive(Debug, Clone)]
 pub struct Walls {
@@ -130,16 +142,8 @@ impl Walls {
     pub fn emission(&self, p: Vec3, out: Vec3, water: &Water) -> PerLevel {
         let mut total = PerLevel::ZERO;
         for patch in &self.patches {
-            let d = p - patch.centre;
-            let l = d.length();
-            let cos_w = d.dot(patch.normal) / l;
-            if !(l > 0.0 && cos_w > 0.0) {
-                continue;
-            }
+            let Some((d, l, cos_w, spread)) = patch.towards(p) else { continue };
             let intensity = patch.area_m2;
-            // A point nearer a patch than its size sees at most a plane's light (πL): the
-            // distance squared is padded by the patch's area over π.
-            let spread = l * l + patch.area_m2 / std::f64::consts::PI;
             // A patch is no point: its light scatters by at least the angle it spans from here
             // (a patch on the line of sight would else be read at the phase function's peak).
             let span = (patch.area_m2 / std::f64::consts::PI).sqrt() / l;
@@ -160,14 +164,8 @@ impl Walls {
     pub fn irradiance(&self, q: Vec3, facing: Vec3) -> PerLevel {
         let mut total = PerLevel::ZERO;
         for patch in &self.patches {
-            let d = q - patch.centre;
-            let l = d.length();
-            let cos_w = d.dot(patch.normal) / l;
-            if !(l > 0.0 && cos_w > 0.0) {
-                continue;
-            }
+            let Some((d, l, cos_w, spread)) = patch.towards(q) else { continue };
             let incidence = (-d.dot(facing) / l).max(0.0);
-            let spread = l * l + patch.area_m2 / std::f64::consts::PI;
             let unscattered = patch.area_m2 * cos_w * incidence * (-self.c * l).exp() / spread;
             let cones = &self.cones[patch.wall];
             let scattered: f64 = (0..CONES)
