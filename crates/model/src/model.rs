@@ -335,7 +335,7 @@ impl Model {
     /// lights a target there: `E_src` under Duntley's model (Eq. 3–5, by the cosine of the
     /// incidence only with [`ModelOptions::board_cosine`]); under the multiple-scattering model
     /// each unscattered cone by that cosine plus the lamps' scattered light there
-    /// (docs/multiple-scattering.md §3). What lights the point, before any of it returns to
+    /// (docs/multiple-scattering.md §3), and in a pool its walls' light (§5). What lights the point, before any of it returns to
     /// the camera: the map of the levels (paper Fig. 1) needs no more. `None` at a source.
     pub fn light_at(&self, p: Vec3) -> Option<PerLevel> {
         match self.options.scattering {
@@ -349,9 +349,11 @@ impl Model {
 
     /// Under the multiple-scattering model, the irradiance per level at `q` on a face towards
     /// `facing` (a unit vector into the water it faces): the unscattered beams by the cosine of
-    /// their incidence plus the lamps' scattered light; nothing from a source `q` is at.
+    /// their incidence plus the lamps' scattered light, and a pool's walls' light; nothing from
+    /// a source `q` is at.
     fn face_irradiance(&self, q: Vec3, facing: Vec3) -> PerLevel {
-        let mut all = PerLevel::ZERO;
+        // In a pool, its walls' light too (docs/multiple-scattering.md §5).
+        let mut all = self.walls.as_ref().map_or(PerLevel::ZERO, |w| w.irradiance(q, facing));
         for beam in &self.beams {
             let (direct, scattered) = beam_face_irradiance(beam, q, facing, 0.0, true);
             all.add_to(beam.level, direct + scattered);
