@@ -253,17 +253,11 @@ impl Model {
 
     /// The line of sight along `direction`, refused when it passes through a source.
     pub(crate) fn line_of_sight(&self, direction: UnitVec3) -> Result<LineOfSight<'_>, Error> {
-        let los = LineOfSight::new(
-            &self.beams,
-            &self.scene.water,
-            direction,
-            self.end_along(direction),
-            self.options.rel_tol,
-        );
+        let end = self.end_along(direction);
+        let los = LineOfSight::new(&self.beams, &self.scene.water, direction, end, self.options.rel_tol);
         let los = match &self.walls {
             Some(walls) => {
-                let end = self.end_along(direction).unwrap_or(MAX_RANGE_M);
-                los.with_walls(walls.along(direction, end, &self.scene.water))
+                los.with_walls(walls.along(direction, end.unwrap_or(MAX_RANGE_M), &self.scene.water))
             }
             None => los,
         };
@@ -353,12 +347,8 @@ impl Model {
     /// a source `q` is at.
     fn face_irradiance(&self, q: Vec3, facing: Vec3) -> PerLevel {
         // In a pool, its walls' light too (docs/multiple-scattering.md §5).
-        let mut all = self.walls.as_ref().map_or(PerLevel::ZERO, |w| w.irradiance(q, facing));
-        for beam in &self.beams {
-            let (direct, scattered) = beam_face_irradiance(beam, q, facing, 0.0, true);
-            all.add_to(beam.level, direct + scattered);
-        }
-        all
+        let walls = self.walls.as_ref().map_or(PerLevel::ZERO, |w| w.irradiance(q, facing));
+        lamps_on_face(&self.beams, q, facing) + walls
     }
 
     /// [`Model::surface_luminance`] under the multiple-scattering model: a target facing the
@@ -423,9 +413,9 @@ impl Model {
     /// attenuation, without the return's blur).
     pub(crate) fn backdrop_luminance(&self, direction: UnitVec3) -> PerLevel {
         let backdrop = self.backdrop_range_along(direction);
-        if let Some((exit, true)) = self.walls.as_ref().and_then(|w| w.exit(direction))
+        if let Some(walls) = &self.walls
+            && let Some((exit, true)) = walls.exit(direction)
             && backdrop.is_none_or(|b| exit < b)
-            && let Some(walls) = &self.walls
         {
             let q = direction.get() * exit;
             let c = self.scene.water.c_per_m();
@@ -734,6 +724,18 @@ impl Model {
         })
     }
 }
+
+/// Every lamp's light per level \[lx\] at `q` on a face towards `facing` (a unit vector into the
+/// water it faces): [`beam_face_irradiance`] at the point, unscattered and scattered, summed.
+pub(crate) fn lamps_on_face(beams: &[Beam], q: Vec3, facing: Vec3) -> PerLevel {
+    let mut all = PerLevel::ZERO;
+    for beam in beams {
+        let (direct, scattered) = beam_face_irradiance(beam, q, facing, 0.0, true);
+        all.add_to(beam.level, direct + scattered);
+    }
+    all
+}
+
 /// One lamp's irradiance \[lx\] at `q` on a face towards `facing` (a unit vector into the water
 /// it faces), (its unscattered cone by the cosine of its incidence, averaged over a patch
 /// `half_width_m` \[m\] wide either way ([`Beam::unscattered_over`]; 0 for the point), its

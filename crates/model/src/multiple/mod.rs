@@ -119,7 +119,7 @@ impl TargetReturn {
 
     /// The luminance the camera sees at the target's centre at `range_m`, from its own
     /// luminance (or anything proportional to it), the sum of `parts` lights:
-    /// `luminance_at(part, x, y, h)` ([`target_return`]). `mirrored(part)`: that part's light
+    /// `light_at(part, x, y, h, scattered)` ([`Lights`], [`target_return`]). `mirrored(part)`: that part's light
     /// is the same at `(x, y)` and `(x, −y)` (a lamp in the plane through the target's centre
     /// and the camera that holds its `x` axis), so half the target is evaluated for it.
     pub fn luminance(

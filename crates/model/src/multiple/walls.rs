@@ -122,15 +122,7 @@ impl Walls {
             for i in 0..nu as usize {
                 for j in 0..nv as usize {
                     let centre = origin + u * ((i as f64 + 0.5) / nu) + v * ((j as f64 + 0.5) / nv);
-                    let mut radiance = PerLevel::ZERO;
-                    for beam in beams {
-                        let (direct, scattered) =
-                            crate::model::beam_face_irradiance(beam, centre, normal, 0.0, true);
-                        radiance.add_to(
-                            beam.level,
-                            pool.reflectance * (direct + scattered) / std::f64::consts::PI,
-                        );
-                    }
+                    let radiance = lambertian(pool.reflectance, beams, centre, normal);
                     patches.push(Patch { centre, normal, wall, area_m2, radiance });
                 }
             }
@@ -188,12 +180,7 @@ impl Walls {
     /// The luminance a wall or the floor has at `q`, facing `normal` \[cd/m²\] per level, lit by
     /// `beams`.
     pub fn luminance_at(&self, q: Vec3, normal: Vec3, beams: &[Beam]) -> PerLevel {
-        let mut radiance = PerLevel::ZERO;
-        for beam in beams {
-            let (direct, scattered) = crate::model::beam_face_irradiance(beam, q, normal, 0.0, true);
-            radiance.add_to(beam.level, self.pool.reflectance * (direct + scattered) / std::f64::consts::PI);
-        }
-        radiance
+        lambertian(self.pool.reflectance, beams, q, normal)
     }
 
     /// The normal into the water of the wall or floor at `q` (the nearest of them).
@@ -229,6 +216,12 @@ impl Walls {
         }
         WallPath { cumulative, ..path }
     }
+}
+
+/// The luminance \[cd/m²\] per level of a Lambertian surface of `reflectance` at `q`, facing
+/// `normal`, lit by `beams`: `ρ E / π`.
+fn lambertian(reflectance: f64, beams: &[Beam], q: Vec3, normal: Vec3) -> PerLevel {
+    crate::model::lamps_on_face(beams, q, normal) * (reflectance / std::f64::consts::PI)
 }
 
 /// The walls' path luminance along one line of sight ([`Walls::along`]).
