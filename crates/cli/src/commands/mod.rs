@@ -43,23 +43,16 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
     }
 }
 
-/// The scenario of `common`, with `--spread` applied, and its model.
-pub(crate) fn load(common: &Common) -> anyhow::Result<(Loaded, uwllf_model::Model)> {
-    load_with(common.scenario.as_deref(), common.spread, common.scattering)
-}
-
-/// [`load`] with the model in the pool of `pool` (the walls of the multiple-scattering model).
+/// The scenario of `common`, with `--spread` and `--scattering` applied, and its model in the
+/// pool of `pool`, if any (the walls of the multiple-scattering model).
 pub(crate) fn load_in_pool(
     common: &Common,
     pool: &crate::args::PoolArgs,
 ) -> anyhow::Result<(Loaded, uwllf_model::Model)> {
-    let (mut loaded, model) = load(common)?;
-    let Some(pool) = pool.pool(&loaded.resolved.scene)? else { return Ok((loaded, model)) };
-    loaded.resolved.options.pool = Some(pool);
-    let model = loaded
-        .resolved
-        .model()
-        .with_context(|| format!("preparing the model of {} in the pool", loaded.origin))?;
+    let mut loaded =
+        scenario_with(common.scenario.as_deref(), &sc::Edit::default(), common.spread, common.scattering)?;
+    loaded.resolved.options.pool = pool.pool(&loaded.resolved.scene)?;
+    let model = model_of(&loaded)?;
     Ok((loaded, model))
 }
 
@@ -80,6 +73,19 @@ pub(crate) fn load_edited(
     spread: Option<SpreadArg>,
     scattering: Option<ScatteringArg>,
 ) -> anyhow::Result<(Loaded, uwllf_model::Model)> {
+    let loaded = scenario_with(path, edit, spread, scattering)?;
+    let model = model_of(&loaded)?;
+    Ok((loaded, model))
+}
+
+/// The scenario at `path` (or the default) with the flags of `edit` set in the file before it
+/// is resolved, and `spread` and `scattering` applied; its model not yet built.
+fn scenario_with(
+    path: Option<&std::path::Path>,
+    edit: &sc::Edit,
+    spread: Option<SpreadArg>,
+    scattering: Option<ScatteringArg>,
+) -> anyhow::Result<Loaded> {
     let mut loaded = sc::load_edited(path, edit)?;
     if let Some(m) = scattering {
         loaded.resolved.options.scattering = m.model();
@@ -97,9 +103,12 @@ pub(crate) fn load_edited(
         };
         loaded.resolved.filled.model.spread = Some(loaded.resolved.options.spread.name().into());
     }
-    let model =
-        loaded.resolved.model().with_context(|| format!("preparing the model of {}", loaded.origin))?;
-    Ok((loaded, model))
+    Ok(loaded)
+}
+
+/// The model of `loaded`.
+fn model_of(loaded: &Loaded) -> anyhow::Result<uwllf_model::Model> {
+    loaded.resolved.model().with_context(|| format!("preparing the model of {}", loaded.origin))
 }
 
 /// Provenance of a result from `loaded`.

@@ -693,9 +693,8 @@ pub fn curves(request: &CurvesRequest, observer: &dyn Observer) -> Result<Curves
     let mut distances = plan.distances_m.clone();
     distances.sort_by(f64::total_cmp);
     distances.dedup();
-    // Everything is checked before the run directory is touched.
+    // Everything is checked before the run directory is touched (the geometry above).
     let (trace, estimator) = (r.transport.settings()?, r.transport.estimator()?);
-    r.geometry.surfaces(&scene)?;
     let th = loaded.resolved.options.thresholds;
     let (e_th, c_th) = (th.energy_lx(), th.contrast());
 
