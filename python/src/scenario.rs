@@ -229,17 +229,13 @@ impl Scenario {
     /// Raises `ValueError` naming the keyword and the value when either is out of range.
     #[pyo3(signature = (*, reflectance = Some(0.3), camera_from_wall_m = 0.5))]
     fn in_pool(&self, py: Python<'_>, reflectance: Option<f64>, camera_from_wall_m: f64) -> PyResult<Self> {
-        if !(camera_from_wall_m.is_finite() && camera_from_wall_m > 0.0 && camera_from_wall_m < 8.0) {
-            return Err(value_error(format!(
-                "camera_from_wall_m must lie in (0, 8) m (the pool is 8 m long), got {camera_from_wall_m} m"
-            )));
-        }
-        if let Some(r) = reflectance
-            && !(r.is_finite() && (0.0..=1.0).contains(&r))
-        {
-            return Err(value_error(format!("reflectance must lie in [0, 1], got {r}")));
-        }
-        let pool = reflectance.map(|r| Pool::paper(camera_from_wall_m, r));
+        // The place from the wall is checked in open water too.
+        let pool = uwllf_workflow::geometry::paper_pool(
+            (reflectance.unwrap_or(0.0), "reflectance"),
+            (camera_from_wall_m, "camera_from_wall_m"),
+        )
+        .map_err(|e| value_error(e.to_string()))?;
+        let pool = reflectance.map(|_| pool);
         Scenario::make(
             py,
             self.text.clone(),

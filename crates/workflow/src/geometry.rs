@@ -79,15 +79,10 @@ impl GeometryOptions {
         if !(self.tilt_deg.is_finite() && self.tilt_deg.abs() < 89.0) {
             return bad(format!("--tilt-deg must lie in (−89, 89) deg, got {} deg", self.tilt_deg));
         }
-        if !(self.pool_reflectance.is_finite() && (0.0..=1.0).contains(&self.pool_reflectance)) {
-            return bad(format!("--pool-reflectance must lie in [0, 1], got {}", self.pool_reflectance));
-        }
-        let wall = self.camera_from_wall_m;
-        if !(wall.is_finite() && wall > 0.0 && wall < 8.0) {
-            return bad(format!(
-                "--camera-from-wall-m must lie in (0, 8) m (the pool is 8 m long), got {wall} m"
-            ));
-        }
+        let pool = paper_pool(
+            (self.pool_reflectance, "--pool-reflectance"),
+            (self.camera_from_wall_m, "--camera-from-wall-m"),
+        )?;
         let t = &scene.target;
         let width = self.board_width_m.unwrap_or(t.width_m());
         let height = self.board_height_m.unwrap_or(t.height_m());
@@ -110,7 +105,25 @@ impl GeometryOptions {
             reflectance: t.reflectance(),
             pattern,
         };
-        let pool = self.pool.then(|| Pool::paper(wall, self.pool_reflectance));
-        Ok((board, pool))
+        Ok((board, self.pool.then_some(pool)))
     }
+}
+
+/// The paper's pool with the camera `camera_from_wall_m` \[m\] from its near wall and walls of
+/// `reflectance`, each given with the name the caller knows it by (a flag, a keyword): an
+/// [`Error::InvalidOption`] naming it, its value and its range when out of range.
+pub fn paper_pool(
+    (reflectance, r_name): (f64, &str),
+    (camera_from_wall_m, w_name): (f64, &str),
+) -> Result<Pool> {
+    if !(reflectance.is_finite() && (0.0..=1.0).contains(&reflectance)) {
+        return Err(Error::InvalidOption(format!("{r_name} must lie in [0, 1], got {reflectance}")));
+    }
+    let wall = camera_from_wall_m;
+    if !(wall.is_finite() && wall > 0.0 && wall < 8.0) {
+        return Err(Error::InvalidOption(format!(
+            "{w_name} must lie in (0, 8) m (the pool is 8 m long), got {wall} m"
+        )));
+    }
+    Ok(Pool::paper(wall, reflectance))
 }
