@@ -11,7 +11,8 @@
 //! scan (docs/model.md §8): every k-th range (at most [`MAP_SCAN_INTERVALS`] steps, 0.08 m for the
 //! default 0.2–10.5 m instead of 0.01 m), and every range between two of those where the
 //! response is not close to straight (a top-hat cone's edge, a bend), so that the linear
-//! interpolation of the crossing holds: a sixth of the work for the same map. The test
+//! interpolation of the crossing holds, and every range about the energy's maximum: a fifth of
+//! the work for the same map. The test
 //! `the_map_scan_finds_the_fine_scans_detection_distances` measures what it moves.
 
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -53,7 +54,8 @@ fn coarse_indices(n: usize, stride: usize) -> Vec<usize> {
 
 /// The coarse steps `t` (between `coarse[t]` and `coarse[t + 1]`) over which a quantity of
 /// `responses` (at the coarse ranges) bends: its change over the step differs from its
-/// neighbouring steps' by more than [`MAP_SCAN_BEND`] of its value, or it changes sign.
+/// neighbouring steps' by more than [`MAP_SCAN_BEND`] of its value, it changes sign, or (the
+/// received illuminance) its slope turns between the step and a neighbour.
 fn bent_steps(responses: &[Response]) -> Vec<bool> {
     let quantities = |r: &Response| {
         [
@@ -78,7 +80,13 @@ fn bent_steps(responses: &[Response]) -> Vec<bool> {
                     .collect();
                 let expected = neighbours.iter().sum::<f64>() / neighbours.len().max(1) as f64;
                 let scale = q[t][k].abs().max(q[t + 1][k].abs());
-                q[t][k].signum() != q[t + 1][k].signum() || (here - expected).abs() > MAP_SCAN_BEND * scale
+                // The energy's slope turning beside the step puts its maximum in it or its
+                // neighbour, where `E_th` can be met over less than a coarse step (a narrow
+                // beam's energy just reaching it).
+                let turns = k == 0 && neighbours.iter().any(|&n| n * here < 0.0);
+                q[t][k].signum() != q[t + 1][k].signum()
+                    || turns
+                    || (here - expected).abs() > MAP_SCAN_BEND * scale
             })
         })
         .collect()
@@ -595,12 +603,12 @@ mod tests {
                 }
             }
             let points: usize = map.scans.iter().map(|s| s.ranges_m.len()).sum();
-            // Measured: at most 2.2 mm (duntley) and 5.9 mm (multiple; 2.8 mm before the return by
-            // transport, 2026-12-25: the narrowest beam's energy crossing near its maximum, where
-            // the map's 9 cm steps bend) apart, no cell detectable in one and not the other, the
-            // same threshold ending each, on 938 and 1420 of the 6180 scan points (956 before
-            // the shadow read the light at the target's centre, 2026-12-24): under a quarter of
-            // the fine scan's. Within one step of the fine scan.
+            // Measured: at most 2.2 mm (duntley) and 3.3 mm (multiple) apart, no cell detectable
+            // in one and not the other, the same threshold ending each, on 1018 and 1508 of the
+            // 6180 scan points: under a quarter of the fine scan's. Within one step of the fine
+            // scan. (Before the energy's turning slope was scanned finely, 2026-12-25, fourteenth
+            // session: 938 and 1420 points, and with the planar light's finer normals one cell
+            // whose energy just reached `E_th` at its maximum, DD 4.23 m, was missed.)
             assert!(worst < 1e-2, "{scattering:?}: detection distances up to {worst} m off the fine scan's");
             assert_eq!((missed, limit_differs), (0, 0), "{scattering:?}");
             assert!(points * 4 < 6 * ranges.len(), "{scattering:?}: {points} points");

@@ -7,7 +7,7 @@
 
 use std::sync::OnceLock;
 
-use super::green::{CHI_NODES, PHI_NODES, PSI_CELLS, PencilField, TAU_CELLS, phi_node_rad};
+use super::green::{CHI_NODES, PHI_NODES, PLANAR_CHI_NODES, PSI_CELLS, PencilField, TAU_CELLS, phi_node_rad};
 use super::lamp_field::node;
 
 /// Steps of the arc integral per azimuth-node spacing.
@@ -70,8 +70,9 @@ impl CellWeight {
     }
 }
 
-/// One cell's values for every direction node, azimuth-major: row `m` holds, for every `χ`
-/// node, the emission, the planar irradiance and the three shadow caps. Turning a pencil's
+/// One cell's values for every direction node, azimuth-major: row `m` holds the emission at
+/// every `χ` node, the planar irradiance at every normal's node and the three shadow caps at
+/// every `χ` node. Turning a pencil's
 /// azimuths into a lamp's is then a sum of whole rows.
 #[derive(Clone)]
 pub(super) struct Azimuthal([f64; Azimuthal::ROW * PHI_NODES]);
@@ -92,17 +93,19 @@ impl Quantity {
         match self {
             Quantity::Emission => 0,
             Quantity::Planar => CHI_NODES,
-            Quantity::Shadow(c) => (2 + c) * CHI_NODES,
+            Quantity::Shadow(c) => CHI_NODES + PLANAR_CHI_NODES + c * CHI_NODES,
         }
     }
 }
 
 impl Azimuthal {
-    /// Values per azimuth: 5 quantities at each `χ` node.
-    const ROW: usize = 5 * CHI_NODES;
+    /// Values per azimuth: 4 quantities at each `χ` node and the planar irradiance at each
+    /// normal's node.
+    const ROW: usize = 4 * CHI_NODES + PLANAR_CHI_NODES;
     pub(super) const ZERO: Azimuthal = Azimuthal([0.0; Azimuthal::ROW * PHI_NODES]);
 
-    /// `quantity` at azimuth node `m` and `χ` node `k`.
+    /// `quantity` at azimuth node `m` and `χ` node `k` (of the normals' grid for the planar
+    /// irradiance).
     #[inline]
     pub(super) fn at(&self, quantity: Quantity, k: usize, m: usize) -> f64 {
         self.0[m * Self::ROW + quantity.offset() + k]
@@ -125,10 +128,12 @@ impl Azimuthal {
             for k in 0..CHI_NODES {
                 let n = k * PHI_NODES + m;
                 row[k] = e[n];
-                row[CHI_NODES + k] = p[n];
                 for c in 0..3 {
-                    row[(2 + c) * CHI_NODES + k] = sh[3 * n + c];
+                    row[Quantity::Shadow(c).offset() + k] = sh[3 * n + c];
                 }
+            }
+            for k in 0..PLANAR_CHI_NODES {
+                row[Quantity::Planar.offset() + k] = p[k * PHI_NODES + m];
             }
         }
         out

@@ -48,6 +48,15 @@ pub const CHI_NODES: usize = 13;
 pub const PHI_NODES: usize = 7;
 /// Directions per cell.
 pub const DIRECTIONS: usize = CHI_NODES * PHI_NODES;
+/// Surface normals of the planar irradiance, uniform in `χ` over `[0, π]` (5° apart), at the
+/// same azimuths: a face lit at grazing incidence (a board beside a lamp, near the camera)
+/// takes its light from a narrow fan of directions, and the irradiance bends sharply with the
+/// normal there; read linearly between the emission's 15° nodes it was up to 1.6 times the
+/// exact single scattering at 0.2 m in the suite's Henyey–Greenstein 0.8 case, 5 % at 5°
+/// (docs/multiple-scattering.md §2).
+pub const PLANAR_CHI_NODES: usize = 37;
+/// Normals per cell.
+pub const PLANAR_DIRECTIONS: usize = PLANAR_CHI_NODES * PHI_NODES;
 /// Scattering angles \[rad\] (10°, 25°, 50°) below which the emission is also tallied apart: the
 /// light a target in front of the line of sight would have blocked comes from within the
 /// target's angular radius of the direction it is scattered into (docs/multiple-scattering.md §3).
@@ -69,7 +78,7 @@ const DELTA_NODES: usize = 37;
 const SEED: u64 = 0x6772_6565_6e5f_7431;
 /// Bumped whenever the table's meaning or layout changes: a cache of another version is
 /// rebuilt.
-const FORMAT_VERSION: u32 = 7;
+const FORMAT_VERSION: u32 = 8;
 const MAGIC: &[u8; 8] = b"UWLLFGRN";
 
 /// The tabulated field of a pencil beam (see the module docs).
@@ -82,7 +91,8 @@ pub struct PencilField {
     /// `emission[(i · PSI + j) · DIRECTIONS + k · PHI + m]`, optical units (per unit power,
     /// volume and sr).
     emission: Vec<f64>,
-    /// `planar[..]` in the same layout, optical units (per unit power and area).
+    /// `planar[(i · PSI + j) · PLANAR_DIRECTIONS + k · PHI + m]`, optical units (per unit power
+    /// and area).
     planar: Vec<f64>,
     /// `shadow[((i · PSI + j) · DIRECTIONS + n) · 3 + c]`: the emission of light scattered by
     /// less than `SHADOW_CAPS_RAD[c]` (cumulative).
@@ -167,13 +177,14 @@ impl PencilField {
         let psi_edges: Vec<f64> =
             (0..=PSI_CELLS).map(|j| std::f64::consts::PI * (j as f64 / PSI_CELLS as f64).powi(2)).collect();
         let cells = TAU_CELLS * PSI_CELLS * DIRECTIONS;
+        let planar_cells = TAU_CELLS * PSI_CELLS * PLANAR_DIRECTIONS;
         if albedo <= 0.0 {
             return PencilField {
                 albedo,
                 tau_edges,
                 psi_edges,
                 emission: vec![0.0; cells],
-                planar: vec![0.0; cells],
+                planar: vec![0.0; planar_cells],
                 shadow: vec![0.0; 3 * cells],
                 return_spread: ReturnSpread::none(),
                 rows: PencilRows::default(),
@@ -254,7 +265,7 @@ impl PencilField {
             tau_edges,
             psi_edges,
             emission: vec![0.0; cells],
-            planar: vec![0.0; cells],
+            planar: vec![0.0; planar_cells],
             shadow: vec![0.0; 3 * cells],
             return_spread: crossings.into_spread(photons),
             rows: PencilRows::default(),
@@ -272,10 +283,13 @@ impl PencilField {
                     for k in 0..CHI_NODES {
                         let at = cell * DIRECTIONS + k * PHI_NODES + m;
                         field.emission[at] = scale * node[k];
-                        field.planar[at] = scale * node[CHI_NODES + k];
                         for c in 0..3 {
-                            field.shadow[3 * at + c] = scale * node[2 * CHI_NODES + 3 * k + c];
+                            field.shadow[3 * at + c] = scale * node[SHADOW_AT + 3 * k + c];
                         }
+                    }
+                    for k in 0..PLANAR_CHI_NODES {
+                        field.planar[cell * PLANAR_DIRECTIONS + k * PHI_NODES + m] =
+                            scale * node[PLANAR_AT + k];
                     }
                 }
             }
@@ -305,11 +319,11 @@ impl PencilField {
         &self.emission[at..at + DIRECTIONS]
     }
 
-    /// The planar irradiance of cell `(i, j)` on surfaces facing every direction node
-    /// (optical units).
+    /// The planar irradiance of cell `(i, j)` on surfaces facing every normal node
+    /// ([`PLANAR_CHI_NODES`] × [`PHI_NODES`], in the order `k · PHI_NODES + m`; optical units).
     pub fn planar(&self, i: usize, j: usize) -> &[f64] {
-        let at = (i * PSI_CELLS + j) * DIRECTIONS;
-        &self.planar[at..at + DIRECTIONS]
+        let at = (i * PSI_CELLS + j) * PLANAR_DIRECTIONS;
+        &self.planar[at..at + PLANAR_DIRECTIONS]
     }
 
     /// The emission of cell `(i, j)` of light scattered by less than each of
@@ -350,6 +364,11 @@ pub fn chi_node_rad(k: usize) -> f64 {
     std::f64::consts::PI * k as f64 / (CHI_NODES - 1) as f64
 }
 
+/// The angle `χ` \[rad\] of the planar irradiance's normal node `k`.
+pub fn planar_chi_node_rad(k: usize) -> f64 {
+    std::f64::consts::PI * k as f64 / (PLANAR_CHI_NODES - 1) as f64
+}
+
 /// The azimuth \[rad\] of node `m`.
 pub fn phi_node_rad(m: usize) -> f64 {
     std::f64::consts::PI * m as f64 / (PHI_NODES - 1) as f64
@@ -385,9 +404,12 @@ const BINS: usize = GAMMA_NODES * DELTA_NODES;
 /// azimuth from a node is a bin again.
 const DELTA_PER_PHI: usize = (DELTA_NODES - 1) / (PHI_NODES - 1);
 const _: () = assert!(DELTA_PER_PHI * (PHI_NODES - 1) == DELTA_NODES - 1);
-/// What a bin gives each azimuth node: emission at its `χ` nodes, planar irradiance at them,
-/// and the emission within each shadow cap (`k · 3 + c`).
-const PER_AZIMUTH: usize = 5 * CHI_NODES;
+/// What a bin gives each azimuth node: emission at its `χ` nodes, planar irradiance at the
+/// normals' nodes ([`PLANAR_AT`]), and the emission within each shadow cap (`k · 3 + c`, from
+/// [`SHADOW_AT`]).
+const PER_AZIMUTH: usize = 4 * CHI_NODES + PLANAR_CHI_NODES;
+const PLANAR_AT: usize = CHI_NODES;
+const SHADOW_AT: usize = CHI_NODES + PLANAR_CHI_NODES;
 /// What a cell's bins give all its nodes: [`PER_AZIMUTH`] for each azimuth node.
 const PER_CELL: usize = PHI_NODES * PER_AZIMUTH;
 /// Workers that trace a table at once, each with its own cell bins (60 MB).
@@ -449,8 +471,8 @@ impl CellBins {
 /// of `(γ, Δφ, χ)`.
 struct Response {
     /// `rows[(g · DELTA + d) · PER_AZIMUTH + x]`: `x < CHI` the emission `ω₀ p` towards node
-    /// `χ_x`, then `CHI` planar cosines, then `3 · CHI` shadow values (`ω₀ p` where the cap
-    /// `c` holds the scattering angle, else 0).
+    /// `χ_x`, then `PLANAR_CHI` planar cosines, then `3 · CHI` shadow values (`ω₀ p` where the
+    /// cap `c` holds the scattering angle, else 0).
     rows: Vec<f64>,
     /// The cosines halfway between the `γ` nodes (decreasing), and between the `Δφ` nodes.
     gamma_edges: Vec<f64>,
@@ -530,11 +552,15 @@ impl Response {
                         (gamma.cos() * chi.cos() + gamma.sin() * chi.sin() * delta.cos()).clamp(-1.0, 1.0);
                     let e = albedo * value(mu);
                     row[k] = e;
-                    row[CHI_NODES + k] = (-mu).max(0.0);
                     let first_cap = SHADOW_CAPS_RAD.iter().position(|&c| mu.acos() < c).unwrap_or(3);
                     for c in first_cap..3 {
-                        row[2 * CHI_NODES + 3 * k + c] = e;
+                        row[SHADOW_AT + 3 * k + c] = e;
                     }
+                }
+                for k in 0..PLANAR_CHI_NODES {
+                    let chi = planar_chi_node_rad(k);
+                    let mu = gamma.cos() * chi.cos() + gamma.sin() * chi.sin() * delta.cos();
+                    row[PLANAR_AT + k] = (-mu).clamp(0.0, 1.0);
                 }
             }
         }
@@ -673,7 +699,8 @@ pub fn cache_dir() -> Option<PathBuf> {
 
 fn cache_key(albedo: f64, phase: &Phase) -> String {
     format!(
-        "v{FORMAT_VERSION} photons={PHOTONS} tau={TAU_CELLS} psi={PSI_CELLS} chi={CHI_NODES} phi={PHI_NODES} \
+        "v{FORMAT_VERSION} photons={PHOTONS} tau={TAU_CELLS} psi={PSI_CELLS} chi={CHI_NODES} \
+         planar_chi={PLANAR_CHI_NODES} phi={PHI_NODES} \
          albedo={:016x} phase={phase:?}",
         albedo.to_bits()
     )
@@ -692,7 +719,9 @@ fn read(path: &Path, key: &str, phase: &Phase) -> Result<PencilField, String> {
         Ok(m) => m,
     };
     let cells = TAU_CELLS * PSI_CELLS * DIRECTIONS;
-    let expected = 8 + 4 + 8 + key.len() as u64 + 8 * (5 * cells as u64 + ReturnSpread::len() as u64 + 1) + 4;
+    let planar_cells = TAU_CELLS * PSI_CELLS * PLANAR_DIRECTIONS;
+    let values = 4 * cells + planar_cells + ReturnSpread::len() + 1;
+    let expected = 8 + 4 + 8 + key.len() as u64 + 8 * values as u64 + 4;
     if !meta.is_file() || meta.len() != expected {
         return Err(format!("{} bytes, expected {expected}", meta.len()));
     }
@@ -712,7 +741,7 @@ fn read(path: &Path, key: &str, phase: &Phase) -> Result<PencilField, String> {
         body[20 + key_len..].chunks_exact(8).map(|c| f64::from_le_bytes(c.try_into().expect("8 bytes")));
     let albedo = numbers.next().ok_or("truncated")?;
     let emission: Vec<f64> = numbers.by_ref().take(cells).collect();
-    let planar: Vec<f64> = numbers.by_ref().take(cells).collect();
+    let planar: Vec<f64> = numbers.by_ref().take(planar_cells).collect();
     let shadow: Vec<f64> = numbers.by_ref().take(3 * cells).collect();
     let return_spread =
         ReturnSpread::from_values(numbers.collect()).ok_or("a return spread that is not a share")?;
@@ -803,7 +832,7 @@ mod tests {
                     let emission = node[k];
                     assert!((emission / whole - 1.0).abs() < 0.02, "{phase:?}, node {k}, {m}: {emission}");
                     for (c, tolerance) in [0.15, 0.035, 0.035].into_iter().enumerate() {
-                        let radiance = node[2 * CHI_NODES + 3 * k + c] / share.tallied_at_cap(c);
+                        let radiance = node[SHADOW_AT + 3 * k + c] / share.tallied_at_cap(c);
                         assert!(
                             (radiance - 1.0).abs() < tolerance,
                             "{phase:?}, node {k}, {m}, cap {c}: {radiance}"
@@ -919,7 +948,7 @@ mod tests {
     fn net_scattered_flux(f: &PencilField, i: usize) -> f64 {
         let (t0, t1) = (f.tau_edges()[i], f.tau_edges()[i + 1]);
         let shell = (t1.powi(3) - t0.powi(3)) / (3.0 * (t1 - t0));
-        let outward = (CHI_NODES - 1) * PHI_NODES; // a face towards the source: χ = π
+        let outward = (PLANAR_CHI_NODES - 1) * PHI_NODES; // a face towards the source: χ = π
         (0..PSI_CELLS)
             .map(|j| {
                 let (p0, p1) = (f.psi_edges()[j], f.psi_edges()[j + 1]);

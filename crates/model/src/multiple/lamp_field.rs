@@ -19,6 +19,7 @@
 //! Physical units: the tables are per unit power in optical units, so the emission at a
 //! point is `c³ j` \[cd/m³ per cd of the lamp\] and the planar irradiance `c² e` \[lx/cd\].
 
+use std::f64::consts::PI;
 use std::sync::{Arc, OnceLock};
 
 use uwllf_optics::{Cone, Vec3};
@@ -26,7 +27,7 @@ use uwllf_optics::{Cone, Vec3};
 use super::azimuth::{Azimuthal, CellWeight, Quantity, add_arc};
 use super::forward_share::ForwardShare;
 use super::green::{
-    CHI_NODES, PHI_NODES, PencilField, SHADOW_CAPS_RAD, TAU_CELLS, chi_node_rad, phi_node_rad,
+    CHI_NODES, PHI_NODES, PLANAR_CHI_NODES, PencilField, SHADOW_CAPS_RAD, TAU_CELLS, phi_node_rad,
 };
 
 /// Sub-angles per pencil cell in the sum over the cone, over the part of the cell that the
@@ -279,9 +280,8 @@ impl LampField {
         };
         let chi = libm::acos(towards.dot(r).clamp(-1.0, 1.0));
         let phi = libm::atan2(towards.dot(r.cross(e2)), towards.dot(e2)).abs();
-        let (k, fk) = node(chi * (1.0 / chi_node_rad(1)), CHI_NODES);
         let (m, fm) = node(phi * (1.0 / phi_node_rad(1)), PHI_NODES);
-        Some(Located { i, fi, j, fj, k, fk, m, fm })
+        Some(Located { i, fi, j, fj, chi, m, fm })
     }
 
     /// [`bracket`] of `psi` \[rad\] in the table's angles, begun from the index.
@@ -306,25 +306,44 @@ impl LampField {
         (i, (psi - nodes[i]) / (nodes[i + 1] - nodes[i]))
     }
 
-    /// The interpolated value of `quantity` at `at`.
+    /// The interpolated value of `quantity` at `at`: linear in `ψ` and the direction, and
+    /// between the two radial cells linear in `ln τ`, except the planar irradiance, read
+    /// geometrically there (`v₀ (v₁/v₀)^f` where both are positive). The light falls about as
+    /// `e^{−kτ}/τ²`, convex in `ln τ`, and read linearly a face's single scattering lies 1–8 %
+    /// above the exact one; geometrically within 1 % (docs/multiple-scattering.md §6, the
+    /// fourteenth session). The emission keeps the linear reading: read geometrically it lowers
+    /// the suite's background below the Monte Carlo's (§6, the seventh and fourteenth sessions).
     #[inline]
     fn read(&self, quantity: Quantity, at: &Located) -> f64 {
-        let Located { i, fi, j, fj, k, fk, m, fm } = *at;
-        let mut v = 0.0;
-        for (di, wi) in [(0, 1.0 - fi), (1, fi)] {
+        let Located { i, fi, j, fj, chi, m, fm } = *at;
+        // The planar irradiance has its own, finer grid of normals (`PLANAR_CHI_NODES`).
+        let (k, fk) = match quantity {
+            Quantity::Planar => node(chi * ((PLANAR_CHI_NODES - 1) as f64 / PI), PLANAR_CHI_NODES),
+            _ => node(chi * ((CHI_NODES - 1) as f64 / PI), CHI_NODES),
+        };
+        // The two radial cells' values, each read linearly in ψ and the direction.
+        let mut radial = [0.0; 2];
+        for (di, value_at) in radial.iter_mut().enumerate() {
+            if (di == 0 && fi == 1.0) || (di == 1 && fi == 0.0) {
+                continue;
+            }
             for (dj, wj) in [(0, 1.0 - fj), (1, fj)] {
-                let w = wi * wj;
-                if w == 0.0 {
+                if wj == 0.0 {
                     continue;
                 }
                 let cell = self.cell(i + di, j + dj);
                 let value = |k: usize, m: usize| cell.at(quantity, k, m);
                 let lo = (1.0 - fm) * value(k, m) + fm * value(k, m + 1);
                 let hi = (1.0 - fm) * value(k + 1, m) + fm * value(k + 1, m + 1);
-                v += w * ((1.0 - fk) * lo + fk * hi);
+                *value_at += wj * ((1.0 - fk) * lo + fk * hi);
             }
         }
-        v
+        let [a, b] = radial;
+        if quantity == Quantity::Planar && a > 0.0 && b > 0.0 && fi > 0.0 && fi < 1.0 {
+            a * (b / a).powf(fi)
+        } else {
+            (1.0 - fi) * a + fi * b
+        }
     }
 }
 
@@ -336,8 +355,8 @@ struct Located {
     fi: f64,
     j: usize,
     fj: f64,
-    k: usize,
-    fk: f64,
+    /// The direction's (or normal's) angle from `r̂` \[rad\].
+    chi: f64,
     m: usize,
     fm: f64,
 }
@@ -606,6 +625,102 @@ mod tests {
             let b = std::f64::consts::PI * k as f64 / 180.0;
             assert!(within(b) >= last * (1.0 - 1e-9), "β = {b}: {} < {last}", within(b));
             last = within(b);
+        }
+    }
+
+    /// A lamp's single scattering on a face towards `normal` at `point` \[per cd, optical
+    /// units\]: `∫_cone dω ∫ ds e^{−s} ω₀ p(θ) e^{−r} / r² max(0, −v̂ · n)`, `v` from the beam's
+    /// point to the face, by Gauss–Legendre over the cone's polar angle and the range, the
+    /// midpoint rule in its azimuth.
+    fn single_scattering_on_face(
+        cone: &Cone,
+        albedo: f64,
+        phase: &uwllf_optics::Phase,
+        point: Vec3,
+        normal: Vec3,
+    ) -> f64 {
+        use uwllf_optics::PhaseFunction;
+        let gauss = |n: usize, a: f64, b: f64| -> Vec<(f64, f64)> {
+            // Gauss–Legendre nodes by Newton's iteration on P_n.
+            (0..n)
+                .map(|i| {
+                    let mut x = (std::f64::consts::PI * (i as f64 + 0.75) / (n as f64 + 0.5)).cos();
+                    let mut dp = 1.0;
+                    for _ in 0..100 {
+                        let (mut p0, mut p1) = (1.0, x);
+                        for k in 2..=n {
+                            let p2 = ((2 * k - 1) as f64 * x * p1 - (k - 1) as f64 * p0) / k as f64;
+                            p0 = p1;
+                            p1 = p2;
+                        }
+                        dp = n as f64 * (x * p1 - p0) / (x * x - 1.0);
+                        let dx = p1 / dp;
+                        x -= dx;
+                        if dx.abs() < 1e-15 {
+                            break;
+                        }
+                    }
+                    let w = 2.0 / ((1.0 - x * x) * dp * dp);
+                    (0.5 * (a + b) + 0.5 * (b - a) * x, 0.5 * (b - a) * w)
+                })
+                .collect()
+        };
+        let axis = cone.axis.get();
+        let e1 = axis.any_orthonormal_vector();
+        let e2 = axis.cross(e1);
+        let azimuths = 64;
+        let mut total = 0.0;
+        for (cos_t, wt) in gauss(24, cone.cos_half_angle, 1.0) {
+            let sin_t = (1.0 - cos_t * cos_t).sqrt();
+            for a in 0..azimuths {
+                let phi = std::f64::consts::TAU * (a as f64 + 0.5) / azimuths as f64;
+                let dir = axis * cos_t + (e1 * phi.cos() + e2 * phi.sin()) * sin_t;
+                // The range in pieces, finer where the beam passes the face.
+                for (lo, hi) in [(0.0, 1.0), (1.0, 3.0), (3.0, 8.0), (8.0, 30.0)] {
+                    for (s, ws) in gauss(48, lo, hi) {
+                        let v = point - (cone.apex + dir * s);
+                        let r = v.length();
+                        let v = v * (1.0 / r);
+                        let cos_in = (-v.dot(normal)).max(0.0);
+                        if cos_in > 0.0 {
+                            let p = phase.value(dir.dot(v));
+                            total += wt * ws * std::f64::consts::TAU / azimuths as f64
+                                * (-s).exp()
+                                * albedo
+                                * p
+                                * (-r).exp()
+                                / (r * r)
+                                * cos_in;
+                        }
+                    }
+                }
+            }
+        }
+        total
+    }
+
+    #[test]
+    fn a_face_lit_at_grazing_incidence_beside_a_lamp_takes_its_single_scattering() {
+        // X-Val: at ω₀ = 0.002 the table is single scattering (the second order is 0.2 % of
+        // it), computed here by quadrature. The board of the suite's Henyey–Greenstein 0.8 case
+        // near the camera, in optical units (c = 1.5 /m): a lamp 2.025 to the side, its 0.14 rad
+        // cone aimed at 7.05 along the axis, the face towards the camera at 0.3 and 0.5. The
+        // light comes from a narrow fan of directions near grazing, where the irradiance bends
+        // sharply with the normal: read between normals 15° apart it was 1.6 and 1.16 times
+        // this; with normals 5° apart and read by logarithm in τ, 1.01–1.06 (measured).
+        let phase = uwllf_optics::Phase::HenyeyGreenstein(uwllf_optics::HenyeyGreenstein::new(0.8).unwrap());
+        let albedo = 0.002;
+        let pencil = Arc::new(PencilField::build_with(albedo, &phase, 4_000_000));
+        let apex = Vec3::new(2.025, 0.0, 0.0);
+        let axis = UnitVec3::new("axis", Vec3::new(0.0, 0.0, 7.05) - apex).unwrap();
+        let cone = Cone::new(apex, axis, 0.14);
+        let lamp = LampField::new(cone, 0.14, 1.0, &pencil);
+        let normal = Vec3::new(0.0, 0.0, -1.0);
+        for point in [Vec3::new(0.0, 0.0, 0.3), Vec3::new(0.0, 0.0, 0.5), Vec3::new(0.405, 0.0, 0.5)] {
+            let d = point - apex;
+            let table = lamp.planar_per_cd(d, d.length(), normal);
+            let exact = single_scattering_on_face(&cone, albedo, &phase, point, normal);
+            assert!((table / exact - 1.0).abs() < 0.1, "at {point:?}: table {table:e} against {exact:e}");
         }
     }
 }
