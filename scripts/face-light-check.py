@@ -11,6 +11,11 @@ Two estimates, neither using the project's code:
   (2/3) c · 1 cm, 1 % at c = 1.5 /m; heavy-tailed where the albedo is high: compare runs of
   several seeds there).
 
+With `"quantity": "emission"` and `"out": [x, y, z]` the Monte Carlo gives instead the
+scattered light's in-scatter towards `out` at each point, `c ω₀ ∫ p(ω · out) L_s(ω) dω`
+[cd/m³], `L_s` the light scattered at least once (the model's tabulated emission, §2–3), and the
+quadrature is left out.
+
 Usage: scripts/face-light-check.py '{"c": 1.5, "albedo": 0.7, "g": 0.8, "pos": [1.35, 0, 0],
     "aim": [0, 0, 4.7], "div": 0.14, "I": 224000, "points": [[0, 0, 0.3333]],
     "normal": [0, 0, -1], "n": 1000000, "seed": 1}'
@@ -85,7 +90,7 @@ def single(cfg, points, normal):
     return out
 
 
-def monte_carlo(cfg, points, normal):
+def monte_carlo(cfg, points, normal, out=None):
     c, w0, g = cfg["c"], cfg["albedo"], cfg["g"]
     p = hg(g)
     pos, half, intensity = np.array(cfg["pos"], float), cfg["div"] / 2, cfg["I"]
@@ -115,8 +120,10 @@ def monte_carlo(cfg, points, normal):
                 r = np.linalg.norm(v, axis=1)
                 v /= r[:, None]
                 r = np.maximum(r, 0.01)
-                cos_in = np.maximum(-(v @ normal), 0)
-                per[alive, k] += w[alive] * w0 * p(np.sum(u[alive] * v, 1)) * np.exp(-c * r) / r**2 * cos_in
+                # What the light arriving from the collision gives: on the face, its cosine; as
+                # emission, its scattering towards `out`.
+                towards = np.maximum(-(v @ normal), 0) if out is None else c * w0 * p(v @ out)
+                per[alive, k] += w[alive] * w0 * p(np.sum(u[alive] * v, 1)) * np.exp(-c * r) / r**2 * towards
             w[alive] *= w0
             u[alive] = turn(u[alive], sample_hg(g, rng, len(alive)), rng)
             low = alive[w[alive] < 1e-3]
@@ -136,6 +143,14 @@ def main():
     points = [np.array(q, float) for q in cfg["points"]]
     normal = np.array(cfg.get("normal", [0, 0, -1]), float)
     normal /= np.linalg.norm(normal)
+    if cfg.get("quantity", "planar") == "emission":
+        out = np.array(cfg["out"], float)
+        out /= np.linalg.norm(out)
+        mc, se = monte_carlo(cfg, points, normal, out)
+        print("point_m                      mc_cd_m3       mc_stderr")
+        for q, m, s in zip(points, mc, se):
+            print(f"{str(q.tolist()):28s} {m:<14.6g} {s:.2g}")
+        return
     exact = single(cfg, points, normal)
     mc, se = monte_carlo(cfg, points, normal)
     print("point_m                      single_lx      mc_lx          mc_stderr")
