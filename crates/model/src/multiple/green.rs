@@ -12,8 +12,8 @@
 //! planar    e(τ, ψ, n)  += w · max(0, −ω · n) / (N V)   irradiance on a surface facing n
 //! ```
 //!
-//! for a grid of directions `o` (and surface normals `n`) given by their angle `χ` from the
-//! radial direction `r̂` and their azimuth `φ` about it, measured from the plane of `r̂` and the
+//! for a grid of directions `o` (and a finer one of surface normals `n`, [`PLANAR_CHI_NODES`])
+//! given by their angle `χ` from the radial direction `r̂` and their azimuth `φ` about it, measured from the plane of `r̂` and the
 //! beam's axis (the field is symmetric about that plane, so a collision's azimuth is folded
 //! into `[0, π]`); `max(0, −ω · n)` is the light coming onto the side the normal faces. The first collision is left out: the unscattered beam is
 //! exact in the model. The same photons, taken as a ray from the camera, also give where the
