@@ -13,10 +13,11 @@
 //! ```
 //!
 //! for a grid of directions `o` (and a finer one of surface normals `n`, [`PLANAR_CHI_NODES`])
-//! given by their angle `χ` from the radial direction `r̂` and their azimuth `φ` about it, measured from the plane of `r̂` and the
-//! beam's axis (the field is symmetric about that plane, so a collision's azimuth is folded
-//! into `[0, π]`); `max(0, −ω · n)` is the light coming onto the side the normal faces. The first collision is left out: the unscattered beam is
-//! exact in the model. The same photons, taken as a ray from the camera, also give where the
+//! given by their angle `χ` from the radial direction `r̂` and their azimuth `φ` about it,
+//! measured from the plane of `r̂` and the beam's axis (the field is symmetric about that plane,
+//! so a collision's azimuth is folded into `[0, π]`); `max(0, −ω · n)` is the light coming onto
+//! the side the normal faces. The first collision is left out: the unscattered beam is exact in
+//! the model. The same photons, taken as a ray from the camera, also give where the
 //! scattered light first passes planes across the beam ([`super::return_spread`]): the spread
 //! that carries a target's light back to the camera. The table depends on `ω₀` and `p` only,
 //! so it is built once per water and kept on disk ([`PencilField::for_water`]).
