@@ -306,13 +306,14 @@ impl LampField {
         (i, (psi - nodes[i]) / (nodes[i + 1] - nodes[i]))
     }
 
-    /// The interpolated value of `quantity` at `at`: linear in `ψ` and the direction, and
-    /// between the two radial cells linear in `ln τ`, except the planar irradiance, read
-    /// geometrically there (`v₀ (v₁/v₀)^f` where both are positive). The light falls about as
-    /// `e^{−kτ}/τ²`, convex in `ln τ`, and read linearly a face's single scattering lies 1–8 %
-    /// above the exact one; geometrically within 1 % (docs/multiple-scattering.md §6, the
-    /// fourteenth session). The emission keeps the linear reading: read geometrically it lowers
-    /// the suite's background below the Monte Carlo's (§6, the seventh and fourteenth sessions).
+    /// The interpolated value of `quantity` at `at`: linear in the direction, and between
+    /// cells linear in `ψ` and `ln τ`, except the planar irradiance, read geometrically between
+    /// cells ([`geometric_mix`]). The light falls about as `e^{−kτ}/τ²`, convex in `ln τ`, and
+    /// beside the beam convexly with `ψ`: read linearly a face's single scattering lies 1–8 %
+    /// above the exact one from `τ` and 1–4 % from `ψ`, geometrically within 1 %
+    /// (docs/multiple-scattering.md §6, the fourteenth session). The emission keeps the linear
+    /// reading: read geometrically it lowers the suite's background below the Monte Carlo's
+    /// (§6, the seventh and fourteenth sessions).
     #[inline]
     fn read(&self, quantity: Quantity, at: &Located) -> f64 {
         let Located { i, fi, j, fj, chi, m, fm } = *at;
@@ -321,29 +322,28 @@ impl LampField {
             Quantity::Planar => node(chi * ((PLANAR_CHI_NODES - 1) as f64 / PI), PLANAR_CHI_NODES),
             _ => node(chi * ((CHI_NODES - 1) as f64 / PI), CHI_NODES),
         };
-        // The two radial cells' values, each read linearly in ψ and the direction.
+        let geometric = quantity == Quantity::Planar;
+        let mix =
+            |a: f64, b: f64, f: f64| if geometric { geometric_mix(a, b, f) } else { (1.0 - f) * a + f * b };
         let mut radial = [0.0; 2];
         for (di, value_at) in radial.iter_mut().enumerate() {
             if (di == 0 && fi == 1.0) || (di == 1 && fi == 0.0) {
                 continue;
             }
-            for (dj, wj) in [(0, 1.0 - fj), (1, fj)] {
-                if wj == 0.0 {
+            let mut polar = [0.0; 2];
+            for (dj, v) in polar.iter_mut().enumerate() {
+                if (dj == 0 && fj == 1.0) || (dj == 1 && fj == 0.0) {
                     continue;
                 }
                 let cell = self.cell(i + di, j + dj);
                 let value = |k: usize, m: usize| cell.at(quantity, k, m);
                 let lo = (1.0 - fm) * value(k, m) + fm * value(k, m + 1);
                 let hi = (1.0 - fm) * value(k + 1, m) + fm * value(k + 1, m + 1);
-                *value_at += wj * ((1.0 - fk) * lo + fk * hi);
+                *v = (1.0 - fk) * lo + fk * hi;
             }
+            *value_at = mix(polar[0], polar[1], fj);
         }
-        let [a, b] = radial;
-        if quantity == Quantity::Planar && a > 0.0 && b > 0.0 && fi > 0.0 && fi < 1.0 {
-            a * (b / a).powf(fi)
-        } else {
-            (1.0 - fi) * a + fi * b
-        }
+        mix(radial[0], radial[1], fi)
     }
 }
 
@@ -359,6 +359,36 @@ struct Located {
     chi: f64,
     m: usize,
     fm: f64,
+}
+
+/// `a (b/a)^f`, the geometric reading between two values, where both are positive (else the
+/// linear one). Neighbouring cells differ by less than a factor 2 almost everywhere; there the
+/// power is `exp(f ln(b/a))` by short series (`ln` from `atanh`, within 1e-6 of it), a tenth of
+/// the cost of `powf`, which takes the rest.
+#[inline]
+pub(super) fn geometric_mix(a: f64, b: f64, f: f64) -> f64 {
+    if !(a > 0.0 && b > 0.0) || f <= 0.0 || f >= 1.0 {
+        return (1.0 - f) * a + f * b;
+    }
+    let r = b / a;
+    if !(0.5..=2.0).contains(&r) {
+        return a * r.powf(f);
+    }
+    // ln r = 2 atanh(x), x = (r − 1)/(r + 1) within ±1/3: five odd terms, the sixth below 1e-6.
+    let x = (r - 1.0) / (r + 1.0);
+    let x2 = x * x;
+    let ln_r = 2.0 * x * (1.0 + x2 * (1.0 / 3.0 + x2 * (1.0 / 5.0 + x2 * (1.0 / 7.0 + x2 * (1.0 / 9.0)))));
+    // exp(y), |y| < ln 2: Taylor to the ninth power, the tenth below 1e-8.
+    let y = f * ln_r;
+    let e = 1.0
+        + y * (1.0
+            + y * (1.0 / 2.0
+                + y * (1.0 / 6.0
+                    + y * (1.0 / 24.0
+                        + y * (1.0 / 120.0
+                            + y * (1.0 / 720.0
+                                + y * (1.0 / 5040.0 + y * (1.0 / 40320.0 + y * (1.0 / 362880.0)))))))));
+    a * e
 }
 
 /// The node below `x` (in node units) and the fraction towards the next, of `n` nodes.
@@ -461,7 +491,7 @@ mod tests {
     use uwllf_optics::{Cone, UnitVec3, Vec3};
 
     use super::super::green::PencilField;
-    use super::{CellWeight, LampField, PHI_NODES, bracket, bracket_geometric, cap_share};
+    use super::{CellWeight, LampField, PHI_NODES, bracket, bracket_geometric, cap_share, geometric_mix};
 
     #[test]
     fn the_cones_weights_hold_its_solid_angle_however_narrow() {
@@ -707,7 +737,7 @@ mod tests {
         // cone aimed at 7.05 along the axis, the face towards the camera at 0.3 and 0.5. The
         // light comes from a narrow fan of directions near grazing, where the irradiance bends
         // sharply with the normal: read between normals 15° apart it was 1.6 and 1.16 times
-        // this; with normals 5° apart and read by logarithm in τ, 1.01–1.06 (measured).
+        // this; with normals 5° apart and read geometrically between cells, 1.01–1.05 (measured).
         let phase = uwllf_optics::Phase::HenyeyGreenstein(uwllf_optics::HenyeyGreenstein::new(0.8).unwrap());
         let albedo = 0.002;
         let pencil = Arc::new(PencilField::build_with(albedo, &phase, 4_000_000));
@@ -722,5 +752,23 @@ mod tests {
             let exact = single_scattering_on_face(&cone, albedo, &phase, point, normal);
             assert!((table / exact - 1.0).abs() < 0.1, "at {point:?}: table {table:e} against {exact:e}");
         }
+    }
+
+    #[test]
+    fn the_geometric_mix_is_the_power_within_its_series_bound() {
+        // X-Val: against `powf` over the ratios the series takes and past them (where `powf`
+        // itself is used), so the switch between them moves a value by no more than the bound.
+        for i in 0..=400 {
+            let r = 0.25 * 16f64.powf(i as f64 / 400.0);
+            for k in 0..=20 {
+                let f = k as f64 / 20.0;
+                let exact = if f == 0.0 || f == 1.0 { (1.0 - f) + f * r } else { r.powf(f) };
+                let mixed = geometric_mix(3.0, 3.0 * r, f) / 3.0;
+                assert!((mixed / exact - 1.0).abs() < 1.1e-6, "r = {r}, f = {f}: {mixed} against {exact}");
+            }
+        }
+        // Where a value is not positive, the linear reading.
+        assert_eq!(geometric_mix(0.0, 2.0, 0.25), 0.5);
+        assert_eq!(geometric_mix(2.0, 0.0, 0.25), 1.5);
     }
 }
