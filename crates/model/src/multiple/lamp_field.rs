@@ -363,8 +363,8 @@ struct Located {
 
 /// `a (b/a)^f`, the geometric reading between two values, where both are positive (else the
 /// linear one). Neighbouring cells differ by less than a factor 2 almost everywhere; there the
-/// power is `exp(f ln(b/a))` by short series (`ln` from `atanh`, within 1e-6 of it), a tenth of
-/// the cost of `powf`, which takes the rest.
+/// power is `exp(f ln(b/a))` by short series (`ln` from `atanh`; within 1e-6 of the power),
+/// much cheaper than `powf`, which takes the rest (BENCHMARKS.md, the fourteenth session).
 #[inline]
 pub(super) fn geometric_mix(a: f64, b: f64, f: f64) -> f64 {
     if !(a > 0.0 && b > 0.0) || f <= 0.0 || f >= 1.0 {
