@@ -660,8 +660,8 @@ mod tests {
 
     /// A lamp's single scattering on a face towards `normal` at `point` \[per cd, optical
     /// units\]: `∫_cone dω ∫ ds e^{−s} ω₀ p(θ) e^{−r} / r² max(0, −v̂ · n)`, `v` from the beam's
-    /// point to the face, by Gauss–Legendre over the cone's polar angle and the range, the
-    /// midpoint rule in its azimuth.
+    /// point to the face, by 8-point Gauss–Legendre over pieces of the cone's polar angle and of
+    /// the range (`crate::quadrature::gauss_legendre8`), the midpoint rule in its azimuth.
     fn single_scattering_on_face(
         cone: &Cone,
         albedo: f64,
@@ -669,64 +669,46 @@ mod tests {
         point: Vec3,
         normal: Vec3,
     ) -> f64 {
+        use crate::quadrature::gauss_legendre8;
         use uwllf_optics::PhaseFunction;
-        let gauss = |n: usize, a: f64, b: f64| -> Vec<(f64, f64)> {
-            // Gauss–Legendre nodes by Newton's iteration on P_n.
-            (0..n)
-                .map(|i| {
-                    let mut x = (std::f64::consts::PI * (i as f64 + 0.75) / (n as f64 + 0.5)).cos();
-                    let mut dp = 1.0;
-                    for _ in 0..100 {
-                        let (mut p0, mut p1) = (1.0, x);
-                        for k in 2..=n {
-                            let p2 = ((2 * k - 1) as f64 * x * p1 - (k - 1) as f64 * p0) / k as f64;
-                            p0 = p1;
-                            p1 = p2;
-                        }
-                        dp = n as f64 * (x * p1 - p0) / (x * x - 1.0);
-                        let dx = p1 / dp;
-                        x -= dx;
-                        if dx.abs() < 1e-15 {
-                            break;
-                        }
-                    }
-                    let w = 2.0 / ((1.0 - x * x) * dp * dp);
-                    (0.5 * (a + b) + 0.5 * (b - a) * x, 0.5 * (b - a) * w)
-                })
-                .collect()
+        // `∫_lo^hi f` as `pieces` 8-point rules side by side.
+        let composite = |f: &dyn Fn(f64) -> f64, lo: f64, hi: f64, pieces: usize| -> f64 {
+            let h = (hi - lo) / pieces as f64;
+            (0..pieces).map(|q| gauss_legendre8(f, lo + q as f64 * h, lo + (q + 1) as f64 * h)).sum()
         };
         let axis = cone.axis.get();
         let e1 = axis.any_orthonormal_vector();
         let e2 = axis.cross(e1);
         let azimuths = 64;
-        let mut total = 0.0;
-        for (cos_t, wt) in gauss(24, cone.cos_half_angle, 1.0) {
-            let sin_t = (1.0 - cos_t * cos_t).sqrt();
-            for a in 0..azimuths {
-                let phi = std::f64::consts::TAU * (a as f64 + 0.5) / azimuths as f64;
-                let dir = axis * cos_t + (e1 * phi.cos() + e2 * phi.sin()) * sin_t;
-                // The range in pieces, finer where the beam passes the face.
-                for (lo, hi) in [(0.0, 1.0), (1.0, 3.0), (3.0, 8.0), (8.0, 30.0)] {
-                    for (s, ws) in gauss(48, lo, hi) {
-                        let v = point - (cone.apex + dir * s);
-                        let r = v.length();
-                        let v = v * (1.0 / r);
-                        let cos_in = (-v.dot(normal)).max(0.0);
-                        if cos_in > 0.0 {
-                            let p = phase.value(dir.dot(v));
-                            total += wt * ws * std::f64::consts::TAU / azimuths as f64
-                                * (-s).exp()
-                                * albedo
-                                * p
-                                * (-r).exp()
-                                / (r * r)
-                                * cos_in;
-                        }
-                    }
-                }
+        // Light scattered at `s` along `dir` onto the face.
+        let along = |dir: Vec3, s: f64| {
+            let v = point - (cone.apex + dir * s);
+            let r = v.length();
+            let v = v * (1.0 / r);
+            let cos_in = (-v.dot(normal)).max(0.0);
+            if cos_in > 0.0 {
+                (-s).exp() * albedo * phase.value(dir.dot(v)) * (-r).exp() / (r * r) * cos_in
+            } else {
+                0.0
             }
-        }
-        total
+        };
+        let over_polar = |cos_t: f64| {
+            let sin_t = (1.0 - cos_t * cos_t).sqrt();
+            (0..azimuths)
+                .map(|a| {
+                    let phi = std::f64::consts::TAU * (a as f64 + 0.5) / azimuths as f64;
+                    let dir = axis * cos_t + (e1 * phi.cos() + e2 * phi.sin()) * sin_t;
+                    // The range in pieces, finer where the beam passes the face.
+                    [(0.0, 1.0), (1.0, 3.0), (3.0, 8.0), (8.0, 30.0)]
+                        .iter()
+                        .map(|&(lo, hi)| composite(&|s| along(dir, s), lo, hi, 6))
+                        .sum::<f64>()
+                })
+                .sum::<f64>()
+                * std::f64::consts::TAU
+                / azimuths as f64
+        };
+        composite(&over_polar, cone.cos_half_angle, 1.0, 3)
     }
 
     #[test]
