@@ -5,7 +5,7 @@ use numpy::{PyArray1, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use uwllf_model::field::FieldPoint;
-use uwllf_model::{FieldGrid, FieldMethod};
+use uwllf_model::{FieldGrid, FieldMethod, Fill};
 use uwllf_optics::Level;
 
 use crate::interrupt::interruptible;
@@ -16,7 +16,9 @@ use crate::value_error;
 /// evenly spaced over `x_m = (from, to)` [m] across and `z_m = (from, to)` [m] along the axis
 /// (default 0.1 m to the detection scan's end, at most 12 m). At each point a small Lambertian
 /// patch faces the camera. `exact=False` shares lines of sight along rays through the camera
-/// on the plane `y = 0` (as `uwllf field` does); `exact=True` integrates each point's own.
+/// on the plane `y = 0` (as `uwllf field` does) and interpolates the target's light between
+/// points where it does not bend (docs/model.md §6); `exact=True` integrates each point's own
+/// line of sight and evaluates every point.
 ///
 /// Returns a dict: `x_m` (columns,) and `z_m` (rows,) [m], `y_m`; arrays of shape
 /// `(rows, columns)` — `e_tsum_lx` [lx] and one `e_<level>_lx` a level (`e_lilf_lx`, …),
@@ -40,8 +42,14 @@ pub fn field<'py>(
     let z = z_m.unwrap_or((0.1, model.options().detection.max_range_m().min(12.0)));
     let grid =
         FieldGrid::new(x_m, z, y_m, points).map_err(|e| value_error(format!("field: the grid: {e}")))?;
-    let method = if exact { FieldMethod::Exact } else { FieldMethod::polar_for(points) };
-    let f = interruptible(py, |stop| model.field(&grid, method, &stop))?
+    // Exact: every point evaluated on its own line of sight; else shared rays, and the points
+    // interpolated where the values do not bend (docs/model.md §6).
+    let (method, fill) = if exact {
+        (FieldMethod::Exact, Fill::EveryPoint)
+    } else {
+        (FieldMethod::polar_for(points), Fill::DEFAULT)
+    };
+    let f = interruptible(py, |stop| model.field(&grid, method, fill, &stop))?
         .map_err(|e| value_error(format!("field: {e}")))?;
     let (nx, nz) = (grid.xs_m.len(), grid.zs_m.len());
     let out = PyDict::new(py);

@@ -386,9 +386,14 @@ pub struct FieldArgs {
     /// Grid size, `COLUMNSxROWS`.
     #[arg(long, value_name = "WxH", value_parser = parse_size, default_value = "512x512")]
     pub resolution: (usize, usize),
-    /// Evaluate every point on its own line of sight instead of sharing rays (slower).
+    /// Evaluate every point on its own line of sight instead of sharing rays, and every
+    /// point's target light (slower; implies `--every-point`).
     #[arg(long)]
     pub exact: bool,
+    /// Evaluate the target's light at every point instead of interpolating it between
+    /// evaluated points where it does not bend (slower; docs/model.md §6).
+    #[arg(long)]
+    pub every_point: bool,
 }
 
 /// Options of the renderer and the sensor, shared by `render` and `experiment simulate`.

@@ -11,13 +11,21 @@
 //! - [`FieldMethod::Polar`] (the plane `y = 0` only): lines of sight through the camera are
 //!   shared along each direction, so the path luminance `L(0, ρ)` is integrated once along each
 //!   of `directions` rays at `radii` ranges (cumulatively) with one background per ray, and each
-//!   grid point takes them by bilinear interpolation in (angle, range). `E_Tsum` and `L_T` stay
-//!   exact. This turns a grid of N points into √N-ish integrals; the interpolation error is
-//!   measured against the exact method in the tests.
+//!   grid point takes them by bilinear interpolation in (angle, range). Each ray is integrated
+//!   by a fixed rule on its short smooth pieces ([`crate::path::LineOfSight::cumulative_at`]).
+//!   This turns a grid of N points into √N-ish integrals; the interpolation error is measured
+//!   against the exact method in the tests.
+//!
+//! Either way the target's light at the points (and, for the exact method, the path and the
+//! background) is found by a [`Fill`]: every point, or ([`Fill::DEFAULT`]) evaluated where it
+//! bends and interpolated between (crate::adaptive_grid), which spares some 60 % of the
+//! evaluations of a 512 × 512 map for errors of a few 1e-3 (BENCHMARKS.md, 2026-12-25
+//! fifteenth session).
 
 use rayon::prelude::*;
 use uwllf_optics::{Level, UnitVec3, Vec3};
 
+use crate::adaptive_grid::{Fill, fill_grid};
 use crate::contrast::apparent_contrast;
 use crate::error::Error;
 use crate::model::Model;
@@ -153,72 +161,78 @@ pub struct Field {
     pub method: FieldMethod,
     /// The points.
     pub points: Vec<Option<FieldPoint>>,
+    /// How many points' target light was evaluated (the rest interpolated, [`Fill`]).
+    pub evaluated: usize,
+}
+
+/// A point's values that [`Fill`] interpolates: `E_Tsum` per level, `L_T`, then (exact method)
+/// the path luminance and background or (polar method) the target's shadow and 0.
+type Parts = [f64; 8];
+
+/// Whether interpolated parts are within `tolerance` of the evaluated ones: the levels' `E_Tsum`
+/// of their sum, the others each of itself.
+fn parts_close(exact: &Parts, interpolated: &Parts, tolerance: f64) -> bool {
+    let e_scale: f64 = exact[..5].iter().map(|v| v.abs()).sum();
+    (0..5).all(|k| (exact[k] - interpolated[k]).abs() <= tolerance * e_scale)
+        && (5..8).all(|k| (exact[k] - interpolated[k]).abs() <= tolerance * exact[k].abs())
 }
 
 impl Model {
     /// The field of this model over `grid` by `method` (Polar falls back to Exact off the plane
-    /// `y = 0`), reporting finished rows (exact) or rays (polar) to `progress`.
+    /// `y = 0`), its points found by `fill`, reporting progress to `progress`.
     pub fn field(
         &self,
         grid: &FieldGrid,
         method: FieldMethod,
+        fill: Fill,
         progress: &dyn Progress,
     ) -> Result<Field, Error> {
         match method {
             FieldMethod::Polar { directions, radii } if grid.y_m == 0.0 => {
-                self.polar_field(grid, directions.max(2), radii.max(2), progress)
+                self.polar_field(grid, directions.max(2), radii.max(2), fill, progress)
             }
-            _ => self.exact_field(grid, progress),
+            _ => self.exact_field(grid, fill, progress),
         }
     }
 
-    /// The field point at `a` from its path luminance and background; `open_path` says the path
-    /// was integrated without a target (the polar method's shared rays), so the target's shadow
-    /// under the multiple-scattering model is still to come off (docs/multiple-scattering.md §3).
-    fn point_from(&self, a: Vec3, path: f64, background: f64, open_path: bool) -> Option<FieldPoint> {
+    /// `E_Tsum` per level and `L_T` at `a` (the parts' first six; the rest zero).
+    fn target_parts(&self, a: Vec3) -> Option<Parts> {
         let (received, target) = self.surface_luminance(a, self.scene().target.reflectance()).ok()?;
-        let path = if open_path { path - self.target_shadow(a).map_or(0.0, |s| s.total()) } else { path };
-        let range_al = self.scene().water.range_al(a.length());
-        Some(FieldPoint {
-            e_tsum_lx: received.sum_lx(),
-            target_luminance: target.total(),
-            path_luminance: path,
-            background_luminance: background,
-            contrast: apparent_contrast(target.total(), path, background),
-            layer: self.options().levels.classify(range_al),
-        })
+        let e = received.sum_lx().0;
+        Some([e[0], e[1], e[2], e[3], e[4], target.total(), 0.0, 0.0])
     }
 
-    fn exact_field(&self, grid: &FieldGrid, progress: &dyn Progress) -> Result<Field, Error> {
-        let nx = grid.xs_m.len();
-        let done = std::sync::atomic::AtomicUsize::new(0);
-        let rows: Vec<Vec<Option<FieldPoint>>> = (0..grid.zs_m.len())
-            .into_par_iter()
-            .map(|iz| {
-                if progress.cancelled() {
-                    return Err(Error::Cancelled);
-                }
-                let row = (0..nx)
-                    .map(|ix| {
-                        let e = self.evaluate_point(grid.point(ix, iz)).ok()?;
-                        self.point_from(
-                            e.point_m,
-                            e.path_luminance.total(),
-                            e.background_luminance.total(),
-                            false,
-                        )
-                    })
-                    .collect();
-                progress
-                    .advance(done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1, grid.zs_m.len());
-                Ok(row)
-            })
-            .collect::<Result<_, _>>()?;
-        Ok(Field {
-            grid: grid.clone(),
-            method: FieldMethod::Exact,
-            points: rows.into_iter().flatten().collect(),
-        })
+    /// The field point at `a` from its parts, path luminance and background.
+    fn point_from(&self, a: Vec3, parts: &Parts, path: f64, background: f64) -> FieldPoint {
+        let target = parts[5];
+        let range_al = self.scene().water.range_al(a.length());
+        FieldPoint {
+            e_tsum_lx: PerLevel([parts[0], parts[1], parts[2], parts[3], parts[4]]),
+            target_luminance: target,
+            path_luminance: path,
+            background_luminance: background,
+            contrast: apparent_contrast(target, path, background),
+            layer: self.options().levels.classify(range_al),
+        }
+    }
+
+    fn exact_field(&self, grid: &FieldGrid, fill: Fill, progress: &dyn Progress) -> Result<Field, Error> {
+        let (nx, nz) = (grid.xs_m.len(), grid.zs_m.len());
+        let eval = |ix: usize, iz: usize| -> Option<Parts> {
+            let e = self.evaluate_point(grid.point(ix, iz)).ok()?;
+            let mut parts = self.target_parts(e.point_m)?;
+            parts[6] = e.path_luminance.total();
+            parts[7] = e.background_luminance.total();
+            Some(parts)
+        };
+        let total = fill.block_count((nx, nz));
+        let (values, evaluated) = fill_grid((nx, nz), fill, &eval, &parts_close, (progress, 0, total))?;
+        let points = values
+            .iter()
+            .enumerate()
+            .map(|(i, v)| v.map(|p| self.point_from(grid.point(i % nx, i / nx), &p, p[6], p[7])))
+            .collect();
+        Ok(Field { grid: grid.clone(), method: FieldMethod::Exact, points, evaluated })
     }
 
     fn polar_field(
@@ -226,8 +240,10 @@ impl Model {
         grid: &FieldGrid,
         n_dir: usize,
         n_rad: usize,
+        fill: Fill,
         progress: &dyn Progress,
     ) -> Result<Field, Error> {
+        let (nx, nz) = (grid.xs_m.len(), grid.zs_m.len());
         // The angular and radial span of the grid.
         let (mut a_lo, mut a_hi, mut r_lo, mut r_hi) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
         for &z in &grid.zs_m {
@@ -241,10 +257,12 @@ impl Model {
         }
         let lin = |a: f64, b: f64, n: usize, i: usize| a + (b - a) * i as f64 / (n - 1) as f64;
         let radii: Vec<f64> = (0..n_rad).map(|j| lin(r_lo, r_hi, n_rad, j)).collect();
+        // Per ray: cumulative path luminance at each radius, then the background; NaN where
+        // the ray has no value (through a source, beyond a backdrop).
         let done = std::sync::atomic::AtomicUsize::new(0);
-        // Per ray: cumulative path luminance at each radius and the background; NaN where the
-        // ray has no value (through a source, beyond a backdrop).
-        let rays: Vec<(Vec<f64>, f64)> = (0..n_dir)
+        let point_blocks = fill.block_count((nx, nz));
+        let total = n_dir + point_blocks;
+        let rays: Vec<Vec<f64>> = (0..n_dir)
             .into_par_iter()
             .map(|k| {
                 if progress.cancelled() {
@@ -253,29 +271,16 @@ impl Model {
                 let alpha = lin(a_lo, a_hi, n_dir, k);
                 let dir =
                     UnitVec3::new("field direction", Vec3::new(alpha.sin(), 0.0, alpha.cos())).expect("unit");
-                let out = match self.line_of_sight(dir) {
-                    Err(_) => (vec![f64::NAN; n_rad], f64::NAN),
+                let values = match self.line_of_sight(dir) {
+                    Err(_) => vec![f64::NAN; n_rad + 1],
                     Ok(los) => {
-                        let end = self.end_along(dir).unwrap_or(f64::INFINITY);
-                        let background = (los.background() + self.backdrop_luminance(dir)).total();
-                        let mut acc = 0.0;
-                        let mut prev = 0.0;
-                        let path = radii
-                            .iter()
-                            .map(|&r| {
-                                if r >= end {
-                                    return f64::NAN;
-                                }
-                                acc += los.luminance_after(acc, prev, r).total();
-                                prev = r;
-                                acc
-                            })
-                            .collect();
-                        (path, background)
+                        let (mut values, background) = los.cumulative_at(&radii);
+                        values.push(background + self.backdrop_luminance(dir).total());
+                        values
                     }
                 };
-                progress.advance(done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1, n_dir);
-                Ok(out)
+                progress.advance(done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1, total);
+                Ok(values)
             })
             .collect::<Result<_, _>>()?;
 
@@ -287,28 +292,41 @@ impl Model {
             let i = (t.floor() as usize).min(n - 2);
             (i, t - i as f64)
         };
-        let nx = grid.xs_m.len();
-        let points = (0..grid.len())
-            .into_par_iter()
-            .map(|idx| {
+        // The target's light and its shadow where they bend, interpolated elsewhere; the shared
+        // rays' path luminance and background by bilinear interpolation at every point.
+        let eval = |ix: usize, iz: usize| -> Option<Parts> {
+            let a = grid.point(ix, iz);
+            let mut parts = self.target_parts(a)?;
+            // The rays were integrated without a target: the shadow of the multiple-scattering
+            // model is still to come off (docs/multiple-scattering.md §3).
+            parts[6] = self.target_shadow(a).map_or(0.0, |s| s.total());
+            Some(parts)
+        };
+        let (values, evaluated) = fill_grid((nx, nz), fill, &eval, &parts_close, (progress, n_dir, total))?;
+        let points = values
+            .par_iter()
+            .enumerate()
+            .map(|(idx, parts)| {
                 let a = grid.point(idx % nx, idx / nx);
                 let (k, ta) = locate(a.x.atan2(a.z), a_lo, a_hi, n_dir);
                 let (j, tr) = locate(a.x.hypot(a.z), r_lo, r_hi, n_rad);
                 let k1 = (k + 1).min(n_dir - 1);
-                let p = |kk: usize, jj: usize| rays[kk].0[jj];
+                let p = |kk: usize, jj: usize| rays[kk][jj];
                 let path = (1.0 - ta) * ((1.0 - tr) * p(k, j) + tr * p(k, j + 1))
                     + ta * ((1.0 - tr) * p(k1, j) + tr * p(k1, j + 1));
-                let background = (1.0 - ta) * rays[k].1 + ta * rays[k1].1;
+                let background = (1.0 - ta) * rays[k][n_rad] + ta * rays[k1][n_rad];
+                let parts = parts.as_ref()?;
                 if !(path.is_finite() && background.is_finite()) {
                     return None;
                 }
-                self.point_from(a, path, background, true)
+                Some(self.point_from(a, parts, path - parts[6], background))
             })
             .collect();
         Ok(Field {
             grid: grid.clone(),
             method: FieldMethod::Polar { directions: n_dir, radii: n_rad },
             points,
+            evaluated,
         })
     }
 }

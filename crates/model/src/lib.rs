@@ -9,11 +9,13 @@
 //! - [`contrast`]: the apparent contrast `C` (Eq. 7, and Eq. 2 at an arbitrary point).
 //! - [`layer`]: the five levels by range in attenuation lengths (docs/model.md §2).
 //! - [`detection`]: thresholds, detection distance and depth of field (docs/model.md §7).
-//! - [`field`]: `E_Tsum` and `C` over a grid of points (Eq. 1–2 as a field, Figure 1).
+//! - [`field`]: `E_Tsum` and `C` over a grid of points (Eq. 1–2 as a field, Figure 1), filled
+//!   by [`adaptive_grid`] where the values bend.
 //! - [`record`]: results as flat records with unit-suffixed keys (the CLI's JSON, Python's dicts).
 //! - [`Model`] ties them together for one [`uwllf_optics::Scene`].
 #![deny(missing_docs)]
 
+pub mod adaptive_grid;
 pub mod beam_spread;
 pub mod contrast;
 pub mod detection;
@@ -31,6 +33,7 @@ pub mod record;
 pub mod scattering;
 pub mod warning;
 
+pub use adaptive_grid::Fill;
 pub use beam_spread::{Beam, Spread};
 pub use contrast::Evaluation;
 pub use detection::{Detection, DetectionSettings, Limit, Thresholds};

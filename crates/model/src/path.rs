@@ -37,6 +37,21 @@ const DEFAULT_SHADOW_TOL: f64 = 1e-4;
 /// Simpson steps of the target's shadow (even).
 const SHADOW_STEPS: usize = 16;
 
+/// Longest piece [m] of [`LineOfSight::cumulative_at`]'s fixed rule: a few centimetres, below
+/// the scale on which a lamp's light changes away from the cuts (its cone's edges, its closest
+/// approach, the phase table's angles).
+pub const FIXED_PIECE_M: f64 = 0.05;
+
+/// `∫_a^b f` by 4-point Gauss–Legendre on equal pieces of at most [`FIXED_PIECE_M`].
+fn gauss_legendre4_pieces(f: &impl Fn(f64) -> f64, a: f64, b: f64) -> f64 {
+    if b <= a {
+        return 0.0;
+    }
+    let n = ((b - a) / FIXED_PIECE_M).ceil().max(1.0);
+    let h = (b - a) / n;
+    (0..n as usize).map(|i| quadrature::gauss_legendre4(f, a + i as f64 * h, a + (i + 1) as f64 * h)).sum()
+}
+
 /// One step of the target shadow's rule ([`LineOfSight::target_shadow`]): the distance from
 /// the camera \[m\], the target's angular radius \[rad\], the share of the target's light that
 /// crosses the gap, and the rule's weight with the attenuation back to the camera.
@@ -371,6 +386,44 @@ impl<'a> LineOfSight<'a> {
         self.luminance(0.0, f64::INFINITY)
     }
 
+    /// `L(0, r)` summed over levels at each of the increasing `radii` \[m\] (NaN from the
+    /// line's end on), with `L(0, ∞)` summed likewise: what a field's shared rays need
+    /// (docs/model.md §6). Between the radii and the cuts the integrand is smooth and the
+    /// pieces short, so each piece (split to at most [`FIXED_PIECE_M`]) takes one 4-point
+    /// Gauss–Legendre rule, a quarter of the adaptive rule's evaluations; past the last radius
+    /// the line is integrated by the adaptive rule ([`LineOfSight::luminance_after`]).
+    pub fn cumulative_at(&self, radii: &[f64]) -> (Vec<f64>, f64) {
+        let end = self.end_of(f64::INFINITY);
+        if !self.water.scatters() {
+            let zero = |r: f64| if r < end { 0.0 } else { f64::NAN };
+            return (radii.iter().map(|&r| zero(r)).collect(), 0.0);
+        }
+        let f = |s: f64| self.integrand(s).total();
+        let mut cuts = self.cuts.iter().copied().peekable();
+        let (mut acc, mut prev) = (0.0, 0.0);
+        let path = radii
+            .iter()
+            .map(|&r| {
+                if r >= end {
+                    return f64::NAN;
+                }
+                let mut lo = prev;
+                while let Some(cut) = cuts.next_if(|&c| c < r) {
+                    if cut > lo {
+                        acc += gauss_legendre4_pieces(&f, lo, cut);
+                        lo = cut;
+                    }
+                }
+                acc += gauss_legendre4_pieces(&f, lo, r) + self.walls_between(prev, r).total();
+                prev = r;
+                acc
+            })
+            .collect();
+        // `prev` is below the end: the rest of the line, to the end or to infinity.
+        let background = acc + self.luminance_after(acc, prev, f64::INFINITY).total();
+        (path, background)
+    }
+
     /// `∫_{s0}^{∞} dL` by the substitution `s = s0 − ln(u) / λ`, `ds = du / (λ u)`, with `λ`
     /// the slowest decay of the integrand (`c + min(k, c)`), which leaves a bounded integrand
     /// on `u ∈ (0, 1]`. The Kronrod nodes are interior, so `u = 0` (`s = ∞`) is never met.
@@ -400,6 +453,34 @@ mod tests {
     fn midpoint(los: &LineOfSight, a: f64, b: f64, n: usize) -> f64 {
         let h = (b - a) / n as f64;
         (0..n).map(|i| los.integrand(a + (i as f64 + 0.5) * h).total()).sum::<f64>() * h
+    }
+
+    #[test]
+    fn a_rays_fixed_rule_follows_the_adaptive_one() {
+        // On the axis (through the cone's edges) and across it beside the lamp, with and
+        // without a backdrop; radii 2 cm apart as a 512-row field's, and 1 m apart.
+        let (beams, water) = paper();
+        let across = UnitVec3::new("dir", uwllf_optics::Vec3::new(0.6, 0.0, 0.8)).unwrap();
+        for (direction, end) in [(UnitVec3::Z, None), (across, None), (UnitVec3::Z, Some(6.0))] {
+            let los = LineOfSight::new(&beams, &water, direction, end, 1e-10);
+            for step in [0.02, 1.0] {
+                let radii: Vec<f64> = (0..(10.0 / step) as usize).map(|j| 0.1 + j as f64 * step).collect();
+                let (path, background) = los.cumulative_at(&radii);
+                let want = los.background().total();
+                assert!(
+                    (background / want - 1.0).abs() < 1e-6,
+                    "{direction:?} {end:?}: {background} vs {want}"
+                );
+                for (&r, &p) in radii.iter().zip(&path) {
+                    if end.is_some_and(|e| r >= e) {
+                        assert!(p.is_nan(), "past the end at {r} m: {p}");
+                    } else {
+                        let want = los.luminance(0.0, r).total();
+                        assert!((p - want).abs() < 1e-6 * want, "{direction:?} at {r} m: {p} vs {want}");
+                    }
+                }
+            }
+        }
     }
 
     #[test]

@@ -53,6 +53,17 @@ pub fn gauss_legendre8(f: impl Fn(f64) -> f64, a: f64, b: f64) -> f64 {
     GL8.iter().map(|&(x, w)| w * (f(mid - half * x) + f(mid + half * x))).sum::<f64>() * half
 }
 
+/// 4-point Gauss–Legendre nodes (positive half) and weights on [−1, 1] (Abramowitz & Stegun
+/// 25.4.30), exact for polynomials of degree 7.
+const GL4: [(f64, f64); 2] =
+    [(0.339_981_043_584_856_3, 0.652_145_154_862_546_1), (0.861_136_311_594_052_6, 0.347_854_845_137_453_9)];
+
+/// `∫_a^b f(x) dx` by 4-point Gauss–Legendre (a short smooth piece, no error estimate).
+pub fn gauss_legendre4(f: &impl Fn(f64) -> f64, a: f64, b: f64) -> f64 {
+    let (mid, half) = (0.5 * (a + b), 0.5 * (b - a));
+    GL4.iter().map(|&(x, w)| w * (f(mid - half * x) + f(mid + half * x))).sum::<f64>() * half
+}
+
 /// Deepest bisection: 2^-40 of the starting interval, far below any geometry of interest.
 const MAX_DEPTH: u32 = 40;
 

@@ -4,14 +4,14 @@
 mod common;
 
 use common::*;
-use uwllf_model::{FieldGrid, FieldMethod, Silent};
+use uwllf_model::{FieldGrid, FieldMethod, Fill, Silent};
 use uwllf_optics::Vec3;
 
 #[test]
 fn exact_field_is_evaluate_point() {
     let m = paper_model();
     let grid = FieldGrid::new((-1.0, 1.0), (0.5, 6.0), 0.0, (5, 7)).unwrap();
-    let f = m.field(&grid, FieldMethod::Exact, &Silent).unwrap();
+    let f = m.field(&grid, FieldMethod::Exact, Fill::EveryPoint, &Silent).unwrap();
     let p = f.points[3 * 5 + 1].unwrap();
     let e = m.evaluate_point(Vec3::new(grid.xs_m[1], 0.0, grid.zs_m[3])).unwrap();
     assert_eq!(p.contrast, e.contrast);
@@ -22,8 +22,10 @@ fn exact_field_is_evaluate_point() {
 fn polar_field_follows_the_exact_one() {
     let m = paper_model();
     let grid = FieldGrid::new((-2.0, 2.0), (0.2, 8.0), 0.0, (33, 41)).unwrap();
-    let exact = m.field(&grid, FieldMethod::Exact, &Silent).unwrap();
-    let polar = m.field(&grid, FieldMethod::Polar { directions: 512, radii: 512 }, &Silent).unwrap();
+    let exact = m.field(&grid, FieldMethod::Exact, Fill::EveryPoint, &Silent).unwrap();
+    let polar = m
+        .field(&grid, FieldMethod::Polar { directions: 512, radii: 512 }, Fill::EveryPoint, &Silent)
+        .unwrap();
     assert_eq!(polar.method, FieldMethod::Polar { directions: 512, radii: 512 });
     let mut worst_path: f64 = 0.0;
     let mut worst_contrast: f64 = 0.0;
@@ -65,9 +67,43 @@ fn a_cancelled_field_stops_early_without_a_result() {
     let grid = FieldGrid::new((-2.0, 2.0), (0.2, 8.0), 0.0, (9, 400)).unwrap();
     for method in [FieldMethod::Exact, FieldMethod::Polar { directions: 400, radii: 64 }] {
         let stop = StopAfter { after: 2, seen: Default::default() };
-        assert_eq!(m.field(&grid, method, &stop).unwrap_err(), uwllf_model::Error::Cancelled, "{method:?}");
+        assert_eq!(
+            m.field(&grid, method, Fill::DEFAULT, &stop).unwrap_err(),
+            uwllf_model::Error::Cancelled,
+            "{method:?}"
+        );
         // Each worker thread finishes at most the step it was on.
         let seen = stop.seen.into_inner();
         assert!(seen < 2 + rayon::current_num_threads() + 1, "{method:?}: {seen} of 400 steps");
     }
+}
+
+#[test]
+fn the_adaptive_fill_follows_every_point() {
+    // The multiple-scattering model of the design case: its light bends near the camera and
+    // along the cone's edges, and the fill must evaluate there.
+    let scene = scene_with(
+        water(uwllf_optics::paper::ALBEDO),
+        vec![source(uwllf_optics::paper::PHI_A_RAD, uwllf_optics::paper::I_A_CD)],
+    );
+    let options =
+        uwllf_model::ModelOptions { scattering: uwllf_model::Scattering::Multiple, ..Default::default() };
+    let m = uwllf_model::Model::new(scene, options).unwrap();
+    let grid = FieldGrid::new((-2.5, 2.5), (0.1, 10.0), 0.0, (129, 129)).unwrap();
+    let method = FieldMethod::polar_for((129, 129));
+    let every = m.field(&grid, method, Fill::EveryPoint, &Silent).unwrap();
+    let filled = m.field(&grid, method, Fill::DEFAULT, &Silent).unwrap();
+    let (mut worst_target, mut worst_contrast): (f64, f64) = (0.0, 0.0);
+    for (a, b) in every.points.iter().zip(&filled.points) {
+        let (a, b) = (a.unwrap(), b.unwrap());
+        worst_target = worst_target.max((b.target_luminance / a.target_luminance - 1.0).abs());
+        let (ca, cb) = (a.contrast.unwrap(), b.contrast.unwrap());
+        worst_contrast = worst_contrast.max((ca - cb).abs() / ca.abs().max(0.1));
+    }
+    // Measured 2.2e-3 and 2.4e-4 (lattice points within 3e-3 of the interpolation).
+    eprintln!("worst L_T {worst_target:.2e}, worst C {worst_contrast:.2e} of max(|C|, 0.1)");
+    assert!(worst_target < 5e-3, "{worst_target}");
+    assert!(worst_contrast < 5e-3, "{worst_contrast}");
+    // And the fill interpolated somewhere.
+    assert_ne!(every.points, filled.points);
 }

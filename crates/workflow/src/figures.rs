@@ -3,7 +3,7 @@
 //! computed; docs/model.md §2), the detection scan's ranges, the signed contrast on a log axis.
 //! The design report's own figures are [`crate::design::figures`].
 
-use uwllf_model::{Field, FieldGrid, FieldMethod, Model, Progress};
+use uwllf_model::{Field, FieldGrid, FieldMethod, Fill, Model, Progress};
 use uwllf_report::{Contour, Plot, Series, SeriesKind, Style};
 
 use crate::error::Result;
@@ -34,7 +34,7 @@ pub fn line(label: &str, xs: Vec<f64>, ys: Vec<f64>, color: usize, kind: SeriesK
 pub fn default_field(model: &Model, progress: &dyn Progress) -> Result<Field> {
     let z1 = model.options().detection.max_range_m().min(12.0);
     let grid = FieldGrid::new((-2.5, 2.5), (0.1, z1), 0.0, (200, 240))?;
-    Ok(model.field(&grid, FieldMethod::Polar { directions: 400, radii: 480 }, progress)?)
+    Ok(model.field(&grid, FieldMethod::Polar { directions: 400, radii: 480 }, Fill::DEFAULT, progress)?)
 }
 
 /// The field maps of `model`: `E_Tsum` (log) and `|C|` over the x–z plane at equal scale,

@@ -296,7 +296,12 @@ mod tests {
         assert!(unlit.iter().any(|&u| u) && unlit.iter().any(|&u| !u), "the cone lights part of the grid");
         // The points the map calls unlit are those the field sends no light from.
         let field = model
-            .field(&grid, uwllf_model::FieldMethod::Polar { directions: 16, radii: 16 }, &uwllf_model::Silent)
+            .field(
+                &grid,
+                uwllf_model::FieldMethod::Polar { directions: 16, radii: 16 },
+                uwllf_model::Fill::EveryPoint,
+                &uwllf_model::Silent,
+            )
             .unwrap();
         assert_eq!(field_unlit(&field), unlit);
         // The gaps are laid out as the map's cells: x up, z across.

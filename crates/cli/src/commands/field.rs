@@ -5,7 +5,7 @@ use std::process::ExitCode;
 
 use anyhow::Context;
 use rayon::prelude::*;
-use uwllf_model::{FieldGrid, FieldMethod, FieldPoint};
+use uwllf_model::{FieldGrid, FieldMethod, FieldPoint, Fill};
 use uwllf_optics::{Level, Vec3};
 
 use crate::args::FieldArgs;
@@ -23,12 +23,13 @@ pub fn run(a: &FieldArgs) -> anyhow::Result<ExitCode> {
         .collect::<Result<_, _>>()
         .context("the field grid (--x-m, --z-m, --y-m, --y-planes, --resolution)")?;
     let method = if a.exact { FieldMethod::Exact } else { FieldMethod::polar_for(a.resolution) };
+    let fill = if a.exact || a.every_point { Fill::EveryPoint } else { Fill::DEFAULT };
     let mut staging = Staging::begin(&a.output_dir, "field", a.force.force)?;
     let start = std::time::Instant::now();
     let mut fields = Vec::with_capacity(grids.len());
     for (k, grid) in grids.iter().enumerate() {
         let bar = Bar::new(&format!("plane {}/{}", k + 1, grids.len()), crate::progress::quiet());
-        fields.push(model.field(grid, method, &bar)?);
+        fields.push(model.field(grid, method, fill, &bar)?);
         bar.finish();
     }
     let seconds = start.elapsed().as_secs_f64();
@@ -40,6 +41,7 @@ pub fn run(a: &FieldArgs) -> anyhow::Result<ExitCode> {
     csv.push_str(",target_luminance_cd_m2,path_luminance_cd_m2,background_luminance_cd_m2,contrast\n");
     let nx = grids[0].xs_m.len();
     let missing = fields.iter().map(|f| f.points.iter().filter(|p| p.is_none()).count()).sum::<usize>();
+    let evaluated = fields.iter().map(|f| f.evaluated).sum::<usize>();
     // Rows formatted in parallel, in blocks (the formatting of 16 numbers a point is most of
     // the writing's time); the blocks keep the grid's order.
     let range_al = |r: f64| model.scene().water.range_al(r);
@@ -99,6 +101,7 @@ pub fn run(a: &FieldArgs) -> anyhow::Result<ExitCode> {
         "y_m": grid.y_m,
         "method": method_text,
         "points_without_value": missing,
+        "points_evaluated": evaluated,
         "compute_seconds": seconds,
         "output_dir": dir.display().to_string(),
         "warnings": model.warnings().iter().map(ToString::to_string).collect::<Vec<_>>(),
@@ -125,6 +128,10 @@ pub fn run(a: &FieldArgs) -> anyhow::Result<ExitCode> {
                 ("method".into(), method_text),
                 ("computed in".into(), format!("{seconds:.3} s")),
                 ("points without a value".into(), missing.to_string()),
+                (
+                    "points evaluated".into(),
+                    format!("{evaluated} (the others interpolated where the light does not bend)"),
+                ),
                 ("written".into(), format!("{}/field.csv, plots/, report.html", dir.display())),
             ])
         }
