@@ -18,7 +18,7 @@
 //!
 //! Either way the target's light at the points (and, for the exact method, the path and the
 //! background) is found by a [`Fill`]: every point, or ([`Fill::DEFAULT`]) evaluated where it
-//! bends and interpolated between (crate::adaptive_grid), which spares some 60 % of the
+//! bends and interpolated between (crate::adaptive_grid), which spares some 75 % of the
 //! evaluations of a 512 × 512 map for errors of a few 1e-3 (BENCHMARKS.md, 2026-12-25
 //! fifteenth session).
 
@@ -166,15 +166,20 @@ pub struct Field {
 }
 
 /// A point's values that [`Fill`] interpolates: `E_Tsum` per level, `L_T`, then (exact method)
-/// the path luminance and background or (polar method) the target's shadow and 0.
+/// the path luminance and background or (polar method) the target's shadow and the shared
+/// rays' path luminance in front of it (not interpolated: the rays give it at every point).
 type Parts = [f64; 8];
 
 /// Whether interpolated parts are within `tolerance` of the evaluated ones: the levels' `E_Tsum`
-/// of their sum, the others each of itself.
+/// of their sum, `L_T` and the last of itself, the seventh (the path, or the shadow on it) of
+/// the larger of itself and the last (the background, or the path): what its error does to `C`.
 fn parts_close(exact: &Parts, interpolated: &Parts, tolerance: f64) -> bool {
     let e_scale: f64 = exact[..5].iter().map(|v| v.abs()).sum();
-    (0..5).all(|k| (exact[k] - interpolated[k]).abs() <= tolerance * e_scale)
-        && (5..8).all(|k| (exact[k] - interpolated[k]).abs() <= tolerance * exact[k].abs())
+    let near = |k: usize, scale: f64| (exact[k] - interpolated[k]).abs() <= tolerance * scale;
+    (0..5).all(|k| near(k, e_scale))
+        && near(5, exact[5].abs())
+        && near(6, exact[6].abs().max(exact[7].abs()))
+        && near(7, exact[7].abs())
 }
 
 impl Model {
@@ -292,29 +297,38 @@ impl Model {
             let i = (t.floor() as usize).min(n - 2);
             (i, t - i as f64)
         };
-        // The target's light and its shadow where they bend, interpolated elsewhere; the shared
-        // rays' path luminance and background by bilinear interpolation at every point.
+        // The shared rays' path luminance and background at `a`, bilinear in (angle, range).
+        let shared = |a: Vec3| -> (f64, f64) {
+            let (k, ta) = locate(a.x.atan2(a.z), a_lo, a_hi, n_dir);
+            let (j, tr) = locate(a.x.hypot(a.z), r_lo, r_hi, n_rad);
+            let k1 = (k + 1).min(n_dir - 1);
+            let p = |kk: usize, jj: usize| rays[kk][jj];
+            let path = (1.0 - ta) * ((1.0 - tr) * p(k, j) + tr * p(k, j + 1))
+                + ta * ((1.0 - tr) * p(k1, j) + tr * p(k1, j + 1));
+            (path, (1.0 - ta) * rays[k][n_rad] + ta * rays[k1][n_rad])
+        };
+        // The target's light and its shadow where they bend, interpolated elsewhere.
         let eval = |ix: usize, iz: usize| -> Option<Parts> {
             let a = grid.point(ix, iz);
             let mut parts = self.target_parts(a)?;
             // The rays were integrated without a target: the shadow of the multiple-scattering
             // model is still to come off (docs/multiple-scattering.md §3).
             parts[6] = self.target_shadow(a).map_or(0.0, |s| s.total());
+            parts[7] = shared(a).0;
             Some(parts)
         };
-        let (values, evaluated) = fill_grid((nx, nz), fill, &eval, &parts_close, (progress, n_dir, total))?;
+        let close = |exact: &Parts, interpolated: &Parts, tolerance: f64| {
+            let mut interpolated = *interpolated;
+            interpolated[7] = exact[7];
+            parts_close(exact, &interpolated, tolerance)
+        };
+        let (values, evaluated) = fill_grid((nx, nz), fill, &eval, &close, (progress, n_dir, total))?;
         let points = values
             .par_iter()
             .enumerate()
             .map(|(idx, parts)| {
                 let a = grid.point(idx % nx, idx / nx);
-                let (k, ta) = locate(a.x.atan2(a.z), a_lo, a_hi, n_dir);
-                let (j, tr) = locate(a.x.hypot(a.z), r_lo, r_hi, n_rad);
-                let k1 = (k + 1).min(n_dir - 1);
-                let p = |kk: usize, jj: usize| rays[kk][jj];
-                let path = (1.0 - ta) * ((1.0 - tr) * p(k, j) + tr * p(k, j + 1))
-                    + ta * ((1.0 - tr) * p(k1, j) + tr * p(k1, j + 1));
-                let background = (1.0 - ta) * rays[k][n_rad] + ta * rays[k1][n_rad];
+                let (path, background) = shared(a);
                 let parts = parts.as_ref()?;
                 if !(path.is_finite() && background.is_finite()) {
                     return None;
