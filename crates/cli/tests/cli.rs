@@ -267,6 +267,30 @@ fn model_off_axis_point() {
     }
 }
 
+/// Req. 1: `field` evaluates the target's light where it bends and interpolates between;
+/// `--every-point` evaluates it everywhere, and the two maps agree (docs/model.md §6).
+#[test]
+fn field_interpolates_where_the_light_does_not_bend() {
+    let dir = TempDir::new().unwrap();
+    let contrasts = |out: &str| -> Vec<f64> {
+        let mut reader = csv::Reader::from_path(dir.path().join(out).join("field.csv")).unwrap();
+        let col = reader.headers().unwrap().iter().position(|h| h == "contrast").unwrap();
+        reader.records().map(|r| r.unwrap()[col].parse().unwrap()).collect()
+    };
+    let mut evaluated = Vec::new();
+    for (out, extra) in [("filled", None), ("every", Some("--every-point"))] {
+        let mut args = vec!["field", "--resolution", "65x65", "--format", "json", "-q", "-o", out];
+        args.extend(extra);
+        let v = json(&run_ok(dir.path(), &args).stdout);
+        evaluated.push(v["points_evaluated"].as_u64().unwrap());
+    }
+    assert!(evaluated[0] < evaluated[1], "{evaluated:?}");
+    assert_eq!(evaluated[1], 65 * 65);
+    for (a, b) in contrasts("every").iter().zip(contrasts("filled")) {
+        assert!((a - b).abs() <= 1e-2 * a.abs().max(0.1), "C {a} against {b}");
+    }
+}
+
 /// Req. 1: the single-evaluation CSV is a header and one row.
 #[test]
 fn model_csv_single_row() {
