@@ -42,6 +42,7 @@ pub fn run(a: &FieldArgs) -> anyhow::Result<ExitCode> {
     let nx = grids[0].xs_m.len();
     let missing = fields.iter().map(|f| f.points.iter().filter(|p| p.is_none()).count()).sum::<usize>();
     let evaluated = fields.iter().map(|f| f.evaluated).sum::<usize>();
+    let points = grids.iter().map(FieldGrid::len).sum::<usize>();
     // Rows formatted in parallel, in blocks (the formatting of 16 numbers a point is most of
     // the writing's time); the blocks keep the grid's order.
     let range_al = |r: f64| model.scene().water.range_al(r);
@@ -92,7 +93,7 @@ pub fn run(a: &FieldArgs) -> anyhow::Result<ExitCode> {
     let summary = serde_json::json!({
         "uwllf_version": env!("CARGO_PKG_VERSION"),
         "scenario_name": loaded.resolved.name,
-        "points": grids.iter().map(FieldGrid::len).sum::<usize>(),
+        "points": points,
         "planes_y_m": planes,
         "columns": nx,
         "rows": grid.zs_m.len(),
@@ -130,7 +131,11 @@ pub fn run(a: &FieldArgs) -> anyhow::Result<ExitCode> {
                 ("points without a value".into(), missing.to_string()),
                 (
                     "points evaluated".into(),
-                    format!("{evaluated} (the others interpolated where the light does not bend)"),
+                    if evaluated == points {
+                        format!("{evaluated} (all)")
+                    } else {
+                        format!("{evaluated} (the others interpolated where the light does not bend)")
+                    },
                 ),
                 ("written".into(), format!("{}/field.csv, plots/, report.html", dir.display())),
             ])
