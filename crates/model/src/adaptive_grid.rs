@@ -249,46 +249,37 @@ mod tests {
         (a[0] - b[0]).abs() <= tol * a[0].abs().max(1e-300)
     }
 
-    #[test]
-    fn light_falling_exponentially_is_evaluated_on_the_coarse_lattice_only() {
-        // Geometric interpolation is exact for e^{a x + b z}.
-        let f = |x: usize, z: usize| Some([(0.3 * x as f64 - 0.2 * z as f64).exp()]);
-        let (v, evaluated) = fill_grid::<[f64; 1]>(
-            (65, 33),
-            Fill::Adaptive { stride: 8, tolerance: 1e-9 },
-            &f,
-            &relative,
-            (&Silent, 0, 1),
-        )
-        .unwrap();
-        for z in 0..33 {
-            for x in 0..65 {
-                let want = f(x, z).unwrap()[0];
-                assert!((v[z * 65 + x].unwrap()[0] - want).abs() < 1e-12 * want, "({x}, {z})");
+    /// Fills an `nx × nz` grid of `f` with blocks of 8 at `tolerance`, requires every point
+    /// within rounding of `f`, and returns how many points were evaluated.
+    fn fill_to_rounding(
+        f: impl Fn(usize, usize) -> Option<[f64; 1]> + Sync,
+        (nx, nz): (usize, usize),
+        tolerance: f64,
+    ) -> usize {
+        let fill = Fill::Adaptive { stride: 8, tolerance };
+        let (v, evaluated) = fill_grid::<[f64; 1]>((nx, nz), fill, &f, &relative, (&Silent, 0, 1)).unwrap();
+        for z in 0..nz {
+            for x in 0..nx {
+                let (got, want) = (v[z * nx + x].unwrap()[0], f(x, z).unwrap()[0]);
+                assert!((got - want).abs() < 1e-12 * want, "({x}, {z}): {got} vs {want}");
             }
         }
-        // The 4 × 8 lattice of 17 × 9 points.
-        assert_eq!(evaluated, 17 * 9);
+        evaluated
+    }
+
+    #[test]
+    fn light_falling_exponentially_is_evaluated_on_the_coarse_lattice_only() {
+        // Geometric interpolation is exact for e^{a x + b z}: the 4 × 8 blocks' lattice of
+        // 17 × 9 points.
+        let f = |x: usize, z: usize| Some([(0.3 * x as f64 - 0.2 * z as f64).exp()]);
+        assert_eq!(fill_to_rounding(f, (65, 33), 1e-9), 17 * 9);
     }
 
     #[test]
     fn a_step_is_evaluated_along_its_edge_and_kept_exact() {
         // A cone's edge: a step along a slanted line; each side is kept to rounding.
         let f = |x: usize, z: usize| Some([if 3 * x + z > 100 { 5.0 } else { 1.0 }]);
-        let (v, evaluated) = fill_grid::<[f64; 1]>(
-            (80, 50),
-            Fill::Adaptive { stride: 8, tolerance: 1e-3 },
-            &f,
-            &relative,
-            (&Silent, 0, 1),
-        )
-        .unwrap();
-        for z in 0..50 {
-            for x in 0..80 {
-                let (got, want) = (v[z * 80 + x].unwrap()[0], f(x, z).unwrap()[0]);
-                assert!((got - want).abs() < 1e-12 * want, "({x}, {z}): {got} vs {want}");
-            }
-        }
+        let evaluated = fill_to_rounding(f, (80, 50), 1e-3);
         assert!(evaluated < 80 * 50 / 2, "{evaluated}");
     }
 
