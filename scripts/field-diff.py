@@ -18,7 +18,8 @@ BANDS = [(0, 0.5), (0.5, 1), (1, 2), (2, 4), (4, 8), (8, 1e9)]
 def load(path):
     with open(path, newline="") as f:
         rows = list(csv.DictReader(f))
-    return [(float(r["range_m"]), float(r["target_luminance_cd_m2"]), float(r["contrast"])) for r in rows]
+    value = lambda v: float(v) if v else None  # empty: the point has no value
+    return [(float(r["range_m"]), value(r["target_luminance_cd_m2"]), value(r["contrast"])) for r in rows]
 
 
 def quantile(values, q):
@@ -32,10 +33,15 @@ def main():
     a, b = load(sys.argv[1]), load(sys.argv[2])
     if len(a) != len(b) or any(x[0] != y[0] for x, y in zip(a, b)):
         sys.exit("the two fields are not on the same grid")
+    valued = [(x[1] is None or x[2] is None, y[1] is None or y[2] is None) for x, y in zip(a, b)]
+    if any(p != q for p, q in valued):
+        print(f"points with a value in one field only: {sum(p != q for p, q in valued)}")
+    pairs_all = [(x, y) for (x, y), (p, q) in zip(zip(a, b), valued) if not (p or q)]
+    print(f"points without a value in either: {sum(p or q for p, q in valued)}")
     print(f"{'range [m]':>12} {'points':>7} {'L_T max':>9} {'p99':>9} {'median':>9} {'C abs max':>10} {'p99':>9}"
           f" {'C rel max':>10} {'p99':>9}")
     for lo, hi in BANDS + [(0, 1e9)]:
-        pairs = [(x, y) for x, y in zip(a, b) if lo <= x[0] < hi]
+        pairs = [(x, y) for x, y in pairs_all if lo <= x[0] < hi]
         if not pairs:
             continue
         rel = [abs(y[1] / x[1] - 1) if x[1] != 0 else (0.0 if y[1] == 0 else float("inf")) for x, y in pairs]

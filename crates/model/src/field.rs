@@ -317,10 +317,13 @@ impl Model {
             parts[7] = shared(a).0;
             Some(parts)
         };
+        // The last part, the rays' path, is known at every point: it only scales the shadow's
+        // tolerance (none beyond a backdrop, where the point has no value).
         let close = |exact: &Parts, interpolated: &Parts, tolerance: f64| {
-            let mut interpolated = *interpolated;
-            interpolated[7] = exact[7];
-            parts_close(exact, &interpolated, tolerance)
+            let (mut exact, mut interpolated) = (*exact, *interpolated);
+            let path = if exact[7].is_finite() { exact[7] } else { 0.0 };
+            (exact[7], interpolated[7]) = (path, path);
+            parts_close(&exact, &interpolated, tolerance)
         };
         let (values, evaluated) = fill_grid((nx, nz), fill, &eval, &close, (progress, n_dir, total))?;
         let points = values
