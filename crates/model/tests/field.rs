@@ -78,17 +78,23 @@ fn a_cancelled_field_stops_early_without_a_result() {
     }
 }
 
+/// The design case under the multiple-scattering model, with a backdrop at `backdrop_m`.
+fn multiple_design_case(backdrop_m: Option<f64>) -> uwllf_model::Model {
+    let mut scene = scene_with(
+        water(uwllf_optics::paper::ALBEDO),
+        vec![source(uwllf_optics::paper::PHI_A_RAD, uwllf_optics::paper::I_A_CD)],
+    );
+    scene.backdrop = backdrop_m.map(|r| uwllf_optics::Backdrop::new(r, 0.2).unwrap());
+    let options =
+        uwllf_model::ModelOptions { scattering: uwllf_model::Scattering::Multiple, ..Default::default() };
+    uwllf_model::Model::new(scene, options).unwrap()
+}
+
 #[test]
 fn the_adaptive_fill_follows_every_point() {
     // The multiple-scattering model of the design case: its light bends near the camera and
     // along the cone's edges, and the fill must evaluate there.
-    let scene = scene_with(
-        water(uwllf_optics::paper::ALBEDO),
-        vec![source(uwllf_optics::paper::PHI_A_RAD, uwllf_optics::paper::I_A_CD)],
-    );
-    let options =
-        uwllf_model::ModelOptions { scattering: uwllf_model::Scattering::Multiple, ..Default::default() };
-    let m = uwllf_model::Model::new(scene, options).unwrap();
+    let m = multiple_design_case(None);
     let grid = FieldGrid::new((-2.5, 2.5), (0.1, 10.0), 0.0, (129, 129)).unwrap();
     let method = FieldMethod::polar_for((129, 129));
     let every = m.field(&grid, method, Fill::EveryPoint, &Silent).unwrap();
@@ -107,4 +113,17 @@ fn the_adaptive_fill_follows_every_point() {
     assert!(worst_contrast < 5e-3, "{worst_contrast}");
     // And the fill interpolated somewhere.
     assert_ne!(every.points, filled.points);
+}
+
+#[test]
+fn the_adaptive_fill_leaves_a_backdrops_far_side_without_values() {
+    let m = multiple_design_case(Some(6.0));
+    let grid = FieldGrid::new((-2.5, 2.5), (0.1, 10.0), 0.0, (257, 257)).unwrap();
+    let method = FieldMethod::polar_for((257, 257));
+    let every = m.field(&grid, method, Fill::EveryPoint, &Silent).unwrap();
+    let filled = m.field(&grid, method, Fill::DEFAULT, &Silent).unwrap();
+    let valued = |f: &uwllf_model::Field| f.points.iter().map(Option::is_some).collect::<Vec<_>>();
+    assert_eq!(valued(&every), valued(&filled));
+    assert!(valued(&every).iter().any(|v| !v), "the far side has no value");
+    assert!(filled.evaluated < every.evaluated, "{} of {}", filled.evaluated, every.evaluated);
 }
