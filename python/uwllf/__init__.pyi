@@ -158,8 +158,10 @@ def field(
 ) -> Dict[str, Any]:
     """E_Tsum and C over the plane y = y_m (Eq. 1-2, Figure 1): ``x_m`` (columns,), ``z_m``
     (rows,) and arrays of shape (rows, columns): ``e_tsum_lx``, ``e_<level>_lx``, the
-    luminances [cd/m²], ``contrast`` (NaN where undefined), ``defined``. Ctrl-C stops it and
-    raises ``KeyboardInterrupt``."""
+    luminances [cd/m²], ``contrast`` (NaN where undefined), ``defined``. The target's light is
+    evaluated where it bends and interpolated between (within a few 1e-3, docs/model.md §6);
+    ``exact=True`` evaluates every point on its own line of sight. Ctrl-C stops it and raises
+    ``KeyboardInterrupt``."""
 
 def render(
     scenario: Scenario,
