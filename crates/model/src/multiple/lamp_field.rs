@@ -19,7 +19,6 @@
 //! Physical units: the tables are per unit power in optical units, so the emission at a
 //! point is `c³ j` \[cd/m³ per cd of the lamp\] and the planar irradiance `c² e` \[lx/cd\].
 
-use std::f64::consts::PI;
 use std::sync::{Arc, OnceLock};
 
 use uwllf_optics::{Cone, Vec3};
@@ -27,7 +26,8 @@ use uwllf_optics::{Cone, Vec3};
 use super::azimuth::{Azimuthal, CellWeight, Quantity, add_arc};
 use super::forward_share::ForwardShare;
 use super::green::{
-    CHI_NODES, PHI_NODES, PLANAR_CHI_NODES, PencilField, SHADOW_CAPS_RAD, TAU_CELLS, phi_node_rad,
+    CHI_NODES, PHI_NODES, PLANAR_CHI_NODES, PencilField, SHADOW_CAPS_RAD, TAU_CELLS, chi_node_rad,
+    phi_node_rad, planar_chi_node_rad,
 };
 
 /// Sub-angles per pencil cell in the sum over the cone, over the part of the cell that the
@@ -319,8 +319,8 @@ impl LampField {
         let Located { i, fi, j, fj, chi, m, fm } = *at;
         // The planar irradiance has its own, finer grid of normals (`PLANAR_CHI_NODES`).
         let (k, fk) = match quantity {
-            Quantity::Planar => node(chi * ((PLANAR_CHI_NODES - 1) as f64 / PI), PLANAR_CHI_NODES),
-            _ => node(chi * ((CHI_NODES - 1) as f64 / PI), CHI_NODES),
+            Quantity::Planar => node(chi * (1.0 / planar_chi_node_rad(1)), PLANAR_CHI_NODES),
+            _ => node(chi * (1.0 / chi_node_rad(1)), CHI_NODES),
         };
         let geometric = quantity == Quantity::Planar;
         let mix =
